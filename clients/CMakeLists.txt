@@ -1,0 +1,10 @@
+# Command-line client `meshadapt` (runs the core in-process; the gRPC client joins it with the service).
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_executable(meshadapt
+  cli/commands.cc
+  cli/meshadapt_main.cc
+)
+target_compile_options(meshadapt PRIVATE ${MESHADAPT_WARNINGS})
+target_link_libraries(meshadapt PRIVATE meshadapt_io CLI11::CLI11 nlohmann_json::nlohmann_json)

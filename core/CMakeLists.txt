@@ -1,0 +1,14 @@
+# meshadapt_core: the mesh model and algorithms; pure C++20 + Abseil (no gRPC, protobuf or logging).
+add_library(meshadapt_core
+  adjacency.cc
+  csr.cc
+  mesh.cc
+  orient.cc
+  quality.cc
+  validate.cc
+)
+target_include_directories(meshadapt_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(meshadapt_core PRIVATE ${MESHADAPT_WARNINGS})
+target_link_libraries(meshadapt_core PUBLIC absl::status absl::statusor absl::strings absl::str_format absl::span)
+
+add_subdirectory(io)

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: Apache-2.0
+// Turning the cells a file lists (of any supported kind) into the mesh plus the lower-dimensional cells
+// kept aside. Shared by every reader so that all formats agree on what "the mesh" is.
+#ifndef MESHADAPT_CORE_IO_ASSEMBLE_H_
+#define MESHADAPT_CORE_IO_ASSEMBLE_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "core/io/mesh_file.h"
+
+namespace meshadapt::io {
+
+// Element kinds a file may contain. Tets, wedges and pyramids are recognised so the message can say
+// what they are; a mesh made of them is rejected.
+enum class ElementKind : uint8_t { kVertex, kLine, kTriangle, kQuad, kTet, kHex, kWedge, kPyramid };
+int ElementKindDim(ElementKind kind);
+int ElementKindVerts(ElementKind kind);
+absl::string_view ElementKindName(ElementKind kind);
+
+// Cells in file order.
+//   kinds:   one per cell
+//   verts:   ElementKindVerts(kind) dense node ids per cell, concatenated, in Gmsh/VTK local order
+//   tags:    one block / physical tag per cell (0 if the file has none)
+//   ids:     the file's own id per cell (Gmsh element tag; VTK cell index), used in messages
+struct FileCells {
+  std::vector<ElementKind> kinds;
+  std::vector<core::Id> verts;
+  std::vector<int32_t> tags;
+  std::vector<int64_t> ids;
+  void Reserve(size_t ncells, size_t nverts);
+};
+
+// The mesh is made of the cells of the highest dimension present: all QUAD4 (dimension 2) or all HEX8
+// (dimension 3). Lower-dimensional vertex / line / triangle / quad cells go to MeshFile::lower.
+// Errors (INVALID_ARGUMENT, prefixed by `name`): no cells; top-dimensional cells of another or mixed kind
+// (naming the first offending cell by its file id); node ids out of range. `coords` is 3 per node.
+absl::StatusOr<MeshFile> AssembleMeshFile(absl::string_view name, std::vector<double> coords, FileCells cells);
+
+}  // namespace meshadapt::io
+
+#endif  // MESHADAPT_CORE_IO_ASSEMBLE_H_

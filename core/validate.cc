@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "core/validate.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/adjacency.h"
+#include "core/orient.h"
+#include "core/quality.h"
+#include "core/status_macros.h"
+
+namespace meshadapt::core {
+namespace {
+
+absl::Status CheckArrays(const Mesh& mesh) {
+  const int k = mesh.verts_per_cell();
+  if (mesh.coords.size() % 3 != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("coords has ", mesh.coords.size(), " values; expected 3 per node (x y z)"));
+  }
+  if (mesh.cell2verts.size() % k != 0) {
+    return absl::InvalidArgumentError(absl::StrCat("cell2verts has ", mesh.cell2verts.size(), " ids; expected ", k,
+                                                   " per ", CellTypeName(mesh.cell_type), " cell"));
+  }
+  if (mesh.coords.size() / 3 > static_cast<size_t>(kMaxId)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("mesh has ", mesh.coords.size() / 3, " nodes; at most ", kMaxId, " fit in int32 ids"));
+  }
+  if (mesh.cell2verts.size() / k * FacetsPerCell(mesh.cell_type) > static_cast<size_t>(kMaxId) ||
+      mesh.cell2verts.size() / k * EdgesPerCell(mesh.cell_type) > static_cast<size_t>(kMaxId)) {
+    return absl::InvalidArgumentError(absl::StrCat("mesh has ", mesh.cell2verts.size() / k,
+                                                   " cells; their facets and edges do not fit in int32 ids"));
+  }
+  if (mesh.ncells() == 0) return absl::InvalidArgumentError("mesh is empty: it has no cells");
+  if (mesh.nverts() == 0) return absl::InvalidArgumentError("mesh has cells but no nodes");
+  if (mesh.cell_blocks.size() != static_cast<size_t>(mesh.ncells())) {
+    return absl::InvalidArgumentError(absl::StrCat("cell_blocks has ", mesh.cell_blocks.size(),
+                                                   " entries; expected one per cell (", mesh.ncells(), ")"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckCoords(const Mesh& mesh) {
+  static constexpr const char* kAxis[] = {"x", "y", "z"};
+  for (Id v = 0; v < mesh.nverts(); ++v) {
+    for (int d = 0; d < 3; ++d) {
+      const double x = mesh.coords[3 * static_cast<int64_t>(v) + d];
+      if (!std::isfinite(x)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("node ", v, " has a non-finite coordinate: ", kAxis[d], " = ", x));
+      }
+    }
+  }
+  if (mesh.cell_type == CellType::kQuad4) {
+    const double z0 = mesh.coords[2];
+    for (Id v = 1; v < mesh.nverts(); ++v) {
+      const double z = mesh.coords[3 * static_cast<int64_t>(v) + 2];
+      if (z != z0) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "node %d has z = %g but node 0 has z = %g: a QUAD4 mesh must lie in one plane z = const", v, z, z0));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckCellVerts(const Mesh& mesh, ValidationReport* report) {
+  const int k = mesh.verts_per_cell();
+  const Id nverts = mesh.nverts();
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const Id* cell = mesh.cell(c);
+    for (int i = 0; i < k; ++i) {
+      if (cell[i] < 0 || cell[i] >= nverts) {
+        return absl::InvalidArgumentError(absl::StrCat("cell ", c, " corner ", i, " references node ", cell[i],
+                                                       " but the mesh has ", nverts, " nodes (0..", nverts - 1, ")"));
+      }
+    }
+    for (int i = 0; i < k; ++i) {
+      for (int j = i + 1; j < k; ++j) {
+        if (cell[i] == cell[j]) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("cell ", c, " uses node ", cell[i], " twice (corners ", i, " and ", j, ")"));
+        }
+      }
+    }
+  }
+  std::vector<uint8_t> vert_is_used(nverts, 0);
+  for (Id v : mesh.cell2verts) vert_is_used[v] = 1;
+  Id first_unused = kNone;
+  for (Id v = 0; v < nverts; ++v) {
+    if (vert_is_used[v]) continue;
+    if (first_unused == kNone) first_unused = v;
+    ++report->unused_verts;
+  }
+  if (report->unused_verts > 0) {
+    report->warnings.push_back(
+        absl::StrCat(report->unused_verts, " node(s) are used by no cell (first: node ", first_unused, ")"));
+  }
+  return absl::OkStatus();
+}
+
+// Non-positive corner Jacobians. Sets *all_inverted when every corner of every cell is negative.
+absl::Status CheckJacobians(const Mesh& mesh, bool* all_inverted) {
+  double corners[8];
+  const int k = mesh.verts_per_cell();
+  *all_inverted = true;
+  Id bad_cell = kNone;
+  int bad_corner = 0;
+  double bad_value = 0;
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    CornerScaledJacobians(mesh, c, corners);
+    const int lc = static_cast<int>(std::min_element(corners, corners + k) - corners);
+    if (*std::max_element(corners, corners + k) >= 0) *all_inverted = false;
+    if (corners[lc] <= 0 && bad_cell == kNone) {
+      bad_cell = c;
+      bad_corner = lc;
+      bad_value = corners[lc];
+    }
+    if (bad_cell != kNone && !*all_inverted) break;
+  }
+  if (bad_cell == kNone) {
+    *all_inverted = false;
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(absl::StrFormat(
+      "cell %d is %s: scaled Jacobian %.6g at corner %d (node %d); every corner must be positive", bad_cell,
+      bad_value < 0 ? "inverted" : "degenerate", bad_value, bad_corner, mesh.cell(bad_cell)[bad_corner]));
+}
+
+absl::Status Check(const Mesh& mesh, ValidationReport* report, bool* all_inverted) {
+  RETURN_IF_ERROR(CheckArrays(mesh));
+  RETURN_IF_ERROR(CheckCoords(mesh));
+  RETURN_IF_ERROR(CheckCellVerts(mesh, report));
+  RETURN_IF_ERROR(BuildFacetAdjacency(mesh).status());
+  return CheckJacobians(mesh, all_inverted);
+}
+
+}  // namespace
+
+absl::Status Validate(Mesh* mesh, ValidationReport* report) {
+  ValidationReport local;
+  if (report == nullptr) report = &local;
+  bool all_inverted = false;
+  absl::Status status = Check(*mesh, report, &all_inverted);
+  if (status.ok() || !all_inverted) return status;
+  FlipAllCells(mesh);
+  RETURN_IF_ERROR(CheckJacobians(*mesh, &all_inverted));
+  report->reoriented = true;
+  report->warnings.push_back(absl::StrCat("all ", mesh->ncells(), " cells were numbered ",
+                                          mesh->cell_type == CellType::kHex8 ? "left-handed" : "clockwise",
+                                          "; they have been renumbered to the standard orientation"));
+  return absl::OkStatus();
+}
+
+absl::Status CheckValid(const Mesh& mesh, ValidationReport* report) {
+  ValidationReport local;
+  bool all_inverted = false;
+  return Check(mesh, report ? report : &local, &all_inverted);
+}
+
+}  // namespace meshadapt::core

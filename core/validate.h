@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: Apache-2.0
+// Mesh validation: every check a mesh must pass before any algorithm touches it.
+#ifndef MESHADAPT_CORE_VALIDATE_H_
+#define MESHADAPT_CORE_VALIDATE_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "core/ids.h"
+#include "core/mesh.h"
+
+namespace meshadapt::core {
+
+struct ValidationReport {
+  std::vector<std::string> warnings;
+  Id unused_verts = 0;      // vertices used by no cell (a warning, not an error)
+  bool reoriented = false;  // every cell was numbered with the opposite orientation and has been flipped
+};
+
+// Checks, in this order, and returns INVALID_ARGUMENT naming the first offending entity:
+//   an empty mesh; array lengths (coords a multiple of 3, cell2verts of VertsPerCell, one block per cell);
+//   sizes beyond int32 ids; NaN / Inf coordinates; QUAD4 vertices off one z plane; vertex ids out of range;
+//   a vertex repeated in a cell; a facet shared by more than two cells; neighbours with inconsistent
+//   orientation; inverted or degenerate cells (a corner with non-positive scaled Jacobian).
+// A mesh whose cells are all inverted (clockwise quads, left-handed hexes) is flipped in place and reported
+// as a warning with report->reoriented set. Unused vertices are a warning. `report` may be null.
+absl::Status Validate(Mesh* mesh, ValidationReport* report = nullptr);
+
+// The same checks on a mesh that must already be right: a fully inverted mesh is an error here.
+absl::Status CheckValid(const Mesh& mesh, ValidationReport* report = nullptr);
+
+}  // namespace meshadapt::core
+
+#endif  // MESHADAPT_CORE_VALIDATE_H_

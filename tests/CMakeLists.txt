@@ -1,0 +1,53 @@
+# Tests (GoogleTest via ctest) and benchmarks (target `bench`).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(meshadapt_testing STATIC
+  testing/mesh_builders.cc
+)
+target_include_directories(meshadapt_testing PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(meshadapt_testing PRIVATE ${MESHADAPT_WARNINGS})
+target_link_libraries(meshadapt_testing PUBLIC meshadapt_core GTest::gmock)
+
+if(MESHADAPT_BUILD_TESTS)
+  add_executable(core_tests
+    core/adjacency_test.cc
+    core/csr_test.cc
+    core/property_test.cc
+    core/quality_test.cc
+    core/reference_cell_test.cc
+    core/validate_test.cc
+  )
+  target_compile_options(core_tests PRIVATE ${MESHADAPT_WARNINGS})
+  target_link_libraries(core_tests PRIVATE meshadapt_testing GTest::gmock_main)
+  gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(io_tests
+    io/gmsh_test.cc
+    io/io_util_test.cc
+    io/mesh_file_test.cc
+    io/vtk_legacy_test.cc
+    io/vtu_test.cc
+  )
+  target_compile_options(io_tests PRIVATE ${MESHADAPT_WARNINGS})
+  target_compile_definitions(io_tests PRIVATE MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_link_libraries(io_tests PRIVATE meshadapt_io meshadapt_testing GTest::gmock_main)
+  gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(cli_tests cli/cli_test.cc)
+  target_compile_options(cli_tests PRIVATE ${MESHADAPT_WARNINGS})
+  target_compile_definitions(cli_tests PRIVATE
+    MESHADAPT_CLI="$<TARGET_FILE:meshadapt>"
+    MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_link_libraries(cli_tests PRIVATE meshadapt_io meshadapt_testing GTest::gmock_main)
+  add_dependencies(cli_tests meshadapt)
+  gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(MESHADAPT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(bench bench/foundation_bench.cc)
+  set_target_properties(bench PROPERTIES OUTPUT_NAME meshadapt_bench)
+  target_compile_options(bench PRIVATE ${MESHADAPT_WARNINGS})
+  target_link_libraries(bench PRIVATE meshadapt_io meshadapt_testing benchmark::benchmark)
+endif()

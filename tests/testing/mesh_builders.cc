@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tests/testing/mesh_builders.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "core/adjacency.h"
+
+namespace meshadapt::testing {
+
+using core::Id;
+using core::Mesh;
+
+Mesh QuadGrid(int nx, int ny, double h) {
+  Mesh m;
+  m.cell_type = core::CellType::kQuad4;
+  for (int j = 0; j <= ny; ++j) {
+    for (int i = 0; i <= nx; ++i) m.coords.insert(m.coords.end(), {i * h, j * h, 0.0});
+  }
+  auto v = [nx](int i, int j) { return static_cast<Id>(i + (nx + 1) * j); };
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i)
+      m.cell2verts.insert(m.cell2verts.end(), {v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
+  }
+  m.cell_blocks.assign(static_cast<size_t>(nx) * ny, 1);
+  return m;
+}
+
+Mesh HexGrid(int nx, int ny, int nz, double h) {
+  Mesh m = HexFromVoxels(nx, ny, nz, std::vector<uint8_t>(static_cast<size_t>(nx) * ny * nz, 1));
+  for (double& x : m.coords) x *= h;
+  return m;
+}
+
+Mesh HexFromVoxels(int nx, int ny, int nz, const std::vector<uint8_t>& mask) {
+  Mesh m;
+  m.cell_type = core::CellType::kHex8;
+  const int64_t nv = static_cast<int64_t>(nx + 1) * (ny + 1) * (nz + 1);
+  auto v = [nx, ny](int i, int j, int k) { return static_cast<Id>(i + (nx + 1) * (j + (ny + 1) * k)); };
+  std::vector<Id> grid2vert(nv, core::kNone);
+  std::vector<Id> raw;
+  for (int k = 0; k < nz; ++k) {
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        if (!mask[i + static_cast<size_t>(nx) * (j + static_cast<size_t>(ny) * k)]) continue;
+        raw.insert(raw.end(), {v(i, j, k), v(i + 1, j, k), v(i + 1, j + 1, k), v(i, j + 1, k), v(i, j, k + 1),
+                               v(i + 1, j, k + 1), v(i + 1, j + 1, k + 1), v(i, j + 1, k + 1)});
+      }
+    }
+  }
+  for (Id g : raw) grid2vert[g] = 0;
+  Id next = 0;
+  for (int k = 0; k <= nz; ++k) {
+    for (int j = 0; j <= ny; ++j) {
+      for (int i = 0; i <= nx; ++i) {
+        Id& slot = grid2vert[v(i, j, k)];
+        if (slot == core::kNone) continue;
+        slot = next++;
+        m.coords.insert(m.coords.end(), {double(i), double(j), double(k)});
+      }
+    }
+  }
+  m.cell2verts.reserve(raw.size());
+  for (Id g : raw) m.cell2verts.push_back(grid2vert[g]);
+  m.cell_blocks.assign(m.cell2verts.size() / 8, 1);
+  return m;
+}
+
+Mesh Perturb(const Mesh& mesh, double amplitude, uint64_t seed) {
+  Mesh out = mesh;
+  std::vector<Id> facet2opp = core::BuildFacetAdjacency(mesh).value();
+  std::vector<uint8_t> on_boundary(mesh.nverts(), 0);
+  const int nfv = core::VertsPerFacet(mesh.cell_type);
+  Id fv[4];
+  for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+    if (facet2opp[f] != core::kNone) continue;
+    core::FacetVerts(mesh, f, fv);
+    for (int i = 0; i < nfv; ++i) on_boundary[fv[i]] = 1;
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-amplitude, amplitude);
+  const int dims = core::Dim(mesh.cell_type);
+  for (Id v = 0; v < mesh.nverts(); ++v) {
+    for (int k = 0; k < dims; ++k) {
+      const double delta = d(rng);  // drawn for every vertex so results do not depend on the boundary
+      if (!on_boundary[v]) out.coords[3 * v + k] += delta;
+    }
+  }
+  return out;
+}
+
+Mesh Permute(const Mesh& mesh, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<Id> old2new_vert(mesh.nverts());
+  std::iota(old2new_vert.begin(), old2new_vert.end(), 0);
+  std::shuffle(old2new_vert.begin(), old2new_vert.end(), rng);
+  std::vector<Id> new2old_cell(mesh.ncells());
+  std::iota(new2old_cell.begin(), new2old_cell.end(), 0);
+  std::shuffle(new2old_cell.begin(), new2old_cell.end(), rng);
+
+  Mesh out;
+  out.cell_type = mesh.cell_type;
+  out.coords.resize(mesh.coords.size());
+  for (Id v = 0; v < mesh.nverts(); ++v) {
+    for (int k = 0; k < 3; ++k) out.coords[3 * old2new_vert[v] + k] = mesh.coords[3 * v + k];
+  }
+  const int nk = mesh.verts_per_cell();
+  for (Id c : new2old_cell) {
+    const Id* cell = mesh.cell(c);
+    std::array<Id, 8> local{};
+    for (int i = 0; i < nk; ++i) local[i] = cell[i];
+    const int turn = static_cast<int>(rng() % 4);
+    if (nk == 4) {
+      std::rotate(local.begin(), local.begin() + turn, local.begin() + 4);
+    } else {
+      std::rotate(local.begin(), local.begin() + turn, local.begin() + 4);
+      std::rotate(local.begin() + 4, local.begin() + 4 + turn, local.begin() + 8);
+      if (rng() % 2) local = {local[4], local[7], local[6], local[5], local[0], local[3], local[2], local[1]};
+    }
+    for (int i = 0; i < nk; ++i) out.cell2verts.push_back(old2new_vert[local[i]]);
+    out.cell_blocks.push_back(mesh.cell_blocks[c]);
+  }
+  return out;
+}
+
+void SplitBlocks(Mesh* mesh, double split, int32_t a, int32_t b) {
+  const int nk = mesh->verts_per_cell();
+  for (Id c = 0; c < mesh->ncells(); ++c) {
+    double x = 0;
+    for (int i = 0; i < nk; ++i) x += mesh->coords[3 * mesh->cell(c)[i]];
+    mesh->cell_blocks[c] = x / nk < split ? a : b;
+  }
+}
+
+double Measure(const Mesh& mesh) {
+  auto p = [&mesh](Id v) { return &mesh.coords[3 * static_cast<int64_t>(v)]; };
+  double total = 0;
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const Id* cell = mesh.cell(c);
+    if (mesh.cell_type == core::CellType::kQuad4) {
+      double a = 0;
+      for (int i = 0; i < 4; ++i) {
+        const double* u = p(cell[i]);
+        const double* w = p(cell[(i + 1) % 4]);
+        a += u[0] * w[1] - u[1] * w[0];
+      }
+      total += 0.5 * a;
+      continue;
+    }
+    // Six tets around the 0-6 diagonal.
+    static constexpr int kTets[6][4] = {{0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6},
+                                        {0, 7, 4, 6}, {0, 4, 5, 6}, {0, 5, 1, 6}};
+    for (const auto& t : kTets) {
+      const double* a = p(cell[t[0]]);
+      double e[3][3];
+      for (int r = 0; r < 3; ++r) {
+        for (int k = 0; k < 3; ++k) e[r][k] = p(cell[t[r + 1]])[k] - a[k];
+      }
+      const double det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                         e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                         e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+      total += det / 6.0;
+    }
+  }
+  return total;
+}
+
+}  // namespace meshadapt::testing

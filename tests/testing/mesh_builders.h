@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: Apache-2.0
+// Test meshes built in code: structured grids, perturbations, renumberings, voxel shapes.
+#ifndef MESHADAPT_TESTS_TESTING_MESH_BUILDERS_H_
+#define MESHADAPT_TESTS_TESTING_MESH_BUILDERS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace meshadapt::testing {
+
+// nx * ny unit-spaced quads on [0, nx] x [0, ny] (scaled by h), counter-clockwise, all block 1.
+// Vertex (i, j) is i + (nx + 1) * j; cell (i, j) is i + nx * j.
+core::Mesh QuadGrid(int nx, int ny, double h = 1.0);
+
+// nx * ny * nz unit hexes on [0, nx] x [0, ny] x [0, nz] (scaled by h), right-handed, all block 1.
+// Vertex (i, j, k) is i + (nx + 1) * (j + (ny + 1) * k); cell (i, j, k) is i + nx * (j + ny * k).
+core::Mesh HexGrid(int nx, int ny, int nz, double h = 1.0);
+
+// Hexes at the voxels whose mask entry is 1 (mask index i + nx * (j + ny * k)), sharing vertices; unused
+// grid vertices are dropped. Gives holes and non-convex shapes.
+core::Mesh HexFromVoxels(int nx, int ny, int nz, const std::vector<uint8_t>& mask);
+
+// Moves every interior vertex by a uniform random offset of at most `amplitude` (in grid units; keep it
+// below 0.25 so cells stay valid) in each in-plane / in-space direction. Boundary vertices stay.
+core::Mesh Perturb(const core::Mesh& mesh, double amplitude, uint64_t seed);
+
+// Random renumbering of vertices and cells (and a random rotation of each cell's vertex list that keeps its
+// orientation), with the same geometry.
+core::Mesh Permute(const core::Mesh& mesh, uint64_t seed);
+
+// Sets cell_blocks: cells whose centroid has x < split get block a, others block b.
+void SplitBlocks(core::Mesh* mesh, double split, int32_t a, int32_t b);
+
+// Total area (QUAD4) or volume (HEX8), by splitting each cell (hexes into 6 tets along the 0-6 diagonal;
+// exact for trilinear hexes with planar faces).
+double Measure(const core::Mesh& mesh);
+
+}  // namespace meshadapt::testing
+
+#endif  // MESHADAPT_TESTS_TESTING_MESH_BUILDERS_H_
