@@ -92,10 +92,11 @@ absl::StatusOr<std::vector<Id>> MatchFacets(const Mesh& mesh) {
       Id a[kFV], b[kFV];
       CellFacetVerts<Cell>(c2v + static_cast<int64_t>(f / kF) * kK, f % kF, a);
       CellFacetVerts<Cell>(c2v + static_cast<int64_t>(g / kF) * kK, g % kF, b);
-      // Opposite orientation: b traverses a backwards, so b's predecessor of a[0] is a[1].
+      // Opposite orientation: b traverses a backwards, so in b the vertex before a[0] is a[1]. For an edge
+      // "before" and "after" coincide, so a[0] must also come second in b.
       int at = 0;
       while (b[at] != a[0]) ++at;
-      if (b[(at + kFV - 1) % kFV] != a[1]) {
+      if (b[(at + kFV - 1) % kFV] != a[1] || (kFV == 2 && at != 1)) {
         return absl::InvalidArgumentError(
             absl::StrCat("inconsistent orientation: cells ", f / kF, " and ", g / kF, " list their shared facet ",
                          FacetText(a, kFV), " in the same order; neighbours must traverse it in opposite directions"));

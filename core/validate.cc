@@ -24,15 +24,8 @@ absl::Status CheckArrays(const Mesh& mesh) {
     return absl::InvalidArgumentError(absl::StrCat("cell2verts has ", mesh.cell2verts.size(), " ids; expected ", k,
                                                    " per ", CellTypeName(mesh.cell_type), " cell"));
   }
-  if (mesh.coords.size() / 3 > static_cast<size_t>(kMaxId)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("mesh has ", mesh.coords.size() / 3, " nodes; at most ", kMaxId, " fit in int32 ids"));
-  }
-  if (mesh.cell2verts.size() / k * FacetsPerCell(mesh.cell_type) > static_cast<size_t>(kMaxId) ||
-      mesh.cell2verts.size() / k * EdgesPerCell(mesh.cell_type) > static_cast<size_t>(kMaxId)) {
-    return absl::InvalidArgumentError(absl::StrCat("mesh has ", mesh.cell2verts.size() / k,
-                                                   " cells; their facets and edges do not fit in int32 ids"));
-  }
+  RETURN_IF_ERROR(CheckCounts(mesh.cell_type, static_cast<int64_t>(mesh.coords.size() / 3),
+                              static_cast<int64_t>(mesh.cell2verts.size() / k)));
   if (mesh.ncells() == 0) return absl::InvalidArgumentError("mesh is empty: it has no cells");
   if (mesh.nverts() == 0) return absl::InvalidArgumentError("mesh has cells but no nodes");
   if (mesh.cell_blocks.size() != static_cast<size_t>(mesh.ncells())) {
@@ -138,6 +131,20 @@ absl::Status Check(const Mesh& mesh, ValidationReport* report, bool* all_inverte
 }
 
 }  // namespace
+
+absl::Status CheckCounts(CellType type, int64_t nverts, int64_t ncells) {
+  if (nverts < 0 || nverts > kMaxId) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("mesh has ", nverts, " nodes; at most ", kMaxId, " fit in int32 ids"));
+  }
+  const int64_t per_cell = std::max({VertsPerCell(type), FacetsPerCell(type), EdgesPerCell(type)});
+  if (ncells < 0 || ncells > kMaxId / per_cell) {
+    return absl::InvalidArgumentError(absl::StrCat("mesh has ", ncells, " ", CellTypeName(type), " cells; at most ",
+                                                   kMaxId / per_cell,
+                                                   " fit (their corners, facets and edges need int32 ids)"));
+  }
+  return absl::OkStatus();
+}
 
 absl::Status Validate(Mesh* mesh, ValidationReport* report) {
   ValidationReport local;

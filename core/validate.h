@@ -18,6 +18,10 @@ struct ValidationReport {
   bool reoriented = false;  // every cell was numbered with the opposite orientation and has been flipped
 };
 
+// Whether a mesh of this many nodes and cells fits 32-bit ids (cells * facets and cells * edges too).
+// For readers and the wire, to refuse before allocating. INVALID_ARGUMENT naming the count otherwise.
+absl::Status CheckCounts(CellType type, int64_t nverts, int64_t ncells);
+
 // Checks, in this order, and returns INVALID_ARGUMENT naming the first offending entity:
 //   an empty mesh; array lengths (coords a multiple of 3, cell2verts of VertsPerCell, one block per cell);
 //   sizes beyond int32 ids; NaN / Inf coordinates; QUAD4 vertices off one z plane; vertex ids out of range;

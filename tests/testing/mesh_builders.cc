@@ -8,6 +8,7 @@
 #include <random>
 
 #include "core/adjacency.h"
+#include "core/reference_cell.h"
 
 namespace meshadapt::testing {
 
@@ -150,19 +151,31 @@ double Measure(const Mesh& mesh) {
       total += 0.5 * a;
       continue;
     }
-    // Six tets around the 0-6 diagonal.
-    static constexpr int kTets[6][4] = {{0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6},
-                                        {0, 7, 4, 6}, {0, 4, 5, 6}, {0, 5, 1, 6}};
-    for (const auto& t : kTets) {
-      const double* a = p(cell[t[0]]);
-      double e[3][3];
-      for (int r = 0; r < 3; ++r) {
-        for (int k = 0; k < 3; ++k) e[r][k] = p(cell[t[r + 1]])[k] - a[k];
+    // Divergence theorem over faces split into 4 triangles at their centroid: neighbours split a shared
+    // face identically, so the sum is exact for any (even warped) conforming hex mesh with a flat boundary.
+    double o[3] = {0, 0, 0};
+    for (int i = 0; i < 8; ++i) {
+      for (int k = 0; k < 3; ++k) o[k] += p(cell[i])[k] / 8;
+    }
+    for (const auto& f : core::Hex8::kFacet2Verts) {
+      double fc[3] = {0, 0, 0};
+      for (int i = 0; i < 4; ++i) {
+        for (int k = 0; k < 3; ++k) fc[k] += p(cell[f[i]])[k] / 4;
       }
-      const double det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
-                         e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
-                         e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
-      total += det / 6.0;
+      for (int i = 0; i < 4; ++i) {
+        const double* a = p(cell[f[i]]);
+        const double* b = p(cell[f[(i + 1) % 4]]);
+        double e[3][3];
+        for (int k = 0; k < 3; ++k) {
+          e[0][k] = a[k] - o[k];
+          e[1][k] = b[k] - o[k];
+          e[2][k] = fc[k] - o[k];
+        }
+        const double det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                           e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                           e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+        total += det / 6.0;
+      }
     }
   }
   return total;

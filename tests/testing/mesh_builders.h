@@ -34,8 +34,8 @@ core::Mesh Permute(const core::Mesh& mesh, uint64_t seed);
 // Sets cell_blocks: cells whose centroid has x < split get block a, others block b.
 void SplitBlocks(core::Mesh* mesh, double split, int32_t a, int32_t b);
 
-// Total area (QUAD4) or volume (HEX8), by splitting each cell (hexes into 6 tets along the 0-6 diagonal;
-// exact for trilinear hexes with planar faces).
+// Total area (QUAD4) or volume (HEX8; faces split into four triangles at their centroids, so the total is
+// exact whenever the boundary faces are planar).
 double Measure(const core::Mesh& mesh);
 
 }  // namespace meshadapt::testing

@@ -28,15 +28,15 @@ MATCHER_P2(StatusIs, code, substring,
 
 }  // namespace meshadapt::testing
 
-#define EXPECT_OK(expr)                                                 \
-  do {                                                                  \
-    const auto& meshadapt_s_ = ::meshadapt::testing::GetStatus((expr)); \
-    EXPECT_TRUE(meshadapt_s_.ok()) << meshadapt_s_;                     \
+#define EXPECT_OK(expr)                                                          \
+  do {                                                                           \
+    const ::absl::Status meshadapt_s_ = ::meshadapt::testing::GetStatus((expr)); \
+    EXPECT_TRUE(meshadapt_s_.ok()) << meshadapt_s_;                              \
   } while (0)
-#define ASSERT_OK(expr)                                                 \
-  do {                                                                  \
-    const auto& meshadapt_s_ = ::meshadapt::testing::GetStatus((expr)); \
-    ASSERT_TRUE(meshadapt_s_.ok()) << meshadapt_s_;                     \
+#define ASSERT_OK(expr)                                                          \
+  do {                                                                           \
+    const ::absl::Status meshadapt_s_ = ::meshadapt::testing::GetStatus((expr)); \
+    ASSERT_TRUE(meshadapt_s_.ok()) << meshadapt_s_;                              \
   } while (0)
 
 #define MESHADAPT_TEST_CONCAT_INNER(a, b) a##b
