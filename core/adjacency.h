@@ -21,8 +21,9 @@ namespace meshadapt::core {
 // Errors (INVALID_ARGUMENT, naming the facet's nodes and the cells): a facet shared by more than two cells
 // (non-manifold), or two neighbours that list their shared facet in the same cyclic order (inconsistent
 // orientation).
-// Facets are bucketed by their smallest vertex with a counting sort and matched inside each bucket: about
-// 3x faster than a std::sort of all facet keys, and the only scratch memory is one id per facet.
+// Facets are bucketed by their smallest vertex with a counting sort and matched inside each bucket, several
+// times faster than a std::sort of all facet keys (tests/bench). Two quad faces match when they have the
+// same four vertices in the same cyclic arrangement (either direction).
 absl::StatusOr<std::vector<Id>> BuildFacetAdjacency(const Mesh& mesh);
 
 // The unique edges of a mesh.

@@ -5,6 +5,7 @@ add_library(meshadapt_io
   gmsh_writer.cc
   io_util.cc
   mesh_file.cc
+  vtk_common.cc
   vtk_legacy.cc
   vtu.cc
 )
