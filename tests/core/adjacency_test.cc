@@ -96,11 +96,7 @@ TEST(AdjacencyTest, NonManifoldEdgeNamesTheCells) {
 }
 
 TEST(AdjacencyTest, NonManifoldFaceInHexes) {
-  Mesh mesh = HexGrid(2, 1, 1);
-  // A third hex glued on c0's right face (1 4 10 7), on top of c1.
-  const std::vector<Id> extra = {1, 2, 5, 4, 7, 8, 11, 10};
-  mesh.cell2verts.insert(mesh.cell2verts.end(), extra.begin(), extra.end());
-  mesh.cell_blocks.push_back(1);
+  Mesh mesh = testing::ThreeHexesOnOneFace();
   EXPECT_THAT(BuildFacetAdjacency(mesh), StatusIs(absl::StatusCode::kInvalidArgument, "shared by 3 cells"));
 }
 

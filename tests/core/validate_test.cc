@@ -93,11 +93,9 @@ TEST(ValidateTest, RepeatedNodeInCell) {
 }
 
 TEST(ValidateTest, NonManifold) {
-  Mesh mesh = HexGrid(2, 1, 1);
-  std::vector<Id> copy(mesh.cell(1), mesh.cell(1) + 8);
-  mesh.cell2verts.insert(mesh.cell2verts.end(), copy.begin(), copy.end());
-  mesh.cell_blocks.push_back(1);
-  EXPECT_THAT(Validate(&mesh), StatusIs(kInvalid, "non-manifold"));
+  Mesh mesh = testing::ThreeHexesOnOneFace();
+  EXPECT_THAT(Validate(&mesh),
+              StatusIs(kInvalid, "non-manifold: facet (nodes 1 4 10 7) is shared by 3 cells (0, 1, 2)"));
 }
 
 TEST(ValidateTest, InconsistentOrientation) {

@@ -127,6 +127,16 @@ Mesh Permute(const Mesh& mesh, uint64_t seed) {
   return out;
 }
 
+Mesh ThreeHexesOnOneFace() {
+  Mesh mesh = HexGrid(2, 1, 1);
+  for (Id v : {2, 5, 8, 11}) {
+    mesh.coords.insert(mesh.coords.end(), {mesh.coords[3 * v], mesh.coords[3 * v + 1], mesh.coords[3 * v + 2] + 0.5});
+  }
+  mesh.cell2verts.insert(mesh.cell2verts.end(), {1, 12, 13, 4, 7, 14, 15, 10});
+  mesh.cell_blocks.push_back(1);
+  return mesh;
+}
+
 void SplitBlocks(Mesh* mesh, double split, int32_t a, int32_t b) {
   const int nk = mesh->verts_per_cell();
   for (Id c = 0; c < mesh->ncells(); ++c) {

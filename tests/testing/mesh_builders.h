@@ -31,6 +31,10 @@ core::Mesh Perturb(const core::Mesh& mesh, double amplitude, uint64_t seed);
 // orientation), with the same geometry.
 core::Mesh Permute(const core::Mesh& mesh, uint64_t seed);
 
+// HexGrid(2, 1, 1) plus a third hex on the face shared by the first two (nodes 1 4 10 7), built on four
+// new nodes: a non-manifold face.
+core::Mesh ThreeHexesOnOneFace();
+
 // Sets cell_blocks: cells whose centroid has x < split get block a, others block b.
 void SplitBlocks(core::Mesh* mesh, double split, int32_t a, int32_t b);
 
