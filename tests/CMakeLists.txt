@@ -38,8 +38,8 @@ if(MESHADAPT_BUILD_TESTS)
   target_compile_options(cli_tests PRIVATE ${MESHADAPT_WARNINGS})
   target_compile_definitions(cli_tests PRIVATE
     MESHADAPT_CLI="$<TARGET_FILE:meshadapt>"
-    MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  target_link_libraries(cli_tests PRIVATE meshadapt_io meshadapt_testing GTest::gmock_main)
+    MESHADAPT_EXAMPLES="${PROJECT_SOURCE_DIR}/deploy/examples")
+  target_link_libraries(cli_tests PRIVATE meshadapt_io meshadapt_testing nlohmann_json::nlohmann_json GTest::gmock_main)
   add_dependencies(cli_tests meshadapt)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 endif()

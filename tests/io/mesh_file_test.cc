@@ -1,1 +1,143 @@
+// SPDX-License-Identifier: Apache-2.0
+// Format dispatch, assembly of mesh vs lower-dimensional cells, and round trips of every format/encoding.
+#include "core/io/mesh_file.h"
+
+#include <filesystem>
+
+#include "core/io/assemble.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/testing/mesh_builders.h"
+#include "tests/testing/status_matchers.h"
+
+namespace meshadapt::io {
+namespace {
+
+using ::meshadapt::testing::StatusIs;
+constexpr auto kInvalid = absl::StatusCode::kInvalidArgument;
+
+TEST(MeshFileTest, FormatFromPath) {
+  EXPECT_EQ(FormatFromPath("a/b.msh").value(), FileFormat::kGmsh);
+  EXPECT_EQ(FormatFromPath("B.VTU").value(), FileFormat::kVtu);
+  EXPECT_EQ(FormatFromPath("x.vtk").value(), FileFormat::kVtkLegacy);
+  EXPECT_THAT(FormatFromPath("mesh.exo"), StatusIs(kInvalid, "unknown file extension '.exo'"));
+  EXPECT_THAT(FormatFromPath("noext"), StatusIs(kInvalid, "unknown file extension ''"));
+}
+
+TEST(MeshFileTest, SniffsContentAndRejectsOtherFiles) {
+  EXPECT_THAT(ParseMeshFile("", "e.msh"), StatusIs(kInvalid, "e.msh: the file is empty"));
+  EXPECT_THAT(ParseMeshFile("solid cube\nfacet normal 0 0 1\n", "c.stl"),
+              StatusIs(kInvalid, "c.stl: byte offset 0: not a mesh file meshadapt reads"));
+  EXPECT_THAT(ReadMeshFile("/nonexistent/dir/m.msh"), StatusIs(absl::StatusCode::kNotFound, "cannot open"));
+}
+
+TEST(AssembleTest, HighestDimensionIsTheMeshTheRestGoesAside) {
+  FileCells cells;
+  // A quad, two boundary lines and a point, out of order.
+  cells.kinds = {ElementKind::kLine, ElementKind::kQuad, ElementKind::kVertex, ElementKind::kLine};
+  cells.verts = {0, 1, 0, 1, 2, 3, 2, 1, 2};
+  cells.tags = {10, 1, 30, 10};
+  cells.ids = {1, 2, 3, 4};
+  std::vector<double> coords = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  ASSERT_OK_AND_ASSIGN(MeshFile file, AssembleMeshFile("t", coords, cells));
+  EXPECT_EQ(file.mesh.cell_type, core::CellType::kQuad4);
+  EXPECT_EQ(file.mesh.cell2verts, std::vector<core::Id>({0, 1, 2, 3}));
+  EXPECT_EQ(file.mesh.cell_blocks, std::vector<int32_t>({1}));
+  EXPECT_EQ(file.lower.types,
+            std::vector<core::LowerCellType>(
+                {core::LowerCellType::kLine, core::LowerCellType::kVertex, core::LowerCellType::kLine}));
+  EXPECT_EQ(file.lower.offsets, std::vector<core::Id>({0, 2, 3, 5}));
+  EXPECT_EQ(file.lower.verts, std::vector<core::Id>({0, 1, 2, 1, 2}));
+  EXPECT_EQ(file.lower.tags, std::vector<int32_t>({10, 30, 10}));
+}
+
+TEST(AssembleTest, Errors) {
+  FileCells cells;
+  cells.kinds = {ElementKind::kQuad, ElementKind::kTriangle};
+  cells.verts = {0, 1, 2, 3, 0, 1, 2};
+  cells.tags = {1, 1};
+  cells.ids = {7, 8};
+  std::vector<double> coords(12, 0.0);
+  EXPECT_THAT(AssembleMeshFile("m.vtk", coords, cells),
+              StatusIs(kInvalid, "m.vtk: cell 8 is a triangle, but meshadapt handles all-quadrilateral meshes only"));
+  cells.kinds = {ElementKind::kHex};
+  cells.verts = {0, 1, 2, 3, 4, 5, 6, 7};
+  cells.tags = {1};
+  cells.ids = {9};
+  EXPECT_THAT(AssembleMeshFile("m.vtk", coords, cells),
+              StatusIs(kInvalid, "cell 9 references a node that does not exist"));
+  cells.kinds = {ElementKind::kLine};
+  cells.verts = {0, 1};
+  EXPECT_THAT(AssembleMeshFile("m.vtk", coords, cells), StatusIs(kInvalid, "only points and lines"));
+  EXPECT_THAT(AssembleMeshFile("m.vtk", coords, FileCells{}), StatusIs(kInvalid, "no cells"));
+  cells.kinds = {ElementKind::kHex, ElementKind::kTet};
+  cells.verts = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
+  cells.tags = {1, 1};
+  cells.ids = {1, 2};
+  EXPECT_THAT(AssembleMeshFile("m.vtk", std::vector<double>(24, 0.0), cells),
+              StatusIs(kInvalid, "cell 2 is a tetrahedron, but meshadapt handles all-hexahedral meshes only"));
+}
+
+MeshFile SampleFile(bool hex) {
+  MeshFile file;
+  file.mesh = hex ? testing::Permute(testing::Perturb(testing::HexGrid(3, 2, 2), 0.2, 3), 4)
+                  : testing::Permute(testing::Perturb(testing::QuadGrid(4, 3), 0.2, 5), 6);
+  testing::SplitBlocks(&file.mesh, 1.5, 2, 5);
+  if (hex) {
+    file.lower.Add(core::LowerCellType::kQuad, file.mesh.cell(0), 11);
+    file.lower.Add(core::LowerCellType::kTriangle, file.mesh.cell(1), 12);
+  }
+  file.lower.Add(core::LowerCellType::kLine, file.mesh.cell(2), 13);
+  file.lower.Add(core::LowerCellType::kVertex, file.mesh.cell(0) + 1, 0);
+  return file;
+}
+
+struct Encoded {
+  FileFormat format;
+  WriteOptions options;
+  const char* name;
+};
+
+TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
+  const std::vector<Encoded> encodings = {
+      {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "4.1"}, "msh41_ascii"},
+      {FileFormat::kGmsh, {.encoding = Encoding::kBinary, .gmsh_version = "4.1"}, "msh41_binary"},
+      {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "2.2"}, "msh22_ascii"},
+      {FileFormat::kGmsh, {.encoding = Encoding::kBinary, .gmsh_version = "2.2"}, "msh22_binary"},
+      {FileFormat::kVtkLegacy, {.encoding = Encoding::kAscii}, "vtk_ascii"},
+      {FileFormat::kVtkLegacy, {.encoding = Encoding::kBinary}, "vtk_binary"},
+      {FileFormat::kVtu, {.encoding = Encoding::kAscii}, "vtu_ascii"},
+      {FileFormat::kVtu, {.encoding = Encoding::kBase64}, "vtu_base64"},
+      {FileFormat::kVtu, {.encoding = Encoding::kBinary}, "vtu_appended"},
+      {FileFormat::kVtu, {.encoding = Encoding::kBase64, .vtu_compress = true}, "vtu_base64_zlib"},
+      {FileFormat::kVtu, {.encoding = Encoding::kBinary, .vtu_compress = true}, "vtu_appended_zlib"},
+  };
+  for (bool hex : {false, true}) {
+    const MeshFile file = SampleFile(hex);
+    for (const Encoded& e : encodings) {
+      SCOPED_TRACE(std::string(e.name) + (hex ? " hex" : " quad"));
+      ASSERT_OK_AND_ASSIGN(std::string bytes, FormatMeshFile(file, e.format, e.options));
+      ASSERT_OK_AND_ASSIGN(MeshFile back, ParseMeshFile(bytes, e.name));
+      EXPECT_EQ(back.mesh, file.mesh);
+      EXPECT_EQ(back.lower, file.lower);
+      // Deterministic: the same input gives the same bytes.
+      ASSERT_OK_AND_ASSIGN(std::string again, FormatMeshFile(back, e.format, e.options));
+      EXPECT_EQ(again, bytes);
+    }
+  }
+}
+
+TEST(MeshFileTest, WriteAndReadThroughTheFileSystem) {
+  const std::string path = (std::filesystem::temp_directory_path() / "meshadapt_mesh_file_test.vtu").string();
+  const MeshFile file = SampleFile(true);
+  ASSERT_OK(WriteMeshFile(path, file));
+  ASSERT_OK_AND_ASSIGN(MeshFile back, ReadMeshFile(path));
+  EXPECT_EQ(back.mesh, file.mesh);
+  std::filesystem::remove(path);
+  EXPECT_THAT(WriteMeshFile("/nonexistent/dir/x.msh", file), StatusIs(absl::StatusCode::kNotFound, "cannot open"));
+  EXPECT_THAT(FormatMeshFile(file, FileFormat::kGmsh, {.encoding = Encoding::kBase64}), StatusIs(kInvalid, "base64"));
+  EXPECT_THAT(FormatMeshFile(file, FileFormat::kGmsh, {.gmsh_version = "3.0"}), StatusIs(kInvalid, "3.0"));
+}
+
+}  // namespace
+}  // namespace meshadapt::io
