@@ -23,6 +23,8 @@ endif()
 
 find_package(absl REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(clients)

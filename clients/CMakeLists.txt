@@ -1,7 +1,4 @@
 # Command-line client `meshadapt` (runs the core in-process; the gRPC client joins it with the service).
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json REQUIRED)
-
 add_executable(meshadapt
   cli/commands.cc
   cli/meshadapt_main.cc

@@ -81,8 +81,17 @@ class Parser {
   absl::Status ReadElements41();
   absl::Status ReadElements41Binary();
   absl::Status UnknownType(size_t at, int64_t type, std::optional<int64_t> first_tag) const;
+  absl::Status CheckElementTotal(uint64_t total, size_t at) const {
+    if (total <= static_cast<uint64_t>(kMaxId)) return absl::OkStatus();
+    return ErrorAt(at, absl::StrCat("the file has ", total, " elements; meshadapt handles at most ", kMaxId));
+  }
   absl::Status Physical(int64_t value, size_t at, int32_t* out) const;
   int32_t EntityPhysical(int64_t dim, int64_t tag);
+  // Gmsh 4.8 itself writes a too-large total when it saves nodes of entities without a physical group, and
+  // the blocks are what the data follows, so a short total is only worth a warning.
+  void NodeCountWarning(uint64_t total, uint64_t seen) {
+    warnings_.push_back(absl::StrCat(name_, ": the $Nodes header says ", total, " nodes, but its blocks hold ", seen));
+  }
   absl::Status UndefinedNode(size_t at, int64_t element, int64_t node) const {
     return ErrorAt(at, absl::StrCat("element ", element, " references node tag ", node,
                                     ", which the $Nodes section does not define"));
@@ -102,6 +111,7 @@ class Parser {
   std::optional<NodeTagMap> nodes_;
   bool have_elements_ = false;
   FileCells cells_;
+  std::vector<std::string> warnings_;
 };
 
 absl::Status Parser::Rebase(absl::Status status, size_t pos) const {
@@ -168,8 +178,7 @@ absl::Status Parser::ReadMeshFormat() {
     if (one == 0x01000000) {
       swap_ = true;
     } else if (one != 1) {
-      return bin.ErrorAt(text_.pos(),
-                         absl::StrCat("expected the binary integer 1 (endianness check), found ", one));
+      return bin.ErrorAt(text_.pos(), absl::StrCat("expected the binary integer 1 (endianness check), found ", one));
     }
     text_.set_pos(bin.pos());
   }
@@ -375,10 +384,7 @@ absl::Status Parser::ReadNodes41() {
     }
     seen += n;
   }
-  if (seen != total) {
-    return ErrorAt(SkipSpace(),
-                   absl::StrCat("the $Nodes header says ", total, " nodes, but its blocks hold ", seen));
-  }
+  if (seen != total) NodeCountWarning(total, seen);
   RETURN_IF_ERROR(Expect("$EndNodes"));
   return FinishNodes(at);
 }
@@ -426,6 +432,7 @@ absl::Status Parser::ReadNodes41Binary() {
       return bin.Error(absl::StrCat("file ends inside a node block: ", n, " nodes of ", 8 + 8 * per_node,
                                     " bytes each, ", bin.remaining(), " bytes left"));
     }
+    if (n == 0) continue;  // (ReadArray into an empty vector's null data() would be a null memcpy)
     const size_t old = node_tags_.size();
     node_tags_.resize(old + n);
     RETURN_IF_ERROR(bin.ReadArray(node_tags_.data() + old, n, "node tags"));
@@ -439,9 +446,7 @@ absl::Status Parser::ReadNodes41Binary() {
     }
     seen += n;
   }
-  if (seen != total) {
-    return bin.Error(absl::StrCat("the $Nodes header says ", total, " nodes, but its blocks hold ", seen));
-  }
+  if (seen != total) NodeCountWarning(total, seen);
   text_.set_pos(bin.pos());
   RETURN_IF_ERROR(Expect("$EndNodes"));
   return FinishNodes(at);
@@ -471,6 +476,7 @@ absl::Status Parser::ReadElements22() {
   if (static_cast<uint64_t>(n) > Remaining() / kMinAsciiElement) {
     return ErrorAt(count_at, absl::StrCat("$Elements says ", n, " elements, more than the rest of the file can hold"));
   }
+  RETURN_IF_ERROR(CheckElementTotal(n, count_at));
   cells_.Reserve(n, 0);
   for (int64_t i = 0; i < n; ++i) {
     int64_t id = 0, type = 0, ntags = 0, value = 0;
@@ -506,9 +512,10 @@ absl::Status Parser::ReadElements22Binary() {
   RETURN_IF_ERROR(EndOfLine("the number of elements"));
   BinaryCursor bin = Binary();
   if (static_cast<uint64_t>(n) > bin.remaining() / 8) {  // at least a tag and one node each
-    return bin.Error(absl::StrCat("$Elements says ", n, " elements, more than the ", bin.remaining(),
-                                  " bytes left can hold"));
+    return bin.Error(
+        absl::StrCat("$Elements says ", n, " elements, more than the ", bin.remaining(), " bytes left can hold"));
   }
+  RETURN_IF_ERROR(CheckElementTotal(n, bin.pos()));
   cells_.Reserve(n, 0);
   std::vector<int32_t> buf;
   int64_t seen = 0;
@@ -526,8 +533,8 @@ absl::Status Parser::ReadElements22Binary() {
       return UnknownType(block_at, head[0], first);
     }
     if (head[1] <= 0 || head[1] > n - seen) {
-      return bin.ErrorAt(block_at, absl::StrCat("element block holds ", head[1], " elements; expected 1 to ",
-                                                n - seen, " (the $Elements count not yet read)"));
+      return bin.ErrorAt(block_at, absl::StrCat("element block holds ", head[1], " elements; expected 1 to ", n - seen,
+                                                " (the $Elements count not yet read)"));
     }
     if (head[2] < 0) return bin.ErrorAt(block_at, absl::StrCat("element block has ", head[2], " tags per element"));
     const int nv = ElementKindVerts(*kind);
@@ -537,7 +544,12 @@ absl::Status Parser::ReadElements22Binary() {
       return bin.Error(absl::StrCat("file ends inside an element block: ", count, " elements of ", per * 4,
                                     " bytes each, ", bin.remaining(), " bytes left"));
     }
+    const size_t first_cell = cells_.ids.size(), first_vert = cells_.verts.size();
     cells_.kinds.insert(cells_.kinds.end(), count, *kind);
+    cells_.ids.resize(first_cell + count);
+    cells_.tags.resize(first_cell + count);
+    cells_.verts.resize(first_vert + count * nv);
+    const size_t node0 = 1 + static_cast<size_t>(head[2]);  // offset of the nodes in an element record
     for (size_t start = 0; start < count; start += kChunk) {
       const size_t k = std::min(kChunk, count - start);
       const size_t chunk_at = bin.pos();
@@ -545,13 +557,14 @@ absl::Status Parser::ReadElements22Binary() {
       RETURN_IF_ERROR(bin.ReadArray(buf.data(), k * per, "element data"));
       for (size_t e = 0; e < k; ++e) {
         const int32_t* r = &buf[e * per];
-        cells_.ids.push_back(r[0]);
-        cells_.tags.push_back(head[2] > 0 ? r[1] : 0);
-        const int32_t* nodes = r + 1 + head[2];
+        const size_t c = first_cell + start + e;
+        cells_.ids[c] = r[0];
+        cells_.tags[c] = head[2] > 0 ? r[1] : 0;
+        Id* out = &cells_.verts[first_vert + (start + e) * nv];
         for (int j = 0; j < nv; ++j) {
-          const Id v = nodes_->Find(nodes[j]);
-          if (v == kNone) return UndefinedNode(chunk_at + 4 * (e * per + 1 + head[2] + j), r[0], nodes[j]);
-          cells_.verts.push_back(v);
+          const Id v = nodes_->Find(r[node0 + j]);
+          if (v == kNone) return UndefinedNode(chunk_at + 4 * (e * per + node0 + j), r[0], r[node0 + j]);
+          out[j] = v;
         }
       }
     }
@@ -573,6 +586,7 @@ absl::Status Parser::ReadElements41() {
     return ErrorAt(total_at,
                    absl::StrCat("$Elements says ", total, " elements, more than the rest of the file can hold"));
   }
+  RETURN_IF_ERROR(CheckElementTotal(total, total_at));
   cells_.Reserve(total, 0);
   int64_t seen = 0;
   for (int64_t b = 0; b < nblocks; ++b) {
@@ -592,8 +606,13 @@ absl::Status Parser::ReadElements41() {
       return ErrorAt(block_at, absl::StrCat("element block holds ", n, " elements, but the $Elements header says ",
                                             total, " in all and ", seen, " came before"));
     }
-    const int32_t physical = EntityPhysical(dim, entity);
     const int nv = ElementKindVerts(*kind);
+    if (static_cast<uint64_t>(n) > Remaining() / (2 * (1 + nv))) {  // 1 + nv tokens of 2 bytes or more each
+      return ErrorAt(block_at, absl::StrCat("element block says ", n,
+                                            " elements, more than the rest of the file can "
+                                            "hold"));
+    }
+    const int32_t physical = EntityPhysical(dim, entity);
     cells_.verts.reserve(cells_.verts.size() + static_cast<size_t>(n) * nv);
     for (int64_t i = 0; i < n; ++i) {
       int64_t id = 0, tag = 0;
@@ -611,8 +630,8 @@ absl::Status Parser::ReadElements41() {
     seen += n;
   }
   if (seen != total) {
-    return ErrorAt(SkipSpace(), absl::StrCat("the $Elements header says ", total, " elements, but its blocks hold ",
-                                             seen));
+    return ErrorAt(SkipSpace(),
+                   absl::StrCat("the $Elements header says ", total, " elements, but its blocks hold ", seen));
   }
   return Expect("$EndElements");
 }
@@ -626,13 +645,14 @@ absl::Status Parser::ReadElements41Binary() {
   const uint64_t nblocks = header[0], total = header[1];
   constexpr size_t kBlockHeader = 3 * 4 + 8;
   if (total > bin.remaining() / 16) {  // at least a tag and one node each
-    return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", total, " elements, more than the ",
-                                               bin.remaining(), " bytes left can hold"));
+    return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", total, " elements, more than the ", bin.remaining(),
+                                               " bytes left can hold"));
   }
   if (nblocks > bin.remaining() / kBlockHeader) {
-    return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", nblocks, " blocks, more than the ",
-                                               bin.remaining(), " bytes left can hold"));
+    return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", nblocks, " blocks, more than the ", bin.remaining(),
+                                               " bytes left can hold"));
   }
+  RETURN_IF_ERROR(CheckElementTotal(total, header_at));
   cells_.Reserve(total, 0);
   std::vector<uint64_t> buf;
   uint64_t seen = 0;
@@ -656,8 +676,8 @@ absl::Status Parser::ReadElements41Binary() {
     const size_t nv = ElementKindVerts(*kind);
     const size_t per = 1 + nv;  // element tag, then its node tags, all size_t
     if (n > bin.remaining() / (8 * per)) {
-      return bin.Error(absl::StrCat("file ends inside an element block: ", n, " elements of ", per * 8,
-                                    " bytes each, ", bin.remaining(), " bytes left"));
+      return bin.Error(absl::StrCat("file ends inside an element block: ", n, " elements of ", per * 8, " bytes each, ",
+                                    bin.remaining(), " bytes left"));
     }
     const int32_t physical = EntityPhysical(head[0], head[1]);
     const size_t first_cell = cells_.ids.size();
@@ -727,6 +747,7 @@ absl::StatusOr<MeshFile> Parser::Parse() {
   if (!nodes_) return absl::InvalidArgumentError(absl::StrCat(name_, ": the file has no $Nodes section"));
   if (!have_elements_) return absl::InvalidArgumentError(absl::StrCat(name_, ": the file has no $Elements section"));
   ASSIGN_OR_RETURN(MeshFile file, AssembleMeshFile(name_, std::move(coords_), std::move(cells_)));
+  file.warnings = std::move(warnings_);
   for (const auto& [dim, tag] : missing_entities_) {
     file.warnings.push_back(absl::StrCat(name_, ": elements of entity (dimension ", dim, ", tag ", tag,
                                          ") have no $Entities record; their block id is 0"));

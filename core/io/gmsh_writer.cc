@@ -67,8 +67,8 @@ struct Entity {
   int dim = 0;
   int32_t physical = 0;
   int32_t tag = 0;  // 1.. per dimension
-  std::array<double, 6> box = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                               std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+  std::array<double, 6> box = {std::numeric_limits<double>::infinity(),  std::numeric_limits<double>::infinity(),
+                               std::numeric_limits<double>::infinity(),  -std::numeric_limits<double>::infinity(),
                                -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
 };
 
@@ -97,8 +97,10 @@ absl::Status CheckInput(const MeshFile& file) {
     return absl::InvalidArgumentError("the mesh is too large for 32-bit ids");
   }
   for (Id v : m.cell2verts) {
-    if (v < 0 || v >= nverts) return absl::InvalidArgumentError(absl::StrCat("mesh cell vertex ", v, " is out of range"));
+    if (v < 0 || v >= nverts)
+      return absl::InvalidArgumentError(absl::StrCat("mesh cell vertex ", v, " is out of range"));
   }
+  if (low.types.empty() && low.verts.empty() && low.tags.empty() && low.offsets.size() <= 1) return absl::OkStatus();
   if (low.offsets.size() != low.types.size() + 1 || low.tags.size() != low.types.size() || low.offsets[0] != 0 ||
       static_cast<size_t>(low.offsets.back()) != low.verts.size()) {
     return absl::InvalidArgumentError("lower-dimensional cell arrays are inconsistent");
@@ -109,9 +111,9 @@ absl::Status CheckInput(const MeshFile& file) {
       return absl::InvalidArgumentError(absl::StrCat("lower-dimensional cell ", c, " is malformed"));
     }
     if (core::LowerCellDim(type) >= core::Dim(m.cell_type)) {
-      return absl::InvalidArgumentError(absl::StrCat("lower-dimensional cell ", c, " is a ",
-                                                     core::LowerCellTypeName(type), ", not of lower dimension than the ",
-                                                     core::CellTypeName(m.cell_type), " mesh"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("lower-dimensional cell ", c, " is a ", core::LowerCellTypeName(type),
+                       ", not of lower dimension than the ", core::CellTypeName(m.cell_type), " mesh"));
     }
   }
   for (Id v : low.verts) {
@@ -133,9 +135,7 @@ class Writer {
   void Plan();
   int EntityOf(int dim, int32_t physical);
   const Id* ElementVerts(Id e, int* nv) const;
-  int32_t ElementPhysical(Id e) const {
-    return e < ncells_ ? mesh_.cell_blocks[e] : file_.lower.tags[e - ncells_];
-  }
+  int32_t ElementPhysical(Id e) const { return e < ncells_ ? mesh_.cell_blocks[e] : file_.lower.tags[e - ncells_]; }
   void MeshFormat(absl::string_view version);
   void Entities41();
   void Nodes41();
@@ -152,6 +152,7 @@ class Writer {
   std::map<std::pair<int, int32_t>, int> entity_index_;
   std::array<int32_t, 4> per_dim_ = {0, 0, 0, 0};
   std::vector<Run> runs_;
+  int node_entity_ = -1;  // index into entities_
   Out out_;
 };
 
@@ -182,7 +183,7 @@ void Writer::Plan() {
   ncells_ = mesh_.ncells();
   nelems_ = ncells_ + file_.lower.ncells();
   const int top = core::Dim(mesh_.cell_type);
-  // Nodes go in the first entity of the top dimension, so one must exist even for a mesh without cells.
+  // Nodes go in an entity of the top dimension, so one must exist even for a mesh without cells.
   if (ncells_ == 0 && mesh_.nverts() > 0) EntityOf(top, 0);
   int last_dim = -1, last_entity = -1;
   int32_t last_physical = 0;
@@ -214,6 +215,16 @@ void Writer::Plan() {
   }
   for (Entity& e : entities_) {
     if (e.box[0] > e.box[3]) e.box.fill(0.0);  // an entity without vertices (no cells): any box will do
+  }
+  // Nodes go in a top-dimensional entity; one with a physical group, as gmsh miscounts nodes on others
+  // when it re-saves the file.
+  for (size_t i = 0; i < entities_.size(); ++i) {
+    if (entities_[i].dim != top) continue;
+    if (node_entity_ < 0) node_entity_ = static_cast<int>(i);
+    if (entities_[i].physical != 0) {
+      node_entity_ = static_cast<int>(i);
+      break;
+    }
   }
 }
 
@@ -269,7 +280,7 @@ void Writer::Nodes41() {
   const Id n = mesh_.nverts();
   out_.Str("$Nodes\n");
   const int dim = core::Dim(mesh_.cell_type);
-  const int32_t entity = 1;  // the first entity of the top dimension
+  const int32_t entity = n > 0 ? entities_[node_entity_].tag : 0;
   if (binary_) {
     const uint64_t head[4] = {n > 0 ? 1u : 0u, static_cast<uint64_t>(n), n > 0 ? 1u : 0u, static_cast<uint64_t>(n)};
     out_.RawArray(head, 4);

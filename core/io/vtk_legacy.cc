@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <utility>
@@ -112,18 +113,20 @@ class LegacyReader {
     double v = 0;
     auto [ptr, ec] = std::from_chars(version.data(), version.data() + version.size(), v);
     if (ec != std::errc() || ptr != version.data() + version.size() || v < 1.0 || v > 5.1 + 1e-9) {
-      return Err(
-          0, absl::StrCat("unsupported VTK legacy version '", version.substr(0, 20), "' (meshadapt reads 2.0 to 5.1)"));
+      return Err(0, absl::StrCat("unsupported VTK legacy version '", version.substr(0, 20),
+                                 "' (meshadapt reads versions 1.0 to 5.1)"));
     }
     if (cur_.pos() >= bytes_.size()) return Err(cur_.pos(), "file ends before the title line");
     cur_.RestOfLine();  // title
-    if (cur_.pos() >= bytes_.size()) return Err(cur_.pos(), "file ends where ASCII or BINARY was expected");
+    // VTK reads the format as a token, so blank lines may come before it.
+    if (cur_.AtEnd()) return Err(cur_.pos(), "file ends where ASCII or BINARY was expected");
     const size_t format_pos = cur_.pos();
     const absl::string_view format = absl::StripAsciiWhitespace(cur_.RestOfLine());
     if (absl::EqualsIgnoreCase(format, "BINARY")) {
       binary_ = true;
     } else if (!absl::EqualsIgnoreCase(format, "ASCII")) {
-      return Err(format_pos, absl::StrCat("expected ASCII or BINARY on line 3, found '", format.substr(0, 40), "'"));
+      return Err(format_pos,
+                 absl::StrCat("expected ASCII or BINARY after the title, found '", format.substr(0, 40), "'"));
     }
     if (cur_.AtEnd()) return Err(cur_.pos(), "file ends where 'DATASET UNSTRUCTURED_GRID' was expected");
     const Line dataset = ReadLine();
@@ -242,6 +245,12 @@ class LegacyReader {
     if (kw == "CELL_DATA" || kw == "POINT_DATA") {
       int64_t n = 0;
       RETURN_IF_ERROR(Count(line, 1, "the number of values", &n));
+      const int64_t expected =
+          kw == "CELL_DATA" ? static_cast<int64_t>(offsets_.size()) - 1 : static_cast<int64_t>(coords_.size() / 3);
+      if ((kw == "CELL_DATA" ? have_cells_ : have_points_) && n != expected) {
+        return Err(line.pos, absl::StrCat(kw, " has ", n, " values, but ", kw == "CELL_DATA" ? "CELLS" : "POINTS",
+                                          " has ", expected, kw == "CELL_DATA" ? " cells" : " points"));
+      }
       if (kw == "CELL_DATA") {
         section_ = Section::kCell;
         cell_data_ = {n, line.pos};
@@ -385,28 +394,48 @@ class LegacyReader {
     if (absl::EqualsIgnoreCase(cur_.PeekToken(), "OFFSETS")) return ParseCells51(a, b);
     // Classic: per cell "npts id ... id", 32-bit ints in BINARY.
     if (a > core::kMaxId) return Err(line.pos, absl::StrCat("CELLS: ", a, " cells is beyond 32-bit ids"));
+    if (a > b) return Err(line.pos, absl::StrCat("CELLS: ", a, " cells cannot fit in a cell list of size ", b));
+    // BINARY is read straight from the file (32-bit big-endian); ASCII is parsed first.
+    const size_t n = static_cast<size_t>(b);
     std::vector<int64_t> list;
-    RETURN_IF_ERROR(ReadNumbers(LegacyType{LegacyType::kNumber, DType::kInt32}, static_cast<size_t>(b), &list, "CELLS",
-                                &cells_loc_));
-    offsets_.assign(static_cast<size_t>(a) + 1, 0);
-    conn64_.clear();
-    conn64_.reserve(list.size() - std::min<size_t>(list.size(), static_cast<size_t>(a)));
-    size_t j = 0;
-    for (int64_t c = 0; c < a; ++c) {
-      if (j >= list.size()) {
-        return Err(LocateValue(cells_loc_, j),
-                   absl::StrCat("CELLS: the cell list (size ", b, ") ends at cell ", c, " of ", a));
-      }
-      const int64_t npts = list[j];
-      if (npts < 0 || static_cast<uint64_t>(npts) > list.size() - j - 1) {
-        return Err(LocateValue(cells_loc_, j), absl::StrCat("CELLS: cell ", c, " has ", npts,
-                                                            " points, past the end of the cell list (size ", b, ")"));
-      }
-      conn64_.insert(conn64_.end(), list.begin() + j + 1, list.begin() + j + 1 + npts);
-      j += 1 + npts;
-      offsets_[c + 1] = static_cast<int64_t>(conn64_.size());
+    if (binary_) {
+      RETURN_IF_ERROR(Guard(n, 4, "CELLS"));
+      cells_loc_ = DataLoc{cur_.pos(), 4};
+      cur_.set_pos(cur_.pos() + n * 4);
+    } else {
+      RETURN_IF_ERROR(ReadNumbers(LegacyType{LegacyType::kNumber, DType::kInt32}, n, &list, "CELLS", &cells_loc_));
     }
-    if (j != list.size()) {
+    const char* raw = bytes_.data() + cells_loc_.start;
+    auto value = [&](size_t j) -> int64_t {
+      if (!binary_) return list[j];
+      int32_t v;
+      std::memcpy(&v, raw + 4 * j, 4);
+      return vtk::kHostLittleEndian ? vtk::ByteSwap(v) : v;
+    };
+    // Every cell takes at least its count, so n - a values are left for vertex ids.
+    const size_t ncells = static_cast<size_t>(a);
+    offsets_.assign(ncells + 1, 0);
+    conn_.resize(n - ncells);
+    size_t j = 0, k = 0;
+    for (size_t c = 0; c < ncells; ++c) {
+      const int64_t npts = value(j);
+      if (npts < 0 || static_cast<uint64_t>(npts) > conn_.size() - k) {
+        return Err(LocateValue(cells_loc_, j),
+                   absl::StrCat("CELLS: cell ", c, " has ", npts, " points; the cell list (size ", b,
+                                ") is too short for ", a, " cells"));
+      }
+      for (int64_t i = 0; i < npts; ++i) {
+        const int64_t v = value(j + 1 + i);
+        if (v < 0) {
+          return Err(LocateValue(cells_loc_, j + 1 + i), absl::StrCat("cell ", c, " references point ", v));
+        }
+        conn_[k++] = static_cast<core::Id>(v);  // 32-bit in BINARY; ASCII beyond int32 fails the range check
+        if (v > core::kMaxId) conn_[k - 1] = core::kNone;
+      }
+      j += 1 + static_cast<size_t>(npts);
+      offsets_[c + 1] = static_cast<int64_t>(k);
+    }
+    if (j != n) {
       return Err(LocateValue(cells_loc_, j),
                  absl::StrCat("CELLS: the cells use ", j, " values, but the cell list size is ", b));
     }
@@ -439,7 +468,31 @@ class LegacyReader {
       return Err(conn.pos, absl::StrCat("expected CONNECTIVITY, found '", conn.tokens[0].substr(0, 40), "'"));
     }
     RETURN_IF_ERROR(Type(conn, 1, &type));
-    RETURN_IF_ERROR(ReadNumbers(type, static_cast<size_t>(nconn), &conn64_, "CONNECTIVITY", &conn_loc_));
+    const size_t n = static_cast<size_t>(nconn);
+    size_t bad = n;
+    int64_t bad_value = 0;
+    if (binary_ && type.kind == LegacyType::kNumber && vtk::DTypeIsIntegral(type.type)) {
+      // Straight from the file into ids (no 64-bit copy); the range against POINTS is checked at the end.
+      const size_t size = vtk::DTypeSize(type.type);
+      RETURN_IF_ERROR(Guard(n, size, "CONNECTIVITY"));
+      conn_loc_ = DataLoc{cur_.pos(), size};
+      conn_.resize(n);
+      const char* raw = bytes_.data() + cur_.pos();
+      bad = vtk::ConvertIds(raw, type.type, vtk::kHostLittleEndian, n, core::kMaxId + 1, 0, conn_.data());
+      if (bad != n) vtk::ConvertValues(raw + bad * size, type.type, vtk::kHostLittleEndian, 1, &bad_value);
+      cur_.set_pos(cur_.pos() + n * size);
+    } else {
+      std::vector<int64_t> values;
+      RETURN_IF_ERROR(ReadNumbers(type, n, &values, "CONNECTIVITY", &conn_loc_));
+      conn_.resize(n);
+      bad = vtk::ConvertIds(values.data(), n, core::kMaxId + 1, 0, conn_.data());
+      if (bad != n) bad_value = values[bad];
+    }
+    if (bad != n) {
+      const int64_t cell =
+          std::upper_bound(offsets_.begin(), offsets_.end(), static_cast<int64_t>(bad)) - offsets_.begin() - 1;
+      return Err(LocateValue(conn_loc_, bad), absl::StrCat("cell ", cell, " references point ", bad_value));
+    }
     classic_ = false;
     return absl::OkStatus();
   }
@@ -473,15 +526,16 @@ class LegacyReader {
       return Err(point_data_.second,
                  absl::StrCat("POINT_DATA has ", point_data_.first, " values, but POINTS has ", npoints, " points"));
     }
-    std::vector<core::Id> conn(conn64_.size());
-    const size_t bad = vtk::ConvertIds(conn64_.data(), conn64_.size(), npoints, 0, conn.data());
-    if (bad != conn64_.size()) {
+    // Ids are in [0, 2^31) or kNone (beyond int32, ASCII classic); now check them against POINTS.
+    for (size_t i = 0; i < conn_.size(); ++i) {
+      if (conn_[i] >= 0 && conn_[i] < npoints) continue;
       const int64_t cell =
-          std::upper_bound(offsets_.begin(), offsets_.end(), static_cast<int64_t>(bad)) - offsets_.begin() - 1;
+          std::upper_bound(offsets_.begin(), offsets_.end(), static_cast<int64_t>(i)) - offsets_.begin() - 1;
       const size_t at =
-          classic_ ? LocateValue(cells_loc_, bad + static_cast<size_t>(cell) + 1) : LocateValue(conn_loc_, bad);
-      return Err(
-          at, absl::StrCat("cell ", cell, " references point ", conn64_[bad], ", but there are ", npoints, " points"));
+          classic_ ? LocateValue(cells_loc_, i + static_cast<size_t>(cell) + 1) : LocateValue(conn_loc_, i);
+      TextCursor c(bytes_, name_, at);
+      const std::string shown = binary_ ? absl::StrCat(conn_[i]) : std::string(c.PeekToken().substr(0, 40));
+      return Err(at, absl::StrCat("cell ", cell, " references point ", shown, ", but there are ", npoints, " points"));
     }
     std::vector<int32_t> tags(static_cast<size_t>(ncells), 0);
     if (block_) {
@@ -493,7 +547,7 @@ class LegacyReader {
       }
     }
     FileCells cells;
-    RETURN_IF_ERROR(vtk::AppendFileCells(types_, offsets_, std::move(conn), std::move(tags), 0, &cells,
+    RETURN_IF_ERROR(vtk::AppendFileCells(types_, offsets_, std::move(conn_), std::move(tags), 0, &cells,
                                          [&](int64_t cell, vtk::CellProblem problem, absl::string_view message) {
                                            const size_t c = static_cast<size_t>(cell);
                                            size_t at;
@@ -523,7 +577,7 @@ class LegacyReader {
   size_t types_pos_ = 0;
   std::vector<double> coords_;
   std::vector<int64_t> offsets_{0};
-  std::vector<int64_t> conn64_;
+  std::vector<core::Id> conn_;
   std::vector<int64_t> types_;
   DataLoc cells_loc_, offsets_loc_, conn_loc_, types_loc_;
   std::optional<BlockCandidate> block_;

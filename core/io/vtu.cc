@@ -6,13 +6,14 @@
 #include <zlib.h>
 
 #include <algorithm>
-#include <charconv>
 #include <array>
+#include <charconv>
 #include <cstring>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "absl/strings/ascii.h"
@@ -567,7 +568,9 @@ class VtuReader {
     }
     std::unique_ptr<ByteSource> src;
     if (info->format == Format::kBinary) {
-      src = std::make_unique<Base64Source>(bytes_, name_, e.text_begin, e.text_end);
+      // No character data: point messages at the element.
+      const bool empty = e.text_end <= e.text_begin;
+      src = std::make_unique<Base64Source>(bytes_, name_, empty ? e.pos : e.text_begin, empty ? e.pos : e.text_end);
     } else {
       if (doc_.appended < 0) return Err(e.pos, absl::StrCat(what, ": format=\"appended\" but no <AppendedData>"));
       const std::string* off = e.Attr("offset");
@@ -691,69 +694,60 @@ class VtuReader {
     return Err(info.e->pos, absl::StrCat(info.what, ": ", message));
   }
 
-  absl::Status ReadDoubles(ArrayInfo* info, size_t n, absl::string_view why, double* out) {
-    if (info->format == Format::kAscii) {
-      RETURN_IF_ERROR(AsciiGuard(*info, n));
-      TextCursor cur = AsciiCursor(*info->e);
-      RETURN_IF_ERROR(vtk::ParseAsciiDoubles(&cur, n, out, info->what));
-      return CheckAsciiEnd(*info, &cur, n);
-    }
-    std::string storage;
-    ASSIGN_OR_RETURN(const absl::string_view data, Payload(info, n, why, &storage));
-    vtk::ConvertValues(data.data(), info->type, swap_, n, out);
-    return absl::OkStatus();
+  absl::Status RequireIntegral(const ArrayInfo& info) const {
+    if (vtk::DTypeIsIntegral(info.type)) return absl::OkStatus();
+    return Err(info.e->pos,
+               absl::StrCat(info.what, ": type=\"", vtk::DTypeName(info.type), "\", expected an integer type"));
   }
 
-  absl::Status ReadInts(ArrayInfo* info, size_t n, absl::string_view why, int64_t* out) {
-    if (!vtk::DTypeIsIntegral(info->type)) {
-      return Err(info->e->pos,
-                 absl::StrCat(info->what, ": type=\"", vtk::DTypeName(info->type), "\", expected an integer type"));
-    }
+  // Reads n values into (*out)[at, at + n), growing *out only once the data is known to be there.
+  template <typename T>
+  absl::Status ReadArray(ArrayInfo* info, size_t n, absl::string_view why, std::vector<T>* out, size_t at = 0) {
+    if constexpr (std::is_integral_v<T>) RETURN_IF_ERROR(RequireIntegral(*info));
     if (info->format == Format::kAscii) {
       RETURN_IF_ERROR(AsciiGuard(*info, n));
+      out->resize(at + n);
       TextCursor cur = AsciiCursor(*info->e);
-      RETURN_IF_ERROR(vtk::ParseAsciiInts(&cur, n, out, info->what));
+      if constexpr (std::is_integral_v<T>) {
+        RETURN_IF_ERROR(vtk::ParseAsciiInts(&cur, n, out->data() + at, info->what));
+      } else {
+        RETURN_IF_ERROR(vtk::ParseAsciiDoubles(&cur, n, out->data() + at, info->what));
+      }
       return CheckAsciiEnd(*info, &cur, n);
     }
     std::string storage;
     ASSIGN_OR_RETURN(const absl::string_view data, Payload(info, n, why, &storage));
-    vtk::ConvertValues(data.data(), info->type, swap_, n, out);
+    out->resize(at + n);
+    vtk::ConvertValues(data.data(), info->type, swap_, n, out->data() + at);
     return absl::OkStatus();
   }
 
   // Connectivity: ids in [0, npoints), shifted by base.
-  absl::Status ReadIds(ArrayInfo* info, size_t n, int64_t npoints, core::Id base, std::vector<int64_t>* begin_offsets,
-                       std::vector<core::Id>* out) {
-    if (!vtk::DTypeIsIntegral(info->type)) {
-      return Err(info->e->pos,
-                 absl::StrCat(info->what, ": type=\"", vtk::DTypeName(info->type), "\", expected an integer type"));
-    }
-    out->resize(n);
-    size_t bad;
-    std::vector<int64_t> values;
+  absl::Status ReadIds(ArrayInfo* info, size_t n, int64_t npoints, core::Id base,
+                       const std::vector<int64_t>& begin_offsets, std::vector<core::Id>* out) {
+    RETURN_IF_ERROR(RequireIntegral(*info));
+    size_t bad = n;
+    int64_t bad_value = 0;
     if (info->format == Format::kAscii) {
-      RETURN_IF_ERROR(AsciiGuard(*info, n));
-      values.resize(n);
-      TextCursor cur = AsciiCursor(*info->e);
-      RETURN_IF_ERROR(vtk::ParseAsciiInts(&cur, n, values.data(), info->what));
-      RETURN_IF_ERROR(CheckAsciiEnd(*info, &cur, n));
+      std::vector<int64_t> values;
+      RETURN_IF_ERROR(ReadArray(info, n, "", &values));
+      out->resize(n);
       bad = vtk::ConvertIds(values.data(), n, npoints, base, out->data());
+      if (bad != n) bad_value = values[bad];
     } else {
       std::string storage;
       ASSIGN_OR_RETURN(const absl::string_view data, Payload(info, n, "the last offset", &storage));
+      out->resize(n);
       bad = vtk::ConvertIds(data.data(), info->type, swap_, n, npoints, base, out->data());
       if (bad != n) {
-        values.resize(1);
-        vtk::ConvertValues(data.data() + bad * vtk::DTypeSize(info->type), info->type, swap_, 1, values.data());
-        values.resize(n);
-        values[bad] = values[0];
+        vtk::ConvertValues(data.data() + bad * vtk::DTypeSize(info->type), info->type, swap_, 1, &bad_value);
       }
     }
     if (bad != n) {
-      const int64_t cell = std::upper_bound(begin_offsets->begin(), begin_offsets->end(), static_cast<int64_t>(bad)) -
-                           begin_offsets->begin() - 1;
+      const int64_t cell = std::upper_bound(begin_offsets.begin(), begin_offsets.end(), static_cast<int64_t>(bad)) -
+                           begin_offsets.begin() - 1;
       return ValueError(*info, bad,
-                        absl::StrCat("cell ", cell, " of the piece references point ", values[bad],
+                        absl::StrCat("cell ", cell, " of the piece references point ", bad_value,
                                      ", but the piece has ", npoints, " points"));
     }
     return absl::OkStatus();
@@ -776,9 +770,8 @@ class VtuReader {
     if (pinfo.ncomp != 3) {
       return Err(parray->pos, absl::StrCat(pinfo.what, ": NumberOfComponents=\"", pinfo.ncomp, "\", expected 3"));
     }
-    coords->resize(static_cast<size_t>(point_base + npoints) * 3);
-    RETURN_IF_ERROR(ReadDoubles(&pinfo, static_cast<size_t>(npoints) * 3, "NumberOfPoints x 3 components",
-                                coords->data() + point_base * 3));
+    RETURN_IF_ERROR(ReadArray(&pinfo, static_cast<size_t>(npoints) * 3, "NumberOfPoints x 3 components", coords,
+                              static_cast<size_t>(point_base) * 3));
 
     // Cells.
     const XmlElement* cells_el = Child(piece, "Cells");
@@ -798,8 +791,8 @@ class VtuReader {
       if (!el) return Err(cells_el->pos, absl::StrCat("<Cells> has no <DataArray Name=\"", n, "\">"));
     }
     ASSIGN_OR_RETURN(ArrayInfo oinfo, Info(*off_el));
-    std::vector<int64_t> offsets(static_cast<size_t>(ncells) + 1, 0);
-    RETURN_IF_ERROR(ReadInts(&oinfo, static_cast<size_t>(ncells), "NumberOfCells", offsets.data() + 1));
+    std::vector<int64_t> offsets = {0};  // VTU lists end offsets; we keep begin offsets, ncells + 1
+    RETURN_IF_ERROR(ReadArray(&oinfo, static_cast<size_t>(ncells), "NumberOfCells", &offsets, 1));
     for (size_t i = 1; i < offsets.size(); ++i) {
       if (offsets[i] < offsets[i - 1]) {
         return ValueError(
@@ -815,10 +808,10 @@ class VtuReader {
     }
     std::vector<core::Id> conn;
     RETURN_IF_ERROR(ReadIds(&cinfo, static_cast<size_t>(offsets.back()), npoints, static_cast<core::Id>(point_base),
-                            &offsets, &conn));
+                            offsets, &conn));
     ASSIGN_OR_RETURN(ArrayInfo tinfo, Info(*types_el));
-    std::vector<int64_t> types(static_cast<size_t>(ncells));
-    RETURN_IF_ERROR(ReadInts(&tinfo, static_cast<size_t>(ncells), "NumberOfCells", types.data()));
+    std::vector<int64_t> types;
+    RETURN_IF_ERROR(ReadArray(&tinfo, static_cast<size_t>(ncells), "NumberOfCells", &types));
 
     // Block ids.
     std::vector<int32_t> tags(static_cast<size_t>(ncells), 0);
@@ -841,8 +834,8 @@ class VtuReader {
       if (binfo.ncomp != 1) {
         return Err(best->pos, absl::StrCat(binfo.what, ": block ids must have 1 component, not ", binfo.ncomp));
       }
-      std::vector<double> values(static_cast<size_t>(ncells));
-      RETURN_IF_ERROR(ReadDoubles(&binfo, values.size(), "NumberOfCells", values.data()));
+      std::vector<double> values;
+      RETURN_IF_ERROR(ReadArray(&binfo, static_cast<size_t>(ncells), "NumberOfCells", &values));
       const size_t bad = vtk::ToBlockIds(values, &tags);
       if (bad != values.size()) {
         return ValueError(binfo, bad,

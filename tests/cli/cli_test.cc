@@ -18,12 +18,12 @@ namespace {
 
 using ::testing::HasSubstr;
 
-struct Run {
+struct CliRun {
   int code;
   std::string output;  // stdout and stderr together
 };
 
-Run Cli(const std::string& args) {
+CliRun Cli(const std::string& args) {
   const std::string command = std::string(MESHADAPT_CLI) + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string output;
@@ -65,7 +65,7 @@ TEST_F(CliTest, UsageErrorsExitTwo) {
 
 TEST_F(CliTest, ValidateValidAndInvalid) {
   const std::string good = Write("good.msh", testing::HexGrid(3, 2, 2));
-  Run run = Cli("validate " + good);
+  CliRun run = Cli("validate " + good);
   EXPECT_EQ(run.code, 0) << run.output;
   EXPECT_THAT(run.output, HasSubstr("valid HEX8 mesh, 12 cells, 36 nodes"));
 
@@ -85,7 +85,7 @@ TEST_F(CliTest, ValidateValidAndInvalid) {
 TEST_F(CliTest, ValidateWarnsAndReorientsAClockwiseMesh) {
   core::Mesh mesh = testing::QuadGrid(2, 2);
   for (core::Id c = 0; c < mesh.ncells(); ++c) std::swap(mesh.cell2verts[4 * c + 1], mesh.cell2verts[4 * c + 3]);
-  const Run run = Cli("validate " + Write("cw.vtk", mesh));
+  const CliRun run = Cli("validate " + Write("cw.vtk", mesh));
   EXPECT_EQ(run.code, 0) << run.output;
   EXPECT_THAT(run.output, HasSubstr("warning: all 4 cells were numbered clockwise"));
 }
@@ -93,7 +93,7 @@ TEST_F(CliTest, ValidateWarnsAndReorientsAClockwiseMesh) {
 TEST_F(CliTest, InfoJson) {
   core::Mesh mesh = testing::QuadGrid(4, 2);
   testing::SplitBlocks(&mesh, 2.0, 3, 7);
-  const Run run = Cli("info --json " + Write("plate.msh", mesh));
+  const CliRun run = Cli("info --json " + Write("plate.msh", mesh));
   ASSERT_EQ(run.code, 0) << run.output;
   const nlohmann::json j = nlohmann::json::parse(run.output);
   EXPECT_EQ(j["cell_type"], "QUAD4");
@@ -109,7 +109,7 @@ TEST_F(CliTest, InfoJson) {
 }
 
 TEST_F(CliTest, InfoTextOnTheBundledExamples) {
-  Run run = Cli(std::string("info ") + MESHADAPT_EXAMPLES "/plate_with_hole.msh");
+  CliRun run = Cli(std::string("info ") + MESHADAPT_EXAMPLES "/plate_with_hole.msh");
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_THAT(run.output, HasSubstr("cell type:  QUAD4"));
   EXPECT_THAT(run.output, HasSubstr("validation: valid"));
@@ -129,7 +129,7 @@ TEST_F(CliTest, ConvertRoundTripsThroughEveryFormat) {
                            "f.msh --ascii --msh-version 2.2", "g.msh --msh-version 2.2", "h.msh --ascii"}) {
     const std::string spec = step;
     const std::string out = Path(spec.substr(0, spec.find(' ')));
-    const Run run = Cli("convert " + previous + " " + out + spec.substr(std::min(spec.size(), spec.find(' '))));
+    const CliRun run = Cli("convert " + previous + " " + out + spec.substr(std::min(spec.size(), spec.find(' '))));
     ASSERT_EQ(run.code, 0) << step << ": " << run.output;
     ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(out));
     EXPECT_EQ(back.mesh, mesh) << step;
@@ -141,7 +141,7 @@ TEST_F(CliTest, ConvertRefusesInvalidMeshesAndUnknownFormats) {
   core::Mesh bad = testing::QuadGrid(2, 1);
   bad.cell2verts[5] = bad.cell2verts[4];  // a repeated node
   const std::string path = Write("bad.msh", bad);
-  Run run = Cli("convert " + path + " " + Path("out.vtu"));
+  CliRun run = Cli("convert " + path + " " + Path("out.vtu"));
   EXPECT_EQ(run.code, 1);
   EXPECT_THAT(run.output, HasSubstr("uses node"));
   EXPECT_FALSE(std::filesystem::exists(Path("out.vtu")));
@@ -160,7 +160,7 @@ TEST_F(CliTest, GarbageFileIsAnErrorNotACrash) {
     fputs("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 2 1 2\n2 1 0 2\n1\nbanana\n", f);
     fclose(f);
   }
-  const Run run = Cli("info " + Path("junk.msh"));
+  const CliRun run = Cli("info " + Path("junk.msh"));
   EXPECT_EQ(run.code, 1);
   EXPECT_THAT(run.output, HasSubstr("junk.msh:"));
 }
