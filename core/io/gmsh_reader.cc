@@ -204,7 +204,7 @@ absl::Status Parser::SkipSection(absl::string_view section, size_t at) {
 }
 
 absl::Status Parser::Physical(int64_t value, size_t at, int32_t* out) const {
-  if (value < INT32_MIN || value > INT32_MAX) {
+  if (value <= INT32_MIN || value > INT32_MAX) {
     return ErrorAt(at, absl::StrCat("physical tag ", value, " does not fit a 32-bit integer"));
   }
   *out = static_cast<int32_t>(value);
@@ -239,7 +239,8 @@ absl::Status Parser::ReadEntities() {
         RETURN_IF_ERROR(Count(&nbound, "number of bounding entities"));
         for (int64_t k = 0; k < nbound; ++k) RETURN_IF_ERROR(Int(&value, "bounding entity tag"));
       }
-      entity_physical_.emplace(std::make_pair(dim, static_cast<int>(tag)), first);
+      // Gmsh writes -p for an entity that belongs to physical group p with reversed orientation.
+      entity_physical_.emplace(std::make_pair(dim, static_cast<int>(tag)), first < 0 ? -first : first);
     }
   }
   return Expect("$EndEntities");
@@ -269,7 +270,8 @@ absl::Status Parser::ReadEntitiesBinary() {
         if (nbound > bin.remaining() / 4) return bin.Error("file ends inside the bounding entities of an entity");
         RETURN_IF_ERROR(bin.Skip(nbound * 4, "bounding entity tags"));
       }
-      entity_physical_.emplace(std::make_pair(dim, static_cast<int>(tag)), first);
+      if (first == INT32_MIN) return bin.Error("physical tag -2147483648 is out of range");
+      entity_physical_.emplace(std::make_pair(dim, static_cast<int>(tag)), first < 0 ? -first : first);
     }
   }
   text_.set_pos(bin.pos());

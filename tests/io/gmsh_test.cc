@@ -358,6 +358,15 @@ TEST(GmshReaderTest, BothVersionsGiveTheSameGeometry) {
   EXPECT_EQ(a.lower.tags, b.lower.tags);
 }
 
+TEST(GmshReaderTest, NegativePhysicalTagMeansReversedMembership) {
+  // Gmsh writes -6 for a curve in physical group 6 whose orientation is reversed (Boundary{...} does that).
+  const std::string text =
+      absl::StrReplaceAll(kTwoQuads41, {{"2 2.5 0 0 2.5 1.25 0 1 6 2 2 -3", "2 2.5 0 0 2.5 1.25 0 1 -6 2 2 -3"}});
+  ASSERT_NE(text, kTwoQuads41);
+  ASSERT_OK_AND_ASSIGN(MeshFile f, ParseGmsh(text, "t.msh"));
+  EXPECT_THAT(f.lower.tags, ElementsAre(5, 5, 6));
+}
+
 TEST(GmshReaderTest, Msh41WithoutEntitiesGivesBlockZero) {
   std::string text(kTwoQuads41);
   const size_t from = text.find("$Entities"), to = text.find("$EndEntities\n") + 13;
