@@ -2,6 +2,7 @@
 // Shared by the VTK legacy and VTU readers / writers (see vtk_common.h).
 #include "core/io/vtk_common.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -245,6 +246,20 @@ absl::Status AppendFileCells(const std::vector<int64_t>& types, const std::vecto
                        VtkTypeDescription(types[c]), " has ", ElementKindVerts(*kind)));
     }
     out->kinds[first + c] = *kind;
+  }
+  // The mesh is made of the top-dimensional cells; name a wrong one here, where its position is known
+  // (AssembleMeshFile would reject it too, without the location).
+  int top_dim = 0;
+  for (size_t c = 0; c < n; ++c) top_dim = std::max(top_dim, ElementKindDim(out->kinds[first + c]));
+  const ElementKind want = top_dim == 3 ? ElementKind::kHex : ElementKind::kQuad;
+  for (size_t c = 0; c < n && top_dim >= 2; ++c) {
+    const ElementKind kind = out->kinds[first + c];
+    if (ElementKindDim(kind) == top_dim && kind != want) {
+      return error(static_cast<int64_t>(c), CellProblem::kType,
+                   absl::StrCat("cell ", first_id + static_cast<int64_t>(c), " is a ", ElementKindName(kind),
+                                " (VTK type ", types[c], "), but meshadapt handles ",
+                                top_dim == 3 ? "all-hexahedral" : "all-quadrilateral", " meshes only"));
+    }
   }
   if (out->verts.empty()) {
     out->verts = std::move(conn);

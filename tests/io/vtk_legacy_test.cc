@@ -77,7 +77,11 @@ INSTANTIATE_TEST_SUITE_P(VtkLegacy, VtkLegacyRoundTripTest,
                          ::testing::Values(RoundTripCase{false, Encoding::kAscii},
                                            RoundTripCase{false, Encoding::kBinary},
                                            RoundTripCase{true, Encoding::kAscii},
-                                           RoundTripCase{true, Encoding::kBinary}));
+                                           RoundTripCase{true, Encoding::kBinary}),
+                         [](const ::testing::TestParamInfo<RoundTripCase>& info) {
+                           return absl::StrCat(info.param.hex ? "Hex" : "Quad",
+                                               info.param.encoding == Encoding::kAscii ? "Ascii" : "Binary");
+                         });
 
 TEST(VtkLegacyTest, RoundTripsAwkwardDoubles) {
   MeshFile f;
@@ -386,7 +390,8 @@ TEST(VtkLegacyErrorTest, AsciiErrorsNameFileLineAndWhat) {
       {"poly-line", "CELL_TYPES 2\n9\n9", "CELL_TYPES 2\n4\n9", "cell 0 has VTK cell type 4 (poly-line)"},
       {"unknown type", "CELL_TYPES 2\n9\n9", "CELL_TYPES 2\n9\n99", "cell 1 has VTK cell type 99 (unknown)"},
       {"higher-order", "CELL_TYPES 2\n9\n9", "CELL_TYPES 2\n9\n72", "cell 1 has VTK cell type 72 (higher-order)"},
-      {"tet", "CELL_TYPES 2\n9\n9", "CELL_TYPES 2\n10\n10", "tetrahedron"},
+      {"tet", "CELL_TYPES 2\n9\n9", "CELL_TYPES 2\n10\n10", "cell 0 is a tetrahedron (VTK type 10)"},
+      {"triangle", "CELL_TYPES 2\n9\n9", "CELL_TYPES 2\n9\n5", "cell 1 has 4 points, but VTK cell type 5"},
       {"point count", "CELL_TYPES 2\n9\n9", "CELL_TYPES 2\n9\n12", "cell 1 has 4 points, but VTK cell type 12"},
       {"type count", "CELL_TYPES 2\n9\n9", "CELL_TYPES 1\n9", "CELL_TYPES has 1 entries, but CELLS has 2"},
       {"point id", "4 1 2 5 4", "4 1 2 6 4", "cell 1 references point 6, but there are 6 points"},

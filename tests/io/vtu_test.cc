@@ -107,7 +107,14 @@ std::vector<RoundTripCase> AllCases() {
   return cases;
 }
 
-INSTANTIATE_TEST_SUITE_P(Vtu, VtuRoundTripTest, ::testing::ValuesIn(AllCases()));
+std::string CaseName(const ::testing::TestParamInfo<RoundTripCase>& info) {
+  const absl::string_view enc = info.param.encoding == Encoding::kAscii    ? "Ascii"
+                                : info.param.encoding == Encoding::kBase64 ? "Base64"
+                                                                           : "Appended";
+  return absl::StrCat(info.param.hex ? "Hex" : "Quad", enc, info.param.compress ? "Zlib" : "");
+}
+
+INSTANTIATE_TEST_SUITE_P(Vtu, VtuRoundTripTest, ::testing::ValuesIn(AllCases()), CaseName);
 
 // Several zlib blocks, and data that fills its last block exactly (VTK writes last-block size 0 then).
 TEST(VtuTest, RoundTripsMultiBlockCompression) {
@@ -410,6 +417,9 @@ TEST(VtuErrorTest, AsciiErrorsNameFileLineAndWhat) {
       {"poly-line", "9 9", "4 9", "cell 0 has VTK cell type 4 (poly-line)"},
       {"unknown type", "9 9", "9 200", "cell 1 has VTK cell type 200 (unknown)"},
       {"point count", "9 9", "9 12", "cell 1 has 4 points, but VTK cell type 12 (hexahedron) has 8"},
+      {"tet", "9 9", "9 10",
+       "bad.vtu:30: <DataArray Name=\"types\">: cell 1 is a tetrahedron (VTK type 10), but "
+       "meshadapt handles all-hexahedral meshes only"},
       {"point id", "1 2 5 4", "1 2 6 4", "cell 1 of the piece references point 6, but the piece has 6 points"},
       {"block id", "5 6<", "5 6.5<", "<DataArray Name=\"MaterialIds\">: value 6.5 of cell 1 is not an integral"},
       {"block comps", "Name=\"MaterialIds\"", "Name=\"MaterialIds\" NumberOfComponents=\"2\"",
