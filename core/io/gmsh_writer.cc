@@ -483,6 +483,19 @@ absl::StatusOr<std::string> FormatGmsh(const MeshFile& file, const WriteOptions&
   }
   const absl::Status valid = CheckInput(file);
   if (!valid.ok()) return absl::InvalidArgumentError(absl::StrCat("cannot write Gmsh: ", valid.message()));
+  if (options.gmsh_version == "4.1") {
+    // MSH 4.1 readers (gmsh's own included) take -p as "in group p, orientation reversed".
+    auto negative = [](const std::vector<int32_t>& tags) {
+      return std::find_if(tags.begin(), tags.end(), [](int32_t t) { return t < 0; });
+    };
+    for (const std::vector<int32_t>* tags : {&file.mesh.cell_blocks, &file.lower.tags}) {
+      if (auto it = negative(*tags); it != tags->end()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "cannot write Gmsh 4.1: ", tags == &file.mesh.cell_blocks ? "block id " : "lower-dimensional cell tag ",
+            *it, " is negative, which MSH 4.1 reads as a reversed orientation; write MSH 2.2 or VTK instead"));
+      }
+    }
+  }
   Writer writer(file, options.encoding == Encoding::kBinary);
   return options.gmsh_version == "4.1" ? writer.Write41() : writer.Write22();
 }

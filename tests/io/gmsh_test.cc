@@ -148,7 +148,14 @@ class GmshRoundTripTest : public ::testing::TestWithParam<Format> {
 TEST_P(GmshRoundTripTest, QuadGridWithBlocksAndBoundary) { ExpectRoundTrip(QuadCase()); }
 TEST_P(GmshRoundTripTest, HexGridWithBlocksAndBoundary) { ExpectRoundTrip(HexCase()); }
 TEST_P(GmshRoundTripTest, PermutedPerturbedHex) { ExpectRoundTrip(PermutedHexCase()); }
-TEST_P(GmshRoundTripTest, PermutedPerturbedQuad) { ExpectRoundTrip(PermutedQuadCase()); }
+TEST_P(GmshRoundTripTest, PermutedPerturbedQuad) {
+  MeshFile in = PermutedQuadCase();  // has block -2
+  if (std::get<0>(GetParam()) == "4.1") {
+    EXPECT_THAT(FormatGmsh(in, options()), StatusIs(absl::StatusCode::kInvalidArgument, "block id -2 is negative"));
+    for (int32_t& b : in.mesh.cell_blocks) b = std::abs(b);
+  }
+  ExpectRoundTrip(in);
+}
 
 TEST_P(GmshRoundTripTest, MeshWithoutLowerCells) {
   MeshFile in;
