@@ -1,11 +1,19 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "core/io/io_util.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <memory>
+#include <utility>
+
+#include "core/status_macros.h"
 
 namespace meshadapt::io {
 namespace {
@@ -36,6 +44,43 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
   while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) bytes.append(buf, n);
   if (std::ferror(f.get())) return absl::InternalError(absl::StrCat(path, ": read error"));
   return bytes;
+}
+
+absl::StatusOr<FileBytes> FileBytes::Open(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return absl::NotFoundError(absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
+  struct stat st;
+  FileBytes bytes;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    void* map = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+    if (map != MAP_FAILED) {
+      ::madvise(map, static_cast<size_t>(st.st_size), MADV_SEQUENTIAL);
+      bytes.map_ = static_cast<const char*>(map);
+      bytes.size_ = static_cast<size_t>(st.st_size);
+      ::close(fd);
+      return bytes;
+    }
+  }
+  ::close(fd);
+  ASSIGN_OR_RETURN(bytes.copy_, ReadFileBytes(path));
+  return bytes;
+}
+
+FileBytes::FileBytes(FileBytes&& other) noexcept
+    : map_(std::exchange(other.map_, nullptr)), size_(std::exchange(other.size_, 0)), copy_(std::move(other.copy_)) {}
+
+FileBytes& FileBytes::operator=(FileBytes&& other) noexcept {
+  if (this != &other) {
+    if (map_) ::munmap(const_cast<char*>(map_), size_);
+    map_ = std::exchange(other.map_, nullptr);
+    size_ = std::exchange(other.size_, 0);
+    copy_ = std::move(other.copy_);
+  }
+  return *this;
+}
+
+FileBytes::~FileBytes() {
+  if (map_) ::munmap(const_cast<char*>(map_), size_);
 }
 
 absl::Status WriteFileBytes(const std::string& path, absl::string_view bytes) {

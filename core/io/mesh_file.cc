@@ -65,8 +65,8 @@ absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_vie
 }
 
 absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path) {
-  ASSIGN_OR_RETURN(std::string bytes, ReadFileBytes(path));
-  return ParseMeshFile(bytes, path);
+  ASSIGN_OR_RETURN(FileBytes bytes, FileBytes::Open(path));
+  return ParseMeshFile(bytes.view(), path);
 }
 
 absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat format, const WriteOptions& options) {

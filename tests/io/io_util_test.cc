@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "core/io/io_util.h"
 
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 
 #include "gmock/gmock.h"
@@ -64,6 +66,21 @@ TEST(BinaryCursorTest, ReadsSwapsAndReportsOffsets) {
   // A huge count must fail before anything is allocated or copied.
   EXPECT_THAT(big.ReadArray(&y, std::numeric_limits<size_t>::max() / 2, "coords"), StatusIs(kInvalid, "coords"));
   EXPECT_THAT(big.Skip(2, "padding"), StatusIs(kInvalid, "padding"));
+}
+
+TEST(FileBytesTest, MapsRegularFilesAndReadsEmptyOnes) {
+  const std::string path = (std::filesystem::temp_directory_path() / "meshadapt_file_bytes_test.txt").string();
+  ASSERT_OK(WriteFileBytes(path, "hello\0world"));
+  ASSERT_OK(WriteFileBytes(path, absl::string_view("hello\0world", 11)));
+  ASSERT_OK_AND_ASSIGN(FileBytes bytes, FileBytes::Open(path));
+  EXPECT_EQ(bytes.view(), absl::string_view("hello\0world", 11));
+  FileBytes moved = std::move(bytes);
+  EXPECT_EQ(moved.view().size(), 11u);
+  ASSERT_OK(WriteFileBytes(path, ""));
+  ASSERT_OK_AND_ASSIGN(FileBytes empty, FileBytes::Open(path));
+  EXPECT_TRUE(empty.view().empty());
+  std::filesystem::remove(path);
+  EXPECT_THAT(FileBytes::Open(path), StatusIs(absl::StatusCode::kNotFound, "cannot open"));
 }
 
 TEST(NodeTagMapTest, ContiguousSparseAndHuge) {
