@@ -4,7 +4,9 @@
 
 #include <filesystem>
 
+#include "absl/strings/str_cat.h"
 #include "core/io/assemble.h"
+#include "core/validate.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/testing/mesh_builders.h"
@@ -138,6 +140,47 @@ TEST(MeshFileTest, WriteAndReadThroughTheFileSystem) {
   EXPECT_THAT(FormatMeshFile(file, FileFormat::kGmsh, {.encoding = Encoding::kBase64}), StatusIs(kInvalid, "base64"));
   EXPECT_THAT(FormatMeshFile(file, FileFormat::kGmsh, {.gmsh_version = "3.0"}), StatusIs(kInvalid, "3.0"));
 }
+
+// Files written by meshio (tests/data/vtk/make_meshio_files.py), in every VTK encoding it writes.
+class MeshioFileTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(MeshioFileTest, Reads) {
+  const std::string name = GetParam();
+  ASSERT_OK_AND_ASSIGN(MeshFile f, ReadMeshFile(absl::StrCat(MESHADAPT_TEST_DATA, "/vtk/", name)));
+  if (name.rfind("quad", 0) == 0) {
+    EXPECT_EQ(f.mesh.cell_type, core::CellType::kQuad4);
+    EXPECT_EQ(f.mesh.nverts(), 12);
+    EXPECT_EQ(f.mesh.cell_blocks, (std::vector<int32_t>{1, 1, 2, 1, 2, 2}));
+    EXPECT_EQ(f.lower.types, std::vector<core::LowerCellType>(3, core::LowerCellType::kLine));
+    EXPECT_EQ(f.lower.tags, (std::vector<int32_t>{7, 7, 7}));
+    EXPECT_EQ(f.mesh.coords[3 * 5], 0.5);
+    EXPECT_EQ(f.mesh.coords[3 * 5 + 1], 0.25);
+  } else {
+    EXPECT_EQ(f.mesh.cell_type, core::CellType::kHex8);
+    EXPECT_EQ(f.mesh.nverts(), 18);
+    EXPECT_EQ(f.mesh.cell_blocks, (std::vector<int32_t>{3, 4, 3, 4}));
+    EXPECT_EQ(f.lower.types, std::vector<core::LowerCellType>(4, core::LowerCellType::kQuad));
+    EXPECT_EQ(f.lower.tags, (std::vector<int32_t>{9, 9, 9, 9}));
+  }
+  core::ValidationReport report;
+  EXPECT_OK(core::Validate(&f.mesh, &report));
+  EXPECT_FALSE(report.reoriented);
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshio, MeshioFileTest,
+                         ::testing::Values("quad_meshio_51_ascii.vtk", "quad_meshio_51_binary.vtk",
+                                           "quad_meshio_42_ascii.vtk", "quad_meshio_42_binary.vtk",
+                                           "hex_meshio_51_ascii.vtk", "hex_meshio_51_binary.vtk",
+                                           "hex_meshio_42_ascii.vtk", "hex_meshio_42_binary.vtk",
+                                           "quad_meshio_ascii.vtu", "quad_meshio_base64.vtu", "quad_meshio_zlib.vtu",
+                                           "hex_meshio_ascii.vtu", "hex_meshio_base64.vtu", "hex_meshio_zlib.vtu"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           std::string name = info.param;
+                           for (char& c : name) {
+                             if (c == '.') c = '_';
+                           }
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace meshadapt::io

@@ -524,38 +524,6 @@ TEST(VtkLegacyTruncationTest, EveryPrefixFails) {
   }
 }
 
-// Files written by meshio 5 (tests/data/vtk/make_meshio_files.py).
-class VtkLegacyMeshioTest : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(VtkLegacyMeshioTest, Reads) {
-  const std::string name = GetParam();
-  ASSERT_OK_AND_ASSIGN(MeshFile f, ReadMeshFile(absl::StrCat(MESHADAPT_TEST_DATA, "/vtk/", name)));
-  if (name.rfind("quad", 0) == 0) {
-    EXPECT_EQ(f.mesh.cell_type, core::CellType::kQuad4);
-    EXPECT_EQ(f.mesh.nverts(), 12);
-    EXPECT_EQ(f.mesh.cell_blocks, (std::vector<int32_t>{1, 1, 2, 1, 2, 2}));
-    EXPECT_EQ(f.lower.types, std::vector<core::LowerCellType>(3, core::LowerCellType::kLine));
-    EXPECT_EQ(f.lower.tags, (std::vector<int32_t>{7, 7, 7}));
-    EXPECT_EQ(f.mesh.coords[3 * 5], 0.5);
-    EXPECT_EQ(f.mesh.coords[3 * 5 + 1], 0.25);
-  } else {
-    EXPECT_EQ(f.mesh.cell_type, core::CellType::kHex8);
-    EXPECT_EQ(f.mesh.nverts(), 18);
-    EXPECT_EQ(f.mesh.cell_blocks, (std::vector<int32_t>{3, 4, 3, 4}));
-    EXPECT_EQ(f.lower.types, std::vector<core::LowerCellType>(4, core::LowerCellType::kQuad));
-    EXPECT_EQ(f.lower.tags, (std::vector<int32_t>{9, 9, 9, 9}));
-  }
-  core::ValidationReport report;
-  EXPECT_OK(core::Validate(&f.mesh, &report));
-  EXPECT_FALSE(report.reoriented);
-}
-
-INSTANTIATE_TEST_SUITE_P(VtkLegacy, VtkLegacyMeshioTest,
-                         ::testing::Values("quad_meshio_51_ascii.vtk", "quad_meshio_51_binary.vtk",
-                                           "quad_meshio_42_ascii.vtk", "quad_meshio_42_binary.vtk",
-                                           "hex_meshio_51_ascii.vtk", "hex_meshio_51_binary.vtk",
-                                           "hex_meshio_42_ascii.vtk", "hex_meshio_42_binary.vtk"));
-
 // Read speed of a 1M-hex file (run with --gtest_also_run_disabled_tests); best of three.
 TEST(VtkLegacySpeedTest, DISABLED_Read1MHex) {
   MeshFile f;

@@ -575,36 +575,6 @@ TEST(VtuTruncationTest, EveryPrefixFails) {
   }
 }
 
-// Files written by meshio 5 (tests/data/vtk/make_meshio_files.py).
-class VtuMeshioTest : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(VtuMeshioTest, Reads) {
-  const std::string name = GetParam();
-  ASSERT_OK_AND_ASSIGN(MeshFile f, ReadMeshFile(absl::StrCat(MESHADAPT_TEST_DATA, "/vtk/", name)));
-  if (name.rfind("quad", 0) == 0) {
-    EXPECT_EQ(f.mesh.cell_type, core::CellType::kQuad4);
-    EXPECT_EQ(f.mesh.nverts(), 12);
-    EXPECT_EQ(f.mesh.cell_blocks, (std::vector<int32_t>{1, 1, 2, 1, 2, 2}));
-    EXPECT_EQ(f.lower.types, std::vector<core::LowerCellType>(3, core::LowerCellType::kLine));
-    EXPECT_EQ(f.lower.tags, (std::vector<int32_t>{7, 7, 7}));
-    EXPECT_EQ(f.mesh.coords[3 * 5], 0.5);
-    EXPECT_EQ(f.mesh.coords[3 * 5 + 1], 0.25);
-  } else {
-    EXPECT_EQ(f.mesh.cell_type, core::CellType::kHex8);
-    EXPECT_EQ(f.mesh.nverts(), 18);
-    EXPECT_EQ(f.mesh.cell_blocks, (std::vector<int32_t>{3, 4, 3, 4}));
-    EXPECT_EQ(f.lower.types, std::vector<core::LowerCellType>(4, core::LowerCellType::kQuad));
-    EXPECT_EQ(f.lower.tags, (std::vector<int32_t>{9, 9, 9, 9}));
-  }
-  core::ValidationReport report;
-  EXPECT_OK(core::Validate(&f.mesh, &report));
-  EXPECT_FALSE(report.reoriented);
-}
-
-INSTANTIATE_TEST_SUITE_P(Vtu, VtuMeshioTest,
-                         ::testing::Values("quad_meshio_ascii.vtu", "quad_meshio_base64.vtu", "quad_meshio_zlib.vtu",
-                                           "hex_meshio_ascii.vtu", "hex_meshio_base64.vtu", "hex_meshio_zlib.vtu"));
-
 // Read speed of a 1M-hex file in each VTU encoding (run with --gtest_also_run_disabled_tests). MB/s are of
 // file bytes; the first (cold) and the best of three runs.
 TEST(VtuSpeedTest, DISABLED_Read1MHex) {
