@@ -1,10 +1,13 @@
 # meshadapt_core: the mesh model and algorithms; pure C++20 + Abseil (no gRPC, protobuf or logging).
 add_library(meshadapt_core
   adjacency.cc
+  coarsen.cc
   csr.cc
   mesh.cc
   orient.cc
   quality.cc
+  region.cc
+  smooth.cc
   validate.cc
 )
 target_include_directories(meshadapt_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -16,6 +16,8 @@ if(MESHADAPT_BUILD_TESTS)
     core/property_test.cc
     core/quality_test.cc
     core/reference_cell_test.cc
+    core/region_test.cc
+    core/smooth_test.cc
     core/validate_test.cc
   )
   target_compile_options(core_tests PRIVATE ${MESHADAPT_WARNINGS})

@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: Apache-2.0
+// Localized conforming coarsening: the public entry point, its options and its diagnostics.
+#ifndef MESHADAPT_CORE_COARSEN_H_
+#define MESHADAPT_CORE_COARSEN_H_
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/ids.h"
+#include "core/mesh.h"
+
+namespace meshadapt::core {
+
+// Where to coarsen. A cell is in the region when its centroid is (kBox, kSphere), when it is listed
+// (kCells), or when its block is listed (kBlocks).
+struct Region {
+  enum class Kind : uint8_t { kBox, kSphere, kCells, kBlocks };
+  Kind kind = Kind::kBox;
+  std::array<double, 3> lo{}, hi{};  // kBox: inclusive bounds; z is ignored for QUAD4 meshes
+  std::array<double, 3> centre{};    // kSphere (a disc for QUAD4: z ignored)
+  double radius = 0;
+  std::vector<Id> cells;        // kCells
+  std::vector<int32_t> blocks;  // kBlocks
+};
+
+struct CoarsenOptions {
+  Region region;
+  int levels = 1;  // number of 2:1 passes, each on the surviving region
+  // Polled between stages and pairs; returning true stops the run with CANCELLED.
+  std::function<bool()> should_stop;
+};
+
+// One stage's wall time, in pipeline order.
+struct StageTime {
+  std::string stage;
+  double ms = 0;
+};
+
+struct CoarsenDiagnostics {
+  Id input_cells = 0, input_nodes = 0;
+  Id output_cells = 0, output_nodes = 0;
+  Id region_cells_before = 0;  // input cells whose centroid is in the region
+  Id region_cells_after = 0;   // output cells whose centroid is in the region (transition included)
+  int levels_run = 0;
+  int passes_run = 0;
+  int passes_skipped = 0;      // estimated not to pay for their pillow
+  int64_t chords_considered = 0;
+  int64_t chords_paired = 0;   // chords in accepted pairs
+  int64_t chords_extracted = 0;
+  std::map<std::string, int64_t> chords_rejected;  // reason -> count
+  int64_t operations_backed_out = 0;
+  std::map<std::string, int64_t> backed_out;       // reason -> count
+  int64_t doublets_removed = 0;
+  double min_scaled_jacobian_before = 0, mean_scaled_jacobian_before = 0;
+  double min_scaled_jacobian_after = 0, mean_scaled_jacobian_after = 0;
+  Id inverted_cells_after = 0;
+  bool conforming_after = false;
+  std::map<int, int64_t> transition_valence;  // interior node valence -> count, nodes of changed cells
+  std::vector<std::string> notes;             // e.g. why nothing was coarsened
+  std::vector<StageTime> timing;
+  double total_ms = 0;
+};
+
+struct CoarsenResult {
+  Mesh mesh;
+  CoarsenDiagnostics diagnostics;
+};
+
+// Coarsens `mesh` (valid, QUAD4 for now) inside options.region, conformingly: the result is all-quad,
+// conforming, has no cell with scaled Jacobian <= 0, the same boundary, blocks and area, and every cell
+// that shares no node with a region cell is bit-identical (same nodes, same coordinates). A region too
+// small or too thin to coarsen is not an error: the mesh comes back unchanged with a note saying why.
+// Errors: INVALID_ARGUMENT for a bad region (empty, out-of-range cell ids, non-positive radius, inverted
+// box), levels < 1 or an invalid mesh; UNIMPLEMENTED for HEX8 (issue 4); CANCELLED from should_stop;
+// INTERNAL if a post-condition fails (a bug).
+absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options);
+
+}  // namespace meshadapt::core
+
+#endif  // MESHADAPT_CORE_COARSEN_H_
