@@ -5,6 +5,8 @@ add_library(meshadapt_core
   csr.cc
   mesh.cc
   orient.cc
+  quad_dual.cc
+  quad_pass.cc
   quality.cc
   region.cc
   smooth.cc
@@ -12,6 +14,7 @@ add_library(meshadapt_core
 )
 target_include_directories(meshadapt_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_core PRIVATE ${MESHADAPT_WARNINGS})
-target_link_libraries(meshadapt_core PUBLIC absl::status absl::statusor absl::strings absl::str_format absl::span)
+target_link_libraries(meshadapt_core PUBLIC absl::status absl::statusor absl::strings absl::str_format absl::span
+                      absl::flat_hash_map)
 
 add_subdirectory(io)

@@ -1,11 +1,220 @@
 // SPDX-License-Identifier: Apache-2.0
+// The coarsening driver: region selection, levels of two passes (one chord family each), smoothing, the
+// validity gate that backs out pairs leaving inverted cells, and the diagnostics.
 #include "core/coarsen.h"
 
-namespace meshadapt::core {
+#include <algorithm>
+#include <chrono>
+#include <set>
 
-absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions&) {
+#include "absl/strings/str_cat.h"
+#include "core/adjacency.h"
+#include "core/quad_pass.h"
+#include "core/quality.h"
+#include "core/region.h"
+#include "core/smooth.h"
+#include "core/status_macros.h"
+#include "core/validate.h"
+
+namespace meshadapt::core {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+class StageTimer {
+ public:
+  explicit StageTimer(CoarsenDiagnostics* diag) : diag_(diag), last_(Clock::now()) {}
+  void Lap(const std::string& stage) {
+    const auto now = Clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    for (StageTime& t : diag_->timing) {
+      if (t.stage == stage) {
+        t.ms += ms;
+        return;
+      }
+    }
+    diag_->timing.push_back({stage, ms});
+  }
+
+ private:
+  CoarsenDiagnostics* diag_;
+  Clock::time_point last_;
+};
+
+bool InRegionGeometric(const Region& region, const double c[3], bool planar) {
+  const int dims = planar ? 2 : 3;
+  if (region.kind == Region::Kind::kBox) {
+    for (int k = 0; k < dims; ++k) {
+      if (c[k] < region.lo[k] || c[k] > region.hi[k]) return false;
+    }
+    return true;
+  }
+  double d2 = 0;
+  for (int k = 0; k < dims; ++k) d2 += (c[k] - region.centre[k]) * (c[k] - region.centre[k]);
+  return d2 <= region.radius * region.radius;
+}
+
+// Output cells "in the region": centroid inside for boxes and spheres, listed blocks for block regions,
+// and the coarsened cells (survivors and transition) for explicit cell lists.
+Id CountRegionCells(const Mesh& mesh, const Region& region, const std::vector<CellRole>& roles) {
+  Id n = 0;
+  const int k = mesh.verts_per_cell();
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    switch (region.kind) {
+      case Region::Kind::kBox:
+      case Region::Kind::kSphere: {
+        double centre[3] = {0, 0, 0};
+        for (int i = 0; i < k; ++i) {
+          for (int d = 0; d < 3; ++d) centre[d] += mesh.coords[3 * static_cast<int64_t>(mesh.cell(c)[i]) + d] / k;
+        }
+        n += InRegionGeometric(region, centre, mesh.cell_type == CellType::kQuad4);
+        break;
+      }
+      case Region::Kind::kBlocks:
+        n += std::find(region.blocks.begin(), region.blocks.end(), mesh.cell_blocks[c]) != region.blocks.end();
+        break;
+      case Region::Kind::kCells:
+        n += roles[c] != CellRole::kOutside;
+        break;
+    }
+  }
+  return n;
+}
+
+std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& roles) {
+  std::vector<uint8_t> free(mesh.nverts(), 0);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if (roles[c] == CellRole::kOutside) continue;
+    for (int i = 0; i < 4; ++i) free[mesh.cell(c)[i]] = 1;
+  }
+  return free;
+}
+
+}  // namespace
+
+absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options) {
+  const auto start = Clock::now();
   CoarsenResult result;
-  result.mesh = mesh;
+  CoarsenDiagnostics& diag = result.diagnostics;
+  StageTimer timer(&diag);
+  if (mesh.cell_type != CellType::kQuad4) {
+    return absl::UnimplementedError("hexahedral coarsening is not implemented yet; QUAD4 meshes only");
+  }
+  if (options.levels < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
+  }
+  RETURN_IF_ERROR(CheckValid(mesh));
+  ASSIGN_OR_RETURN(std::vector<uint8_t> mask, SelectRegion(mesh, options.region));
+  diag.input_cells = mesh.ncells();
+  diag.input_nodes = mesh.nverts();
+  std::vector<CellRole> roles(mesh.ncells(), CellRole::kOutside);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if (mask[c]) roles[c] = CellRole::kRegion;
+  }
+  diag.region_cells_before = CountRegionCells(mesh, options.region, roles);
+  {
+    const QualitySummary q = Summarize(ScaledJacobians(mesh));
+    diag.min_scaled_jacobian_before = q.min;
+    diag.mean_scaled_jacobian_before = q.mean;
+  }
+  timer.Lap("select");
+
+  Mesh work = mesh;
+  if (std::count(mask.begin(), mask.end(), 1) == 0) {
+    diag.notes.push_back("the region selects no cells");
+  } else {
+    ASSIGN_OR_RETURN(std::vector<Id> facet2opp, BuildFacetAdjacency(work));
+    // No growth: cells outside the requested region that share no node with it must stay untouched.
+    ShapeRegion(work, facet2opp, 0.0, &mask);
+    for (Id c = 0; c < work.ncells(); ++c) roles[c] = mask[c] ? CellRole::kRegion : CellRole::kOutside;
+    timer.Lap("shape");
+    for (int level = 0; level < options.levels; ++level) {
+      bool any = false;
+      for (int family = 0; family < 2; ++family) {
+        if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+        std::set<PairKey> banned;
+        for (int attempt = 0; attempt < 4; ++attempt) {
+          PassResult pass = RunQuadPass(work, roles, banned, &diag);
+          timer.Lap("pass");
+          if (!pass.changed) {
+            for (std::string& note : pass.notes) {
+              diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": ", note));
+            }
+            break;
+          }
+          Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles));
+          timer.Lap("smooth");
+          // The gate: pairs whose nodes touch a cell left inverted are banned and the pass rerun.
+          std::vector<uint8_t> bad_node(pass.mesh.nverts(), 0);
+          bool inverted = false;
+          for (Id c = 0; c < pass.mesh.ncells(); ++c) {
+            if (pass.cell_roles[c] == CellRole::kOutside && ScaledJacobian(pass.mesh, c) > 0) continue;
+            if (ScaledJacobian(pass.mesh, c) > 0) continue;
+            inverted = true;
+            for (int i = 0; i < 4; ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
+          }
+          const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
+          if (!inverted && conforming) {
+            work = std::move(pass.mesh);
+            roles = std::move(pass.cell_roles);
+            ++diag.passes_run;
+            any = true;
+            break;
+          }
+          size_t before = banned.size();
+          for (const auto& [key, nodes] : pass.pair_nodes) {
+            for (Id v : nodes) {
+              if (bad_node[v] || !conforming) {
+                banned.insert(key);
+                break;
+              }
+            }
+          }
+          if (banned.size() == before) {
+            for (const auto& [key, nodes] : pass.pair_nodes) banned.insert(key);
+          }
+          diag.operations_backed_out += static_cast<int64_t>(banned.size() - before);
+          diag.backed_out[conforming ? "left inverted cells after smoothing" : "non-conforming result"] +=
+              static_cast<int64_t>(banned.size() - before);
+          timer.Lap("gate");
+        }
+      }
+      if (!any) break;
+      ++diag.levels_run;
+    }
+  }
+
+  // Post-conditions: a failure here is a bug, never a silently wrong mesh.
+  const absl::Status valid = CheckValid(work);
+  if (!valid.ok()) return absl::InternalError(absl::StrCat("coarsening produced an invalid mesh: ", valid.message()));
+  diag.conforming_after = true;
+  const std::vector<double> q = ScaledJacobians(work);
+  const QualitySummary summary = Summarize(q);
+  diag.min_scaled_jacobian_after = summary.min;
+  diag.mean_scaled_jacobian_after = summary.mean;
+  diag.inverted_cells_after = static_cast<Id>(std::count_if(q.begin(), q.end(), [](double x) { return x <= 0; }));
+  diag.output_cells = work.ncells();
+  diag.output_nodes = work.nverts();
+  diag.region_cells_after = CountRegionCells(work, options.region, roles);
+  {
+    const Csr vert2cells = BuildVertexToCells(work);
+    std::vector<uint8_t> on_boundary(work.nverts(), 0);
+    const std::vector<Id> facet2opp = BuildFacetAdjacency(work).value();
+    for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+      if (facet2opp[f] != kNone) continue;
+      Id fv[2];
+      FacetVerts(work, f, fv);
+      on_boundary[fv[0]] = on_boundary[fv[1]] = 1;
+    }
+    const std::vector<uint8_t> changed = FreeNodes(work, roles);
+    for (Id v = 0; v < work.nverts(); ++v) {
+      if (changed[v] && !on_boundary[v]) ++diag.transition_valence[static_cast<int>(vert2cells.row(v).size())];
+    }
+  }
+  timer.Lap("report");
+  result.mesh = std::move(work);
+  diag.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   return result;
 }
 

@@ -48,13 +48,13 @@ struct CoarsenDiagnostics {
   Id region_cells_after = 0;   // output cells whose centroid is in the region (transition included)
   int levels_run = 0;
   int passes_run = 0;
-  int passes_skipped = 0;      // estimated not to pay for their pillow
+  int passes_skipped = 0;  // estimated not to pay for their pillow
   int64_t chords_considered = 0;
-  int64_t chords_paired = 0;   // chords in accepted pairs
+  int64_t chords_paired = 0;  // chords in accepted pairs
   int64_t chords_extracted = 0;
   std::map<std::string, int64_t> chords_rejected;  // reason -> count
   int64_t operations_backed_out = 0;
-  std::map<std::string, int64_t> backed_out;       // reason -> count
+  std::map<std::string, int64_t> backed_out;  // reason -> count
   int64_t doublets_removed = 0;
   double min_scaled_jacobian_before = 0, mean_scaled_jacobian_before = 0;
   double min_scaled_jacobian_after = 0, mean_scaled_jacobian_after = 0;

@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: Apache-2.0
+// One coarsening pass on a QUAD4 mesh: pillow the region, pick one nested family of chords crossing it,
+// pair them, turn each pair into one closed (or boundary-ended) chord with face collapses on the pillow,
+// extract it, and clean doublets. Smoothing and the validity gate are the driver's (coarsen.cc).
+#ifndef MESHADAPT_CORE_QUAD_PASS_H_
+#define MESHADAPT_CORE_QUAD_PASS_H_
+
+#include <cstdint>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "core/coarsen.h"
+#include "core/ids.h"
+#include "core/mesh.h"
+
+namespace meshadapt::core {
+
+// What a cell is to the pipeline. Region cells are coarsened; transition cells are pillow remnants and
+// outside cells changed by a cleanup (their nodes are smoothed); outside cells are never touched.
+enum class CellRole : uint8_t { kOutside = 0, kRegion = 1, kTransition = 2 };
+
+// A pair is named by the pillow piece and position of its first chord's first crossing; stable across
+// reruns of the same pass, so the driver can ban pairs that left inverted cells.
+using PairKey = std::pair<int32_t, int32_t>;
+
+struct PassResult {
+  Mesh mesh;
+  std::vector<CellRole> cell_roles;
+  bool changed = false;
+  int pairs = 0;
+  // For each accepted pair, its key and the output node ids its merges produced (for the validity gate).
+  std::vector<std::pair<PairKey, std::vector<Id>>> pair_nodes;
+  std::vector<std::string> notes;
+};
+
+// Runs one pass. `cell_roles` marks the region (kRegion), the earlier transition and the outside.
+// `banned` pairs are not formed. Counters go to `diag` (chords considered / rejected with reasons /
+// paired / extracted, operations backed out, doublets). The mesh must be valid and conforming.
+PassResult RunQuadPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles, const std::set<PairKey>& banned,
+                       CoarsenDiagnostics* diag);
+
+}  // namespace meshadapt::core
+
+#endif  // MESHADAPT_CORE_QUAD_PASS_H_
