@@ -82,12 +82,23 @@ Id CountRegionCells(const Mesh& mesh, const Region& region, const std::vector<Ce
   return n;
 }
 
-std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& roles) {
+// Nodes of region and transition cells, less block-interface nodes (the smoother keeps the mesh boundary
+// but knows nothing of blocks, so interface nodes stay where the pipeline put them).
+std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& roles,
+                               const std::vector<uint8_t>& locked) {
   std::vector<uint8_t> free(mesh.nverts(), 0);
+  std::vector<int32_t> block(mesh.nverts(), 0);
+  std::vector<uint8_t> seen(mesh.nverts(), 0), interface(mesh.nverts(), 0);
   for (Id c = 0; c < mesh.ncells(); ++c) {
-    if (roles[c] == CellRole::kOutside) continue;
-    for (int i = 0; i < 4; ++i) free[mesh.cell(c)[i]] = 1;
+    for (int i = 0; i < 4; ++i) {
+      const Id v = mesh.cell(c)[i];
+      if (roles[c] != CellRole::kOutside) free[v] = 1;
+      if (seen[v] && block[v] != mesh.cell_blocks[c]) interface[v] = 1;
+      seen[v] = 1;
+      block[v] = mesh.cell_blocks[c];
+    }
   }
+  for (Id v = 0; v < mesh.nverts(); ++v) free[v] &= !interface[v] && !locked[v];
   return free;
 }
 
@@ -128,6 +139,12 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     // No growth: cells outside the requested region that share no node with it must stay untouched.
     ShapeRegion(work, facet2opp, 0.0, &mask);
     for (Id c = 0; c < work.ncells(); ++c) roles[c] = mask[c] ? CellRole::kRegion : CellRole::kOutside;
+    std::vector<uint8_t> locked(work.nverts(), 1);
+    for (Id c = 0; c < work.ncells(); ++c) {
+      if (mask[c]) {
+        for (int i = 0; i < 4; ++i) locked[work.cell(c)[i]] = 0;
+      }
+    }
     timer.Lap("shape");
     for (int level = 0; level < options.levels; ++level) {
       bool any = false;
@@ -135,7 +152,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
         std::set<PairKey> banned;
         for (int attempt = 0; attempt < 4; ++attempt) {
-          PassResult pass = RunQuadPass(work, roles, banned, &diag);
+          PassResult pass = RunQuadPass(work, roles, locked, banned, &diag);
           timer.Lap("pass");
           if (!pass.changed) {
             for (std::string& note : pass.notes) {
@@ -143,7 +160,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             }
             break;
           }
-          Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles));
+          Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked));
           timer.Lap("smooth");
           // The gate: pairs whose nodes touch a cell left inverted are banned and the pass rerun.
           std::vector<uint8_t> bad_node(pass.mesh.nverts(), 0);
@@ -158,6 +175,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           if (!inverted && conforming) {
             work = std::move(pass.mesh);
             roles = std::move(pass.cell_roles);
+            locked = std::move(pass.vert_locked);
             ++diag.passes_run;
             any = true;
             break;
@@ -207,7 +225,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       FacetVerts(work, f, fv);
       on_boundary[fv[0]] = on_boundary[fv[1]] = 1;
     }
-    const std::vector<uint8_t> changed = FreeNodes(work, roles);
+    const std::vector<uint8_t> changed = FreeNodes(work, roles, std::vector<uint8_t>(work.nverts(), 0));
     for (Id v = 0; v < work.nverts(); ++v) {
       if (changed[v] && !on_boundary[v]) ++diag.transition_valence[static_cast<int>(vert2cells.row(v).size())];
     }

@@ -189,8 +189,9 @@ struct Candidate {
 
 class Pass {
  public:
-  Pass(const Mesh& mesh, const std::vector<CellRole>& roles, const std::set<PairKey>& banned, CoarsenDiagnostics* diag)
-      : in_(mesh), in_roles_(roles), banned_(banned), diag_(diag) {}
+  Pass(const Mesh& mesh, const std::vector<CellRole>& roles, const std::vector<uint8_t>& locked,
+       const std::set<PairKey>& banned, CoarsenDiagnostics* diag)
+      : in_(mesh), in_roles_(roles), in_locked_(locked), banned_(banned), diag_(diag) {}
 
   PassResult Run();
 
@@ -213,11 +214,13 @@ class Pass {
 
   const Mesh& in_;
   const std::vector<CellRole>& in_roles_;
+  const std::vector<uint8_t>& in_locked_;
   const std::set<PairKey>& banned_;
   CoarsenDiagnostics* diag_;
 
   Mesh mesh_;  // after pillowing; nodes/cells are only marked dead later
   std::vector<CellRole> roles_;
+  std::vector<uint8_t> locked_;
   std::vector<uint8_t> is_pillow_;  // cells of this pass's pillow
   std::vector<Id> facet2opp_;
   Csr vert2cells_;
@@ -238,6 +241,7 @@ class Pass {
 bool Pass::Pillow() {
   mesh_ = in_;
   roles_ = in_roles_;
+  locked_ = in_locked_;
   std::vector<Id> facet2opp = BuildFacetAdjacency(in_).value();
   const Id ncells = in_.ncells();
   const Id nverts = in_.nverts();
@@ -270,9 +274,13 @@ bool Pass::Pillow() {
           for (int k = 0; k < 3; ++k) target[k] += in_.coords[3 * static_cast<int64_t>(r[i]) + k] / 4;
         }
         ++nregion;
-        // A region boundary edge at v on the mesh boundary: the copy slides along it.
+        // A region edge at v on the mesh boundary or on a block interface: the copy slides along it, so it
+        // stays on that feature.
         for (int le = 0; le < 4; ++le) {
-          if (facet2opp[4 * rc + le] != kNone) continue;
+          const Id g = facet2opp[4 * rc + le];
+          const bool feature = g == kNone || (roles_[g / 4] == CellRole::kRegion &&
+                                              in_.cell_blocks[g / 4] != in_.cell_blocks[rc] && slide_to == kNone);
+          if (!feature) continue;
           if (r[le] == v) slide_to = r[(le + 1) % 4];
           if (r[(le + 1) % 4] == v) slide_to = r[le];
         }
@@ -284,6 +292,7 @@ bool Pass::Pillow() {
         for (int k = 0; k < 3; ++k) q[k] = target[k] / std::max(nregion, 1);
       }
       for (int k = 0; k < 3; ++k) mesh_.coords.push_back(p[k] + kPillowDepth * (q[k] - p[k]));
+      locked_.push_back(0);
       if (in_.cell_type == CellType::kQuad4) mesh_.coords.back() = p[2];
     }
   }
@@ -734,6 +743,9 @@ PassResult Pass::Compact() {
     if (!used[v] || uf_->Find(v) != v) continue;
     old2new[v] = static_cast<Id>(out.mesh.coords.size() / 3);
     const std::vector<Id>& m = uf_->Members(v);
+    uint8_t locked = 0;
+    for (Id w : m) locked |= locked_[w];
+    out.vert_locked.push_back(locked);
     double pos[3] = {0, 0, 0};
     Id pick = kNone;
     for (Id w : m) {
@@ -780,7 +792,7 @@ PassResult Pass::Compact() {
 }
 
 // Removes interior nodes with exactly two cells: (v, x, w, y) + (v, y, z, x) -> (x, w, y, z).
-int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles) {
+int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uint8_t>* locked) {
   int64_t removed = 0;
   for (int round = 0; round < 8; ++round) {
     absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(*mesh);
@@ -833,15 +845,18 @@ int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles) {
     std::vector<Id> old2new(mesh->nverts(), kNone);
     for (Id v : next.cell2verts) old2new[v] = 0;
     Id n = 0;
+    std::vector<uint8_t> next_locked;
     for (Id v = 0; v < mesh->nverts(); ++v) {
       if (old2new[v] == kNone) continue;
       old2new[v] = n++;
+      next_locked.push_back((*locked)[v]);
       next.coords.insert(next.coords.end(), mesh->coords.begin() + 3 * static_cast<int64_t>(v),
                          mesh->coords.begin() + 3 * static_cast<int64_t>(v) + 3);
     }
     for (Id& v : next.cell2verts) v = old2new[v];
     *mesh = std::move(next);
     *roles = std::move(next_roles);
+    *locked = std::move(next_locked);
   }
   return removed;
 }
@@ -850,6 +865,7 @@ PassResult Pass::Run() {
   PassResult none;
   none.mesh = in_;
   none.cell_roles = in_roles_;
+  none.vert_locked = in_locked_;
   if (!Pillow()) {
     none.notes.push_back("the region has no interior boundary to pillow");
     return none;
@@ -1010,7 +1026,7 @@ PassResult Pass::Run() {
     return none;
   }
   PassResult out = Compact();
-  diag_->doublets_removed += RemoveDoublets(&out.mesh, &out.cell_roles);
+  diag_->doublets_removed += RemoveDoublets(&out.mesh, &out.cell_roles, &out.vert_locked);
   out.changed = true;
   out.pairs = accepted;
   return out;
@@ -1018,9 +1034,10 @@ PassResult Pass::Run() {
 
 }  // namespace
 
-PassResult RunQuadPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles, const std::set<PairKey>& banned,
+PassResult RunQuadPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
+                       const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
                        CoarsenDiagnostics* diag) {
-  Pass pass(mesh, cell_roles, banned, diag);
+  Pass pass(mesh, cell_roles, vert_locked, banned, diag);
   return pass.Run();
 }
 

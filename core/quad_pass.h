@@ -27,6 +27,7 @@ using PairKey = std::pair<int32_t, int32_t>;
 struct PassResult {
   Mesh mesh;
   std::vector<CellRole> cell_roles;
+  std::vector<uint8_t> vert_locked;  // nodes that must not move (they belong to no region cell)
   bool changed = false;
   int pairs = 0;
   // For each accepted pair, its key and the output node ids its merges produced (for the validity gate).
@@ -34,10 +35,13 @@ struct PassResult {
   std::vector<std::string> notes;
 };
 
-// Runs one pass. `cell_roles` marks the region (kRegion), the earlier transition and the outside.
-// `banned` pairs are not formed. Counters go to `diag` (chords considered / rejected with reasons /
-// paired / extracted, operations backed out, doublets). The mesh must be valid and conforming.
-PassResult RunQuadPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles, const std::set<PairKey>& banned,
+// Runs one pass. `cell_roles` marks the region (kRegion), the earlier transition and the outside;
+// `vert_locked` the nodes that belong to no cell of the user's region (they keep their position and
+// the result says which nodes are still locked). `banned` pairs are not formed. Counters go to `diag` (chords
+// considered / rejected with reasons / paired / extracted, operations backed out, doublets). The mesh must be valid and
+// conforming.
+PassResult RunQuadPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
+                       const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
                        CoarsenDiagnostics* diag);
 
 }  // namespace meshadapt::core

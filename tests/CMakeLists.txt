@@ -3,6 +3,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(meshadapt_testing STATIC
+  testing/coarsen_checks.cc
   testing/mesh_builders.cc
 )
 target_include_directories(meshadapt_testing PUBLIC ${PROJECT_SOURCE_DIR})
@@ -12,6 +13,7 @@ target_link_libraries(meshadapt_testing PUBLIC meshadapt_core GTest::gmock)
 if(MESHADAPT_BUILD_TESTS)
   add_executable(core_tests
     core/adjacency_test.cc
+    core/coarsen_test.cc
     core/csr_test.cc
     core/property_test.cc
     core/quality_test.cc
@@ -21,7 +23,8 @@ if(MESHADAPT_BUILD_TESTS)
     core/validate_test.cc
   )
   target_compile_options(core_tests PRIVATE ${MESHADAPT_WARNINGS})
-  target_link_libraries(core_tests PRIVATE meshadapt_testing GTest::gmock_main)
+  target_compile_definitions(core_tests PRIVATE MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_link_libraries(core_tests PRIVATE meshadapt_testing meshadapt_io GTest::gmock_main)
   gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(io_tests

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: Apache-2.0
+// Quad coarsening end to end: the figures the issue asks for and the guarantees on every result.
+#include "core/coarsen.h"
+
+#include <random>
+
+#include "core/io/mesh_file.h"
+#include "core/quad_pass.h"
+#include "core/region.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/coarsen_checks.h"
+#include "tests/testing/mesh_builders.h"
+#include "tests/testing/status_matchers.h"
+
+namespace meshadapt::core {
+namespace {
+
+using ::meshadapt::testing::MeetsCoarsenGuarantees;
+using ::meshadapt::testing::StatusIs;
+
+Region Box(double x0, double y0, double x1, double y1) {
+  Region r;
+  r.kind = Region::Kind::kBox;
+  r.lo = {x0, y0, 0};
+  r.hi = {x1, y1, 0};
+  return r;
+}
+
+std::vector<uint8_t> Selected(const Mesh& mesh, const Region& region) { return SelectRegion(mesh, region).value(); }
+
+CoarsenResult CoarsenIn(const Mesh& mesh, const Region& region, int levels = 1) {
+  CoarsenOptions options;
+  options.region = region;
+  options.levels = levels;
+  absl::StatusOr<CoarsenResult> result = Coarsen(mesh, options);
+  EXPECT_OK(result);
+  return result.ok() ? *std::move(result) : CoarsenResult{mesh, {}};
+}
+
+Mesh ReadData(const std::string& name) {
+  return io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/" + name).value().mesh;
+}
+
+double Drop(const CoarsenDiagnostics& d) {
+  return 1.0 - static_cast<double>(d.region_cells_after) / static_cast<double>(d.region_cells_before);
+}
+
+TEST(CoarsenTest, Grid64CentralBoxOneLevel) {
+  const Mesh mesh = testing::QuadGrid(64, 64);
+  const Region region = Box(16, 16, 48, 48);
+  const CoarsenResult r = CoarsenIn(mesh, region);
+  EXPECT_EQ(r.diagnostics.region_cells_before, 32 * 32);
+  EXPECT_GE(Drop(r.diagnostics), 0.60) << r.diagnostics.region_cells_after;
+  EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.3);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  EXPECT_EQ(r.diagnostics.inverted_cells_after, 0);
+  EXPECT_TRUE(r.diagnostics.conforming_after);
+}
+
+TEST(CoarsenTest, Grid64CentralBoxTwoLevels) {
+  const Mesh mesh = testing::QuadGrid(64, 64);
+  const Region region = Box(16, 16, 48, 48);
+  const CoarsenResult r = CoarsenIn(mesh, region, 2);
+  EXPECT_GE(Drop(r.diagnostics), 0.75) << r.diagnostics.region_cells_after;
+  EXPECT_GT(r.diagnostics.min_scaled_jacobian_after, 0.0);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+}
+
+TEST(CoarsenTest, RegionTouchingTheBoundary) {
+  const Mesh mesh = testing::QuadGrid(32, 32);
+  const Region region = Box(16, 0, 32, 16);
+  const CoarsenResult r = CoarsenIn(mesh, region);
+  EXPECT_LT(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+}
+
+TEST(CoarsenTest, RegionAcrossTheWholeMesh) {
+  const Mesh mesh = testing::QuadGrid(24, 24);
+  const Region region = Box(-1, -1, 25, 25);
+  const CoarsenResult r = CoarsenIn(mesh, region);
+  EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+}
+
+TEST(CoarsenTest, RegionCoveringABlockInterface) {
+  Mesh mesh = testing::QuadGrid(48, 48);
+  testing::SplitBlocks(&mesh, 24.0, 1, 2);
+  const Region region = Box(8, 8, 40, 40);
+  const CoarsenResult r = CoarsenIn(mesh, region);
+  EXPECT_LT(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  // The interface x = 24 is still a straight line of edges between the blocks: every cell lies on one side.
+  for (Id c = 0; c < r.mesh.ncells(); ++c) {
+    for (int i = 0; i < 4; ++i) {
+      const double x = r.mesh.coords[3 * static_cast<int64_t>(r.mesh.cell(c)[i])];
+      if (r.mesh.cell_blocks[c] == 1) {
+        EXPECT_LE(x, 24.0 + 1e-12);
+      } else {
+        EXPECT_GE(x, 24.0 - 1e-12);
+      }
+    }
+  }
+}
+
+TEST(CoarsenTest, TooSmallRegionIsUnchangedWithANote) {
+  const Mesh mesh = testing::QuadGrid(16, 16);
+  const CoarsenResult r = CoarsenIn(mesh, Box(7, 7, 9, 9));
+  EXPECT_EQ(r.mesh, mesh);
+  EXPECT_FALSE(r.diagnostics.notes.empty());
+  const CoarsenResult empty = CoarsenIn(mesh, Box(100, 100, 101, 101));
+  EXPECT_EQ(empty.mesh, mesh);
+  EXPECT_THAT(empty.diagnostics.notes, ::testing::Contains(::testing::HasSubstr("selects no cells")));
+}
+
+TEST(CoarsenTest, Errors) {
+  CoarsenOptions options;
+  options.region = Box(0, 0, 1, 1);
+  EXPECT_THAT(Coarsen(testing::HexGrid(2, 2, 2), options), StatusIs(absl::StatusCode::kUnimplemented, "hexahedral"));
+  options.levels = 0;
+  EXPECT_THAT(Coarsen(testing::QuadGrid(4, 4), options), StatusIs(absl::StatusCode::kInvalidArgument, "levels"));
+  options.levels = 1;
+  Mesh bad = testing::QuadGrid(4, 4);
+  bad.cell2verts[0] = 99;
+  EXPECT_THAT(Coarsen(bad, options), StatusIs(absl::StatusCode::kInvalidArgument, "references node"));
+  options.should_stop = [] { return true; };
+  EXPECT_THAT(Coarsen(testing::QuadGrid(32, 32), CoarsenOptions{Box(8, 8, 24, 24), 1, [] { return true; }}),
+              StatusIs(absl::StatusCode::kCancelled, "cancelled"));
+}
+
+TEST(CoarsenTest, Deterministic) {
+  const Mesh mesh = testing::Perturb(testing::QuadGrid(40, 40), 0.2, 3);
+  const Region region = Box(8, 8, 32, 32);
+  const CoarsenResult a = CoarsenIn(mesh, region, 2);
+  const CoarsenResult b = CoarsenIn(mesh, region, 2);
+  EXPECT_EQ(a.mesh, b.mesh);
+}
+
+TEST(CoarsenTest, BackedOutPairsLeaveTheMeshBitIdentical) {
+  // Banning every pair of a pass is the same as backing each one out: the mesh must come back unchanged.
+  const Mesh mesh = testing::QuadGrid(32, 32);
+  std::vector<CellRole> roles(mesh.ncells(), CellRole::kOutside);
+  const std::vector<uint8_t> mask = Selected(mesh, Box(8, 8, 24, 24));
+  for (Id c = 0; c < mesh.ncells(); ++c) roles[c] = mask[c] ? CellRole::kRegion : CellRole::kOutside;
+  CoarsenDiagnostics diag;
+  const std::vector<uint8_t> locked(mesh.nverts(), 0);
+  const PassResult first = RunQuadPass(mesh, roles, locked, {}, &diag);
+  ASSERT_TRUE(first.changed);
+  std::set<PairKey> all;
+  for (const auto& [key, nodes] : first.pair_nodes) all.insert(key);
+  const PassResult none = RunQuadPass(mesh, roles, locked, all, &diag);
+  EXPECT_FALSE(none.changed);
+  EXPECT_EQ(none.mesh, mesh);
+}
+
+// Unstructured gmsh meshes (tests/data/coarsen/*.geo).
+TEST(CoarsenTest, PlateWithHoleInteriorRegion) {
+  const Mesh mesh = ReadData("plate_hole.msh");
+  const Region region = Box(2.2, 0.2, 3.8, 1.8);
+  const CoarsenResult one = CoarsenIn(mesh, region, 1);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, one.mesh, Selected(mesh, region)));
+  EXPECT_GE(Drop(one.diagnostics), 0.25) << one.diagnostics.region_cells_before << " -> "
+                                         << one.diagnostics.region_cells_after;
+  const CoarsenResult two = CoarsenIn(mesh, region, 2);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, two.mesh, Selected(mesh, region)));
+  EXPECT_GE(Drop(two.diagnostics), 0.40) << two.diagnostics.region_cells_before << " -> "
+                                         << two.diagnostics.region_cells_after;
+}
+
+TEST(CoarsenTest, PlateWithHoleRegionsThatCutTheHoleOrTouchTheBoundary) {
+  const Mesh mesh = ReadData("plate_hole.msh");
+  for (const Region& region : {Box(0.4, 0.4, 1.6, 1.6), Box(0.0, 0.0, 1.5, 1.0), Box(2.5, 0.0, 4.0, 2.0)}) {
+    for (int levels : {1, 2}) {
+      const CoarsenResult r = CoarsenIn(mesh, region, levels);
+      EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+      EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+    }
+  }
+}
+
+TEST(CoarsenTest, LBracket) {
+  const Mesh mesh = ReadData("l_bracket.msh");
+  for (const Region& region : {Box(1.3, 0.0, 3.0, 1.2), Box(0.0, 0.0, 1.2, 1.2), Box(0.0, 1.5, 1.2, 3.0)}) {
+    const CoarsenResult r = CoarsenIn(mesh, region, 2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+  }
+}
+
+// Random boxes over mesh families, fixed seeds.
+TEST(CoarsenPropertyTest, RandomBoxesKeepEveryGuarantee) {
+  struct Family {
+    const char* name;
+    Mesh mesh;
+  };
+  Mesh blocks = testing::QuadGrid(30, 30);
+  testing::SplitBlocks(&blocks, 13.0, 4, 9);
+  const std::vector<Family> families = {{"grid", testing::QuadGrid(30, 30)},
+                                        {"perturbed", testing::Perturb(testing::QuadGrid(30, 30), 0.2, 7)},
+                                        {"permuted", testing::Permute(testing::QuadGrid(30, 30), 8)},
+                                        {"blocks", blocks}};
+  std::mt19937 rng(1234);
+  std::uniform_real_distribution<double> u(-2.0, 32.0);
+  for (const Family& f : families) {
+    for (int trial = 0; trial < 6; ++trial) {
+      double x0 = u(rng), x1 = u(rng), y0 = u(rng), y1 = u(rng);
+      if (x0 > x1) std::swap(x0, x1);
+      if (y0 > y1) std::swap(y0, y1);
+      SCOPED_TRACE(::testing::PrintToString(std::make_tuple(f.name, x0, y0, x1, y1)));
+      const Region region = Box(x0, y0, x1, y1);
+      const CoarsenResult r = CoarsenIn(f.mesh, region, 1 + trial % 2);
+      EXPECT_TRUE(MeetsCoarsenGuarantees(f.mesh, r.mesh, Selected(f.mesh, region)));
+      EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace meshadapt::core

@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: Apache-2.0
+// The guarantees every coarsening result must meet, as one gtest assertion.
+#ifndef MESHADAPT_TESTS_TESTING_COARSEN_CHECKS_H_
+#define MESHADAPT_TESTS_TESTING_COARSEN_CHECKS_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "core/mesh.h"
+#include "gtest/gtest.h"
+
+namespace meshadapt::testing {
+
+// `in_region`: the input cells that were in the region. Checks on `out`:
+//   valid (distinct nodes, conforming with opposite orientations, every corner's scaled Jacobian > 0);
+//   every input cell sharing no node with a region cell is in `out` with the same node coordinates;
+//   every output boundary node lies on the input boundary polyline, every input boundary corner is still
+//   a boundary node, and the total area is unchanged (relative 1e-9);
+//   the set of block ids is unchanged.
+::testing::AssertionResult MeetsCoarsenGuarantees(const core::Mesh& in, const core::Mesh& out,
+                                                  const std::vector<uint8_t>& in_region);
+
+// Output cells whose centroid is in [lo, hi] (x-y).
+int64_t CellsInBox(const core::Mesh& mesh, double x0, double y0, double x1, double y1);
+
+}  // namespace meshadapt::testing
+
+#endif  // MESHADAPT_TESTS_TESTING_COARSEN_CHECKS_H_
