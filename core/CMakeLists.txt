@@ -10,6 +10,7 @@ add_library(meshadapt_core
   quality.cc
   region.cc
   smooth.cc
+  submesh.cc
   validate.cc
 )
 target_include_directories(meshadapt_core PUBLIC ${PROJECT_SOURCE_DIR})

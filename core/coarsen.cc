@@ -14,6 +14,7 @@
 #include "core/region.h"
 #include "core/smooth.h"
 #include "core/status_macros.h"
+#include "core/submesh.h"
 #include "core/validate.h"
 
 namespace meshadapt::core {
@@ -42,44 +43,15 @@ class StageTimer {
   Clock::time_point last_;
 };
 
-bool InRegionGeometric(const Region& region, const double c[3], bool planar) {
-  const int dims = planar ? 2 : 3;
-  if (region.kind == Region::Kind::kBox) {
-    for (int k = 0; k < dims; ++k) {
-      if (c[k] < region.lo[k] || c[k] > region.hi[k]) return false;
-    }
-    return true;
-  }
-  double d2 = 0;
-  for (int k = 0; k < dims; ++k) d2 += (c[k] - region.centre[k]) * (c[k] - region.centre[k]);
-  return d2 <= region.radius * region.radius;
-}
-
-// Output cells "in the region": centroid inside for boxes and spheres, listed blocks for block regions,
-// and the coarsened cells (survivors and transition) for explicit cell lists.
+// Output cells "in the region": the selection rule for boxes, spheres and blocks (the same code as the
+// input's), and the coarsened cells (survivors and transition) for explicit cell lists.
 Id CountRegionCells(const Mesh& mesh, const Region& region, const std::vector<CellRole>& roles) {
-  Id n = 0;
-  const int k = mesh.verts_per_cell();
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    switch (region.kind) {
-      case Region::Kind::kBox:
-      case Region::Kind::kSphere: {
-        double centre[3] = {0, 0, 0};
-        for (int i = 0; i < k; ++i) {
-          for (int d = 0; d < 3; ++d) centre[d] += mesh.coords[3 * static_cast<int64_t>(mesh.cell(c)[i]) + d] / k;
-        }
-        n += InRegionGeometric(region, centre, mesh.cell_type == CellType::kQuad4);
-        break;
-      }
-      case Region::Kind::kBlocks:
-        n += std::find(region.blocks.begin(), region.blocks.end(), mesh.cell_blocks[c]) != region.blocks.end();
-        break;
-      case Region::Kind::kCells:
-        n += roles[c] != CellRole::kOutside;
-        break;
-    }
+  if (region.kind == Region::Kind::kCells) {
+    return static_cast<Id>(
+        std::count_if(roles.begin(), roles.end(), [](CellRole r) { return r != CellRole::kOutside; }));
   }
-  return n;
+  const absl::StatusOr<std::vector<uint8_t>> mask = SelectRegion(mesh, region);
+  return mask.ok() ? static_cast<Id>(std::count(mask->begin(), mask->end(), 1)) : 0;
 }
 
 // Nodes of region and transition cells, less block-interface nodes (the smoother keeps the mesh boundary
@@ -135,24 +107,41 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   if (std::count(mask.begin(), mask.end(), 1) == 0) {
     diag.notes.push_back("the region selects no cells");
   } else {
-    ASSIGN_OR_RETURN(std::vector<Id> facet2opp, BuildFacetAdjacency(work));
-    // No growth: cells outside the requested region that share no node with it must stay untouched.
-    ShapeRegion(work, facet2opp, 0.0, &mask);
-    for (Id c = 0; c < work.ncells(); ++c) roles[c] = mask[c] ? CellRole::kRegion : CellRole::kOutside;
     std::vector<uint8_t> locked(work.nverts(), 1);
     for (Id c = 0; c < work.ncells(); ++c) {
       if (mask[c]) {
         for (int i = 0; i < 4; ++i) locked[work.cell(c)[i]] = 0;
       }
     }
-    timer.Lap("shape");
+    bool shaped = false;
     for (int level = 0; level < options.levels; ++level) {
       bool any = false;
       for (int family = 0; family < 2; ++family) {
         if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+        // Work on the region and the cells around it only: every cost below follows the region's size.
+        std::vector<uint8_t> seed(work.ncells(), 0);
+        for (Id c = 0; c < work.ncells(); ++c) seed[c] = roles[c] == CellRole::kRegion;
+        const Submesh sub = ExtractNeighbourhood(work, seed);
+        std::vector<CellRole> sub_roles(sub.mesh.ncells());
+        for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_roles[c] = roles[sub.sub2full_cell[c]];
+        std::vector<uint8_t> sub_locked(sub.mesh.nverts());
+        for (Id v = 0; v < sub.mesh.nverts(); ++v) sub_locked[v] = locked[sub.sub2full_vert[v]] || sub.vert_is_cut[v];
+        if (!shaped) {
+          // No growth: cells outside the requested region that share no node with it must stay untouched.
+          std::vector<uint8_t> sub_mask(sub.mesh.ncells());
+          for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_mask[c] = sub_roles[c] == CellRole::kRegion;
+          ASSIGN_OR_RETURN(std::vector<Id> facet2opp, BuildFacetAdjacency(sub.mesh));
+          ShapeRegion(sub.mesh, facet2opp, 0.0, &sub_mask);
+          for (Id c = 0; c < sub.mesh.ncells(); ++c) {
+            if (sub_roles[c] == CellRole::kRegion && !sub_mask[c]) sub_roles[c] = CellRole::kOutside;
+          }
+          shaped = true;
+          timer.Lap("shape");
+        }
+        timer.Lap("extract");
         std::set<PairKey> banned;
         for (int attempt = 0; attempt < 4; ++attempt) {
-          PassResult pass = RunQuadPass(work, roles, locked, banned, &diag);
+          PassResult pass = RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
           timer.Lap("pass");
           if (!pass.changed) {
             for (std::string& note : pass.notes) {
@@ -166,18 +155,29 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           std::vector<uint8_t> bad_node(pass.mesh.nverts(), 0);
           bool inverted = false;
           for (Id c = 0; c < pass.mesh.ncells(); ++c) {
-            if (pass.cell_roles[c] == CellRole::kOutside && ScaledJacobian(pass.mesh, c) > 0) continue;
             if (ScaledJacobian(pass.mesh, c) > 0) continue;
             inverted = true;
             for (int i = 0; i < 4; ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
           }
           const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
           if (!inverted && conforming) {
-            work = std::move(pass.mesh);
-            roles = std::move(pass.cell_roles);
-            locked = std::move(pass.vert_locked);
+            std::vector<CellRole> new_roles;
+            std::vector<uint8_t> new_locked;
+            // Locked marks nodes that belong to no cell of the user's region; cut nodes were locked only
+            // for this pass.
+            std::vector<uint8_t> result_locked(pass.mesh.nverts());
+            for (Id v = 0; v < pass.mesh.nverts(); ++v) {
+              const Id s = pass.vert2input[v];
+              result_locked[v] =
+                  s == kNone ? 0 : (sub.vert_is_cut[s] ? locked[sub.sub2full_vert[s]] : pass.vert_locked[v]);
+            }
+            work = Stitch(work, sub, pass.mesh, pass.vert2input, roles, pass.cell_roles, &new_roles, locked,
+                          result_locked, &new_locked);
+            roles = std::move(new_roles);
+            locked = std::move(new_locked);
             ++diag.passes_run;
             any = true;
+            timer.Lap("stitch");
             break;
           }
           size_t before = banned.size();

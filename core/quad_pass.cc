@@ -744,8 +744,13 @@ PassResult Pass::Compact() {
     old2new[v] = static_cast<Id>(out.mesh.coords.size() / 3);
     const std::vector<Id>& m = uf_->Members(v);
     uint8_t locked = 0;
-    for (Id w : m) locked |= locked_[w];
+    Id origin = kNone;
+    for (Id w : m) {
+      locked |= locked_[w];
+      if (w < in_.nverts() && (origin == kNone || (locked_[w] && !locked_[origin]))) origin = w;
+    }
     out.vert_locked.push_back(locked);
+    out.vert2input.push_back(origin);
     double pos[3] = {0, 0, 0};
     Id pick = kNone;
     for (Id w : m) {
@@ -792,7 +797,8 @@ PassResult Pass::Compact() {
 }
 
 // Removes interior nodes with exactly two cells: (v, x, w, y) + (v, y, z, x) -> (x, w, y, z).
-int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uint8_t>* locked) {
+int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uint8_t>* locked,
+                       std::vector<Id>* vert2input) {
   int64_t removed = 0;
   for (int round = 0; round < 8; ++round) {
     absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(*mesh);
@@ -846,10 +852,12 @@ int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uin
     for (Id v : next.cell2verts) old2new[v] = 0;
     Id n = 0;
     std::vector<uint8_t> next_locked;
+    std::vector<Id> next_vert2input;
     for (Id v = 0; v < mesh->nverts(); ++v) {
       if (old2new[v] == kNone) continue;
       old2new[v] = n++;
       next_locked.push_back((*locked)[v]);
+      next_vert2input.push_back((*vert2input)[v]);
       next.coords.insert(next.coords.end(), mesh->coords.begin() + 3 * static_cast<int64_t>(v),
                          mesh->coords.begin() + 3 * static_cast<int64_t>(v) + 3);
     }
@@ -857,6 +865,7 @@ int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uin
     *mesh = std::move(next);
     *roles = std::move(next_roles);
     *locked = std::move(next_locked);
+    *vert2input = std::move(next_vert2input);
   }
   return removed;
 }
@@ -866,6 +875,8 @@ PassResult Pass::Run() {
   none.mesh = in_;
   none.cell_roles = in_roles_;
   none.vert_locked = in_locked_;
+  none.vert2input.resize(in_.nverts());
+  std::iota(none.vert2input.begin(), none.vert2input.end(), 0);
   if (!Pillow()) {
     none.notes.push_back("the region has no interior boundary to pillow");
     return none;
@@ -1026,7 +1037,7 @@ PassResult Pass::Run() {
     return none;
   }
   PassResult out = Compact();
-  diag_->doublets_removed += RemoveDoublets(&out.mesh, &out.cell_roles, &out.vert_locked);
+  diag_->doublets_removed += RemoveDoublets(&out.mesh, &out.cell_roles, &out.vert_locked, &out.vert2input);
   out.changed = true;
   out.pairs = accepted;
   return out;

@@ -28,6 +28,8 @@ struct PassResult {
   Mesh mesh;
   std::vector<CellRole> cell_roles;
   std::vector<uint8_t> vert_locked;  // nodes that must not move (they belong to no region cell)
+  std::vector<Id> vert2input;        // an input node merged into each output node (a locked one if any), or
+                                     // kNone for a new pillow node
   bool changed = false;
   int pairs = 0;
   // For each accepted pair, its key and the output node ids its merges produced (for the validity gate).

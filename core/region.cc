@@ -1,12 +1,394 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "core/region.h"
 
-namespace meshadapt::core {
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
+#include <queue>
+#include <utility>
 
-absl::StatusOr<std::vector<uint8_t>> SelectRegion(const Mesh& mesh, const Region&) {
-  return std::vector<uint8_t>(mesh.ncells(), 0);
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/types/span.h"
+#include "core/adjacency.h"
+#include "core/csr.h"
+
+namespace meshadapt::core {
+namespace {
+
+absl::Status CheckFinite(absl::string_view field, int axis, double value) {
+  if (std::isfinite(value)) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat("region.", field, "[", axis, "] = ", value, " is not finite"));
 }
 
-int64_t ShapeRegion(const Mesh&, const std::vector<Id>&, double, std::vector<uint8_t>*) { return 0; }
+// The axes a box or sphere constrains: z is ignored for planar meshes.
+int SpatialAxes(const Mesh& mesh) { return mesh.cell_type == CellType::kQuad4 ? 2 : 3; }
+
+std::array<double, 3> Centroid(const Mesh& mesh, Id c) {
+  std::array<double, 3> x{};
+  const Id* cv = mesh.cell(c);
+  for (int i = 0; i < mesh.verts_per_cell(); ++i) {
+    for (int k = 0; k < 3; ++k) x[k] += mesh.coords[3 * static_cast<int64_t>(cv[i]) + k];
+  }
+  for (double& xk : x) xk /= mesh.verts_per_cell();
+  return x;
+}
+
+absl::StatusOr<std::vector<uint8_t>> SelectBox(const Mesh& mesh, const Region& region) {
+  const int axes = SpatialAxes(mesh);
+  for (int k = 0; k < axes; ++k) {
+    if (absl::Status s = CheckFinite("lo", k, region.lo[k]); !s.ok()) return s;
+    if (absl::Status s = CheckFinite("hi", k, region.hi[k]); !s.ok()) return s;
+    if (region.lo[k] > region.hi[k]) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("region.lo[", k, "] = ", region.lo[k], " is greater than region.hi[", k, "] = ", region.hi[k]));
+    }
+  }
+  std::vector<uint8_t> mask(mesh.ncells(), 0);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const std::array<double, 3> x = Centroid(mesh, c);
+    bool inside = true;
+    for (int k = 0; k < axes; ++k) inside = inside && x[k] >= region.lo[k] && x[k] <= region.hi[k];
+    mask[c] = inside;
+  }
+  return mask;
+}
+
+absl::StatusOr<std::vector<uint8_t>> SelectSphere(const Mesh& mesh, const Region& region) {
+  const int axes = SpatialAxes(mesh);
+  for (int k = 0; k < axes; ++k) {
+    if (absl::Status s = CheckFinite("centre", k, region.centre[k]); !s.ok()) return s;
+  }
+  if (!std::isfinite(region.radius)) {
+    return absl::InvalidArgumentError(absl::StrCat("region.radius = ", region.radius, " is not finite"));
+  }
+  if (region.radius <= 0) {
+    return absl::InvalidArgumentError(absl::StrCat("region.radius = ", region.radius, " must be positive"));
+  }
+  const double r2 = region.radius * region.radius;
+  std::vector<uint8_t> mask(mesh.ncells(), 0);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const std::array<double, 3> x = Centroid(mesh, c);
+    double d2 = 0;
+    for (int k = 0; k < axes; ++k) d2 += (x[k] - region.centre[k]) * (x[k] - region.centre[k]);
+    mask[c] = d2 <= r2;
+  }
+  return mask;
+}
+
+absl::StatusOr<std::vector<uint8_t>> SelectCells(const Mesh& mesh, const Region& region) {
+  if (region.cells.empty()) return absl::InvalidArgumentError("region.cells is empty: list at least one cell");
+  std::vector<uint8_t> mask(mesh.ncells(), 0);
+  for (size_t i = 0; i < region.cells.size(); ++i) {
+    const Id c = region.cells[i];
+    if (c < 0 || c >= mesh.ncells()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("region.cells[", i, "] = ", c, " is out of range: the mesh has ", mesh.ncells(), " cells"));
+    }
+    mask[c] = 1;
+  }
+  return mask;
+}
+
+absl::StatusOr<std::vector<uint8_t>> SelectBlocks(const Mesh& mesh, const Region& region) {
+  if (region.blocks.empty()) return absl::InvalidArgumentError("region.blocks is empty: list at least one block");
+  std::vector<int32_t> blocks = region.blocks;
+  std::sort(blocks.begin(), blocks.end());
+  std::vector<uint8_t> mask(mesh.ncells(), 0);
+  for (Id c = 0; c < mesh.ncells() && c < static_cast<Id>(mesh.cell_blocks.size()); ++c) {
+    mask[c] = std::binary_search(blocks.begin(), blocks.end(), mesh.cell_blocks[c]);
+  }
+  return mask;
+}
+
+// The cells around one node, in counter-clockwise order; `cyclic` unless the node is on the mesh boundary.
+// A pinched node (two fans of cells meeting only at it) has several.
+struct Fan {
+  std::vector<Id> cells;
+  bool cyclic = false;
+};
+
+int LocalIndex(const Id* cell, Id v) {
+  for (int i = 0; i < 4; ++i) {
+    if (cell[i] == v) return i;
+  }
+  return -1;
+}
+
+// QUAD4: local facet lf runs from vertex lf to lf + 1. Around corner k the next cell counter-clockwise lies
+// across facet k + 3 (which ends at the node; the neighbour starts its copy of it there), the previous one
+// across facet k (the neighbour ends its copy there).
+void FansAround(const Mesh& mesh, const std::vector<Id>& facet2opp, Id v, absl::Span<const Id> cells,
+                std::vector<Fan>* fans) {
+  fans->clear();
+  std::vector<uint8_t> seen(cells.size(), 0);
+  auto mark = [&](Id c) {
+    const auto it = std::lower_bound(cells.begin(), cells.end(), c);
+    if (it != cells.end() && *it == c) seen[it - cells.begin()] = 1;
+  };
+  const size_t limit = cells.size();
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (seen[i]) continue;
+    // Walk clockwise to the fan's first cell (or all the way round).
+    Id c = cells[i];
+    int k = LocalIndex(mesh.cell(c), v);
+    bool cyclic = false;
+    for (size_t steps = 0; steps < limit; ++steps) {
+      const Id f = facet2opp[4 * static_cast<int64_t>(c) + k];
+      if (f == kNone) break;
+      const Id prev = f / 4;
+      if (prev == cells[i]) {
+        cyclic = true;
+        break;
+      }
+      c = prev;
+      k = (f % 4 + 1) % 4;
+    }
+    if (cyclic) {
+      c = cells[i];
+      k = LocalIndex(mesh.cell(c), v);
+    }
+    Fan fan;
+    fan.cyclic = cyclic;
+    const Id first = c;
+    for (size_t steps = 0; steps < limit; ++steps) {
+      fan.cells.push_back(c);
+      mark(c);
+      const Id f = facet2opp[4 * static_cast<int64_t>(c) + (k + 3) % 4];
+      if (f == kNone || f / 4 == first) break;
+      c = f / 4;
+      k = f % 4;
+    }
+    fans->push_back(std::move(fan));
+  }
+}
+
+// A maximal stretch of consecutive cells of one fan, all selected or all not.
+struct Stretch {
+  std::vector<Id> cells;
+  bool locked = false;  // (gaps) holds a cell that may not be added back
+  Id min_cell = 0;
+};
+
+class Shaper {
+ public:
+  Shaper(const Mesh& mesh, const std::vector<Id>& facet2opp, int64_t budget, std::vector<uint8_t>* selected)
+      : mesh_(mesh),
+        facet2opp_(facet2opp),
+        nfacets_(FacetsPerCell(mesh.cell_type)),
+        budget_(budget),
+        sel_(*selected),
+        locked_(mesh.ncells(), 0),
+        queued_cell_(mesh.ncells(), 0),
+        queued_node_(mesh.nverts(), 0) {
+    if (mesh.cell_type == CellType::kQuad4) vert2cells_ = BuildVertexToCells(mesh);
+  }
+
+  int64_t Run() {
+    for (Id c = 0; c < mesh_.ncells(); ++c) {
+      if (sel_[c]) {
+        PushNeighbours(c);
+        PushNodes(c);
+      }
+    }
+    // Each cell is added at most once and removed at most once (then locked), so this ends; the cap is a
+    // safety net only.
+    int64_t steps = 0;
+    const int64_t max_steps = 8 * (static_cast<int64_t>(mesh_.ncells()) + mesh_.nverts()) + 16;
+    while (steps++ < max_steps) {
+      if (!cells_.empty()) {
+        const Id c = cells_.top();
+        cells_.pop();
+        queued_cell_[c] = 0;
+        Close(c);
+        continue;
+      }
+      if (nodes_.empty()) break;
+      const Id v = nodes_.top();
+      nodes_.pop();
+      queued_node_[v] = 0;
+      if (mesh_.cell_type == CellType::kQuad4) MakeManifold(v);
+    }
+    return added_ - removed_;
+  }
+
+ private:
+  Id Neighbour(Id c, int lf) const {
+    const Id f = facet2opp_[static_cast<int64_t>(c) * nfacets_ + lf];
+    return f == kNone ? kNone : f / nfacets_;
+  }
+
+  void PushNeighbours(Id c) {
+    for (int lf = 0; lf < nfacets_; ++lf) {
+      const Id n = Neighbour(c, lf);
+      if (n != kNone && !sel_[n] && !locked_[n] && !queued_cell_[n]) {
+        queued_cell_[n] = 1;
+        cells_.push(n);
+      }
+    }
+  }
+
+  void PushNodes(Id c) {
+    if (mesh_.cell_type != CellType::kQuad4) return;
+    const Id* cv = mesh_.cell(c);
+    for (int i = 0; i < mesh_.verts_per_cell(); ++i) {
+      if (!queued_node_[cv[i]]) {
+        queued_node_[cv[i]] = 1;
+        nodes_.push(cv[i]);
+      }
+    }
+  }
+
+  void Add(Id c) {
+    sel_[c] = 1;
+    --budget_;
+    ++added_;
+    PushNeighbours(c);
+    PushNodes(c);
+  }
+
+  void Remove(Id c) {
+    sel_[c] = 0;
+    locked_[c] = 1;  // never added back: that is what bounds the iteration
+    ++removed_;
+    PushNodes(c);
+  }
+
+  // Closing: an outside cell against the selection on two or more facets would make a doublet.
+  void Close(Id c) {
+    if (sel_[c] || locked_[c] || budget_ <= 0) return;
+    int shared = 0;
+    for (int lf = 0; lf < nfacets_; ++lf) {
+      const Id n = Neighbour(c, lf);
+      shared += n != kNone && sel_[n];
+    }
+    if (shared >= 2) Add(c);
+  }
+
+  // A pinched node (fans meeting only at it) is judged per fan: the fans share no facet at the node.
+  void MakeManifold(Id v) {
+    // One selected cell, or all of them, is one fan per mesh fan: the common case, without the walk.
+    const absl::Span<const Id> around = vert2cells_.row(v);
+    const auto nsel = std::count_if(around.begin(), around.end(), [&](Id c) { return sel_[c] != 0; });
+    if (nsel <= 1 || nsel == static_cast<int64_t>(around.size())) return;
+    FansAround(mesh_, facet2opp_, v, around, &fans_);
+    for (const Fan& fan : fans_) RepairFan(fan);
+  }
+
+  void RepairFan(const Fan& fan) {
+    // Runs of selected cells and the gaps between them. A cyclic fan is read from an unselected cell so that
+    // no run wraps around.
+    std::vector<Id> order = fan.cells;
+    if (fan.cyclic) {
+      const auto it = std::find_if(order.begin(), order.end(), [&](Id c) { return !sel_[c]; });
+      if (it == order.end()) return;
+      std::rotate(order.begin(), it, order.end());
+    }
+    std::vector<Stretch> runs, gaps;
+    for (size_t i = 0; i < order.size();) {
+      const bool s = sel_[order[i]];
+      Stretch r{{}, false, order[i]};
+      for (; i < order.size() && static_cast<bool>(sel_[order[i]]) == s; ++i) {
+        r.cells.push_back(order[i]);
+        r.locked = r.locked || locked_[order[i]];
+        r.min_cell = std::min(r.min_cell, order[i]);
+      }
+      (s ? runs : gaps).push_back(std::move(r));
+    }
+    if (runs.size() <= 1) return;
+    // An open fan's leading and trailing gaps separate nothing; a cyclic fan's first and last gaps are one
+    // gap through the wrap-around.
+    if (!fan.cyclic) {
+      if (!sel_[order.front()]) gaps.erase(gaps.begin());
+      if (!sel_[order.back()]) gaps.pop_back();
+    } else if (!sel_[order.back()]) {
+      Stretch& first = gaps.front();
+      const Stretch& last = gaps.back();
+      first.cells.insert(first.cells.end(), last.cells.begin(), last.cells.end());
+      first.locked = first.locked || last.locked;
+      first.min_cell = std::min(first.min_cell, last.min_cell);
+      gaps.pop_back();
+    }
+
+    // Fill all gaps but one of a cyclic fan (the largest stays open), every gap of an open one; the smaller
+    // gaps first.
+    const size_t need = runs.size() - 1;
+    std::vector<const Stretch*> fillable;
+    for (const Stretch& g : gaps) {
+      if (!g.locked) fillable.push_back(&g);
+    }
+    std::sort(fillable.begin(), fillable.end(), [](const Stretch* a, const Stretch* b) {
+      return a->cells.size() != b->cells.size() ? a->cells.size() < b->cells.size() : a->min_cell < b->min_cell;
+    });
+    if (fillable.size() >= need && (fan.cyclic || fillable.size() == gaps.size())) {
+      int64_t cost = 0;
+      for (size_t i = 0; i < need; ++i) cost += static_cast<int64_t>(fillable[i]->cells.size());
+      if (cost <= budget_) {
+        for (size_t i = 0; i < need; ++i) {
+          for (Id c : fillable[i]->cells) Add(c);
+        }
+        return;
+      }
+    }
+    // Past the cap, or a gap holds a dropped cell: keep the largest run, drop the others.
+    size_t keep = 0;
+    for (size_t i = 1; i < runs.size(); ++i) {
+      if (runs[i].cells.size() > runs[keep].cells.size() ||
+          (runs[i].cells.size() == runs[keep].cells.size() && runs[i].min_cell < runs[keep].min_cell)) {
+        keep = i;
+      }
+    }
+    for (size_t i = 0; i < runs.size(); ++i) {
+      if (i == keep) continue;
+      for (Id c : runs[i].cells) Remove(c);
+    }
+  }
+
+  const Mesh& mesh_;
+  const std::vector<Id>& facet2opp_;
+  const int nfacets_;
+  int64_t budget_;
+  std::vector<uint8_t>& sel_;
+  std::vector<uint8_t> locked_, queued_cell_, queued_node_;
+  Csr vert2cells_;
+  // Min-heaps: cells and nodes are processed in increasing id order, so the result is deterministic.
+  std::priority_queue<Id, std::vector<Id>, std::greater<Id>> cells_, nodes_;
+  std::vector<Fan> fans_;
+  int64_t added_ = 0, removed_ = 0;
+};
+
+}  // namespace
+
+absl::StatusOr<std::vector<uint8_t>> SelectRegion(const Mesh& mesh, const Region& region) {
+  switch (region.kind) {
+    case Region::Kind::kBox:
+      return SelectBox(mesh, region);
+    case Region::Kind::kSphere:
+      return SelectSphere(mesh, region);
+    case Region::Kind::kCells:
+      return SelectCells(mesh, region);
+    case Region::Kind::kBlocks:
+      return SelectBlocks(mesh, region);
+  }
+  return absl::InvalidArgumentError(absl::StrCat("region.kind = ", static_cast<int>(region.kind), " is unknown"));
+}
+
+// HEX8: closing only (faces for edges); the manifold condition around edges and nodes in 3D comes with the
+// hex pipeline.
+int64_t ShapeRegion(const Mesh& mesh, const std::vector<Id>& facet2opp, double max_growth,
+                    std::vector<uint8_t>* cell_in_region) {
+  if (cell_in_region == nullptr || static_cast<Id>(cell_in_region->size()) != mesh.ncells() ||
+      facet2opp.size() != static_cast<size_t>(mesh.ncells()) * FacetsPerCell(mesh.cell_type)) {
+    return 0;
+  }
+  int64_t initial = 0;
+  for (uint8_t s : *cell_in_region) initial += s != 0;
+  if (initial == 0) return 0;
+  for (uint8_t& s : *cell_in_region) s = s != 0;
+  const double cap = max_growth > 0 ? std::floor(max_growth * initial) : 0;  // NaN: no growth
+  Shaper shaper(mesh, facet2opp, static_cast<int64_t>(std::min(cap, 9e18)), cell_in_region);
+  return shaper.Run();
+}
 
 }  // namespace meshadapt::core

@@ -4,11 +4,21 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
+#include <sstream>
+#include <type_traits>
+#include <utility>
 
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "core/quality.h"
+#include "core/region.h"
 #include "core/validate.h"
 #include "nlohmann/json.hpp"
 
@@ -123,6 +133,159 @@ void PrintJson(const std::string& path, const Info& info, std::ostream& out) {
   out << j.dump(2) << "\n";
 }
 
+// --- coarsen: region options ---
+
+// A region option parsed before the mesh is read; some checks need the cell type or count.
+struct RegionArg {
+  core::Region region;
+  int numbers = 0;                                  // --box / --sphere: how many were given
+  std::vector<std::pair<int64_t, int64_t>> ranges;  // --cells, inclusive
+};
+
+absl::StatusOr<std::vector<double>> ParseNumbers(const std::string& option, absl::string_view text) {
+  std::vector<double> values;
+  for (absl::string_view token : absl::StrSplit(text, ',')) {
+    double x;
+    if (!absl::SimpleAtod(token, &x)) {
+      return absl::InvalidArgumentError(absl::StrCat("--", option, ": '", token, "' is not a number"));
+    }
+    values.push_back(x);
+  }
+  return values;
+}
+
+absl::StatusOr<int64_t> ParseCellId(absl::string_view token, absl::string_view whole) {
+  int64_t id;
+  if (!absl::SimpleAtoi(token, &id) || id < 0 || id > core::kMaxId) {
+    return absl::InvalidArgumentError(absl::StrCat("--cells: '", whole, "' is not a cell id or range (e.g. 3,4,7-12)"));
+  }
+  return id;
+}
+
+// Cell ids and inclusive ranges "A-B", separated by commas or whitespace.
+absl::StatusOr<std::vector<std::pair<int64_t, int64_t>>> ParseCellRanges(absl::string_view text) {
+  std::vector<std::pair<int64_t, int64_t>> ranges;
+  for (absl::string_view token : absl::StrSplit(text, absl::ByAnyChar(", \t\r\n"), absl::SkipEmpty())) {
+    const size_t dash = token.find('-');
+    if (dash == absl::string_view::npos) {
+      absl::StatusOr<int64_t> id = ParseCellId(token, token);
+      if (!id.ok()) return id.status();
+      ranges.emplace_back(*id, *id);
+      continue;
+    }
+    absl::StatusOr<int64_t> a = ParseCellId(token.substr(0, dash), token);
+    if (!a.ok()) return a.status();
+    absl::StatusOr<int64_t> b = ParseCellId(token.substr(dash + 1), token);
+    if (!b.ok()) return b.status();
+    if (*a > *b) return absl::InvalidArgumentError(absl::StrCat("--cells: range '", token, "' runs backwards"));
+    ranges.emplace_back(*a, *b);
+  }
+  if (ranges.empty()) return absl::InvalidArgumentError("--cells: no cell ids given");
+  return ranges;
+}
+
+// NOT_FOUND only for a --cells file that exists but cannot be read (an input error, not usage).
+absl::StatusOr<RegionArg> ParseRegionArg(const std::string& option, const std::string& text) {
+  RegionArg arg;
+  core::Region& r = arg.region;
+  if (option == "box") {
+    absl::StatusOr<std::vector<double>> v = ParseNumbers(option, text);
+    if (!v.ok()) return v.status();
+    if (v->size() != 4 && v->size() != 6) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--box takes X0,Y0,X1,Y1 or X0,Y0,Z0,X1,Y1,Z1, not ", v->size(), " numbers"));
+    }
+    r.kind = core::Region::Kind::kBox;
+    const size_t d = v->size() / 2;
+    for (size_t k = 0; k < d; ++k) {
+      r.lo[k] = (*v)[k];
+      r.hi[k] = (*v)[d + k];
+    }
+    arg.numbers = static_cast<int>(v->size());
+  } else if (option == "sphere") {
+    absl::StatusOr<std::vector<double>> v = ParseNumbers(option, text);
+    if (!v.ok()) return v.status();
+    if (v->size() != 3 && v->size() != 4) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--sphere takes CX,CY,R or CX,CY,CZ,R, not ", v->size(), " numbers"));
+    }
+    r.kind = core::Region::Kind::kSphere;
+    for (size_t k = 0; k + 1 < v->size(); ++k) r.centre[k] = (*v)[k];
+    r.radius = v->back();
+    arg.numbers = static_cast<int>(v->size());
+  } else if (option == "cells") {
+    r.kind = core::Region::Kind::kCells;
+    std::string list = text;
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(text, ec)) {
+      std::ifstream in(text, std::ios::binary);
+      std::ostringstream content;
+      content << in.rdbuf();
+      if (!in) return absl::NotFoundError(absl::StrCat(text, ": cannot read the cell list"));
+      list = content.str();
+    }
+    absl::StatusOr<std::vector<std::pair<int64_t, int64_t>>> ranges = ParseCellRanges(list);
+    if (!ranges.ok()) {
+      if (list == text) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(ranges.status().message(), "; '", text, "' is not an existing file either"));
+      }
+      return absl::InvalidArgumentError(absl::StrCat(text, ": ", ranges.status().message()));
+    }
+    arg.ranges = *std::move(ranges);
+  } else if (option == "block") {
+    r.kind = core::Region::Kind::kBlocks;
+    for (absl::string_view token : absl::StrSplit(text, ',')) {
+      int32_t block;
+      if (!absl::SimpleAtoi(token, &block)) {
+        return absl::InvalidArgumentError(absl::StrCat("--block: '", token, "' is not a block id"));
+      }
+      r.blocks.push_back(block);
+    }
+  } else {
+    return absl::InvalidArgumentError("give exactly one of --box, --sphere, --cells, --block");
+  }
+  return arg;
+}
+
+// Expands --cells ranges against the mesh. A range past the end stops at the first id out of range, so the
+// core names it without the list growing without bound.
+void ExpandCells(const std::vector<std::pair<int64_t, int64_t>>& ranges, core::Id ncells, std::vector<core::Id>* out) {
+  for (const auto& [a, b] : ranges) {
+    for (int64_t id = a; id <= b; ++id) {
+      out->push_back(static_cast<core::Id>(id));
+      if (id >= ncells) break;
+    }
+  }
+}
+
+absl::string_view RegionKindName(core::Region::Kind kind) {
+  switch (kind) {
+    case core::Region::Kind::kBox:
+      return "box";
+    case core::Region::Kind::kSphere:
+      return "sphere";
+    case core::Region::Kind::kCells:
+      return "cells";
+    case core::Region::Kind::kBlocks:
+      return "blocks";
+  }
+  return "unknown";
+}
+
+template <typename Key>
+nlohmann::ordered_json CountsToJson(const std::map<Key, int64_t>& counts) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& [key, n] : counts) {
+    if constexpr (std::is_same_v<Key, std::string>) {
+      j[key] = n;
+    } else {
+      j[std::to_string(key)] = n;
+    }
+  }
+  return j;
+}
+
 }  // namespace
 
 int RunInfo(const InfoOptions& options, std::ostream& out, std::ostream& err) {
@@ -201,6 +364,156 @@ int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& e
       options.out, file->mesh.ncells(), core::CellTypeName(file->mesh.cell_type), file->mesh.nverts(),
       file->lower.ncells(), io::FileFormatName(*format), io::EncodingName(options.write.encoding),
       *format == io::FileFormat::kGmsh ? " " + options.write.gmsh_version : "", read_seconds, Seconds(write_start));
+  return kExitOk;
+}
+
+nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
+  nlohmann::ordered_json j;
+  j["input"] = {{"cells", d.input_cells},
+                {"nodes", d.input_nodes},
+                {"min_scaled_jacobian", d.min_scaled_jacobian_before},
+                {"mean_scaled_jacobian", d.mean_scaled_jacobian_before}};
+  j["output"] = {{"cells", d.output_cells},
+                 {"nodes", d.output_nodes},
+                 {"min_scaled_jacobian", d.min_scaled_jacobian_after},
+                 {"mean_scaled_jacobian", d.mean_scaled_jacobian_after},
+                 {"inverted_cells", d.inverted_cells_after},
+                 {"conforming", d.conforming_after}};
+  j["region"] = {{"cells_before", d.region_cells_before}, {"cells_after", d.region_cells_after}};
+  j["levels_run"] = d.levels_run;
+  j["passes_run"] = d.passes_run;
+  j["passes_skipped"] = d.passes_skipped;
+  j["chords"] = {{"considered", d.chords_considered},
+                 {"paired", d.chords_paired},
+                 {"extracted", d.chords_extracted},
+                 {"rejected", CountsToJson(d.chords_rejected)}};
+  j["operations_backed_out"] = {{"total", d.operations_backed_out}, {"by_reason", CountsToJson(d.backed_out)}};
+  j["doublets_removed"] = d.doublets_removed;
+  j["transition_valence"] = CountsToJson(d.transition_valence);
+  j["notes"] = d.notes;
+  nlohmann::ordered_json stages = nlohmann::ordered_json::array();
+  for (const core::StageTime& t : d.timing) stages.push_back({{"stage", t.stage}, {"ms", t.ms}});
+  j["timing_ms"] = {{"total", d.total_ms}, {"stages", stages}};
+  return j;
+}
+
+int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err) {
+  absl::StatusOr<io::FileFormat> format = io::FormatFromPath(options.out);
+  if (!format.ok()) {
+    err << "meshadapt: " << format.status().message() << "\n";
+    return kExitUsage;
+  }
+  if (options.write.encoding == io::Encoding::kBase64 && *format != io::FileFormat::kVtu) {
+    err << "meshadapt: --base64 applies to .vtu output only\n";
+    return kExitUsage;
+  }
+  absl::StatusOr<RegionArg> arg = ParseRegionArg(options.region_option, options.region_value);
+  if (!arg.ok()) {
+    err << "meshadapt: " << arg.status().message() << "\n";
+    return absl::IsInvalidArgument(arg.status()) ? kExitUsage : kExitInvalid;
+  }
+  const auto start = Clock::now();
+  absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(options.in);
+  if (!file.ok()) {
+    err << "meshadapt: " << file.status().message() << "\n";
+    return kExitInvalid;
+  }
+  for (const std::string& w : file->warnings) err << "warning: " << w << "\n";
+  core::ValidationReport validation;
+  const absl::Status valid = core::Validate(&file->mesh, &validation);
+  for (const std::string& w : validation.warnings) err << "warning: " << w << "\n";
+  if (!valid.ok()) {
+    err << options.in << ": invalid: " << valid.message() << "\n";
+    return kExitInvalid;
+  }
+  const core::Mesh& input = file->mesh;
+  if (input.cell_type == core::CellType::kHex8 && (arg->numbers == 4 || arg->numbers == 3)) {
+    err << "meshadapt: " << options.in << " is a HEX8 mesh: give --" << options.region_option << " with z ("
+        << (arg->numbers == 4 ? "X0,Y0,Z0,X1,Y1,Z1" : "CX,CY,CZ,R") << ")\n";
+    return kExitUsage;
+  }
+  core::CoarsenOptions coarsen;
+  coarsen.region = arg->region;
+  coarsen.levels = options.levels;
+  ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
+  // Checked here as well as in the pipeline: a bad region fails before any work, and the count is the
+  // report's region.cells_before.
+  absl::StatusOr<std::vector<uint8_t>> selected = core::SelectRegion(input, coarsen.region);
+  if (!selected.ok()) {
+    err << "meshadapt: " << selected.status().message() << "\n";
+    return kExitInvalid;
+  }
+
+  const auto coarsen_start = Clock::now();
+  absl::StatusOr<core::CoarsenResult> result = core::Coarsen(input, coarsen);
+  const double coarsen_ms = 1000 * Seconds(coarsen_start);
+  if (!result.ok()) {
+    err << "meshadapt: coarsening failed: " << result.status().message() << "\n";
+    return kExitInvalid;
+  }
+  // What can be measured on the meshes is measured, so the report holds whatever the pipeline fills in.
+  core::CoarsenDiagnostics d = result->diagnostics;
+  const core::Mesh& output = result->mesh;
+  const bool unchanged = output == input;
+  d.input_cells = input.ncells();
+  d.input_nodes = input.nverts();
+  d.output_cells = output.ncells();
+  d.output_nodes = output.nverts();
+  d.region_cells_before = static_cast<core::Id>(std::count(selected->begin(), selected->end(), 1));
+  const core::QualitySummary before = core::Summarize(core::ScaledJacobians(input));
+  const std::vector<double> sj_after = core::ScaledJacobians(output);
+  const core::QualitySummary after = core::Summarize(sj_after);
+  d.min_scaled_jacobian_before = before.min;
+  d.mean_scaled_jacobian_before = before.mean;
+  d.min_scaled_jacobian_after = after.min;
+  d.mean_scaled_jacobian_after = after.mean;
+  d.inverted_cells_after =
+      static_cast<core::Id>(std::count_if(sj_after.begin(), sj_after.end(), [](double q) { return q <= 0; }));
+  // An explicit cell list means nothing on the output mesh: there the pipeline's count (the coarsened cells)
+  // stands.
+  if (coarsen.region.kind != core::Region::Kind::kCells) {
+    absl::StatusOr<std::vector<uint8_t>> in_region = core::SelectRegion(output, coarsen.region);
+    if (in_region.ok())
+      d.region_cells_after = static_cast<core::Id>(std::count(in_region->begin(), in_region->end(), 1));
+  } else if (unchanged && d.region_cells_after == 0) {
+    d.region_cells_after = d.region_cells_before;
+  }
+  if (unchanged) d.conforming_after = true;  // the validated input
+  if (d.total_ms <= 0) d.total_ms = coarsen_ms;
+
+  io::MeshFile written;
+  written.mesh = output;
+  if (unchanged) {
+    written.lower = file->lower;
+  } else if (file->lower.ncells() > 0) {
+    err << "warning: " << file->lower.ncells()
+        << " lower-dimensional cells dropped: boundary sets are not carried through coarsening yet\n";
+  }
+  const absl::Status status = io::WriteMeshFile(options.out, written, options.write);
+  if (!status.ok()) {
+    err << "meshadapt: " << status.message() << "\n";
+    return kExitInvalid;
+  }
+  if (!options.report.empty()) {
+    nlohmann::ordered_json j = DiagnosticsToJson(d);
+    j["input"]["path"] = options.in;
+    j["output"]["path"] = options.out;
+    j["output"]["lower_dim_cells"] = written.lower.ncells();
+    j["region"]["kind"] = std::string(RegionKindName(coarsen.region.kind));
+    j["levels_requested"] = options.levels;
+    std::ofstream report(options.report, std::ios::binary | std::ios::trunc);
+    report << j.dump(2) << "\n";
+    report.close();
+    if (!report) {
+      err << "meshadapt: " << options.report << ": cannot write the report\n";
+      return kExitInvalid;
+    }
+  }
+  for (const std::string& note : d.notes) out << "note: " << note << "\n";
+  out << absl::StrFormat(
+      "%s -> %s: cells %d -> %d, region cells %d -> %d, min scaled Jacobian %.4f, coarsening %.3f s (total %.3f s)\n",
+      options.in, options.out, d.input_cells, d.output_cells, d.region_cells_before, d.region_cells_after,
+      d.min_scaled_jacobian_after, coarsen_ms / 1000, Seconds(start));
   return kExitOk;
 }
 

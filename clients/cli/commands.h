@@ -6,7 +6,9 @@
 #include <ostream>
 #include <string>
 
+#include "core/coarsen.h"
 #include "core/io/mesh_file.h"
+#include "nlohmann/json.hpp"
 
 namespace meshadapt::cli {
 
@@ -35,6 +37,27 @@ struct ConvertOptions {
 // Reads `in`, validates it (a fully reversed mesh is written reoriented), writes `out` in the format of its
 // extension. kExitOk / kExitInvalid; kExitUsage for an unknown output extension.
 int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& err);
+
+struct CoarsenCommandOptions {
+  std::string in;
+  std::string out;
+  // The one region option given ("box", "sphere", "cells" or "block") and its text as typed.
+  std::string region_option;
+  std::string region_value;
+  int levels = 1;
+  std::string report;  // JSON report path; empty for none
+  io::WriteOptions write;
+};
+// Reads `in`, validates it (a fully reversed mesh is reoriented), coarsens inside the region, writes `out`
+// and prints a one-line summary (plus the pipeline's notes). kExitUsage for a malformed region option, an
+// unknown output extension or a 2D region on a HEX8 mesh; kExitInvalid for an unreadable or invalid input,
+// a region the core rejects (radius <= 0, cell id out of range, ...), a pipeline error or a failed write.
+int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err);
+
+// The pipeline's diagnostics as the report's nested objects: input, output, region, levels_run, passes_run,
+// passes_skipped, chords, operations_backed_out, doublets_removed, transition_valence, notes, timing_ms.
+// The field names are the report format (README); a server reuses them.
+nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& diagnostics);
 
 }  // namespace meshadapt::cli
 

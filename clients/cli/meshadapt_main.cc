@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// `meshadapt`: inspect, validate and convert quad / hex meshes (see README "Command-line reference").
+// `meshadapt`: inspect, validate, convert and coarsen quad / hex meshes (see README "Command-line reference").
 #include <iostream>
 #include <string>
+#include <tuple>
 
 #include "CLI/CLI.hpp"
 #include "clients/cli/commands.h"
@@ -21,20 +22,53 @@ int main(int argc, char** argv) {
   CLI::App* validate_cmd = app.add_subcommand("validate", "Check a mesh file; exit 0 if valid, 1 if not");
   validate_cmd->add_option("FILE", validate_path, "Mesh file")->required();
 
+  // The output-encoding flags convert and coarsen share.
+  struct EncodingFlags {
+    bool ascii = false, binary = false, base64 = false;
+  };
+  auto add_encoding = [](CLI::App* cmd, EncodingFlags* flags, io::WriteOptions* write) {
+    auto* ascii_flag = cmd->add_flag("--ascii", flags->ascii, "Write ASCII");
+    auto* binary_flag = cmd->add_flag("--binary", flags->binary, "Write binary (the default; raw appended for .vtu)");
+    auto* base64_flag = cmd->add_flag("--base64", flags->base64, "Write inline base64 arrays (.vtu only)");
+    ascii_flag->excludes(binary_flag)->excludes(base64_flag);
+    binary_flag->excludes(base64_flag);
+    cmd->add_option("--msh-version", write->gmsh_version, "Gmsh format version: 4.1 or 2.2")
+        ->check(CLI::IsMember({"4.1", "2.2"}));
+    cmd->add_flag("--compress", write->vtu_compress, "zlib-compress .vtu binary arrays");
+  };
+  auto encoding = [](const EncodingFlags& flags) {
+    return flags.ascii ? io::Encoding::kAscii : flags.base64 ? io::Encoding::kBase64 : io::Encoding::kBinary;
+  };
+
   cli::ConvertOptions convert;
-  bool ascii = false, binary = false, base64 = false, no_validate = false;
+  EncodingFlags convert_encoding;
+  bool no_validate = false;
   CLI::App* convert_cmd = app.add_subcommand("convert", "Convert between formats (chosen by the file extensions)");
   convert_cmd->add_option("IN", convert.in, "Input mesh file")->required();
   convert_cmd->add_option("OUT", convert.out, "Output mesh file: .msh, .vtk or .vtu")->required();
-  auto* ascii_flag = convert_cmd->add_flag("--ascii", ascii, "Write ASCII");
-  auto* binary_flag = convert_cmd->add_flag("--binary", binary, "Write binary (the default; raw appended for .vtu)");
-  auto* base64_flag = convert_cmd->add_flag("--base64", base64, "Write inline base64 arrays (.vtu only)");
-  ascii_flag->excludes(binary_flag)->excludes(base64_flag);
-  binary_flag->excludes(base64_flag);
-  convert_cmd->add_option("--msh-version", convert.write.gmsh_version, "Gmsh format version: 4.1 or 2.2")
-      ->check(CLI::IsMember({"4.1", "2.2"}));
-  convert_cmd->add_flag("--compress", convert.write.vtu_compress, "zlib-compress .vtu binary arrays");
+  add_encoding(convert_cmd, &convert_encoding, &convert.write);
   convert_cmd->add_flag("--no-validate", no_validate, "Convert even if the mesh is invalid");
+
+  cli::CoarsenCommandOptions coarsen;
+  EncodingFlags coarsen_encoding;
+  CLI::App* coarsen_cmd =
+      app.add_subcommand("coarsen", "Coarsen a QUAD4 mesh inside a region, keeping it conforming and all-quad");
+  coarsen_cmd->add_option("IN", coarsen.in, "Input mesh file")->required();
+  coarsen_cmd->add_option("OUT", coarsen.out, "Output mesh file: .msh, .vtk or .vtu")->required();
+  CLI::Option_group* region = coarsen_cmd->add_option_group("region", "Where to coarsen: exactly one of");
+  std::string box, sphere, cells, blocks;
+  CLI::Option* box_opt = region->add_option(
+      "--box", box, "X0,Y0,X1,Y1 or X0,Y0,Z0,X1,Y1,Z1: the cells whose centroid is in the box (inclusive)");
+  CLI::Option* sphere_opt =
+      region->add_option("--sphere", sphere, "CX,CY,R or CX,CY,CZ,R: the cells whose centroid is within R");
+  CLI::Option* cells_opt = region->add_option(
+      "--cells", cells, "FILE_OR_LIST: cell ids and ranges (3,4,7-12), or a file of ids separated by spaces or commas");
+  CLI::Option* block_opt = region->add_option("--block", blocks, "ID[,ID...]: the cells of these blocks");
+  region->require_option(1);
+  coarsen_cmd->add_option("--levels", coarsen.levels, "Number of 2:1 coarsening passes (default 1)")
+      ->check(CLI::Range(1, 64));
+  coarsen_cmd->add_option("--report", coarsen.report, "Write the diagnostics to this JSON file");
+  add_encoding(coarsen_cmd, &coarsen_encoding, &coarsen.write);
 
   try {
     app.parse(argc, argv);
@@ -45,9 +79,21 @@ int main(int argc, char** argv) {
   if (info_cmd->parsed()) return cli::RunInfo(info, std::cout, std::cerr);
   if (validate_cmd->parsed()) return cli::RunValidate(validate_path, std::cout, std::cerr);
   if (convert_cmd->parsed()) {
-    convert.write.encoding = ascii ? io::Encoding::kAscii : base64 ? io::Encoding::kBase64 : io::Encoding::kBinary;
+    convert.write.encoding = encoding(convert_encoding);
     convert.validate = !no_validate;
     return cli::RunConvert(convert, std::cout, std::cerr);
+  }
+  if (coarsen_cmd->parsed()) {
+    for (const auto& [name, option, value] :
+         {std::tuple{"box", box_opt, &box}, std::tuple{"sphere", sphere_opt, &sphere},
+          std::tuple{"cells", cells_opt, &cells}, std::tuple{"block", block_opt, &blocks}}) {
+      if (option->count() > 0) {
+        coarsen.region_option = name;
+        coarsen.region_value = *value;
+      }
+    }
+    coarsen.write.encoding = encoding(coarsen_encoding);
+    return cli::RunCoarsen(coarsen, std::cout, std::cerr);
   }
   return cli::kExitUsage;
 }

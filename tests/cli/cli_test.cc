@@ -4,9 +4,11 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "core/io/mesh_file.h"
+#include "core/validate.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
@@ -48,6 +50,10 @@ class CliTest : public ::testing::Test {
     file.mesh = mesh;
     EXPECT_OK(io::WriteMeshFile(Path(name), file));
     return Path(name);
+  }
+  nlohmann::json ReadJson(const std::string& name) const {
+    std::ifstream in(Path(name));
+    return nlohmann::json::parse(in);
   }
   std::filesystem::path dir_;
 };
@@ -163,6 +169,223 @@ TEST_F(CliTest, GarbageFileIsAnErrorNotACrash) {
   const CliRun run = Cli("info " + Path("junk.msh"));
   EXPECT_EQ(run.code, 1);
   EXPECT_THAT(run.output, HasSubstr("junk.msh:"));
+}
+
+// --- coarsen ---
+
+TEST_F(CliTest, CoarsenUsageErrorsExitTwo) {
+  const std::string in = Write("grid.msh", testing::QuadGrid(8, 8));
+  const std::string out = Path("out.msh");
+  for (const std::string args : {
+           "",                                 // no region
+           "--box 1,1,2,2 --sphere 1,1,1",     // two regions
+           "--box 1,1,2,2 --block 1",          // two regions
+           "--box 1,2,3",                      // neither 4 nor 6 numbers
+           "--box 1,x,3,4",                    // not a number
+           "--box 1,,3,4",                     // empty number
+           "--sphere 1,2",                     // too few
+           "--sphere 1,2,3,4,5",               // too many
+           "--cells 3,a",                      // neither a list nor a file
+           "--cells 7-3",                      // backwards range
+           "--cells 4294967296",               // beyond 32-bit ids
+           "--block 1,,2",                     // empty block id
+           "--block x",                        // not a block id
+           "--box 1,1,2,2 --levels 0",         // levels must be positive
+           "--box 1,1,2,2 --levels two",       // not a number
+           "--box 1,1,2,2 --ascii --binary",   // exclusive encodings
+           "--box 1,1,2,2 --base64",           // .vtu only
+           "--box 1,1,2,2 --msh-version 3.0",  // unknown Gmsh version
+       }) {
+    const CliRun run = Cli("coarsen " + in + " " + out + " " + args);
+    EXPECT_EQ(run.code, 2) << args << ": " << run.output;
+  }
+  EXPECT_EQ(Cli("coarsen " + in).code, 2);
+  EXPECT_EQ(Cli("coarsen " + in + " " + Path("out.stl") + " --box 1,1,2,2").code, 2);
+  EXPECT_THAT(Cli("coarsen " + in + " " + out + " --box 1,2,3").output, HasSubstr("--box takes X0,Y0,X1,Y1"));
+  EXPECT_THAT(Cli("coarsen " + in + " " + out + " --cells 3,a").output, HasSubstr("not an existing file"));
+  // A 2D region on a hex mesh is ambiguous.
+  const std::string hexes = Write("hexes.msh", testing::HexGrid(2, 2, 2));
+  CliRun run = Cli("coarsen " + hexes + " " + out + " --box 0,0,1,1");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("X0,Y0,Z0,X1,Y1,Z1"));
+  EXPECT_EQ(Cli("coarsen " + hexes + " " + out + " --sphere 1,1,1").code, 2);
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST_F(CliTest, CoarsenRegionsTheCoreRejectsExitOneWithTheMessage) {
+  const std::string in = Write("grid.msh", testing::QuadGrid(40, 20));
+  const std::string out = Path("out.msh");
+  struct Case {
+    std::string args, message;
+  };
+  for (const Case& c : {
+           Case{"--sphere 4,4,-1", "region.radius = -1 must be positive"},
+           Case{"--sphere 4,4,0,0", "region.radius = 0 must be positive"},
+           Case{"--box 6,0,2,8", "region.lo[0] = 6 is greater than region.hi[0] = 2"},
+           Case{"--box nan,0,2,8", "region.lo[0] = nan is not finite"},
+           Case{"--cells 3,900", "region.cells[1] = 900 is out of range: the mesh has 800 cells"},
+           Case{"--cells 0,795-900", "region.cells[6] = 800 is out of range: the mesh has 800 cells"},
+       }) {
+    const CliRun run = Cli("coarsen " + in + " " + out + " " + c.args);
+    EXPECT_EQ(run.code, 1) << c.args << ": " << run.output;
+    EXPECT_THAT(run.output, HasSubstr(c.message)) << c.args;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST_F(CliTest, CoarsenRefusesUnreadableAndInvalidInput) {
+  CliRun run = Cli("coarsen " + Path("missing.msh") + " " + Path("out.msh") + " --box 0,0,1,1");
+  EXPECT_EQ(run.code, 1);
+  EXPECT_THAT(run.output, HasSubstr("cannot open"));
+  core::Mesh bad = testing::QuadGrid(2, 1);
+  bad.cell2verts[5] = bad.cell2verts[4];  // a repeated node
+  run = Cli("coarsen " + Write("bad.msh", bad) + " " + Path("out.msh") + " --box 0,0,1,1");
+  EXPECT_EQ(run.code, 1);
+  EXPECT_THAT(run.output, HasSubstr("invalid: "));
+  EXPECT_FALSE(std::filesystem::exists(Path("out.msh")));
+}
+
+TEST_F(CliTest, CoarsenBoxWritesAValidMeshAndAFullReport) {
+  const core::Mesh mesh = testing::QuadGrid(8, 8);
+  const std::string in = Write("grid.msh", mesh);
+  const CliRun run = Cli("coarsen " + in + " " + Path("out.vtu") + " --box 2,2,6,6 --report " + Path("report.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("cells 64 -> "));
+  EXPECT_THAT(run.output, HasSubstr("region cells 16 -> "));
+  EXPECT_THAT(run.output, HasSubstr("min scaled Jacobian"));
+
+  ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.vtu")));
+  EXPECT_OK(core::CheckValid(back.mesh));
+  EXPECT_NEAR(testing::Measure(back.mesh), 64.0, 1e-9);
+
+  const nlohmann::json j = ReadJson("report.json");
+  for (const char* key : {"/input/cells",
+                          "/input/nodes",
+                          "/output/cells",
+                          "/output/nodes",
+                          "/output/min_scaled_jacobian",
+                          "/output/mean_scaled_jacobian",
+                          "/output/inverted_cells",
+                          "/output/conforming",
+                          "/region/cells_before",
+                          "/region/cells_after",
+                          "/levels_run",
+                          "/passes_run",
+                          "/passes_skipped",
+                          "/chords/considered",
+                          "/chords/paired",
+                          "/chords/extracted",
+                          "/chords/rejected",
+                          "/operations_backed_out/total",
+                          "/operations_backed_out/by_reason",
+                          "/doublets_removed",
+                          "/transition_valence",
+                          "/notes",
+                          "/timing_ms/total",
+                          "/timing_ms/stages"}) {
+    EXPECT_TRUE(j.contains(nlohmann::json::json_pointer(key))) << key;
+  }
+  EXPECT_EQ(j["input"]["cells"], 64);
+  EXPECT_EQ(j["input"]["nodes"], 81);
+  EXPECT_EQ(j["output"]["cells"], back.mesh.ncells());
+  EXPECT_EQ(j["output"]["nodes"], back.mesh.nverts());
+  EXPECT_EQ(j["output"]["inverted_cells"], 0);
+  EXPECT_EQ(j["output"]["conforming"], true);
+  EXPECT_GT(j["output"]["min_scaled_jacobian"].get<double>(), 0);
+  EXPECT_EQ(j["region"]["cells_before"], 16);
+  EXPECT_EQ(j["region"]["kind"], "box");
+  EXPECT_TRUE(j["chords"]["rejected"].is_object());
+  EXPECT_TRUE(j["operations_backed_out"]["by_reason"].is_object());
+  EXPECT_TRUE(j["transition_valence"].is_object());
+  EXPECT_TRUE(j["notes"].is_array());
+  EXPECT_TRUE(j["timing_ms"]["stages"].is_array());
+  for (const auto& stage : j["timing_ms"]["stages"]) {
+    EXPECT_TRUE(stage["stage"].is_string());
+    EXPECT_TRUE(stage["ms"].is_number());
+  }
+  EXPECT_GE(j["timing_ms"]["total"].get<double>(), 0);
+}
+
+TEST_F(CliTest, CoarsenCellsFromAListAndFromAFile) {
+  const std::string in = Write("grid.msh", testing::QuadGrid(8, 8));
+  CliRun run = Cli("coarsen " + in + " " + Path("a.msh") + " --cells 3,4,7-12 --report " + Path("a.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_EQ(ReadJson("a.json")["region"]["cells_before"], 8);
+  EXPECT_EQ(ReadJson("a.json")["region"]["kind"], "cells");
+  {
+    std::ofstream list(Path("cells.txt"));
+    list << "3 4\n7,8\t9-12\n12\n";  // the repeat counts once
+  }
+  run = Cli("coarsen " + in + " " + Path("b.msh") + " --cells " + Path("cells.txt") + " --report " + Path("b.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_EQ(ReadJson("b.json")["region"]["cells_before"], 8);
+  {
+    std::ofstream list(Path("bad.txt"));
+    list << "3 4 banana\n";
+  }
+  run = Cli("coarsen " + in + " " + Path("c.msh") + " --cells " + Path("bad.txt"));
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("bad.txt: --cells: 'banana'"));
+}
+
+TEST_F(CliTest, CoarsenBlocksAndSpheres) {
+  core::Mesh mesh = testing::QuadGrid(8, 8);
+  testing::SplitBlocks(&mesh, 4.0, 3, 7);
+  const std::string in = Write("grid.msh", mesh);
+  struct Case {
+    std::string args;
+    int cells_before;
+  };
+  for (const Case& c :
+       {Case{"--block 3", 32}, Case{"--block 3,7", 64}, Case{"--block 42", 0}, Case{"--sphere 4,4,1.6", 12},
+        Case{"--sphere 4,4,99,1.6", 12}, Case{"--box 2,2,-5,6,6,-9", 16}, Case{"--box=-1,-1,0.9,0.9", 1}}) {
+    const CliRun run = Cli("coarsen " + in + " " + Path("out.msh") + " " + c.args + " --report " + Path("r.json"));
+    ASSERT_EQ(run.code, 0) << c.args << ": " << run.output;
+    EXPECT_EQ(ReadJson("r.json")["region"]["cells_before"], c.cells_before) << c.args;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.msh")));
+    EXPECT_OK(core::CheckValid(back.mesh));
+    EXPECT_NEAR(testing::Measure(back.mesh), 64.0, 1e-9) << c.args;
+  }
+}
+
+TEST_F(CliTest, CoarsenWritesEveryEncoding) {
+  const std::string in = Write("grid.msh", testing::QuadGrid(6, 6));
+  for (const char* step : {"a.vtu --ascii", "b.vtu --base64", "c.vtu --compress", "d.vtk --ascii", "e.vtk",
+                           "f.msh --ascii --msh-version 2.2", "g.msh --binary"}) {
+    const std::string spec = step;
+    const std::string out = Path(spec.substr(0, spec.find(' ')));
+    const CliRun run =
+        Cli("coarsen " + in + " " + out + " --box 1,1,5,5" + spec.substr(std::min(spec.size(), spec.find(' '))));
+    ASSERT_EQ(run.code, 0) << step << ": " << run.output;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(out));
+    EXPECT_OK(core::CheckValid(back.mesh));
+  }
+}
+
+TEST_F(CliTest, CoarsenReorientsAClockwiseMesh) {
+  core::Mesh mesh = testing::QuadGrid(4, 4);
+  for (core::Id c = 0; c < mesh.ncells(); ++c) std::swap(mesh.cell2verts[4 * c + 1], mesh.cell2verts[4 * c + 3]);
+  const CliRun run = Cli("coarsen " + Write("cw.vtk", mesh) + " " + Path("out.vtk") + " --box 1,1,3,3");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("warning: all 16 cells were numbered clockwise"));
+  ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.vtk")));
+  EXPECT_OK(core::CheckValid(back.mesh));
+}
+
+TEST_F(CliTest, CoarsenKeepsBoundarySetsOnlyWhenNothingChanged) {
+  const std::string in = MESHADAPT_EXAMPLES "/plate_with_hole.msh";
+  ASSERT_OK_AND_ASSIGN(io::MeshFile input, io::ReadMeshFile(in));
+  for (const char* region : {"--block 424242", "--box -100,-100,100,100"}) {
+    const CliRun run = Cli("coarsen " + in + " " + Path("out.msh") + " " + region);
+    ASSERT_EQ(run.code, 0) << region << ": " << run.output;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.msh")));
+    if (back.mesh == input.mesh) {
+      EXPECT_EQ(back.lower, input.lower) << region;
+    } else {
+      EXPECT_EQ(back.lower.ncells(), 0) << region;
+      EXPECT_THAT(run.output, HasSubstr("boundary sets are not carried through coarsening yet")) << region;
+    }
+  }
 }
 
 }  // namespace

@@ -1,0 +1,102 @@
+// SPDX-License-Identifier: Apache-2.0
+// Coarsening benchmarks: one level on a 1000 x 1000 quad grid with central square regions of four sizes
+// (the cost should grow linearly with the region), and the figures on the test meshes.
+// Run: build/bin/meshadapt_coarsen_bench [--benchmark_repetitions=3]
+#include "benchmark/benchmark.h"
+#include "core/coarsen.h"
+#include "core/io/mesh_file.h"
+#include "tests/testing/mesh_builders.h"
+
+namespace meshadapt {
+namespace {
+
+const core::Mesh& Grid1M() {
+  static const core::Mesh* mesh = new core::Mesh(testing::QuadGrid(1000, 1000));
+  return *mesh;
+}
+
+core::Region Box(double x0, double y0, double x1, double y1) {
+  core::Region r;
+  r.lo = {x0, y0, 0};
+  r.hi = {x1, y1, 0};
+  return r;
+}
+
+void Report(benchmark::State& state, const core::CoarsenDiagnostics& d) {
+  state.counters["region_before"] = static_cast<double>(d.region_cells_before);
+  state.counters["region_after"] = static_cast<double>(d.region_cells_after);
+  state.counters["drop_pct"] = 100.0 * (1.0 - static_cast<double>(d.region_cells_after) / d.region_cells_before);
+  state.counters["min_sj"] = d.min_scaled_jacobian_after;
+}
+
+// Central square of side arg cells (arg^2 region cells) in the 1M grid.
+void BM_CoarsenGrid1M(benchmark::State& state) {
+  const double half = static_cast<double>(state.range(0)) / 2;
+  core::CoarsenOptions options;
+  options.region = Box(500 - half, 500 - half, 500 + half, 500 + half);
+  core::CoarsenDiagnostics last;
+  for (auto _ : state) {
+    absl::StatusOr<core::CoarsenResult> r = core::Coarsen(Grid1M(), options);
+    if (!r.ok()) {
+      state.SkipWithError(std::string(r.status().message()).c_str());
+      break;
+    }
+    last = r->diagnostics;
+  }
+  Report(state, last);
+}
+BENCHMARK(BM_CoarsenGrid1M)->Arg(125)->Arg(250)->Arg(375)->Arg(500)->Unit(benchmark::kMillisecond);
+
+void Figures(benchmark::State& state, const core::Mesh& mesh, const core::Region& region, int levels) {
+  core::CoarsenOptions options;
+  options.region = region;
+  options.levels = levels;
+  core::CoarsenDiagnostics last;
+  for (auto _ : state) {
+    absl::StatusOr<core::CoarsenResult> r = core::Coarsen(mesh, options);
+    if (!r.ok()) {
+      state.SkipWithError(std::string(r.status().message()).c_str());
+      break;
+    }
+    last = r->diagnostics;
+  }
+  Report(state, last);
+}
+
+core::Mesh Data(const char* name) {
+  return io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/" + name).value().mesh;
+}
+
+void BM_Grid64Box32(benchmark::State& state) {
+  Figures(state, testing::QuadGrid(64, 64), Box(16, 16, 48, 48), static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_Grid64Box32)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_PlateInterior(benchmark::State& state) {
+  static const core::Mesh mesh = Data("plate_hole.msh");
+  Figures(state, mesh, Box(2.2, 0.2, 3.8, 1.8), static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_PlateInterior)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_PlateAroundHole(benchmark::State& state) {
+  static const core::Mesh mesh = Data("plate_hole.msh");
+  Figures(state, mesh, Box(0.4, 0.4, 1.6, 1.6), static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_PlateAroundHole)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_PlateBoundaryCorner(benchmark::State& state) {
+  static const core::Mesh mesh = Data("plate_hole.msh");
+  Figures(state, mesh, Box(2.5, 0.0, 4.0, 2.0), static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_PlateBoundaryCorner)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_LBracketArm(benchmark::State& state) {
+  static const core::Mesh mesh = Data("l_bracket.msh");
+  Figures(state, mesh, Box(1.3, 0.0, 3.0, 1.2), static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_LBracketArm)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace meshadapt
+
+BENCHMARK_MAIN();
