@@ -126,6 +126,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_roles[c] = roles[sub.sub2full_cell[c]];
         std::vector<uint8_t> sub_locked(sub.mesh.nverts());
         for (Id v = 0; v < sub.mesh.nverts(); ++v) sub_locked[v] = locked[sub.sub2full_vert[v]] || sub.vert_is_cut[v];
+        timer.Lap("extract");
         if (!shaped) {
           // No growth: cells outside the requested region that share no node with it must stay untouched.
           std::vector<uint8_t> sub_mask(sub.mesh.ncells());
@@ -138,7 +139,6 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           shaped = true;
           timer.Lap("shape");
         }
-        timer.Lap("extract");
         std::set<PairKey> banned;
         for (int attempt = 0; attempt < 4; ++attempt) {
           PassResult pass = RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
@@ -160,6 +160,13 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             for (int i = 0; i < 4; ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
           }
           const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
+          if (!inverted && conforming && pass.mesh.ncells() >= sub.mesh.ncells()) {
+            // The pillow cost more than the pairs removed: never leave more cells than were there.
+            diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": undone, it would go from ",
+                                              sub.mesh.ncells(), " to ", pass.mesh.ncells(), " cells"));
+            ++diag.passes_skipped;
+            break;
+          }
           if (!inverted && conforming) {
             std::vector<CellRole> new_roles;
             std::vector<uint8_t> new_locked;

@@ -11,7 +11,7 @@ namespace {
 // Walks from `cell`, leaving through local edge `exit`, appending steps until the boundary, a repeat of
 // the start (closed) or a cell already on the chord.
 void Walk(const std::vector<Id>& facet2opp, Id start_cell, int start_exit, std::vector<ChordStep>* steps,
-          absl::flat_hash_map<Id, int8_t>* seen, bool* closed, bool* self_intersecting) {
+          absl::flat_hash_map<Id, uint8_t>* seen, bool* closed, bool* self_intersecting) {
   Id cell = start_cell;
   int exit = start_exit;
   while (true) {
@@ -23,11 +23,13 @@ void Walk(const std::vector<Id>& facet2opp, Id start_cell, int start_exit, std::
       *closed = true;
       return;
     }
-    if (auto it = seen->find(next); it != seen->end()) {
-      if (it->second != entry % 2) *self_intersecting = true;
-      return;
-    }
-    seen->emplace(next, static_cast<int8_t>(entry % 2));
+    // A chord is deterministic, so meeting a (cell, parity) again means a loop; meeting a cell with the
+    // other parity is a self-intersection, and the chord goes on through it.
+    uint8_t& mask = (*seen)[next];
+    const uint8_t bit = static_cast<uint8_t>(1 << (entry % 2));
+    if (mask & bit) return;
+    if (mask) *self_intersecting = true;
+    mask |= bit;
     steps->push_back({next, entry});
     cell = next;
     exit = entry ^ 2;
@@ -40,7 +42,7 @@ Chord TraceChord(const Mesh& mesh, const std::vector<Id>& facet2opp, Id cell, in
   (void)mesh;
   Chord chord;
   chord.steps.push_back({cell, static_cast<int8_t>(edge)});
-  absl::flat_hash_map<Id, int8_t> seen = {{cell, static_cast<int8_t>(edge % 2)}};  // cell -> parity
+  absl::flat_hash_map<Id, uint8_t> seen = {{cell, static_cast<uint8_t>(1 << (edge % 2))}};  // cell -> parities
   Walk(facet2opp, cell, edge ^ 2, &chord.steps, &seen, &chord.closed, &chord.self_intersecting);
   if (!chord.closed) {
     std::vector<ChordStep> back = {{cell, static_cast<int8_t>(edge ^ 2)}};

@@ -16,6 +16,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/coarsen_test.cc
     core/csr_test.cc
     core/property_test.cc
+    core/quad_dual_test.cc
     core/quality_test.cc
     core/reference_cell_test.cc
     core/region_test.cc
