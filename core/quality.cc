@@ -48,7 +48,8 @@ void CornerScaledJacobians(const Mesh& mesh, Id c, double* out) {
     for (int lc = 0; lc < Quad4::kVerts; ++lc) {
       const auto& n = Quad4::kCorner2Verts[lc];
       const Vec3 a = Sub(at(n[0]), at(lc)), b = Sub(at(n[1]), at(lc));
-      out[lc] = Normalised(a.x * b.y - a.y * b.x, std::hypot(a.x, a.y) * std::hypot(b.x, b.y));
+      // sqrt of the product, not two hypot calls: this is the smoother's inner loop.
+      out[lc] = Normalised(a.x * b.y - a.y * b.x, std::sqrt((a.x * a.x + a.y * a.y) * (b.x * b.x + b.y * b.y)));
     }
   }
 }
