@@ -78,6 +78,12 @@ void BM_PlateInterior(benchmark::State& state) {
 }
 BENCHMARK(BM_PlateInterior)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+void BM_DiskInterior(benchmark::State& state) {
+  static const core::Mesh mesh = Data("disk_hole.msh");
+  Figures(state, mesh, Box(-0.9, -0.9, 0.9, 0.9), static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_DiskInterior)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
 void BM_PlateAroundHole(benchmark::State& state) {
   static const core::Mesh mesh = Data("plate_hole.msh");
   Figures(state, mesh, Box(0.4, 0.4, 1.6, 1.6), static_cast<int>(state.range(0)));

@@ -167,6 +167,19 @@ TEST(CoarsenTest, PlateWithHoleInteriorRegion) {
                                          << two.diagnostics.region_cells_after;
 }
 
+TEST(CoarsenTest, UnstructuredDiskInteriorRegion) {
+  // No structured patch anywhere: gmsh's frontal-Delaunay quads on a disk; the box is 30 cells across.
+  const Mesh mesh = ReadData("disk_hole.msh");
+  const Region region = Box(-0.9, -0.9, 0.9, 0.9);
+  for (int levels : {1, 2}) {
+    const CoarsenResult r = CoarsenIn(mesh, region, levels);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+    EXPECT_GE(Drop(r.diagnostics), levels == 1 ? 0.25 : 0.40)
+        << r.diagnostics.region_cells_before << " -> " << r.diagnostics.region_cells_after;
+    EXPECT_GT(r.diagnostics.min_scaled_jacobian_after, 0.3);
+  }
+}
+
 TEST(CoarsenTest, PlateWithHoleRegionsThatCutTheHoleOrTouchTheBoundary) {
   const Mesh mesh = ReadData("plate_hole.msh");
   for (const Region& region : {Box(0.4, 0.4, 1.6, 1.6), Box(0.0, 0.0, 1.5, 1.0), Box(2.5, 0.0, 4.0, 2.0)}) {
