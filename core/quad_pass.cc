@@ -207,6 +207,12 @@ class Pass {
     PairKey key;
   };
   bool ApplyPair(const PairPlan& plan);
+  bool Commit(bool ok, std::string why, size_t uf_mark, const std::vector<Id>& killed, const std::vector<Id>& touched,
+              PairKey key);
+  bool SetupPlain();
+  void InitEdit();
+  void FindBoundaryChords();
+  bool ExtractAlone(int index);
   void Collapse(Id pillow_cell, bool toward_next, std::vector<Id>* touched);
   bool ClassAllowed(Id root, std::string* why) const;
   PassResult Compact();
@@ -228,6 +234,8 @@ class Pass {
   std::vector<Piece> pieces_;
   std::vector<int32_t> cell_piece_, cell_pos_;
   std::vector<Candidate> cands_;
+  std::vector<std::vector<ChordStep>> alone_;  // chosen chords that lie in the region from boundary to boundary
+  int64_t alone_gain_ = 0;
   std::vector<int32_t> owner_;  // cell -> chosen-family candidate crossing it
   std::vector<int32_t> run_stamp_;
   std::vector<uint8_t> dead_;
@@ -577,7 +585,6 @@ bool Pass::ApplyPair(const PairPlan& plan) {
   const size_t uf_mark = uf_->Mark();
   std::vector<Id> killed;
   std::vector<Id> touched;
-  int boundary_rungs = 0;
   auto kill = [&](Id c) {
     if (!dead_[c]) {
       dead_[c] = 1;
@@ -625,10 +632,16 @@ bool Pass::ApplyPair(const PairPlan& plan) {
       const int e = st.entry;
       rung(c[e], c[(e + 1) % 4]);
       rung(c[(e + 2) % 4], c[(e + 3) % 4]);
-      if (facet2opp_[4 * static_cast<int64_t>(st.cell) + (e ^ 2)] == kNone) ++boundary_rungs;
       kill(st.cell);
     }
   }
+  return Commit(ok, why, uf_mark, killed, touched, plan.key);
+}
+
+// Checks a batch of merges and cell deletions (the class rules, then the local topology around every
+// merged node) and keeps it, or undoes it exactly.
+bool Pass::Commit(bool ok, std::string why, size_t uf_mark, const std::vector<Id>& killed,
+                  const std::vector<Id>& touched, PairKey key) {
   // Checks: merge rules per class, then the local topology of every cell around a merged node.
   std::vector<Id> roots;
   if (ok) {
@@ -725,7 +738,7 @@ bool Pass::ApplyPair(const PairPlan& plan) {
     return false;
   }
   diag_->chords_extracted += 1;
-  pair_touched_.push_back({plan.key, touched});
+  pair_touched_.push_back({key, touched});
   return true;
 }
 
@@ -870,87 +883,7 @@ int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uin
   return removed;
 }
 
-PassResult Pass::Run() {
-  PassResult none;
-  none.mesh = in_;
-  none.cell_roles = in_roles_;
-  none.vert_locked = in_locked_;
-  none.vert2input.resize(in_.nverts());
-  std::iota(none.vert2input.begin(), none.vert2input.end(), 0);
-  if (!Pillow()) {
-    none.notes.push_back("the region has no interior boundary to pillow");
-    return none;
-  }
-  absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(mesh_);
-  if (!adj.ok()) {
-    none.notes.push_back(absl::StrCat("the region cannot be pillowed: ", adj.status().message()));
-    return none;
-  }
-  facet2opp_ = *std::move(adj);
-  vert2cells_ = BuildVertexToCells(mesh_);
-  std::vector<uint8_t> movable(mesh_.ncells(), 0);
-  for (Id c = 0; c < mesh_.ncells(); ++c) movable[c] = roles_[c] == CellRole::kRegion || is_pillow_[c];
-  info_ = ClassifyNodes(mesh_, facet2opp_, vert2cells_, movable);
-  TracePieces();
-  FindCandidates();
-  owner_.assign(mesh_.ncells(), -1);
-  run_stamp_.assign(mesh_.ncells(), -1);
-
-  // One chain per piece, the longest (2-crossing chords) or, on open pieces, the longer of that and the
-  // boundary-ended chords in order.
-  struct Plan {
-    int piece;
-    int32_t cut;
-    std::vector<int> chain;
-  };
-  std::vector<Plan> plans;
-  for (int p = 0; p < static_cast<int>(pieces_.size()); ++p) {
-    std::vector<int> two, one;
-    for (int i = 0; i < static_cast<int>(cands_.size()); ++i) {
-      if (cands_[i].piece != p) continue;
-      (cands_[i].boundary_end ? one : two).push_back(i);
-    }
-    auto [cut, chain] = LongestChain(two, p);
-    if (!pieces_[p].closed && !one.empty()) {
-      // Boundary-ended chords in pillow order; a run ends where a chord crosses one of the run (it belongs to
-      // another family). Take the longest run.
-      std::sort(one.begin(), one.end(), [&](int x, int y) { return cands_[x].s < cands_[y].s; });
-      std::vector<int> run, best_run;
-      int32_t run_id = 0;
-      for (int i : one) {
-        bool clash = false;
-        for (const ChordStep& st : cands_[i].inside) clash |= run_stamp_[st.cell] == run_id;
-        if (clash) {
-          if (run.size() > best_run.size()) best_run = run;
-          run.clear();
-          ++run_id;
-        }
-        for (const ChordStep& st : cands_[i].inside) run_stamp_[st.cell] = run_id;
-        run.push_back(i);
-      }
-      if (run.size() > best_run.size()) best_run = run;
-      if (best_run.size() > chain.size()) {
-        chain = std::move(best_run);
-        cut = 0;
-      }
-      std::fill(run_stamp_.begin(), run_stamp_.end(), -1);
-    }
-    diag_->chords_rejected["not in the chosen family"] += static_cast<int64_t>(two.size() + one.size() - chain.size());
-    // Drop chords that share a quad with an earlier one (possible on unstructured meshes).
-    std::vector<int> clean;
-    for (int i : chain) {
-      bool clash = false;
-      for (const ChordStep& st : cands_[i].inside) clash |= owner_[st.cell] >= 0;
-      if (clash) {
-        Reject("crosses a chord of the chosen family");
-        continue;
-      }
-      for (const ChordStep& st : cands_[i].inside) owner_[st.cell] = i;
-      clean.push_back(i);
-    }
-    plans.push_back({p, cut, std::move(clean)});
-  }
-
+void Pass::InitEdit() {
   dead_.assign(mesh_.ncells(), 0);
   uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
   std::vector<std::pair<int32_t, int32_t>> block_index;  // (block id, index), sorted
@@ -965,54 +898,281 @@ PassResult Pass::Run() {
         block_index.begin());
     ++block_cells_[cell_block_index_[c]];
   }
+}
 
-  // Pairs (k, k+2) with one spacer between pairs; the phase with the largest estimated gain (cells a pair
-  // removes: both chords' region quads, the bridges and its collapsed crossings).
+// The mesh as it is, without a pillow, for chords that need none.
+bool Pass::SetupPlain() {
+  mesh_ = in_;
+  roles_ = in_roles_;
+  locked_ = in_locked_;
+  is_pillow_.assign(mesh_.ncells(), 0);
+  npillow_ = 0;
+  absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(mesh_);
+  if (!adj.ok()) return false;
+  facet2opp_ = *std::move(adj);
+  vert2cells_ = BuildVertexToCells(mesh_);
+  std::vector<uint8_t> movable(mesh_.ncells(), 0);
+  for (Id c = 0; c < mesh_.ncells(); ++c) movable[c] = roles_[c] == CellRole::kRegion;
+  info_ = ClassifyNodes(mesh_, facet2opp_, vert2cells_, movable);
+  return true;
+}
+
+// Chords that run inside the region from the mesh boundary to the mesh boundary can be extracted on their
+// own, with no pillow: every other one of a parallel family gives 2:1 across it and costs no transition.
+// Chosen greedily in a deterministic order, each blocking its side neighbours (so chosen chords are never
+// adjacent) and every chord crossing it.
+void Pass::FindBoundaryChords() {
+  alone_.clear();
+  alone_gain_ = 0;
+  std::vector<int32_t> stamp(mesh_.ncells(), -1);
+  std::vector<uint8_t> blocked(mesh_.ncells(), 0);
+  int32_t walk_id = 0;
+  for (Id c = 0; c < mesh_.ncells(); ++c) {
+    if (roles_[c] != CellRole::kRegion) continue;
+    for (int e = 0; e < 4; ++e) {
+      if (facet2opp_[4 * static_cast<int64_t>(c) + e] != kNone) continue;
+      ++walk_id;
+      std::vector<ChordStep> steps = {{c, static_cast<int8_t>(e)}};
+      stamp[c] = walk_id;
+      Id cur = c;
+      int exit = e ^ 2;
+      bool ok = true;
+      while (true) {
+        const Id g = facet2opp_[4 * static_cast<int64_t>(cur) + exit];
+        if (g == kNone) break;
+        const Id next = g / 4;
+        if (roles_[next] != CellRole::kRegion || stamp[next] == walk_id) {
+          ok = false;
+          break;
+        }
+        stamp[next] = walk_id;
+        steps.push_back({next, static_cast<int8_t>(g % 4)});
+        cur = next;
+        exit = (g % 4) ^ 2;
+      }
+      if (!ok) continue;
+      // Found from both ends: keep the walk that starts at the smaller end.
+      if (4 * static_cast<int64_t>(cur) + exit < 4 * static_cast<int64_t>(c) + e) continue;
+      ++diag_->chords_considered;
+      bool free = true;
+      for (const ChordStep& st : steps) free &= !blocked[st.cell];
+      if (!free) {
+        Reject("adjacent to or crossing a chosen boundary-to-boundary chord");
+        continue;
+      }
+      if (!ChordSidesDisjoint(mesh_, steps)) {
+        Reject("self-touching");
+        continue;
+      }
+      bool compatible = true;
+      for (const ChordStep& st : steps) {
+        const Id* cv = mesh_.cell(st.cell);
+        for (int r : {static_cast<int>(st.entry), st.entry ^ 2}) {
+          const Id a = cv[r], b = cv[(r + 1) % 4];
+          if (info_.boundary[a] != info_.boundary[b] || info_.blocks[a] != info_.blocks[b] ||
+              (info_.boundary[a] && (info_.corner[a] || info_.corner[b] || info_.run[a] != info_.run[b]))) {
+            compatible = false;
+          }
+        }
+      }
+      if (!compatible) {
+        Reject("runs along the boundary, a corner or a block interface");
+        continue;
+      }
+      for (const ChordStep& st : steps) {
+        blocked[st.cell] = 1;
+        for (int side : {1, 3}) {
+          const Id g = facet2opp_[4 * static_cast<int64_t>(st.cell) + (st.entry + side) % 4];
+          if (g != kNone) blocked[g / 4] = 1;
+        }
+      }
+      alone_gain_ += static_cast<int64_t>(steps.size());
+      alone_.push_back(std::move(steps));
+    }
+  }
+}
+
+bool Pass::ExtractAlone(int index) {
+  const size_t uf_mark = uf_->Mark();
+  std::vector<Id> killed, touched;
+  for (const ChordStep& st : alone_[index]) {
+    const Id* c = mesh_.cell(st.cell);
+    const int e = st.entry;
+    for (int r : {e, e ^ 2}) {
+      touched.push_back(c[r]);
+      touched.push_back(c[(r + 1) % 4]);
+      uf_->Union(c[r], c[(r + 1) % 4]);
+    }
+    dead_[st.cell] = 1;
+    killed.push_back(st.cell);
+  }
+  return Commit(true, "", uf_mark, killed, touched, PairKey{-1, index});
+}
+
+PassResult Pass::Run() {
+  PassResult none;
+  none.mesh = in_;
+  none.cell_roles = in_roles_;
+  none.vert_locked = in_locked_;
+  none.vert2input.resize(in_.nverts());
+  std::iota(none.vert2input.begin(), none.vert2input.end(), 0);
+  if (!SetupPlain()) {
+    none.notes.push_back("the mesh is not conforming");
+    return none;
+  }
+  FindBoundaryChords();
+  const int64_t alone_gain = alone_gain_;
+
   std::vector<PairPlan> pairs;
   int64_t est_gain = 0;
-  for (const Plan& plan : plans) {
-    const int m = static_cast<int>(plan.chain.size());
-    const Piece& piece = pieces_[plan.piece];
-    const int32_t len = static_cast<int32_t>(piece.cells.size());
-    auto lohi = [&](const Candidate& c) {
-      if (c.boundary_end) return std::pair<int32_t, int32_t>(c.s, -1);
-      int32_t x = (c.s - plan.cut + len) % len, y = (c.t - plan.cut + len) % len;
-      if (x > y) std::swap(x, y);
-      return std::pair<int32_t, int32_t>((x + plan.cut) % len, (y + plan.cut) % len);
+  const bool pillowed = Pillow();
+  if (pillowed) {
+    absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(mesh_);
+    if (!adj.ok()) {
+      none.notes.push_back(absl::StrCat("the region cannot be pillowed: ", adj.status().message()));
+      return none;
+    }
+    facet2opp_ = *std::move(adj);
+    vert2cells_ = BuildVertexToCells(mesh_);
+    std::vector<uint8_t> movable(mesh_.ncells(), 0);
+    for (Id c = 0; c < mesh_.ncells(); ++c) movable[c] = roles_[c] == CellRole::kRegion || is_pillow_[c];
+    info_ = ClassifyNodes(mesh_, facet2opp_, vert2cells_, movable);
+    TracePieces();
+    FindCandidates();
+    owner_.assign(mesh_.ncells(), -1);
+    run_stamp_.assign(mesh_.ncells(), -1);
+    // One chain per piece, the longest (2-crossing chords) or, on open pieces, the longer of that and the
+    // boundary-ended chords in order.
+    struct Plan {
+      int piece;
+      int32_t cut;
+      std::vector<int> chain;
     };
-    auto inner = [&](int32_t p) { return piece.closed || (p > 0 && p < len - 1); };
-    int best_phase = -1;
-    int64_t best = 0;
-    for (int phase = 0; phase < 4; ++phase) {
-      int64_t gain = 0;
-      for (int k = phase; k + 2 < m; k += 4) {
+    std::vector<Plan> plans;
+    for (int p = 0; p < static_cast<int>(pieces_.size()); ++p) {
+      std::vector<int> two, one;
+      for (int i = 0; i < static_cast<int>(cands_.size()); ++i) {
+        if (cands_[i].piece != p) continue;
+        (cands_[i].boundary_end ? one : two).push_back(i);
+      }
+      auto [cut, chain] = LongestChain(two, p);
+      if (!pieces_[p].closed && !one.empty()) {
+        // Boundary-ended chords in pillow order; a run ends where a chord crosses one of the run (it belongs to
+        // another family). Take the longest run.
+        std::sort(one.begin(), one.end(), [&](int x, int y) { return cands_[x].s < cands_[y].s; });
+        std::vector<int> run, best_run;
+        int32_t run_id = 0;
+        for (int i : one) {
+          bool clash = false;
+          for (const ChordStep& st : cands_[i].inside) clash |= run_stamp_[st.cell] == run_id;
+          if (clash) {
+            if (run.size() > best_run.size()) best_run = run;
+            run.clear();
+            ++run_id;
+          }
+          for (const ChordStep& st : cands_[i].inside) run_stamp_[st.cell] = run_id;
+          run.push_back(i);
+        }
+        if (run.size() > best_run.size()) best_run = run;
+        if (best_run.size() > chain.size()) {
+          chain = std::move(best_run);
+          cut = 0;
+        }
+        std::fill(run_stamp_.begin(), run_stamp_.end(), -1);
+      }
+      diag_->chords_rejected["not in the chosen family"] +=
+          static_cast<int64_t>(two.size() + one.size() - chain.size());
+      // Drop chords that share a quad with an earlier one (possible on unstructured meshes).
+      std::vector<int> clean;
+      for (int i : chain) {
+        bool clash = false;
+        for (const ChordStep& st : cands_[i].inside) clash |= owner_[st.cell] >= 0;
+        if (clash) {
+          Reject("crosses a chord of the chosen family");
+          continue;
+        }
+        for (const ChordStep& st : cands_[i].inside) owner_[st.cell] = i;
+        clean.push_back(i);
+      }
+      plans.push_back({p, cut, std::move(clean)});
+    }
+
+    InitEdit();
+
+    // Pairs (k, k+2) with one spacer between pairs; the phase with the largest estimated gain (cells a pair
+    // removes: both chords' region quads, the bridges and its collapsed crossings).
+    for (const Plan& plan : plans) {
+      const int m = static_cast<int>(plan.chain.size());
+      const Piece& piece = pieces_[plan.piece];
+      const int32_t len = static_cast<int32_t>(piece.cells.size());
+      auto lohi = [&](const Candidate& c) {
+        if (c.boundary_end) return std::pair<int32_t, int32_t>(c.s, -1);
+        int32_t x = (c.s - plan.cut + len) % len, y = (c.t - plan.cut + len) % len;
+        if (x > y) std::swap(x, y);
+        return std::pair<int32_t, int32_t>((x + plan.cut) % len, (y + plan.cut) % len);
+      };
+      auto inner = [&](int32_t p) { return piece.closed || (p > 0 && p < len - 1); };
+      int best_phase = -1;
+      int64_t best = 0;
+      for (int phase = 0; phase < 4; ++phase) {
+        int64_t gain = 0;
+        for (int k = phase; k + 2 < m; k += 4) {
+          const Candidate& a = cands_[plan.chain[k]];
+          const Candidate& b = cands_[plan.chain[k + 2]];
+          const auto [na, fa] = lohi(a);
+          const auto [nb, fb] = lohi(b);
+          if (!inner(na) || !inner(nb) || (fa >= 0 && (!inner(fa) || !inner(fb)))) continue;
+          gain += static_cast<int64_t>(a.inside.size() + b.inside.size()) + (a.boundary_end ? 3 : 6);
+        }
+        if (gain > best) {
+          best = gain;
+          best_phase = phase;
+        }
+      }
+      if (best_phase < 0) continue;
+      est_gain += best;
+      for (int k = best_phase; k + 2 < m; k += 4) {
         const Candidate& a = cands_[plan.chain[k]];
         const Candidate& b = cands_[plan.chain[k + 2]];
         const auto [na, fa] = lohi(a);
         const auto [nb, fb] = lohi(b);
         if (!inner(na) || !inner(nb) || (fa >= 0 && (!inner(fa) || !inner(fb)))) continue;
-        gain += static_cast<int64_t>(a.inside.size() + b.inside.size()) + (a.boundary_end ? 3 : 6);
-      }
-      if (gain > best) {
-        best = gain;
-        best_phase = phase;
+        const PairKey key = {plan.piece, na};
+        if (banned_.count(key)) {
+          ++diag_->backed_out["left inverted cells after smoothing"];
+          continue;
+        }
+        pairs.push_back({plan.chain[k], plan.chain[k + 2], plan.piece, na, nb, fa, fb, key});
       }
     }
-    if (best_phase < 0) continue;
-    est_gain += best;
-    for (int k = best_phase; k + 2 < m; k += 4) {
-      const Candidate& a = cands_[plan.chain[k]];
-      const Candidate& b = cands_[plan.chain[k + 2]];
-      const auto [na, fa] = lohi(a);
-      const auto [nb, fb] = lohi(b);
-      if (!inner(na) || !inner(nb) || (fa >= 0 && (!inner(fa) || !inner(fb)))) continue;
-      const PairKey key = {plan.piece, na};
-      if (banned_.count(key)) {
+  }
+  // Pillow-free extraction wins when it removes at least what the pairs would net after their pillow.
+  if (alone_gain > 0 && (pairs.empty() || alone_gain >= est_gain - npillow_)) {
+    SetupPlain();
+    FindBoundaryChords();
+    InitEdit();
+    int accepted = 0;
+    for (int i = 0; i < static_cast<int>(alone_.size()); ++i) {
+      if (banned_.count(PairKey{-1, i})) {
         ++diag_->backed_out["left inverted cells after smoothing"];
         continue;
       }
-      pairs.push_back({plan.chain[k], plan.chain[k + 2], plan.piece, na, nb, fa, fb, key});
+      accepted += ExtractAlone(i);
     }
+    diag_->chords_paired += accepted;
+    if (accepted == 0) {
+      none.notes.push_back("every boundary-to-boundary chord was backed out");
+      return none;
+    }
+    PassResult out = Compact();
+    diag_->doublets_removed += RemoveDoublets(&out.mesh, &out.cell_roles, &out.vert_locked, &out.vert2input);
+    out.changed = true;
+    out.pairs = accepted;
+    return out;
+  }
+  if (!pillowed) {
+    none.notes.push_back("the region has no interior boundary to pillow and no chord across it");
+    return none;
   }
   if (pairs.empty()) {
     none.notes.push_back(cands_.empty() ? "no chord crosses the region cleanly"

@@ -12,5 +12,5 @@ Physical Curve("boundary", 10) = Boundary{ Surface{1, 2}; };
 Mesh.Algorithm = 6;
 Mesh.RecombineAll = 1;
 Mesh.SubdivisionAlgorithm = 1;
-Mesh.CharacteristicLengthMax = 0.25;
-Mesh.Binary = 0;
+Mesh.CharacteristicLengthMax = 0.1;
+Mesh.Binary = 1;
