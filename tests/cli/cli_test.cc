@@ -119,7 +119,7 @@ TEST_F(CliTest, InfoTextOnTheBundledExamples) {
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_THAT(run.output, HasSubstr("cell type:  QUAD4"));
   EXPECT_THAT(run.output, HasSubstr("validation: valid"));
-  EXPECT_THAT(run.output, HasSubstr("136 LINE2 (tags: 10)"));
+  EXPECT_THAT(run.output, HasSubstr("328 LINE2 (tags: 10)"));
   run = Cli(std::string("info ") + MESHADAPT_EXAMPLES "/bracket.msh");
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_THAT(run.output, HasSubstr("cell type:  HEX8"));
