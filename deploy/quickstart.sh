@@ -15,5 +15,8 @@ for mesh in deploy/examples/plate_with_hole.msh deploy/examples/bracket.msh; do
   run build/bin/meshadapt convert "$mesh" "$out/$name.vtu"
   run build/bin/meshadapt convert "$out/$name.vtu" "$out/$name.vtk" --ascii
 done
+# Coarsen the right half of the plate, two levels (hexahedral coarsening is not implemented yet).
+run build/bin/meshadapt coarsen deploy/examples/plate_with_hole.msh "$out/plate_with_hole_coarse.vtu" \
+  --box 2.6,0.1,3.9,1.9 --levels 2 --report "$out/plate_with_hole_coarse.json"
 echo
-echo "quickstart: done; converted meshes are in $out/ (open the .vtu files in ParaView)"
+echo "quickstart: done; meshes and the coarsening report are in $out/ (open the .vtu files in ParaView)"
