@@ -199,6 +199,7 @@ class Pass {
   bool Pillow();
   void TracePieces();
   void FindCandidates();
+  bool RungsCompatible(const std::vector<ChordStep>& steps) const;
   std::pair<int32_t, std::vector<int>> LongestChain(const std::vector<int>& cands, int piece) const;
   struct PairPlan {
     int a, b;  // candidates, A outside B
@@ -358,6 +359,22 @@ void Pass::TracePieces() {
   }
 }
 
+// Rungs must merge compatible nodes: a chord along the boundary or a block interface would merge a feature
+// node with one off its feature, and one ending at a corner would move it.
+bool Pass::RungsCompatible(const std::vector<ChordStep>& steps) const {
+  for (const ChordStep& st : steps) {
+    const Id* c = mesh_.cell(st.cell);
+    for (int e : {static_cast<int>(st.entry), st.entry ^ 2}) {
+      const Id a = c[e], b = c[(e + 1) % 4];
+      if (info_.boundary[a] != info_.boundary[b] || info_.blocks[a] != info_.blocks[b] ||
+          (info_.boundary[a] && (info_.corner[a] || info_.corner[b] || info_.run[a] != info_.run[b]))) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
 void Pass::FindCandidates() {
   std::vector<int32_t> stamp(mesh_.ncells(), -1);
   int32_t walk_id = 0;
@@ -424,20 +441,7 @@ void Pass::FindCandidates() {
         Reject("self-touching");
         continue;
       }
-      // Rungs must merge compatible nodes: a chord along the boundary or a block interface would merge a
-      // feature node with one off its feature.
-      bool ok = true;
-      for (const ChordStep& st : cand.inside) {
-        const Id* c = mesh_.cell(st.cell);
-        for (int e : {static_cast<int>(st.entry), st.entry ^ 2}) {
-          const Id a = c[e], b = c[(e + 1) % 4];
-          if (info_.boundary[a] != info_.boundary[b] || info_.blocks[a] != info_.blocks[b] ||
-              (info_.boundary[a] && (info_.corner[a] || info_.corner[b] || info_.run[a] != info_.run[b]))) {
-            ok = false;
-          }
-        }
-      }
-      if (!ok) {
+      if (!RungsCompatible(cand.inside)) {
         Reject("runs along the boundary, a corner or a block interface");
         continue;
       }
@@ -964,18 +968,7 @@ void Pass::FindBoundaryChords() {
         Reject("self-touching");
         continue;
       }
-      bool compatible = true;
-      for (const ChordStep& st : steps) {
-        const Id* cv = mesh_.cell(st.cell);
-        for (int r : {static_cast<int>(st.entry), st.entry ^ 2}) {
-          const Id a = cv[r], b = cv[(r + 1) % 4];
-          if (info_.boundary[a] != info_.boundary[b] || info_.blocks[a] != info_.blocks[b] ||
-              (info_.boundary[a] && (info_.corner[a] || info_.corner[b] || info_.run[a] != info_.run[b]))) {
-            compatible = false;
-          }
-        }
-      }
-      if (!compatible) {
+      if (!RungsCompatible(steps)) {
         Reject("runs along the boundary, a corner or a block interface");
         continue;
       }

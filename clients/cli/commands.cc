@@ -286,6 +286,20 @@ nlohmann::ordered_json CountsToJson(const std::map<Key, int64_t>& counts) {
   return j;
 }
 
+// The output format from the path's extension, with the encoding checked against it; prints the problem.
+absl::StatusOr<io::FileFormat> OutputFormat(const std::string& path, const io::WriteOptions& write, std::ostream& err) {
+  absl::StatusOr<io::FileFormat> format = io::FormatFromPath(path);
+  if (!format.ok()) {
+    err << "meshadapt: " << format.status().message() << "\n";
+    return format;
+  }
+  if (write.encoding == io::Encoding::kBase64 && *format != io::FileFormat::kVtu) {
+    err << "meshadapt: --base64 applies to .vtu output only\n";
+    return absl::InvalidArgumentError("--base64 applies to .vtu output only");
+  }
+  return format;
+}
+
 }  // namespace
 
 int RunInfo(const InfoOptions& options, std::ostream& out, std::ostream& err) {
@@ -328,15 +342,8 @@ int RunValidate(const std::string& path, std::ostream& out, std::ostream& err) {
 }
 
 int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& err) {
-  absl::StatusOr<io::FileFormat> format = io::FormatFromPath(options.out);
-  if (!format.ok()) {
-    err << "meshadapt: " << format.status().message() << "\n";
-    return kExitUsage;
-  }
-  if (options.write.encoding == io::Encoding::kBase64 && *format != io::FileFormat::kVtu) {
-    err << "meshadapt: --base64 applies to .vtu output only\n";
-    return kExitUsage;
-  }
+  absl::StatusOr<io::FileFormat> format = OutputFormat(options.out, options.write, err);
+  if (!format.ok()) return kExitUsage;
   const auto start = Clock::now();
   absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(options.in);
   if (!file.ok()) {
@@ -398,15 +405,8 @@ nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
 }
 
 int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err) {
-  absl::StatusOr<io::FileFormat> format = io::FormatFromPath(options.out);
-  if (!format.ok()) {
-    err << "meshadapt: " << format.status().message() << "\n";
-    return kExitUsage;
-  }
-  if (options.write.encoding == io::Encoding::kBase64 && *format != io::FileFormat::kVtu) {
-    err << "meshadapt: --base64 applies to .vtu output only\n";
-    return kExitUsage;
-  }
+  absl::StatusOr<io::FileFormat> format = OutputFormat(options.out, options.write, err);
+  if (!format.ok()) return kExitUsage;
   absl::StatusOr<RegionArg> arg = ParseRegionArg(options.region_option, options.region_value);
   if (!arg.ok()) {
     err << "meshadapt: " << arg.status().message() << "\n";
