@@ -3,6 +3,7 @@ add_library(meshadapt_core
   adjacency.cc
   coarsen.cc
   csr.cc
+  hex_dual.cc
   mesh.cc
   orient.cc
   quad_dual.cc

@@ -15,6 +15,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/adjacency_test.cc
     core/coarsen_test.cc
     core/csr_test.cc
+    core/hex_dual_test.cc
     core/property_test.cc
     core/quad_dual_test.cc
     core/quality_test.cc
