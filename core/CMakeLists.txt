@@ -6,6 +6,7 @@ add_library(meshadapt_core
   hex_dual.cc
   mesh.cc
   orient.cc
+  pillow.cc
   quad_dual.cc
   quad_pass.cc
   quality.cc

@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/adjacency.h"
 #include "core/csr.h"
+#include "core/pillow.h"
 #include "core/quad_dual.h"
 
 namespace meshadapt::core {
@@ -21,7 +22,6 @@ constexpr int kOutsideEdge = 0;
 constexpr int kNextRung = 1;
 constexpr int kInsideEdge = 2;
 constexpr int kPrevRung = 3;
-constexpr double kPillowDepth = 0.3;  // copies go 30% of the way to the adjacent region cells' centroid
 
 // ---------------------------------------------------------------------------------------------------
 // Node classification: what a node may be merged with.
@@ -248,80 +248,18 @@ class Pass {
 };
 
 bool Pass::Pillow() {
-  mesh_ = in_;
+  std::vector<uint8_t> in_region(in_.ncells(), 0);
+  for (Id c = 0; c < in_.ncells(); ++c) in_region[c] = in_roles_[c] == CellRole::kRegion;
+  Pillowed p = PillowCells(in_, BuildFacetAdjacency(in_).value(), in_region);
   roles_ = in_roles_;
   locked_ = in_locked_;
-  std::vector<Id> facet2opp = BuildFacetAdjacency(in_).value();
-  const Id ncells = in_.ncells();
-  const Id nverts = in_.nverts();
-  // Edges of region cells whose neighbour is outside the region; mesh-boundary edges are left out, so the
-  // pillow goes through the boundary there.
-  std::vector<Id> dr_facets;
-  for (Id c = 0; c < ncells; ++c) {
-    if (roles_[c] != CellRole::kRegion) continue;
-    for (int le = 0; le < 4; ++le) {
-      const Id g = facet2opp[4 * c + le];
-      if (g != kNone && roles_[g / 4] != CellRole::kRegion) dr_facets.push_back(4 * c + le);
-    }
-  }
-  if (dr_facets.empty()) return false;
-  const Csr vert2cells = BuildVertexToCells(in_);
-  std::vector<Id> copy(nverts, kNone);
-  for (Id f : dr_facets) {
-    const Id* c = in_.cell(f / 4);
-    for (Id v : {c[f % 4], c[(f % 4 + 1) % 4]}) {
-      if (copy[v] != kNone) continue;
-      copy[v] = static_cast<Id>(mesh_.coords.size() / 3);
-      const double* p = in_.coords.data() + 3 * static_cast<int64_t>(v);
-      double target[3] = {0, 0, 0};
-      int nregion = 0;
-      Id slide_to = kNone;
-      for (Id rc : vert2cells.row(v)) {
-        if (roles_[rc] != CellRole::kRegion) continue;
-        const Id* r = in_.cell(rc);
-        for (int i = 0; i < 4; ++i) {
-          for (int k = 0; k < 3; ++k) target[k] += in_.coords[3 * static_cast<int64_t>(r[i]) + k] / 4;
-        }
-        ++nregion;
-        // A region edge at v on the mesh boundary or on a block interface: the copy slides along it, so it
-        // stays on that feature.
-        for (int le = 0; le < 4; ++le) {
-          const Id g = facet2opp[4 * rc + le];
-          const bool feature = g == kNone || (roles_[g / 4] == CellRole::kRegion &&
-                                              in_.cell_blocks[g / 4] != in_.cell_blocks[rc] && slide_to == kNone);
-          if (!feature) continue;
-          if (r[le] == v) slide_to = r[(le + 1) % 4];
-          if (r[(le + 1) % 4] == v) slide_to = r[le];
-        }
-      }
-      double q[3];
-      if (slide_to != kNone) {
-        for (int k = 0; k < 3; ++k) q[k] = in_.coords[3 * static_cast<int64_t>(slide_to) + k];
-      } else {
-        for (int k = 0; k < 3; ++k) q[k] = target[k] / std::max(nregion, 1);
-      }
-      for (int k = 0; k < 3; ++k) mesh_.coords.push_back(p[k] + kPillowDepth * (q[k] - p[k]));
-      locked_.push_back(0);
-      if (in_.cell_type == CellType::kQuad4) mesh_.coords.back() = p[2];
-    }
-  }
-  for (Id c = 0; c < ncells; ++c) {
-    if (roles_[c] != CellRole::kRegion) continue;
-    for (int i = 0; i < 4; ++i) {
-      Id& v = mesh_.cell2verts[4 * c + i];
-      if (copy[v] != kNone) v = copy[v];
-    }
-  }
-  for (Id f : dr_facets) {
-    const Id* c = in_.cell(f / 4);
-    const Id u = c[f % 4], v = c[(f % 4 + 1) % 4];
-    mesh_.cell2verts.insert(mesh_.cell2verts.end(), {u, v, copy[v], copy[u]});
-    mesh_.cell_blocks.push_back(in_.cell_blocks[f / 4]);
-    roles_.push_back(CellRole::kTransition);
-  }
-  npillow_ = static_cast<Id>(dr_facets.size());
+  npillow_ = static_cast<Id>(p.pillow2facet.size());
+  mesh_ = std::move(p.mesh);
+  if (npillow_ == 0) return false;
+  roles_.resize(mesh_.ncells(), CellRole::kTransition);
+  locked_.resize(mesh_.nverts(), 0);
   is_pillow_.assign(mesh_.ncells(), 0);
-  std::fill(is_pillow_.begin() + ncells, is_pillow_.end(), 1);
+  std::fill(is_pillow_.end() - npillow_, is_pillow_.end(), 1);
   return true;
 }
 

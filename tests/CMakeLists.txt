@@ -16,6 +16,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/coarsen_test.cc
     core/csr_test.cc
     core/hex_dual_test.cc
+    core/pillow_test.cc
     core/property_test.cc
     core/quad_dual_test.cc
     core/quality_test.cc
