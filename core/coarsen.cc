@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <numeric>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -104,6 +105,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   timer.Lap("select");
 
   Mesh work = mesh;
+  std::vector<Id> input2work(mesh.nverts()), work2input_cell(mesh.ncells());
+  std::iota(input2work.begin(), input2work.end(), 0);
+  std::iota(work2input_cell.begin(), work2input_cell.end(), 0);
   if (std::count(mask.begin(), mask.end(), 1) == 0) {
     diag.notes.push_back("the region selects no cells");
   } else {
@@ -178,8 +182,32 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
               result_locked[v] =
                   s == kNone ? 0 : (sub.vert_is_cut[s] ? locked[sub.sub2full_vert[s]] : pass.vert_locked[v]);
             }
-            work = Stitch(work, sub, pass.mesh, pass.vert2input, roles, pass.cell_roles, &new_roles, locked,
-                          result_locked, &new_locked);
+            std::vector<Id> full2out, result2out;
+            Mesh stitched = Stitch(work, sub, pass.mesh, pass.vert2input, roles, pass.cell_roles, &new_roles, locked,
+                                   result_locked, &new_locked, &full2out, &result2out);
+            // Provenance through the pass: submesh nodes go through the pass's map, the others through the
+            // stitch; cells through the submesh's cell map.
+            std::vector<Id> full2sub(work.nverts(), kNone);
+            for (Id v = 0; v < sub.mesh.nverts(); ++v) full2sub[sub.sub2full_vert[v]] = v;
+            for (Id& w : input2work) {
+              if (w == kNone) continue;
+              if (full2out[w] != kNone || full2sub[w] == kNone) {
+                w = full2out[w];
+              } else {
+                const Id r = pass.input2output[full2sub[w]];
+                w = r == kNone ? kNone : result2out[r];
+              }
+            }
+            std::vector<uint8_t> in_sub(work.ncells(), 0);
+            for (Id c : sub.sub2full_cell) in_sub[c] = 1;
+            std::vector<Id> next_cells;
+            next_cells.reserve(stitched.ncells());
+            for (Id c = 0; c < work.ncells(); ++c) {
+              if (!in_sub[c]) next_cells.push_back(work2input_cell[c]);
+            }
+            for (Id c : pass.cell2input) next_cells.push_back(work2input_cell[sub.sub2full_cell[c]]);
+            work2input_cell = std::move(next_cells);
+            work = std::move(stitched);
             roles = std::move(new_roles);
             locked = std::move(new_locked);
             ++diag.passes_run;
@@ -239,6 +267,8 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   }
   timer.Lap("report");
   result.mesh = std::move(work);
+  result.old_verts2new_verts = std::move(input2work);
+  result.new_cells2old_cells = std::move(work2input_cell);
   diag.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   return result;
 }

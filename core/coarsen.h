@@ -69,6 +69,12 @@ struct CoarsenDiagnostics {
 struct CoarsenResult {
   Mesh mesh;
   CoarsenDiagnostics diagnostics;
+  // Provenance. old_verts2new_verts: input nverts() entries, the output node each input node became
+  // (merged nodes share one; kNone for the few removed with a doublet). new_cells2old_cells: output
+  // ncells() entries, an input cell each output cell comes from (a pillow cell: the region cell it was
+  // built on).
+  std::vector<Id> old_verts2new_verts;
+  std::vector<Id> new_cells2old_cells;
 };
 
 // Coarsens `mesh` (valid, QUAD4 for now) inside options.region, conformingly: the result is all-quad,

@@ -58,4 +58,27 @@ void LowerDimCells::Add(LowerCellType type, const Id* cell_verts, int32_t tag) {
   tags.push_back(tag);
 }
 
+LowerDimCells RenumberLowerCells(const LowerDimCells& cells, const std::vector<Id>& old2new, Id* dropped) {
+  LowerDimCells out;
+  Id lost = 0;
+  Id v[4];
+  for (Id c = 0; c < cells.ncells(); ++c) {
+    const int n = VertsPerLowerCell(cells.types[c]);
+    bool ok = true;
+    for (int i = 0; i < n; ++i) {
+      const Id old = cells.verts[cells.offsets[c] + i];
+      v[i] = old >= 0 && old < static_cast<Id>(old2new.size()) ? old2new[old] : kNone;
+      ok &= v[i] != kNone;
+      for (int j = 0; j < i; ++j) ok &= v[j] != v[i];
+    }
+    if (!ok) {
+      ++lost;
+      continue;
+    }
+    out.Add(cells.types[c], v, cells.tags[c]);
+  }
+  if (dropped) *dropped = lost;
+  return out;
+}
+
 }  // namespace meshadapt::core

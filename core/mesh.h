@@ -62,6 +62,11 @@ struct LowerDimCells {
   bool operator==(const LowerDimCells&) const = default;
 };
 
+// Carries lower-dimensional cells through a renumbering of the mesh nodes (old2new: one entry per old
+// node, kNone for a removed node). A cell that loses a node, or whose nodes merged (a collapsed boundary
+// edge or face), is dropped; the others keep their tag. `dropped` (may be null) counts the dropped cells.
+LowerDimCells RenumberLowerCells(const LowerDimCells& cells, const std::vector<Id>& old2new, Id* dropped);
+
 }  // namespace meshadapt::core
 
 #endif  // MESHADAPT_CORE_MESH_H_

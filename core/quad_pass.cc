@@ -229,6 +229,7 @@ class Pass {
   std::vector<CellRole> roles_;
   std::vector<uint8_t> locked_;
   std::vector<uint8_t> is_pillow_;  // cells of this pass's pillow
+  std::vector<Id> pillow2facet_;
   std::vector<Id> facet2opp_;
   Csr vert2cells_;
   NodeInfo info_;
@@ -254,6 +255,7 @@ bool Pass::Pillow() {
   roles_ = in_roles_;
   locked_ = in_locked_;
   npillow_ = static_cast<Id>(p.pillow2facet.size());
+  pillow2facet_ = std::move(p.pillow2facet);
   mesh_ = std::move(p.mesh);
   if (npillow_ == 0) return false;
   roles_.resize(mesh_.ncells(), CellRole::kTransition);
@@ -732,12 +734,16 @@ PassResult Pass::Compact() {
     out.mesh.coords.insert(out.mesh.coords.end(), pos, pos + 3);
   }
   out.mesh.cell_type = mesh_.cell_type;
+  const Id first_pillow = mesh_.ncells() - npillow_;
   for (Id c = 0; c < mesh_.ncells(); ++c) {
     if (dead_[c]) continue;
     for (int i = 0; i < 4; ++i) out.mesh.cell2verts.push_back(old2new[uf_->Find(mesh_.cell(c)[i])]);
     out.mesh.cell_blocks.push_back(mesh_.cell_blocks[c]);
     out.cell_roles.push_back(roles_[c]);
+    out.cell2input.push_back(c < first_pillow ? c : pillow2facet_[c - first_pillow] / 4);
   }
+  out.input2output.resize(in_.nverts());
+  for (Id v = 0; v < in_.nverts(); ++v) out.input2output[v] = old2new[uf_->Find(v)];
   for (auto& [key, nodes] : pair_touched_) {
     std::vector<Id> mapped;
     for (Id v : nodes) {
@@ -752,8 +758,9 @@ PassResult Pass::Compact() {
 }
 
 // Removes interior nodes with exactly two cells: (v, x, w, y) + (v, y, z, x) -> (x, w, y, z).
-int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uint8_t>* locked,
-                       std::vector<Id>* vert2input) {
+int64_t RemoveDoublets(PassResult* r) {
+  Mesh* mesh = &r->mesh;
+  std::vector<CellRole>* roles = &r->cell_roles;
   int64_t removed = 0;
   for (int round = 0; round < 8; ++round) {
     absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(*mesh);
@@ -796,11 +803,13 @@ int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uin
     Mesh next;
     next.cell_type = mesh->cell_type;
     std::vector<CellRole> next_roles;
+    std::vector<Id> next_cell2input;
     for (Id c = 0; c < mesh->ncells(); ++c) {
       if (dead[c]) continue;
       next.cell2verts.insert(next.cell2verts.end(), mesh->cell(c), mesh->cell(c) + 4);
       next.cell_blocks.push_back(mesh->cell_blocks[c]);
       next_roles.push_back((*roles)[c]);
+      next_cell2input.push_back(r->cell2input[c]);
     }
     // Drop the doublet nodes, keeping node order.
     std::vector<Id> old2new(mesh->nverts(), kNone);
@@ -811,16 +820,20 @@ int64_t RemoveDoublets(Mesh* mesh, std::vector<CellRole>* roles, std::vector<uin
     for (Id v = 0; v < mesh->nverts(); ++v) {
       if (old2new[v] == kNone) continue;
       old2new[v] = n++;
-      next_locked.push_back((*locked)[v]);
-      next_vert2input.push_back((*vert2input)[v]);
+      next_locked.push_back(r->vert_locked[v]);
+      next_vert2input.push_back(r->vert2input[v]);
       next.coords.insert(next.coords.end(), mesh->coords.begin() + 3 * static_cast<int64_t>(v),
                          mesh->coords.begin() + 3 * static_cast<int64_t>(v) + 3);
     }
     for (Id& v : next.cell2verts) v = old2new[v];
     *mesh = std::move(next);
     *roles = std::move(next_roles);
-    *locked = std::move(next_locked);
-    *vert2input = std::move(next_vert2input);
+    r->cell2input = std::move(next_cell2input);
+    r->vert_locked = std::move(next_locked);
+    r->vert2input = std::move(next_vert2input);
+    for (Id& v : r->input2output) {
+      if (v != kNone) v = old2new[v];
+    }
   }
   return removed;
 }
@@ -845,6 +858,7 @@ void Pass::InitEdit() {
 // The mesh as it is, without a pillow, for chords that need none.
 bool Pass::SetupPlain() {
   mesh_ = in_;
+  pillow2facet_.clear();
   roles_ = in_roles_;
   locked_ = in_locked_;
   is_pillow_.assign(mesh_.ncells(), 0);
@@ -947,6 +961,9 @@ PassResult Pass::Run() {
   none.vert_locked = in_locked_;
   none.vert2input.resize(in_.nverts());
   std::iota(none.vert2input.begin(), none.vert2input.end(), 0);
+  none.input2output = none.vert2input;
+  none.cell2input.resize(in_.ncells());
+  std::iota(none.cell2input.begin(), none.cell2input.end(), 0);
   if (!SetupPlain()) {
     none.notes.push_back("the mesh is not conforming");
     return none;
@@ -1096,7 +1113,7 @@ PassResult Pass::Run() {
       return none;
     }
     PassResult out = Compact();
-    diag_->doublets_removed += RemoveDoublets(&out.mesh, &out.cell_roles, &out.vert_locked, &out.vert2input);
+    diag_->doublets_removed += RemoveDoublets(&out);
     out.changed = true;
     out.pairs = accepted;
     return out;
@@ -1128,7 +1145,7 @@ PassResult Pass::Run() {
     return none;
   }
   PassResult out = Compact();
-  diag_->doublets_removed += RemoveDoublets(&out.mesh, &out.cell_roles, &out.vert_locked, &out.vert2input);
+  diag_->doublets_removed += RemoveDoublets(&out);
   out.changed = true;
   out.pairs = accepted;
   return out;

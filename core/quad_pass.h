@@ -30,6 +30,9 @@ struct PassResult {
   std::vector<uint8_t> vert_locked;  // nodes that must not move (they belong to no region cell)
   std::vector<Id> vert2input;        // an input node merged into each output node (a locked one if any), or
                                      // kNone for a new pillow node
+  std::vector<Id> input2output;      // input nverts(): the output node each input node became (kNone: removed)
+  std::vector<Id> cell2input;        // an input cell each output cell comes from (a pillow cell: the cell it
+                                     // stands on)
   bool changed = false;
   int pairs = 0;
   // For each accepted pair, its key and the output node ids its merges produced (for the validity gate).

@@ -26,12 +26,13 @@ Submesh ExtractNeighbourhood(const Mesh& mesh, const std::vector<uint8_t>& cell_
 // submesh node it continues (kNone for a new node); cut nodes must map to themselves and keep their
 // coordinates. Cells outside the submesh keep their relative order and come first; nodes that survive keep
 // their relative order, new nodes come last. Per-cell values (C) and per-node values (V) of the full mesh
-// and the result are carried along the same way.
+// and the result are carried along the same way. full2out_verts / result2out_verts receive the node maps
+// (kNone for full nodes that only submesh cells used).
 template <typename C, typename V>
 Mesh Stitch(const Mesh& full, const Submesh& sub, const Mesh& result, const std::vector<Id>& result_vert2sub,
             const std::vector<C>& full_cell_data, const std::vector<C>& result_cell_data, std::vector<C>* out_cell_data,
-            const std::vector<V>& full_vert_data, const std::vector<V>& result_vert_data,
-            std::vector<V>* out_vert_data);
+            const std::vector<V>& full_vert_data, const std::vector<V>& result_vert_data, std::vector<V>* out_vert_data,
+            std::vector<Id>* full2out_verts, std::vector<Id>* result2out_verts);
 
 }  // namespace meshadapt::core
 

@@ -8,8 +8,8 @@ namespace meshadapt::core {
 template <typename C, typename V>
 Mesh Stitch(const Mesh& full, const Submesh& sub, const Mesh& result, const std::vector<Id>& result_vert2sub,
             const std::vector<C>& full_cell_data, const std::vector<C>& result_cell_data, std::vector<C>* out_cell_data,
-            const std::vector<V>& full_vert_data, const std::vector<V>& result_vert_data,
-            std::vector<V>* out_vert_data) {
+            const std::vector<V>& full_vert_data, const std::vector<V>& result_vert_data, std::vector<V>* out_vert_data,
+            std::vector<Id>* full2out_verts, std::vector<Id>* result2out_verts) {
   const int k = full.verts_per_cell();
   std::vector<uint8_t> cell_in_sub(full.ncells(), 0);
   for (Id c : sub.sub2full_cell) cell_in_sub[c] = 1;
@@ -59,6 +59,8 @@ Mesh Stitch(const Mesh& full, const Submesh& sub, const Mesh& result, const std:
     out.cell_blocks.push_back(result.cell_blocks[c]);
     out_cell_data->push_back(result_cell_data[c]);
   }
+  *full2out_verts = std::move(full2out);
+  *result2out_verts = std::move(result2out);
   return out;
 }
 

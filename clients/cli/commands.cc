@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <type_traits>
 #include <utility>
@@ -483,11 +484,17 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
 
   io::MeshFile written;
   written.mesh = output;
-  if (unchanged) {
-    written.lower = file->lower;
-  } else if (file->lower.ncells() > 0) {
-    err << "warning: " << file->lower.ncells()
-        << " lower-dimensional cells dropped: boundary sets are not carried through coarsening yet\n";
+  // Boundary sets (the file's lower-dimensional cells) follow the nodes; a set that loses every cell is
+  // reported.
+  core::Id dropped = 0;
+  written.lower = core::RenumberLowerCells(file->lower, result->old_verts2new_verts, &dropped);
+  if (dropped > 0) {
+    std::set<int32_t> before(file->lower.tags.begin(), file->lower.tags.end());
+    std::set<int32_t> after(written.lower.tags.begin(), written.lower.tags.end());
+    err << "note: " << dropped << " lower-dimensional cells collapsed with their nodes and were dropped\n";
+    for (int32_t tag : before) {
+      if (!after.count(tag)) err << "warning: lower-dimensional set " << tag << " lost all its cells\n";
+    }
   }
   const absl::Status status = io::WriteMeshFile(options.out, written, options.write);
   if (!status.ok()) {

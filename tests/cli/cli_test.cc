@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 
+#include "core/adjacency.h"
 #include "core/io/mesh_file.h"
 #include "core/validate.h"
 #include "gmock/gmock.h"
@@ -372,19 +374,50 @@ TEST_F(CliTest, CoarsenReorientsAClockwiseMesh) {
   EXPECT_OK(core::CheckValid(back.mesh));
 }
 
-TEST_F(CliTest, CoarsenKeepsBoundarySetsOnlyWhenNothingChanged) {
+TEST_F(CliTest, CoarsenCarriesBoundarySetsThrough) {
   const std::string in = MESHADAPT_EXAMPLES "/plate_with_hole.msh";
   ASSERT_OK_AND_ASSIGN(io::MeshFile input, io::ReadMeshFile(in));
-  for (const char* region : {"--block 424242", "--box -100,-100,100,100"}) {
-    const CliRun run = Cli("coarsen " + in + " " + Path("out.msh") + " " + region);
+  for (const char* region : {"--block 424242", "--box -100,-100,100,100", "--box 2.6,0,4,2"}) {
+    const CliRun run = Cli("coarsen " + in + " " + Path("out.msh") + " " + region + " --levels 2");
     ASSERT_EQ(run.code, 0) << region << ": " << run.output;
     ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.msh")));
     if (back.mesh == input.mesh) {
       EXPECT_EQ(back.lower, input.lower) << region;
-    } else {
-      EXPECT_EQ(back.lower.ncells(), 0) << region;
-      EXPECT_THAT(run.output, HasSubstr("boundary sets are not carried through coarsening yet")) << region;
+      continue;
     }
+    // Every line left is an edge of the output (the example's set also holds the block interface), and
+    // lines that were on the boundary are still on it; none of the sets vanished.
+    auto edges_of = [](const core::Mesh& m, bool boundary_only) {
+      const std::vector<core::Id> facet2opp = core::BuildFacetAdjacency(m).value();
+      std::set<std::pair<core::Id, core::Id>> out;
+      for (core::Id f = 0; f < static_cast<core::Id>(facet2opp.size()); ++f) {
+        if (boundary_only && facet2opp[f] != core::kNone) continue;
+        core::Id fv[2];
+        core::FacetVerts(m, f, fv);
+        out.insert({std::min(fv[0], fv[1]), std::max(fv[0], fv[1])});
+      }
+      return out;
+    };
+    const auto in_boundary = edges_of(input.mesh, true);
+    const auto out_edges = edges_of(back.mesh, false), out_boundary = edges_of(back.mesh, true);
+    ASSERT_GT(back.lower.ncells(), 0) << region;
+    EXPECT_LE(back.lower.ncells(), input.lower.ncells());
+    int on_boundary = 0;
+    for (core::Id c = 0; c < back.lower.ncells(); ++c) {
+      ASSERT_EQ(back.lower.types[c], core::LowerCellType::kLine);
+      const core::Id a = back.lower.verts[back.lower.offsets[c]], b = back.lower.verts[back.lower.offsets[c] + 1];
+      EXPECT_TRUE(out_edges.count({std::min(a, b), std::max(a, b)})) << region << ": line " << c;
+      on_boundary += out_boundary.count({std::min(a, b), std::max(a, b)});
+    }
+    int in_on_boundary = 0;
+    for (core::Id c = 0; c < input.lower.ncells(); ++c) {
+      const core::Id a = input.lower.verts[input.lower.offsets[c]], b = input.lower.verts[input.lower.offsets[c] + 1];
+      in_on_boundary += in_boundary.count({std::min(a, b), std::max(a, b)});
+    }
+    EXPECT_GT(on_boundary, 0);
+    EXPECT_LE(on_boundary, in_on_boundary);
+    EXPECT_EQ(std::set<int32_t>(back.lower.tags.begin(), back.lower.tags.end()),
+              std::set<int32_t>(input.lower.tags.begin(), input.lower.tags.end()));
   }
 }
 

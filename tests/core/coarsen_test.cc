@@ -35,7 +35,10 @@ CoarsenResult CoarsenIn(const Mesh& mesh, const Region& region, int levels = 1) 
   options.levels = levels;
   absl::StatusOr<CoarsenResult> result = Coarsen(mesh, options);
   EXPECT_OK(result);
-  return result.ok() ? *std::move(result) : CoarsenResult{mesh, {}};
+  if (result.ok()) return *std::move(result);
+  CoarsenResult unchanged;
+  unchanged.mesh = mesh;
+  return unchanged;
 }
 
 Mesh ReadData(const std::string& name) {
@@ -100,6 +103,32 @@ TEST(CoarsenTest, RegionCoveringABlockInterface) {
         EXPECT_GE(x, 24.0 - 1e-12);
       }
     }
+  }
+}
+
+TEST(CoarsenTest, ProvenanceMaps) {
+  const Mesh mesh = testing::Perturb(testing::QuadGrid(32, 32), 0.2, 9);
+  const Region region = Box(8, 8, 24, 24);
+  const CoarsenResult r = CoarsenIn(mesh, region, 2);
+  ASSERT_EQ(r.old_verts2new_verts.size(), static_cast<size_t>(mesh.nverts()));
+  ASSERT_EQ(r.new_cells2old_cells.size(), static_cast<size_t>(r.mesh.ncells()));
+  const std::vector<uint8_t> in_region = Selected(mesh, region);
+  std::vector<uint8_t> region_node(mesh.nverts(), 0);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    for (int i = 0; in_region[c] && i < 4; ++i) region_node[mesh.cell(c)[i]] = 1;
+  }
+  for (Id v = 0; v < mesh.nverts(); ++v) {
+    const Id w = r.old_verts2new_verts[v];
+    if (region_node[v]) continue;
+    // Nodes of no region cell survive, unmoved.
+    ASSERT_NE(w, kNone) << v;
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(r.mesh.coords[3 * w + k], mesh.coords[3 * v + k]) << v;
+  }
+  for (Id c = 0; c < r.mesh.ncells(); ++c) {
+    const Id old = r.new_cells2old_cells[c];
+    ASSERT_GE(old, 0);
+    ASSERT_LT(old, mesh.ncells());
+    EXPECT_EQ(r.mesh.cell_blocks[c], mesh.cell_blocks[old]);
   }
 }
 
