@@ -437,50 +437,15 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   coarsen.region = arg->region;
   coarsen.levels = options.levels;
   ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
-  // Checked here as well as in the pipeline: a bad region fails before any work, and the count is the
-  // report's region.cells_before.
-  absl::StatusOr<std::vector<uint8_t>> selected = core::SelectRegion(input, coarsen.region);
-  if (!selected.ok()) {
-    err << "meshadapt: " << selected.status().message() << "\n";
-    return kExitInvalid;
-  }
-
   const auto coarsen_start = Clock::now();
   absl::StatusOr<core::CoarsenResult> result = core::Coarsen(input, coarsen);
   const double coarsen_ms = 1000 * Seconds(coarsen_start);
   if (!result.ok()) {
-    err << "meshadapt: coarsening failed: " << result.status().message() << "\n";
+    err << "meshadapt: " << result.status().message() << "\n";
     return kExitInvalid;
   }
-  // What can be measured on the meshes is measured, so the report holds whatever the pipeline fills in.
-  core::CoarsenDiagnostics d = result->diagnostics;
+  const core::CoarsenDiagnostics& d = result->diagnostics;
   const core::Mesh& output = result->mesh;
-  const bool unchanged = output == input;
-  d.input_cells = input.ncells();
-  d.input_nodes = input.nverts();
-  d.output_cells = output.ncells();
-  d.output_nodes = output.nverts();
-  d.region_cells_before = static_cast<core::Id>(std::count(selected->begin(), selected->end(), 1));
-  const core::QualitySummary before = core::Summarize(core::ScaledJacobians(input));
-  const std::vector<double> sj_after = core::ScaledJacobians(output);
-  const core::QualitySummary after = core::Summarize(sj_after);
-  d.min_scaled_jacobian_before = before.min;
-  d.mean_scaled_jacobian_before = before.mean;
-  d.min_scaled_jacobian_after = after.min;
-  d.mean_scaled_jacobian_after = after.mean;
-  d.inverted_cells_after =
-      static_cast<core::Id>(std::count_if(sj_after.begin(), sj_after.end(), [](double q) { return q <= 0; }));
-  // An explicit cell list means nothing on the output mesh: there the pipeline's count (the coarsened cells)
-  // stands.
-  if (coarsen.region.kind != core::Region::Kind::kCells) {
-    absl::StatusOr<std::vector<uint8_t>> in_region = core::SelectRegion(output, coarsen.region);
-    if (in_region.ok())
-      d.region_cells_after = static_cast<core::Id>(std::count(in_region->begin(), in_region->end(), 1));
-  } else if (unchanged && d.region_cells_after == 0) {
-    d.region_cells_after = d.region_cells_before;
-  }
-  if (unchanged) d.conforming_after = true;  // the validated input
-  if (d.total_ms <= 0) d.total_ms = coarsen_ms;
 
   io::MeshFile written;
   written.mesh = output;
