@@ -4,6 +4,7 @@ add_library(meshadapt_core
   coarsen.cc
   csr.cc
   hex_dual.cc
+  hex_ops.cc
   mesh.cc
   orient.cc
   pillow.cc

@@ -7,8 +7,10 @@
 
 #include "core/adjacency.h"
 #include "core/io/mesh_file.h"
+#include "core/validate.h"
 #include "gtest/gtest.h"
 #include "tests/testing/mesh_builders.h"
+#include "tests/testing/status_matchers.h"
 
 namespace meshadapt::core {
 namespace {
@@ -26,7 +28,7 @@ Mesh Ring(int nt, int nr) {
   for (int j = 0; j < nr; ++j) {
     for (int i = 0; i < nt; ++i) {
       const Id a = i + nt * j, b = (i + 1) % nt + nt * j;
-      m.cell2verts.insert(m.cell2verts.end(), {a, b, b + nt, a + nt});
+      m.cell2verts.insert(m.cell2verts.end(), {a, a + nt, b + nt, b});  // counter-clockwise
       m.cell_blocks.push_back(1);
     }
   }
@@ -51,13 +53,14 @@ TEST(QuadDualTest, OpenChordAcrossAGrid) {
 }
 
 TEST(QuadDualTest, ClosedChordAroundARing) {
-  const Mesh mesh = Ring(12, 2);
+  Mesh mesh = Ring(12, 2);
+  ASSERT_OK(Validate(&mesh));
   const std::vector<Id> facet2opp = BuildFacetAdjacency(mesh).value();
-  const Chord around = TraceChord(mesh, facet2opp, 3, 1);
+  const Chord around = TraceChord(mesh, facet2opp, 3, 0);
   EXPECT_TRUE(around.closed);
   EXPECT_EQ(around.steps.size(), 12u);
   EXPECT_FALSE(around.self_intersecting);
-  const Chord radial = TraceChord(mesh, facet2opp, 3, 0);
+  const Chord radial = TraceChord(mesh, facet2opp, 3, 1);
   EXPECT_FALSE(radial.closed);
   EXPECT_EQ(radial.steps.size(), 2u);
 }
