@@ -18,6 +18,10 @@ namespace {
 constexpr double kSlideMin = 0.05, kSlideMax = 0.95;
 // Relative tolerance on |cross| / (|e1| |e2|) for "three boundary nodes are collinear".
 constexpr double kCollinearTol = 1e-12;
+// HEX8: relative tolerance on |n . (p - x)| / |p - x| for "boundary face vertex p lies in the plane through x".
+constexpr double kCoplanarTol = 1e-12;
+// HEX8: two boundary planes meeting at a feature edge must differ by more than this (|n1 x n2|).
+constexpr double kFeatureAngleTol = 1e-6;
 // A Laplacian target closer than this (relative to the local edge length) is not a move.
 constexpr double kTinyMove = 1e-12;
 // An optimiser move must raise the node's objective by more than this to count.
@@ -47,7 +51,37 @@ void SetPos(Mesh* mesh, Id v, Vec2 x) {
   p[1] = x.y;
 }
 
-enum class Kind : uint8_t { kFixed, kInterior, kSlide };
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+};
+Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
+double Dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+Vec3 Cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double Det(Vec3 a, Vec3 b, Vec3 c) { return Dot(a, Cross(b, c)); }
+
+Vec3 Pos3(const Mesh& mesh, Id v) {
+  const double* p = mesh.coords.data() + 3 * static_cast<int64_t>(v);
+  return {p[0], p[1], p[2]};
+}
+void SetPos3(Mesh* mesh, Id v, Vec3 x) {
+  double* p = mesh->coords.data() + 3 * static_cast<int64_t>(v);
+  p[0] = x.x;
+  p[1] = x.y;
+  p[2] = x.z;
+}
+
+// kSlide: along the line through bprev and bnext (QUAD4 boundary, HEX8 feature edge). kPlane (HEX8): within
+// the plane of the node's boundary faces.
+enum class Kind : uint8_t { kFixed, kInterior, kSlide, kPlane };
+
+// HEX8: a boundary face at a free node, its other vertices in the face's order (counter-clockwise seen from
+// outside, the node first), and its unit outward normal when the smoother started.
+struct BoundaryFace {
+  Id next, opp, prev;
+  Vec3 n;
+};
 
 // The free nodes and the cells touching them, numbered locally so that the sweeps work on compact arrays.
 struct Local {
@@ -58,6 +92,10 @@ struct Local {
   std::vector<Id> node_off;                        // node -> slots [node_off[i], node_off[i+1])
   std::vector<Id> slot_cell;                       // local cell of the slot
   std::vector<Id> slot_next, slot_opp, slot_prev;  // QUAD4: the other vertices of that cell, in order
+  std::vector<uint8_t> slot_lv;                    // HEX8: the node's local vertex in that cell
+  std::vector<Id> nbr_off, nbr;                    // HEX8: node -> its edge neighbours (mesh vertices)
+  std::vector<Id> bface_off;                       // HEX8: node -> bfaces [bface_off[i], bface_off[i+1])
+  std::vector<BoundaryFace> bfaces;                // HEX8: the boundary faces at each node
   std::vector<Id> cell2mesh;                       // local cell -> mesh cell
   std::vector<double> sj;                          // ScaledJacobian of each local cell, kept current
 
@@ -75,7 +113,143 @@ struct Local {
   }
 };
 
-// The cells touching free nodes, their current quality, and (QUAD4) each free node's kind.
+// An orthonormal basis of the plane with unit normal n, exactly zero wherever n is (face normals are
+// normalised by division, so an axis-aligned one is exact): x + u e1 + v e2 keeps such a plane's coordinate
+// bit-identical.
+void PlaneBasis(Vec3 n, Vec3* e1, Vec3* e2) {
+  const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+  const Vec3 axis = ax <= ay && ax <= az ? Vec3{1, 0, 0} : (ay <= az ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
+  Vec3 u = Cross(n, axis);
+  const double len = std::sqrt(Dot(u, u));
+  u = {u.x / len, u.y / len, u.z / len};
+  *e1 = u;
+  *e2 = Cross(n, u);
+}
+
+Vec3 InPlane(Vec3 d, Vec3 e1, Vec3 e2) { return Dot(d, e1) * e1 + Dot(d, e2) * e2; }
+
+bool OnPlane(Vec3 x, Vec3 n, Vec3 p) {
+  const Vec3 d = p - x;
+  return std::abs(Dot(n, d)) <= kCoplanarTol * std::sqrt(Dot(d, d));
+}
+
+// The face corners that depend on the node at x are convex seen along the face's starting normal. (The
+// opposite corner is kept by the moves of the nodes it depends on.)
+bool FaceCornersOk(Vec3 x, Vec3 nx, Vec3 o, Vec3 p, Vec3 n) {
+  return Dot(Cross(nx - x, p - x), n) > 0 && Dot(Cross(o - nx, x - nx), n) > 0 && Dot(Cross(x - p, o - p), n) > 0;
+}
+bool FaceOk(Vec3 x, Vec3 nx, Vec3 o, Vec3 p, Vec3 n) {
+  return FaceCornersOk(x, nx, o, p, n) && Dot(Cross(p - o, nx - o), n) > 0;
+}
+
+// HEX8 boundary rule, from the boundary faces at free node i: all coplanar with one outward normal and
+// convex, fanning around the node once -> kPlane; two such planes whose shared edges at the node run to two
+// neighbours collinear with it -> kSlide along that feature line; anything else (corners, curved or folded
+// surfaces) stays.
+void ClassifyHexBoundaryNode(const Mesh& mesh, Local* local, Id i, std::vector<std::pair<Id, int>>* ends) {
+  const Vec3 x = Pos3(mesh, local->node2vert[i]);
+  Vec3 planes[2];
+  int nplanes = 0;
+  ends->clear();
+  for (Id k = local->bface_off[i]; k < local->bface_off[i + 1]; ++k) {
+    const BoundaryFace& f = local->bfaces[k];
+    const Vec3 nx = Pos3(mesh, f.next), o = Pos3(mesh, f.opp), p = Pos3(mesh, f.prev);
+    if (!(Dot(f.n, f.n) > 0) || !FaceOk(x, nx, o, p, f.n)) return;
+    int g = 0;
+    while (g < nplanes && !(Dot(f.n, planes[g]) > 0 && OnPlane(x, planes[g], nx) && OnPlane(x, planes[g], o) &&
+                            OnPlane(x, planes[g], p))) {
+      ++g;
+    }
+    if (g == nplanes) {
+      if (nplanes == 2 || !OnPlane(x, f.n, nx) || !OnPlane(x, f.n, o) || !OnPlane(x, f.n, p)) return;
+      planes[nplanes++] = f.n;
+    }
+    ends->push_back({f.next, g});
+    ends->push_back({f.prev, g});
+  }
+  // A closed fan: every boundary edge at the node is shared by exactly two of its faces.
+  std::sort(ends->begin(), ends->end());
+  Id feature[2];
+  int nfeatures = 0;
+  for (size_t k = 0; k < ends->size(); k += 2) {
+    if (k + 1 >= ends->size() || (*ends)[k + 1].first != (*ends)[k].first) return;
+    if (k + 2 < ends->size() && (*ends)[k + 2].first == (*ends)[k].first) return;
+    if ((*ends)[k].second == (*ends)[k + 1].second) continue;
+    if (nfeatures == 2) return;
+    feature[nfeatures++] = (*ends)[k].first;
+  }
+  if (nplanes == 1) {
+    local->kind[i] = Kind::kPlane;
+    return;
+  }
+  const Vec3 cross = Cross(planes[0], planes[1]);
+  if (nfeatures != 2 || !(std::sqrt(Dot(cross, cross)) > kFeatureAngleTol)) return;
+  const Vec3 a = Pos3(mesh, feature[0]), b = Pos3(mesh, feature[1]);
+  const Vec3 e1 = x - a, e2 = b - x, c = Cross(e1, e2);
+  const double lengths = std::sqrt(Dot(e1, e1) * Dot(e2, e2));
+  if (lengths > 0 && std::sqrt(Dot(c, c)) <= kCollinearTol * lengths && Dot(e1, e2) > 0) {
+    local->kind[i] = Kind::kSlide;
+    local->bprev[i] = feature[0];
+    local->bnext[i] = feature[1];
+  }
+}
+
+// HEX8: edge neighbours, boundary faces and kinds of the free nodes.
+void BuildHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, Local* local) {
+  const Id nn = local->nnodes();
+  local->nbr_off.assign(1, 0);
+  local->nbr_off.reserve(nn + 1);
+  std::vector<Id> row;
+  for (Id i = 0; i < nn; ++i) {
+    row.clear();
+    for (Id s = local->node_off[i]; s < local->node_off[i + 1]; ++s) {
+      const Id* cell = mesh.cell(local->cell2mesh[local->slot_cell[s]]);
+      for (const int8_t k : Hex8::kCorner2Verts[local->slot_lv[s]]) row.push_back(cell[k]);
+    }
+    std::sort(row.begin(), row.end());
+    row.erase(std::unique(row.begin(), row.end()), row.end());
+    local->nbr.insert(local->nbr.end(), row.begin(), row.end());
+    local->nbr_off.push_back(static_cast<Id>(local->nbr.size()));
+  }
+
+  // Boundary faces per free node by counting sort, in facet order.
+  local->bface_off.assign(nn + 1, 0);
+  Id fv[4];
+  const Id nfacets = static_cast<Id>(facet2opp.size());
+  for (Id f = 0; f < nfacets; ++f) {
+    if (facet2opp[f] != kNone) continue;
+    FacetVerts(mesh, f, fv);
+    for (const Id v : fv) {
+      if (const Id i = local->vert2node[v]; i != kNone) ++local->bface_off[i + 1];
+    }
+  }
+  for (Id i = 0; i < nn; ++i) local->bface_off[i + 1] += local->bface_off[i];
+  local->bfaces.resize(local->bface_off[nn]);
+  std::vector<Id> fill(local->bface_off.begin(), local->bface_off.end() - 1);
+  for (Id f = 0; f < nfacets; ++f) {
+    if (facet2opp[f] != kNone) continue;
+    FacetVerts(mesh, f, fv);
+    Vec3 n = Cross(Pos3(mesh, fv[2]) - Pos3(mesh, fv[0]), Pos3(mesh, fv[3]) - Pos3(mesh, fv[1]));
+    const double len = std::sqrt(Dot(n, n));
+    n = len > 0 ? Vec3{n.x / len, n.y / len, n.z / len} : Vec3{};
+    for (int k = 0; k < 4; ++k) {
+      if (const Id i = local->vert2node[fv[k]]; i != kNone) {
+        local->bfaces[fill[i]++] = {fv[(k + 1) % 4], fv[(k + 2) % 4], fv[(k + 3) % 4], n};
+      }
+    }
+  }
+
+  std::vector<std::pair<Id, int>> ends;
+  for (Id i = 0; i < nn; ++i) {
+    if (local->bface_off[i] == local->bface_off[i + 1]) {
+      local->kind[i] = Kind::kInterior;
+    } else {
+      ClassifyHexBoundaryNode(mesh, local, i, &ends);
+    }
+  }
+}
+
+// The cells touching free nodes, their current quality, and each free node's kind.
 bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, Local* local) {
   absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(mesh);
   if (!facet2opp.ok()) return false;
@@ -97,6 +271,8 @@ bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, Local*
     local->slot_next.reserve(nslots);
     local->slot_opp.reserve(nslots);
     local->slot_prev.reserve(nslots);
+  } else {
+    local->slot_lv.reserve(nslots);
   }
   for (Id v : local->node2vert) {
     for (Id c : vert2cells.row(v)) {
@@ -111,6 +287,8 @@ bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, Local*
         local->slot_next.push_back(cell[(lv + 1) % 4]);
         local->slot_opp.push_back(cell[(lv + 2) % 4]);
         local->slot_prev.push_back(cell[(lv + 3) % 4]);
+      } else {
+        local->slot_lv.push_back(static_cast<uint8_t>(lv));
       }
     }
     local->node_off.push_back(static_cast<Id>(local->slot_cell.size()));
@@ -122,7 +300,10 @@ bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, Local*
   local->kind.assign(nn, Kind::kFixed);
   local->bprev.assign(nn, kNone);
   local->bnext.assign(nn, kNone);
-  if (mesh.cell_type != CellType::kQuad4) return true;  // HEX8: no moves yet (nodes stay kFixed)
+  if (mesh.cell_type == CellType::kHex8) {
+    BuildHexNodes(mesh, *facet2opp, local);
+    return true;
+  }
 
   // Boundary edges run with the cell on their left: a -> b gives b's predecessor and a's successor.
   std::vector<int8_t> nin(nn, 0), nout(nn, 0);
@@ -155,17 +336,23 @@ bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, Local*
 }
 
 // The segment a free boundary node may use: a + s (b - a), s in [lo, hi].
+template <typename V>
 struct Segment {
-  Vec2 a, d;
+  V a, d;
   double lo = kSlideMin, hi = kSlideMax;
-  double Param(Vec2 x) const { return Dot(x - a, d) / Dot(d, d); }
-  Vec2 At(double s) const { return a + std::clamp(s, lo, hi) * d; }
-  Vec2 Project(Vec2 x) const { return At(Param(x)); }
+  double Param(V x) const { return Dot(x - a, d) / Dot(d, d); }
+  V At(double s) const { return a + std::clamp(s, lo, hi) * d; }
+  V Project(V x) const { return At(Param(x)); }
 };
 
-Segment SlideSegment(const Mesh& mesh, const Local& local, Id i) {
+Segment<Vec2> SlideSegment(const Mesh& mesh, const Local& local, Id i) {
   const Vec2 a = Pos(mesh, local.bprev[i]);
   return {a, Pos(mesh, local.bnext[i]) - a};
+}
+
+Segment<Vec3> SlideSegment3(const Mesh& mesh, const Local& local, Id i) {
+  const Vec3 a = Pos3(mesh, local.bprev[i]);
+  return {a, Pos3(mesh, local.bnext[i]) - a};
 }
 
 // The Laplacian target of a node at x from its cells (x, n, o, p counter-clockwise): at a regular node (4
@@ -209,12 +396,114 @@ Vec2 LaplacianTarget(const Mesh& mesh, const Local& local, Id i, double* scale2)
   return slide ? SlideSegment(mesh, local, i).Project(target) : target;
 }
 
+// HEX8 Laplacian target of free node i, moved into the node's plane or onto its segment: at a regular node
+// (8 hexes inside, 4 on a flat face, 2 on a straight edge) the mean of its edge neighbours, elsewhere the
+// mean of the hexes' vertex centroids weighted by |volume| (from the centre Jacobian). scale2: mean squared
+// length of the node's edges. Measured (min scaled Jacobian, edge mean everywhere / mixed / centroid
+// everywhere): perturbed grid 0.996 / 0.996 / 0.998, extruded split triangles 0.695 / 0.700 / 0.662, faceted
+// cylinder 0.987 / 0.990 / 0.991; the centroid is 3x slower on a 50^3 grid. On a face, all five neighbours
+// beat the four in the face (0.998 vs 0.997 on a jittered box, 0.700 vs 0.698 extruded).
+Vec3 HexLaplacianTarget(const Mesh& mesh, const Local& local, Id i, double* scale2) {
+  const Vec3 x = Pos3(mesh, local.node2vert[i]);
+  const Kind kind = local.kind[i];
+  const Id nslots = local.node_off[i + 1] - local.node_off[i], nnbrs = local.nbr_off[i + 1] - local.nbr_off[i];
+  Vec3 edges;
+  double len2 = 0;
+  for (Id k = local.nbr_off[i]; k < local.nbr_off[i + 1]; ++k) {
+    const Vec3 p = Pos3(mesh, local.nbr[k]);
+    edges = edges + p;
+    len2 += Dot(p - x, p - x);
+  }
+  *scale2 = len2 / static_cast<double>(nnbrs);
+  const bool regular = (kind == Kind::kInterior && nslots == 8 && nnbrs == 6) ||
+                       (kind == Kind::kPlane && nslots == 4 && nnbrs == 5) ||
+                       (kind == Kind::kSlide && nslots == 2 && nnbrs == 4);
+  Vec3 target = (1.0 / static_cast<double>(nnbrs)) * edges;
+  if (!regular) {
+    Vec3 centroids;
+    double weight = 0;
+    for (Id s = local.node_off[i]; s < local.node_off[i + 1]; ++s) {
+      const Id* cell = mesh.cell(local.cell2mesh[local.slot_cell[s]]);
+      Vec3 p[8], sum;
+      for (int k = 0; k < 8; ++k) {
+        p[k] = Pos3(mesh, cell[k]);
+        sum = sum + p[k];
+      }
+      const Vec3 xi = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
+      const Vec3 eta = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
+      const Vec3 zeta = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
+      const double w = std::abs(Det(xi, eta, zeta));
+      centroids = centroids + (0.125 * w) * sum;
+      weight += w;
+    }
+    target = weight > 0 ? (1.0 / weight) * centroids : x;
+  }
+  switch (kind) {
+    case Kind::kPlane: {
+      Vec3 e1, e2;
+      PlaneBasis(local.bfaces[local.bface_off[i]].n, &e1, &e2);
+      return x + InPlane(target - x, e1, e2);
+    }
+    case Kind::kSlide:
+      return SlideSegment3(mesh, local, i).Project(target);
+    default:
+      return target;
+  }
+}
+
+// Every boundary face at HEX8 node i is still convex seen along its starting normal.
+bool HexFacesOk(const Mesh& mesh, const Local& local, Id i) {
+  const Vec3 x = Pos3(mesh, local.node2vert[i]);
+  for (Id k = local.bface_off[i]; k < local.bface_off[i + 1]; ++k) {
+    const BoundaryFace& f = local.bfaces[k];
+    if (!FaceOk(x, Pos3(mesh, f.next), Pos3(mesh, f.opp), Pos3(mesh, f.prev), f.n)) return false;
+  }
+  return true;
+}
+
+// What the Jacobi sweeps need of each cell type.
+struct QuadGeometry {
+  using Vec = Vec2;
+  static Vec Get(const Mesh& mesh, Id v) { return Pos(mesh, v); }
+  static void Put(Mesh* mesh, Id v, Vec x) { SetPos(mesh, v, x); }
+  static Vec Target(const Mesh& mesh, const Local& local, Id i, double* scale2) {
+    return LaplacianTarget(mesh, local, i, scale2);
+  }
+  static bool BoundaryOk(const Mesh& mesh, const Local& local, Id i) {
+    if (local.kind[i] != Kind::kSlide) return true;
+    const Vec2 a = Pos(mesh, local.bprev[i]), b = Pos(mesh, local.bnext[i]);
+    const Vec2 x = Pos(mesh, local.node2vert[i]);
+    return Dot(x - a, b - a) > 0 && Dot(b - x, b - a) > 0;  // still strictly between (they may move too)
+  }
+};
+
+struct HexGeometry {
+  using Vec = Vec3;
+  static Vec Get(const Mesh& mesh, Id v) { return Pos3(mesh, v); }
+  static void Put(Mesh* mesh, Id v, Vec x) { SetPos3(mesh, v, x); }
+  static Vec Target(const Mesh& mesh, const Local& local, Id i, double* scale2) {
+    return HexLaplacianTarget(mesh, local, i, scale2);
+  }
+  static bool BoundaryOk(const Mesh& mesh, const Local& local, Id i) {
+    if (local.kind[i] == Kind::kInterior) return true;
+    if (local.kind[i] == Kind::kSlide) {
+      const Vec3 a = Pos3(mesh, local.bprev[i]), b = Pos3(mesh, local.bnext[i]);
+      const Vec3 x = Pos3(mesh, local.node2vert[i]);
+      if (!(Dot(x - a, b - a) > 0 && Dot(b - x, b - a) > 0)) return false;
+    }
+    return HexFacesOk(mesh, local, i);
+  }
+};
+
 // Jacobi sweeps: every target comes from the previous sweep's positions; then the moves that would lower
 // their node's minimum scaled Jacobian are undone, all at once and again until none is left, so the result
 // does not depend on the node order. Returns the number of sweeps that moved something.
+template <typename Geometry>
 int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
+  using Vec = typename Geometry::Vec;
   const Id nn = local->nnodes();
-  std::vector<Vec2> old_pos(nn), target(nn);
+  const int nk = mesh->verts_per_cell();
+  std::vector<Vec> old_pos(nn), target(nn);
   std::vector<uint8_t> moving(nn, 0);
   std::vector<double> sj_new = local->sj;
   std::vector<int> cell_stamp(local->ncells(), -1), node_stamp(nn, -1);
@@ -229,10 +518,7 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
       new_min = std::min(new_min, sj_new[local->slot_cell[s]]);
     }
     if (new_min < old_min) return false;
-    if (local->kind[i] != Kind::kSlide) return true;
-    const Vec2 a = Pos(*mesh, local->bprev[i]), b = Pos(*mesh, local->bnext[i]);
-    const Vec2 x = Pos(*mesh, local->node2vert[i]);
-    return Dot(x - a, b - a) > 0 && Dot(b - x, b - a) > 0;  // still strictly between (they may move too)
+    return Geometry::BoundaryOk(*mesh, *local, i);
   };
 
   int sweeps = 0;
@@ -241,8 +527,8 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
     for (Id i = 0; i < nn; ++i) {
       if (local->kind[i] == Kind::kFixed) continue;
       double scale2 = 0;
-      const Vec2 t = LaplacianTarget(*mesh, *local, i, &scale2);
-      const Vec2 x = Pos(*mesh, local->node2vert[i]);
+      const Vec t = Geometry::Target(*mesh, *local, i, &scale2);
+      const Vec x = Geometry::Get(*mesh, local->node2vert[i]);
       if (Dot(t - x, t - x) <= kTinyMove * kTinyMove * scale2) continue;
       old_pos[i] = x;
       target[i] = t;
@@ -251,7 +537,7 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
     if (movers.empty()) break;
     ++sweeps;
     for (Id i : movers) {
-      SetPos(mesh, local->node2vert[i], target[i]);
+      Geometry::Put(mesh, local->node2vert[i], target[i]);
       moving[i] = 1;
     }
     ++stamp;
@@ -272,7 +558,7 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
         if (moving[i] && !step_ok(i)) failed.push_back(i);
       }
       for (Id i : failed) {
-        SetPos(mesh, local->node2vert[i], old_pos[i]);
+        Geometry::Put(mesh, local->node2vert[i], old_pos[i]);
         moving[i] = 0;
       }
       // Undoing a move changes its cells: recheck the movers that share them.
@@ -285,7 +571,7 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
           cell_stamp[c] = stamp;
           const Id mc = local->cell2mesh[c];
           sj_new[c] = ScaledJacobian(*mesh, mc);
-          for (int k = 0; k < 4; ++k) {
+          for (int k = 0; k < nk; ++k) {
             const Id j = local->vert2node[mesh->cell(mc)[k]];
             if (j != kNone && moving[j] && node_stamp[j] != stamp) {
               node_stamp[j] = stamp;
@@ -335,9 +621,117 @@ Vec2 MinNormPoint(const std::vector<Vec2>& g) {
   return best;
 }
 
+// Minimum-norm point of the convex hull of g (Wolfe's algorithm; at most four points carry it in 3D): the
+// steepest ascent direction of min_k (f_k) over these gradients. Zero when the origin is in the hull.
+class MinNormSolver {
+ public:
+  Vec3 Solve(const std::vector<Vec3>& g) {
+    const int m = static_cast<int>(g.size());
+    int first = 0;
+    double scale2 = 0;
+    for (int k = 0; k < m; ++k) {
+      scale2 = std::max(scale2, Dot(g[k], g[k]));
+      if (Dot(g[k], g[k]) < Dot(g[first], g[first])) first = k;
+    }
+    if (!(scale2 > 0)) return {};
+    ns_ = 1;
+    s_[0] = first;
+    w_[0] = 1;
+    Vec3 x = g[first];
+    for (int major = 0; major < 4 * m + 8; ++major) {
+      int j = 0;
+      double lowest = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < m; ++k) {
+        if (const double d = Dot(g[k], x); d < lowest) {
+          lowest = d;
+          j = k;
+        }
+      }
+      // No gradient beyond the plane through x normal to x: x is the answer.
+      if (Dot(x, x) - lowest <= 1e-12 * scale2 || ns_ == 4 || std::find(s_, s_ + ns_, j) != s_ + ns_) break;
+      s_[ns_] = j;
+      w_[ns_++] = 0;
+      for (int minor = 0; minor < 8; ++minor) {
+        double a[4];
+        if (!AffineMinimum(g, a)) return x;  // degenerate corral: keep the last point
+        bool interior = true;
+        for (int k = 0; k < ns_; ++k) interior = interior && a[k] > 1e-14;
+        if (interior) {
+          std::copy(a, a + ns_, w_);
+          break;
+        }
+        // Walk from w towards a until a weight vanishes; drop those points.
+        double theta = 1;
+        for (int k = 0; k < ns_; ++k) {
+          if (a[k] <= 1e-14) theta = std::min(theta, w_[k] / (w_[k] - a[k]));
+        }
+        int kept = 0;
+        for (int k = 0; k < ns_; ++k) {
+          const double wk = theta * a[k] + (1 - theta) * w_[k];
+          if (wk > 1e-14) {
+            s_[kept] = s_[k];
+            w_[kept++] = wk;
+          }
+        }
+        ns_ = kept;
+        if (ns_ == 0) return {};
+      }
+      x = Vec3{};
+      double total = 0;
+      for (int k = 0; k < ns_; ++k) total += w_[k];
+      for (int k = 0; k < ns_; ++k) x = x + (w_[k] / total) * g[s_[k]];
+    }
+    return Dot(x, x) <= 1e-20 * scale2 ? Vec3{} : x;
+  }
+
+ private:
+  // Weights a (summing to 1) of the minimum-norm point of the corral's affine hull. False if degenerate.
+  bool AffineMinimum(const std::vector<Vec3>& g, double* a) const {
+    const int n = ns_ - 1;
+    a[0] = 1;
+    if (n == 0) return true;
+    const Vec3 p0 = g[s_[0]];
+    Vec3 d[3];
+    double m[3][4];
+    for (int r = 0; r < n; ++r) d[r] = g[s_[r + 1]] - p0;
+    double diag = 0;
+    for (int r = 0; r < n; ++r) {
+      for (int c = 0; c < n; ++c) m[r][c] = Dot(d[r], d[c]);
+      m[r][n] = -Dot(d[r], p0);
+      diag = std::max(diag, m[r][r]);
+    }
+    for (int c = 0; c < n; ++c) {  // Gaussian elimination, partial pivoting
+      int piv = c;
+      for (int r = c + 1; r < n; ++r) {
+        if (std::abs(m[r][c]) > std::abs(m[piv][c])) piv = r;
+      }
+      if (!(std::abs(m[piv][c]) > 1e-12 * diag)) return false;
+      for (int k = 0; k <= n; ++k) std::swap(m[c][k], m[piv][k]);
+      for (int r = c + 1; r < n; ++r) {
+        const double f = m[r][c] / m[c][c];
+        for (int k = c; k <= n; ++k) m[r][k] -= f * m[c][k];
+      }
+    }
+    for (int r = n - 1; r >= 0; --r) {
+      double v = m[r][n];
+      for (int k = r + 1; k < n; ++k) v -= m[r][k] * a[k + 1];
+      a[r + 1] = v / m[r][r];
+      a[0] -= a[r + 1];
+    }
+    return true;
+  }
+
+  int s_[4] = {}, ns_ = 0;
+  double w_[4] = {};
+};
+
 // One free node with its cells frozen around it: the max-min objective over the corners that depend on it.
 class NodeProblem {
  public:
+  using Vec = Vec2;
+  static Vec Get(const Mesh& mesh, Id v) { return Pos(mesh, v); }
+  static void Put(Mesh* mesh, Id v, Vec x) { SetPos(mesh, v, x); }
+
   void Load(const Mesh& mesh, const Local& local, Id i) {
     cells_.clear();
     double len2 = 0;
@@ -519,19 +913,287 @@ class NodeProblem {
   std::vector<PatchCell> cells_;
   double scale2_ = 0;
   bool slide_ = false;
-  Segment seg_;
+  Segment<Vec2> seg_;
   Vec2 dir_;
   std::vector<double> values_;
   std::vector<Vec2> grads_, active_;
 };
 
+// One free HEX8 node with its hexes frozen around it: the max-min objective over the corner Jacobians that
+// depend on it (its own corner and the three that use it in their frame, per hex) and each hex's centre
+// Jacobian, as core::ScaledJacobian measures them.
+class HexNodeProblem {
+ public:
+  using Vec = Vec3;
+  static Vec Get(const Mesh& mesh, Id v) { return Pos3(mesh, v); }
+  static void Put(Mesh* mesh, Id v, Vec x) { SetPos3(mesh, v, x); }
+
+  void Load(const Mesh& mesh, const Local& local, Id i) {
+    terms_.clear();
+    faces_.clear();
+    kind_ = local.kind[i];
+    x0_ = Pos3(mesh, local.node2vert[i]);
+    double len2 = 0;
+    int nedges = 0;
+    for (Id s = local.node_off[i]; s < local.node_off[i + 1]; ++s) {
+      const Id* cell = mesh.cell(local.cell2mesh[local.slot_cell[s]]);
+      const int lv = local.slot_lv[s];
+      Vec3 p[8];  // the node's own position left at 0: the terms are affine in it
+      for (int k = 0; k < 8; ++k) {
+        if (k != lv) p[k] = Pos3(mesh, cell[k]);
+      }
+      AddTerms(p, lv);
+      // The edges away from the node do not depend on it: a fixed scale for the untangling measure.
+      for (const auto& e : Hex8::kEdge2Verts) {
+        if (e[0] == lv || e[1] == lv) continue;
+        len2 += Dot(p[e[1]] - p[e[0]], p[e[1]] - p[e[0]]);
+        ++nedges;
+      }
+    }
+    scale2_ = nedges > 0 ? len2 / nedges : 0;
+    const double inv3 = scale2_ > 0 ? 1.0 / (scale2_ * std::sqrt(scale2_)) : 0;
+    for (Term& t : terms_) t.w *= inv3;
+    for (Id k = local.bface_off[i]; k < local.bface_off[i + 1]; ++k) {
+      const BoundaryFace& f = local.bfaces[k];
+      faces_.push_back({Pos3(mesh, f.next), Pos3(mesh, f.opp), Pos3(mesh, f.prev), f.n});
+    }
+    if (kind_ == Kind::kPlane) PlaneBasis(local.bfaces[local.bface_off[i]].n, &e1_, &e2_);
+    if (kind_ == Kind::kSlide) {
+      seg_ = SlideSegment3(mesh, local, i);
+      const double s0 = seg_.Param(x0_);
+      seg_.lo = std::min(kSlideMin, s0);  // never force a node back into the band: only the search is bounded
+      seg_.hi = std::max(kSlideMax, s0);
+      const double len = std::sqrt(Dot(seg_.d, seg_.d));
+      e1_ = (1.0 / len) * seg_.d;
+    }
+    double unused;
+    laplacian_ = HexLaplacianTarget(mesh, local, i, &unused);
+  }
+  bool ok() const { return !terms_.empty() && scale2_ > 0; }
+  double length() const { return std::sqrt(scale2_); }
+
+  Vec3 Project(Vec3 x) const {
+    switch (kind_) {
+      case Kind::kPlane:
+        return x0_ + InPlane(x - x0_, e1_, e2_);
+      case Kind::kSlide:
+        return seg_.Project(x);
+      default:
+        return x;
+    }
+  }
+
+  // As for QUAD4: the minimum dependent scaled Jacobian in (0, 1] when every term is positive, else
+  // -1 + min(determinant) / scale^3 <= -1. -inf when a boundary face at the node would fold.
+  double Objective(Vec3 x) const {
+    for (const Face& f : faces_) {
+      if (!FaceCornersOk(x, f.next, f.opp, f.prev, f.n)) return -std::numeric_limits<double>::infinity();
+    }
+    double min_det = std::numeric_limits<double>::infinity(), min_sj = min_det;
+    for (const Term& t : terms_) {
+      const Vec3 u0 = t.u0[0] + t.s[0] * x, u1 = t.u0[1] + t.s[1] * x, u2 = t.u0[2] + t.s[2] * x;
+      const double det = Det(u0, u1, u2);
+      min_det = std::min(min_det, t.w * det);
+      if (min_det > 0) min_sj = std::min(min_sj, det / std::sqrt(Dot(u0, u0) * Dot(u1, u1) * Dot(u2, u2)));
+    }
+    return min_det > 0 ? min_sj : -1.0 + min_det;
+  }
+
+  // Steepest ascent direction (unit, or zero) of the objective's regime at x, over the terms within
+  // `active` of the minimum, restricted to the node's plane or line.
+  Vec3 AscentDirection(Vec3 x, double active) {
+    values_.clear();
+    grads_.clear();
+    bool tangled = false;
+    for (const Term& t : terms_) {
+      const Vec3 u0 = t.u0[0] + t.s[0] * x, u1 = t.u0[1] + t.s[1] * x, u2 = t.u0[2] + t.s[2] * x;
+      const double det = Det(u0, u1, u2);
+      tangled = tangled || !(t.w * det > 0);
+      const Vec3 gdet = t.s[0] * Cross(u1, u2) + t.s[1] * Cross(u2, u0) + t.s[2] * Cross(u0, u1);
+      const double l0 = Dot(u0, u0), l1 = Dot(u1, u1), l2 = Dot(u2, u2), len = std::sqrt(l0 * l1 * l2);
+      const double f = len > 0 ? det / len : 0;
+      values_.push_back(f);
+      // d(det / (|u0| |u1| |u2|)) = d(det) / len - f sum_k s_k u_k / |u_k|^2
+      grads_.push_back(len > 0 ? (1.0 / len) * gdet - f * ((t.s[0] / l0) * u0 + (t.s[1] / l1) * u1 + (t.s[2] / l2) * u2)
+                               : Vec3{});
+      unnormalised_.push_back(t.w * det);
+      ugrads_.push_back(t.w * gdet);
+    }
+    if (tangled) {
+      values_.swap(unnormalised_);
+      grads_.swap(ugrads_);
+    }
+    unnormalised_.clear();
+    ugrads_.clear();
+    const double vmin = *std::min_element(values_.begin(), values_.end());
+    active_.clear();
+    for (size_t k = 0; k < values_.size(); ++k) {
+      if (values_[k] > vmin + active) continue;
+      const Vec3 g = grads_[k];
+      active_.push_back(kind_ == Kind::kPlane ? InPlane(g, e1_, e2_) : kind_ == Kind::kSlide ? Dot(g, e1_) * e1_ : g);
+    }
+    const Vec3 d = solver_.Solve(active_);
+    const double len = std::sqrt(Dot(d, d));
+    return len > 0 ? (1.0 / len) * d : Vec3{};
+  }
+
+  // Backtracking line search from x along unit direction d, first step *h; doubles while that keeps
+  // improving. On success updates x, f and *h.
+  bool LineSearch(Vec3 d, Vec3* x, double* f, double* h) const {
+    const double h_min = 1e-7 * length();
+    for (double t = *h; t >= h_min; t *= 0.25) {
+      Vec3 y = Project(*x + t * d);
+      double fy = Objective(y);
+      if (!(fy > *f)) continue;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 z = Project(*x + 2 * t * d);
+        const double fz = Objective(z);
+        if (!(fz > fy)) break;
+        y = z;
+        fy = fz;
+        t *= 2;
+      }
+      *x = y;
+      *f = fy;
+      *h = t;
+      return true;
+    }
+    return false;
+  }
+
+  // Compass poll around x (axes and cube diagonals; in-plane axes and diagonals; both ways along a line),
+  // for kinks the active set misjudged. Takes the best improving point.
+  bool Poll(Vec3* x, double* f, double* h) const {
+    static constexpr double kD2 = 0.70710678118654752, kD3 = 0.57735026918962576;
+    Vec3 dirs[14];
+    int ndirs = 0;
+    if (kind_ == Kind::kSlide) {
+      dirs[ndirs++] = e1_;
+      dirs[ndirs++] = -1.0 * e1_;
+    } else if (kind_ == Kind::kPlane) {
+      for (const double a : {1.0, -1.0}) {
+        dirs[ndirs++] = a * e1_;
+        dirs[ndirs++] = a * e2_;
+        dirs[ndirs++] = (a * kD2) * e1_ + kD2 * e2_;
+        dirs[ndirs++] = (a * kD2) * e1_ - kD2 * e2_;
+      }
+    } else {
+      for (const double a : {1.0, -1.0}) {
+        dirs[ndirs++] = {a, 0, 0};
+        dirs[ndirs++] = {0, a, 0};
+        dirs[ndirs++] = {0, 0, a};
+        for (const double b : {1.0, -1.0}) {
+          for (const double c : {1.0, -1.0}) dirs[ndirs++] = {a * kD3, b * kD3, c * kD3};
+        }
+      }
+    }
+    for (double t = *h; t >= 1e-4 * *h; t *= 0.1) {
+      Vec3 best = *x;
+      double fbest = *f;
+      for (int k = 0; k < ndirs; ++k) {
+        const Vec3 y = Project(*x + t * dirs[k]);
+        const double fy = Objective(y);
+        if (fy > fbest) {
+          best = y;
+          fbest = fy;
+        }
+      }
+      if (fbest > *f) {
+        *x = best;
+        *f = fbest;
+        *h = t;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // Local max-min search from x0: the Laplacian point as a first guess, then active-set steepest ascent
+  // with a poll when that stalls. Returns the best point and its objective.
+  Vec3 Optimize(Vec3 x0, double* f_out) {
+    Vec3 x = x0;
+    double f = Objective(x0);
+    if (const double fl = Objective(laplacian_); fl > f) {
+      x = laplacian_;
+      f = fl;
+    }
+    double h = 0.05 * length();
+    for (int it = 0; it < kMaxIters; ++it) {
+      bool moved = false, stationary = false;
+      for (const double active : {1e-6, 1e-2}) {
+        const Vec3 d = AscentDirection(x, active);
+        if (d.x == 0 && d.y == 0 && d.z == 0) {
+          stationary = true;
+          break;
+        }
+        if (LineSearch(d, &x, &f, &h)) {
+          moved = true;
+          break;
+        }
+      }
+      if (stationary) break;
+      if (!moved && !Poll(&x, &f, &h)) break;
+    }
+    *f_out = f;
+    return x;
+  }
+
+ private:
+  // det[u0 + s0 x, u1 + s1 x, u2 + s2 x] for the node at x, s_k in {-1, 0, 1}; w: the untangling weight.
+  struct Term {
+    Vec3 u0[3];
+    double s[3];
+    double w;
+  };
+  struct Face {
+    Vec3 next, opp, prev, n;
+  };
+
+  // The terms of one hex, p[lv] == 0.
+  void AddTerms(const Vec3* p, int lv) {
+    const auto& own = Hex8::kCorner2Verts[lv];
+    terms_.push_back({{p[own[0]], p[own[1]], p[own[2]]}, {-1, -1, -1}, 1.0});
+    for (const int8_t a : own) {
+      Term t{};
+      t.w = 1.0;
+      for (int j = 0; j < 3; ++j) {
+        const int q = Hex8::kCorner2Verts[a][j];
+        t.u0[j] = q == lv ? -1.0 * p[a] : p[q] - p[a];
+        t.s[j] = q == lv ? 1 : 0;
+      }
+      terms_.push_back(t);
+    }
+    // Verdict's principal axes; the node enters each with the sign of its side. Weighted 1/64 when
+    // untangling: each axis sums four edges.
+    static constexpr double kXi[8] = {-1, 1, 1, -1, -1, 1, 1, -1}, kEta[8] = {-1, -1, 1, 1, -1, -1, 1, 1},
+                            kZeta[8] = {-1, -1, -1, -1, 1, 1, 1, 1};
+    const Vec3 xi = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
+    const Vec3 eta = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
+    const Vec3 zeta = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
+    terms_.push_back({{xi, eta, zeta}, {kXi[lv], kEta[lv], kZeta[lv]}, 1.0 / 64});
+  }
+
+  std::vector<Term> terms_;
+  std::vector<Face> faces_;
+  Kind kind_ = Kind::kFixed;
+  Vec3 x0_, e1_, e2_, laplacian_;  // e1_: the line's unit direction for kSlide
+  Segment<Vec3> seg_;
+  double scale2_ = 0;
+  MinNormSolver solver_;
+  std::vector<double> values_, unnormalised_;
+  std::vector<Vec3> grads_, ugrads_, active_;
+};
+
 // Gauss-Seidel max-min sweeps in node order over the free nodes of poor cells. A node is revisited only
 // after something around it moved. Returns the sweeps run.
+template <typename Problem>
 int RunOptimizer(Mesh* mesh, Local* local, const SmoothOptions& options, int64_t* moves) {
+  using Vec = typename Problem::Vec;
   const Id nn = local->nnodes();
+  const int nk = mesh->verts_per_cell();
   std::vector<uint8_t> stale(nn, 1);
   std::vector<double> new_sj;
-  NodeProblem problem;
+  Problem problem;
   int sweeps = 0;
   for (int sweep = 0; sweep < options.optimize_sweeps; ++sweep) {
     ++sweeps;
@@ -544,13 +1206,13 @@ int RunOptimizer(Mesh* mesh, Local* local, const SmoothOptions& options, int64_t
       problem.Load(*mesh, *local, i);
       if (!problem.ok()) continue;
       const Id v = local->node2vert[i];
-      const Vec2 x0 = Pos(*mesh, v);
+      const Vec x0 = Problem::Get(*mesh, v);
       const double f0 = problem.Objective(x0);
       double f = f0;
-      const Vec2 x = problem.Optimize(x0, &f);
+      const Vec x = problem.Optimize(x0, &f);
       if (!(f > f0 + kMinGain)) continue;
       // Judge the move by the library's own measure before keeping it.
-      SetPos(mesh, v, x);
+      Problem::Put(mesh, v, x);
       new_sj.clear();
       double new_min = std::numeric_limits<double>::infinity();
       for (Id s = local->node_off[i]; s < local->node_off[i + 1]; ++s) {
@@ -558,14 +1220,14 @@ int RunOptimizer(Mesh* mesh, Local* local, const SmoothOptions& options, int64_t
         new_min = std::min(new_min, new_sj.back());
       }
       if (old_min > 0 && new_min < old_min) {
-        SetPos(mesh, v, x0);
+        Problem::Put(mesh, v, x0);
         continue;
       }
       for (Id s = local->node_off[i]; s < local->node_off[i + 1]; ++s) {
         const Id c = local->slot_cell[s];
         local->sj[c] = new_sj[s - local->node_off[i]];
         const Id* cell = mesh->cell(local->cell2mesh[c]);
-        for (int k = 0; k < 4; ++k) {
+        for (int k = 0; k < nk; ++k) {
           if (const Id j = local->vert2node[cell[k]]; j != kNone && j != i) stale[j] = 1;
         }
       }
@@ -588,8 +1250,11 @@ SmoothStats Smooth(Mesh* mesh, absl::Span<const uint8_t> vert_is_free, const Smo
   if (!BuildLocal(*mesh, vert_is_free, &local)) return stats;
   stats.min_before = local.MinQuality();
   if (mesh->cell_type == CellType::kQuad4) {
-    stats.laplacian_sweeps = RunLaplacian(mesh, &local, options.laplacian_sweeps);
-    stats.optimize_sweeps = RunOptimizer(mesh, &local, options, &stats.moves);
+    stats.laplacian_sweeps = RunLaplacian<QuadGeometry>(mesh, &local, options.laplacian_sweeps);
+    stats.optimize_sweeps = RunOptimizer<NodeProblem>(mesh, &local, options, &stats.moves);
+  } else {
+    stats.laplacian_sweeps = RunLaplacian<HexGeometry>(mesh, &local, options.laplacian_sweeps);
+    stats.optimize_sweeps = RunOptimizer<HexNodeProblem>(mesh, &local, options, &stats.moves);
   }
   stats.min_after = local.MinQuality();  // exact: every move updated its cells with ScaledJacobian
   return stats;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Local smoothing of a QUAD4 mesh: Laplacian start, then a max-min scaled-Jacobian optimiser. Only the
-// nodes marked free move; free nodes on the mesh boundary slide along straight boundary runs.
+// Local smoothing of a QUAD4 or HEX8 mesh: Laplacian start, then a max-min scaled-Jacobian optimiser. Only
+// the nodes marked free move; free nodes on the mesh boundary slide along straight boundary runs (and, HEX8,
+// within flat boundary faces).
 #ifndef MESHADAPT_CORE_SMOOTH_H_
 #define MESHADAPT_CORE_SMOOTH_H_
 
@@ -27,12 +28,23 @@ struct SmoothStats {
   int64_t moves = 0;  // accepted optimiser moves
 };
 
-// vert_is_free: nverts() flags. Free interior nodes move in the plane; free boundary nodes move only along
-// the straight line through their two boundary neighbours, if those three are collinear (else they stay),
-// and stay strictly between those neighbours, so the boundary polyline as a point set and the area are
-// unchanged. Laplacian steps that would lower the minimum scaled Jacobian of a node's cells are not taken,
-// so an already valid neighbourhood never becomes invalid. Deterministic. Precondition: a conforming
-// QUAD4 mesh (it may have inverted cells: the optimiser tries to untangle them).
+// vert_is_free: nverts() flags. QUAD4: free interior nodes move in the plane; free boundary nodes move only
+// along the straight line through their two boundary neighbours, if those three are collinear (else they
+// stay), and stay strictly between those neighbours, so the boundary polyline as a point set and the area
+// are unchanged.
+// HEX8: free interior nodes move in space. A free node on boundary faces (facets without a neighbour):
+//   - whose boundary faces all lie in one plane (each vertex within 1e-12 |p - x| of it) with one outward
+//     normal, are convex, and fan once around it, slides in that plane; a move is kept only if those faces
+//     stay convex with the same normal, so the node stays inside the polygon of its boundary neighbours;
+//   - whose boundary faces lie in exactly two such planes, with the two neighbours along the planes' shared
+//     edges collinear with it, slides along that line strictly between those neighbours (this includes the
+//     straight vertical edges of a faceted cylinder wall);
+//   - else stays (corners, curved or folded surfaces, points where parts of the boundary touch).
+// So the boundary surface as a point set and the volume are unchanged (to rounding; bit-identical across an
+// axis-aligned plane or line).
+// Laplacian steps that would lower the minimum scaled Jacobian of a node's cells are not taken, so an
+// already valid neighbourhood never becomes invalid. Deterministic. Precondition: a conforming mesh (it may
+// have inverted cells: the optimiser tries to untangle them).
 SmoothStats Smooth(Mesh* mesh, absl::Span<const uint8_t> vert_is_free, const SmoothOptions& options = {});
 
 }  // namespace meshadapt::core
