@@ -5,6 +5,7 @@ add_library(meshadapt_core
   csr.cc
   hex_dual.cc
   hex_ops.cc
+  hex_pass.cc
   mesh.cc
   orient.cc
   pillow.cc

@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/adjacency.h"
+#include "core/hex_pass.h"
 #include "core/quad_pass.h"
 #include "core/quality.h"
 #include "core/region.h"
@@ -63,7 +64,7 @@ std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& ro
   std::vector<int32_t> block(mesh.nverts(), 0);
   std::vector<uint8_t> seen(mesh.nverts(), 0), interface(mesh.nverts(), 0);
   for (Id c = 0; c < mesh.ncells(); ++c) {
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < mesh.verts_per_cell(); ++i) {
       const Id v = mesh.cell(c)[i];
       if (roles[c] != CellRole::kOutside) free[v] = 1;
       if (seen[v] && block[v] != mesh.cell_blocks[c]) interface[v] = 1;
@@ -82,9 +83,6 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   CoarsenResult result;
   CoarsenDiagnostics& diag = result.diagnostics;
   StageTimer timer(&diag);
-  if (mesh.cell_type != CellType::kQuad4) {
-    return absl::UnimplementedError("hexahedral coarsening is not implemented yet; QUAD4 meshes only");
-  }
   if (options.levels < 1) {
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
   }
@@ -114,13 +112,14 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     std::vector<uint8_t> locked(work.nverts(), 1);
     for (Id c = 0; c < work.ncells(); ++c) {
       if (mask[c]) {
-        for (int i = 0; i < 4; ++i) locked[work.cell(c)[i]] = 0;
+        for (int i = 0; i < work.verts_per_cell(); ++i) locked[work.cell(c)[i]] = 0;
       }
     }
     bool shaped = false;
     for (int level = 0; level < options.levels; ++level) {
       bool any = false;
-      for (int family = 0; family < 2; ++family) {
+      const int families = mesh.cell_type == CellType::kHex8 ? 3 : 2;  // one pass per direction
+      for (int family = 0; family < families; ++family) {
         if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
         // Work on the region and the cells around it only: every cost below follows the region's size.
         std::vector<uint8_t> seed(work.ncells(), 0);
@@ -145,7 +144,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         }
         std::set<PairKey> banned;
         for (int attempt = 0; attempt < 4; ++attempt) {
-          PassResult pass = RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
+          PassResult pass = mesh.cell_type == CellType::kHex8
+                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag)
+                                : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
           timer.Lap("pass");
           if (!pass.changed) {
             for (std::string& note : pass.notes) {
@@ -161,7 +162,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           for (Id c = 0; c < pass.mesh.ncells(); ++c) {
             if (ScaledJacobian(pass.mesh, c) > 0) continue;
             inverted = true;
-            for (int i = 0; i < 4; ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
+            for (int i = 0; i < pass.mesh.verts_per_cell(); ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
           }
           const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
           if (!inverted && conforming && pass.mesh.ncells() >= sub.mesh.ncells()) {
@@ -256,9 +257,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     const std::vector<Id> facet2opp = BuildFacetAdjacency(work).value();
     for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
       if (facet2opp[f] != kNone) continue;
-      Id fv[2];
+      Id fv[4];
       FacetVerts(work, f, fv);
-      on_boundary[fv[0]] = on_boundary[fv[1]] = 1;
+      for (int i = 0; i < VertsPerFacet(work.cell_type); ++i) on_boundary[fv[i]] = 1;
     }
     const std::vector<uint8_t> changed = FreeNodes(work, roles, std::vector<uint8_t>(work.nverts(), 0));
     for (Id v = 0; v < work.nverts(); ++v) {

@@ -12,6 +12,7 @@
 #include "core/csr.h"
 #include "core/pillow.h"
 #include "core/quad_dual.h"
+#include "core/undo_union_find.h"
 
 namespace meshadapt::core {
 namespace {
@@ -129,49 +130,6 @@ NodeInfo ClassifyNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, const
   }
   return info;
 }
-
-// ---------------------------------------------------------------------------------------------------
-// Union-find with an undo log (no path compression, so a pair's merges can be rolled back exactly).
-
-class UndoableUnionFind {
- public:
-  explicit UndoableUnionFind(Id n) : parent_(n), members_(n) {
-    std::iota(parent_.begin(), parent_.end(), 0);
-    for (Id v = 0; v < n; ++v) members_[v] = {v};
-  }
-  Id Find(Id v) const {
-    while (parent_[v] != v) v = parent_[v];
-    return v;
-  }
-  const std::vector<Id>& Members(Id root) const { return members_[root]; }
-  void Union(Id a, Id b) {
-    a = Find(a);
-    b = Find(b);
-    if (a == b) return;
-    if (members_[a].size() < members_[b].size() || (members_[a].size() == members_[b].size() && b < a)) std::swap(a, b);
-    parent_[b] = a;
-    log_.push_back({a, b, members_[a].size()});
-    members_[a].insert(members_[a].end(), members_[b].begin(), members_[b].end());
-  }
-  size_t Mark() const { return log_.size(); }
-  void Undo(size_t mark) {
-    while (log_.size() > mark) {
-      const Entry e = log_.back();
-      log_.pop_back();
-      members_[e.a].resize(e.size_before);
-      parent_[e.b] = e.b;
-    }
-  }
-
- private:
-  struct Entry {
-    Id a, b;
-    size_t size_before;
-  };
-  std::vector<Id> parent_;
-  std::vector<std::vector<Id>> members_;
-  std::vector<Entry> log_;
-};
 
 // ---------------------------------------------------------------------------------------------------
 

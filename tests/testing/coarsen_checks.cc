@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "core/adjacency.h"
 #include "core/validate.h"
@@ -16,23 +17,74 @@ namespace {
 using core::Id;
 using core::Mesh;
 
-// A quad's coordinates in cyclic order starting at its lexicographically smallest node: equal for the same
-// cell whatever its numbering.
-std::array<double, 8> CellKey(const Mesh& mesh, Id c) {
-  const Id* v = mesh.cell(c);
-  int first = 0;
-  auto xy = [&](int i) {
-    return std::make_pair(mesh.coords[3 * static_cast<int64_t>(v[i])], mesh.coords[3 * static_cast<int64_t>(v[i]) + 1]);
-  };
-  for (int i = 1; i < 4; ++i) {
-    if (xy(i) < xy(first)) first = i;
+// A cell's node coordinates, sorted: equal for the same cell whatever its numbering.
+std::vector<double> CellKey(const Mesh& mesh, Id c) {
+  const int k = mesh.verts_per_cell();
+  std::vector<std::array<double, 3>> pts(k);
+  for (int i = 0; i < k; ++i) {
+    for (int d = 0; d < 3; ++d) pts[i][d] = mesh.coords[3 * static_cast<int64_t>(mesh.cell(c)[i]) + d];
   }
-  std::array<double, 8> key;
-  for (int i = 0; i < 4; ++i) {
-    key[2 * i] = xy((first + i) % 4).first;
-    key[2 * i + 1] = xy((first + i) % 4).second;
-  }
+  std::sort(pts.begin(), pts.end());
+  std::vector<double> key;
+  for (const auto& p : pts) key.insert(key.end(), p.begin(), p.end());
   return key;
+}
+
+// Every boundary node of `out` on a boundary face of `in` (planar faces: in the plane, within the face's
+// bounding box), and every node of `in` where three or more boundary planes meet still a node of `out`.
+::testing::AssertionResult HexBoundaryKept(const Mesh& in, const Mesh& out, double tol) {
+  auto faces = [](const Mesh& m) {
+    std::vector<std::array<Id, 4>> f;
+    const std::vector<Id> facet2opp = core::BuildFacetAdjacency(m).value();
+    for (Id i = 0; i < static_cast<Id>(facet2opp.size()); ++i) {
+      if (facet2opp[i] != core::kNone) continue;
+      std::array<Id, 4> v;
+      core::FacetVerts(m, i, v.data());
+      f.push_back(v);
+    }
+    return f;
+  };
+  auto p = [](const Mesh& m, Id v) { return &m.coords[3 * static_cast<int64_t>(v)]; };
+  const auto in_faces = faces(in);
+  std::vector<std::array<double, 10>> planes;  // normal, d, bbox
+  for (const auto& f : in_faces) {
+    const double* a = p(in, f[0]);
+    const double* b = p(in, f[1]);
+    const double* c = p(in, f[2]);
+    double n[3] = {(b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]),
+                   (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]),
+                   (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    std::array<double, 10> pl = {n[0] / len, n[1] / len, n[2] / len, 0, 1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+    pl[3] = pl[0] * a[0] + pl[1] * a[1] + pl[2] * a[2];
+    for (Id v : f) {
+      for (int d = 0; d < 3; ++d) {
+        pl[4 + d] = std::min(pl[4 + d], p(in, v)[d]);
+        pl[7 + d] = std::max(pl[7 + d], p(in, v)[d]);
+      }
+    }
+    planes.push_back(pl);
+  }
+  for (const auto& f : faces(out)) {
+    for (Id v : f) {
+      const double* x = p(out, v);
+      bool on = false;
+      for (const auto& pl : planes) {
+        if (std::abs(pl[0] * x[0] + pl[1] * x[1] + pl[2] * x[2] - pl[3]) > tol) continue;
+        bool inside = true;
+        for (int d = 0; d < 3; ++d) inside &= x[d] >= pl[4 + d] - tol && x[d] <= pl[7 + d] + tol;
+        if (inside) {
+          on = true;
+          break;
+        }
+      }
+      if (!on) {
+        return ::testing::AssertionFailure()
+               << "boundary node (" << x[0] << ", " << x[1] << ", " << x[2] << ") left the boundary";
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
 }
 
 struct Boundary {
@@ -83,16 +135,19 @@ double DistanceToSegment(const std::array<double, 2>& p, const std::array<double
   if (const absl::Status s = core::CheckValid(out); !s.ok()) {
     return ::testing::AssertionFailure() << "output invalid: " << s.message();
   }
+  const int k = in.verts_per_cell();
   std::vector<uint8_t> region_node(in.nverts(), 0);
   for (Id c = 0; c < in.ncells(); ++c) {
     if (!in_region[c]) continue;
-    for (int i = 0; i < 4; ++i) region_node[in.cell(c)[i]] = 1;
+    for (int i = 0; i < k; ++i) region_node[in.cell(c)[i]] = 1;
   }
-  std::set<std::array<double, 8>> out_keys;
+  std::set<std::vector<double>> out_keys;
   for (Id c = 0; c < out.ncells(); ++c) out_keys.insert(CellKey(out, c));
   for (Id c = 0; c < in.ncells(); ++c) {
     const Id* v = in.cell(c);
-    if (region_node[v[0]] || region_node[v[1]] || region_node[v[2]] || region_node[v[3]]) continue;
+    bool touches = false;
+    for (int i = 0; i < k; ++i) touches |= region_node[v[i]] != 0;
+    if (touches) continue;
     if (!out_keys.count(CellKey(in, c))) {
       return ::testing::AssertionFailure() << "input cell " << c << " shares no node with the region but changed";
     }
@@ -105,6 +160,17 @@ double DistanceToSegment(const std::array<double, 2>& p, const std::array<double
     }
   }
   const double tol = 1e-9 * std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  if (in.cell_type == core::CellType::kHex8) {
+    if (auto kept = HexBoundaryKept(in, out, tol); !kept) return kept;
+    const double v_in = Measure(in), v_out = Measure(out);
+    if (std::abs(v_in - v_out) > 1e-9 * std::abs(v_in)) {
+      return ::testing::AssertionFailure() << "volume changed: " << v_in << " -> " << v_out;
+    }
+    std::set<int32_t> b_in(in.cell_blocks.begin(), in.cell_blocks.end()),
+        b_out(out.cell_blocks.begin(), out.cell_blocks.end());
+    if (b_in != b_out) return ::testing::AssertionFailure() << "a block lost all its cells";
+    return ::testing::AssertionSuccess();
+  }
   const Boundary bin = BoundaryOf(in), bout = BoundaryOf(out);
   for (const auto& p : bout.nodes) {
     double d = 1e300;

@@ -1,0 +1,752 @@
+// SPDX-License-Identifier: Apache-2.0
+// One coarsening pass on a HEX8 mesh: pillow the region, pick a family of region sheets that each cross
+// the pillow in one ring, order the rings along the pillow surface, pair them, collapse each pair's two
+// rings toward each other (column collapses), and extract the closed sheet the pair became.
+#include "core/hex_pass.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <deque>
+#include <numeric>
+#include <string>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/strings/str_cat.h"
+#include "core/adjacency.h"
+#include "core/hex_dual.h"
+#include "core/pillow.h"
+#include "core/reference_cell.h"
+#include "core/undo_union_find.h"
+
+namespace meshadapt::core {
+namespace {
+
+// Pillow hexes are (a', b', c', d', a, b, c, d): bottom face 0 inside, top face 1 outside, side faces 2..5.
+constexpr std::array<int8_t, 4> kSideFaces = {2, 3, 4, 5};
+
+// Node classes for merging: boundary nodes by the set of boundary planes they lie on (one plane: a face
+// node; two: an edge node; more, or a curved surface: a corner that never merges), interface nodes by
+// the blocks around them, and fixed nodes (used by cells that are neither region nor pillow).
+struct HexNodeInfo {
+  std::vector<int64_t> planes;  // 0 interior; >0 a key of the node's boundary plane set; -1 corner
+  std::vector<int64_t> blocks;  // 0 one block; else a key of the block set
+  std::vector<uint8_t> fixed;
+};
+
+struct Plane {
+  double n[3];
+  double d;
+};
+
+bool SamePlane(const Plane& a, const Plane& b, double scale) {
+  const double dot = a.n[0] * b.n[0] + a.n[1] * b.n[1] + a.n[2] * b.n[2];
+  return dot > 1 - 1e-12 && std::abs(a.d - b.d) <= 1e-9 * scale;
+}
+
+HexNodeInfo ClassifyHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, const Csr& vert2cells,
+                             const std::vector<uint8_t>& movable) {
+  const Id n = mesh.nverts();
+  HexNodeInfo info;
+  info.planes.assign(n, 0);
+  info.blocks.assign(n, 0);
+  info.fixed.assign(n, 0);
+  double scale = 0;
+  for (double x : mesh.coords) scale = std::max(scale, std::abs(x));
+  scale = std::max(scale, 1.0);
+  // Distinct boundary planes get ids; a node's plane set is folded into a key.
+  std::vector<Plane> planes;
+  std::vector<std::vector<int>> node_planes(n);
+  for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+    if (facet2opp[f] != kNone) continue;
+    Id v[4];
+    FacetVerts(mesh, f, v);
+    Plane p{{0, 0, 0}, 0};
+    auto at = [&mesh](Id x, int k) { return mesh.coords[3 * static_cast<int64_t>(x) + k]; };
+    for (int j = 0; j < 4; ++j) {
+      const Id a = v[j], b = v[(j + 1) % 4];
+      p.n[0] += (at(a, 1) - at(b, 1)) * (at(a, 2) + at(b, 2));
+      p.n[1] += (at(a, 2) - at(b, 2)) * (at(a, 0) + at(b, 0));
+      p.n[2] += (at(a, 0) - at(b, 0)) * (at(a, 1) + at(b, 1));
+    }
+    const double len = std::sqrt(p.n[0] * p.n[0] + p.n[1] * p.n[1] + p.n[2] * p.n[2]);
+    for (double& c : p.n) c /= len > 0 ? len : 1;
+    p.d = p.n[0] * at(v[0], 0) + p.n[1] * at(v[0], 1) + p.n[2] * at(v[0], 2);
+    bool planar = true;
+    for (int j = 1; j < 4; ++j) {
+      const double dj = p.n[0] * at(v[j], 0) + p.n[1] * at(v[j], 1) + p.n[2] * at(v[j], 2);
+      planar &= std::abs(dj - p.d) <= 1e-9 * scale;
+    }
+    int id = -1;
+    if (planar) {
+      for (int i = 0; i < static_cast<int>(planes.size()); ++i) {
+        if (SamePlane(planes[i], p, scale)) id = i;
+      }
+      if (id < 0) {
+        id = static_cast<int>(planes.size());
+        planes.push_back(p);
+      }
+    }
+    for (Id x : v) node_planes[x].push_back(id);
+  }
+  for (Id v = 0; v < n; ++v) {
+    std::vector<int>& s = node_planes[v];
+    if (s.empty()) continue;
+    std::sort(s.begin(), s.end());
+    s.erase(std::unique(s.begin(), s.end()), s.end());
+    if (s[0] < 0 || s.size() > 2) {
+      info.planes[v] = -1;
+    } else {
+      info.planes[v] = 1 + s[0] + (s.size() == 2 ? (static_cast<int64_t>(s[1]) + 1) << 24 : 0);
+    }
+  }
+  for (Id v = 0; v < n; ++v) {
+    int32_t seen[3];
+    int count = 0;
+    for (Id c : vert2cells.row(v)) {
+      const int32_t b = mesh.cell_blocks[c];
+      if (std::find(seen, seen + count, b) == seen + count && count < 3) seen[count++] = b;
+      if (!movable[c]) info.fixed[v] = 1;
+    }
+    if (count == 2) {
+      info.blocks[v] = (static_cast<int64_t>(static_cast<uint32_t>(std::min(seen[0], seen[1]))) << 32) |
+                       static_cast<uint32_t>(std::max(seen[0], seen[1]));
+      info.blocks[v] |= 1;
+    } else if (count > 2) {
+      info.blocks[v] = -1 - static_cast<int64_t>(v);  // a block corner: merges with nothing
+    }
+  }
+  return info;
+}
+
+struct Candidate {
+  std::vector<Id> ring;            // pillow hexes, in column order
+  std::vector<int8_t> ring_entry;  // the face each ring hex is entered through
+  std::vector<SheetCell> inside;   // region hexes of the sheet
+  std::vector<Id> dual_edges;      // of the inside part
+};
+
+class HexPass {
+ public:
+  HexPass(const Mesh& mesh, const std::vector<CellRole>& roles, const std::vector<uint8_t>& locked,
+          const std::set<PairKey>& banned, CoarsenDiagnostics* diag)
+      : in_(mesh), in_roles_(roles), in_locked_(locked), banned_(banned), diag_(diag) {}
+  PassResult Run();
+
+ private:
+  void Reject(const std::string& why) { ++diag_->chords_rejected[why]; }
+  bool CompatibleMerge(Id a, Id b) const {
+    return info_.planes[a] == info_.planes[b] && info_.planes[a] >= 0 && info_.blocks[a] == info_.blocks[b] &&
+           info_.blocks[a] >= 0;
+  }
+  bool TraceCandidate(Id ring_cell, int8_t face, std::vector<uint8_t>* ring_seen, Candidate* out, std::string* why);
+  bool ApplyPair(int a, int b, const std::vector<Id>& band, PairKey key);
+  bool Commit(bool ok, std::string why, size_t mark, const std::vector<Id>& killed, const std::vector<Id>& touched,
+              PairKey key);
+  PassResult Compact();
+
+  const Mesh& in_;
+  const std::vector<CellRole>& in_roles_;
+  const std::vector<uint8_t>& in_locked_;
+  const std::set<PairKey>& banned_;
+  CoarsenDiagnostics* diag_;
+
+  Mesh mesh_;
+  std::vector<CellRole> roles_;
+  std::vector<uint8_t> locked_, is_pillow_;
+  std::vector<Id> pillow2facet_;
+  Id npillow_ = 0;
+  std::vector<Id> facet2opp_;
+  Csr vert2cells_;
+  EdgeTable edges_;
+  Csr edge2ce_;
+  HexNodeInfo info_;
+  std::vector<Candidate> cands_;
+  std::vector<int8_t> toward_;  // per pillow hex collapsed: its side face toward the partner
+  std::vector<uint8_t> dead_;
+  std::unique_ptr<UndoableUnionFind> uf_;
+  std::vector<std::pair<PairKey, std::vector<Id>>> pair_touched_;
+};
+
+int8_t FaceParityBit(int8_t f) { return f == 3 || f == 5 ? 1 : 2; }
+
+// The ring through pillow hex `ring_cell` entering through side face `face`, and the region sheet it carries.
+bool HexPass::TraceCandidate(Id ring_cell, int8_t face, std::vector<uint8_t>* ring_seen, Candidate* out,
+                             std::string* why) {
+  const Column col = TraceColumn(mesh_, facet2opp_, ring_cell, face);
+  for (const ColumnStep& st : col.steps) (*ring_seen)[st.cell] |= FaceParityBit(st.entry);
+  if (col.self_intersecting) {
+    *why = "its ring crosses itself";
+    return false;
+  }
+  for (const ColumnStep& st : col.steps) {
+    if (!is_pillow_[st.cell] || st.entry < 2) {
+      *why = "its ring leaves the pillow";
+      return false;
+    }
+    out->ring.push_back(st.cell);
+    out->ring_entry.push_back(st.entry);
+  }
+  if (!col.closed) {
+    // An open ring must end on the mesh boundary at both ends (a region touching the boundary).
+    const ColumnStep& f = col.steps.front();
+    const ColumnStep& l = col.steps.back();
+    if (facet2opp_[6 * static_cast<int64_t>(f.cell) + f.entry] != kNone ||
+        facet2opp_[6 * static_cast<int64_t>(l.cell) + kHexOppositeFace[l.entry]] != kNone) {
+      *why = "its ring ends inside the mesh";
+      return false;
+    }
+  }
+  // The sheet's dual edges in a ring hex are the non-rung edges of its entry face; its bottom one is shared
+  // with the region hex below. Trace the sheet through region hexes only.
+  const Id first = out->ring[0];
+  const auto& ef = Hex8::kFacet2Verts[out->ring_entry[0]];
+  const Id* fv = mesh_.cell(first);
+  Id bottom_edge = kNone;
+  for (int j = 0; j < 4; ++j) {
+    const int8_t a = ef[j], b = ef[(j + 1) % 4];
+    if (a < 4 && b < 4) {
+      for (int le = 0; le < 12; ++le) {
+        const auto& e = Hex8::kEdge2Verts[le];
+        if ((e[0] == a && e[1] == b) || (e[0] == b && e[1] == a)) {
+          bottom_edge = edges_.cell_edge2edge[12 * static_cast<int64_t>(first) + le];
+        }
+      }
+    }
+  }
+  (void)fv;
+  if (bottom_edge == kNone) {
+    *why = "its ring has no bottom edge";
+    return false;
+  }
+  absl::flat_hash_map<Id, int8_t> cell2class;
+  std::vector<uint8_t> edge_seen;  // small: via a hash map instead
+  absl::flat_hash_map<Id, uint8_t> seen_edges;
+  std::deque<Id> queue = {bottom_edge};
+  seen_edges[bottom_edge] = 1;
+  std::vector<Id> contacts;
+  while (!queue.empty()) {
+    const Id e = queue.front();
+    queue.pop_front();
+    out->dual_edges.push_back(e);
+    for (Id ce : edge2ce_.row(e)) {
+      const Id c = ce / 12;
+      if (is_pillow_[c]) {
+        contacts.push_back(c);
+        continue;
+      }
+      if (roles_[c] != CellRole::kRegion) {
+        *why = "leaves the region";
+        return false;
+      }
+      const int8_t k = kHexEdgeClass[ce % 12];
+      auto [it, inserted] = cell2class.try_emplace(c, k);
+      if (!inserted) {
+        if (it->second != k) {
+          *why = "self-intersecting";
+          return false;
+        }
+        continue;
+      }
+      out->inside.push_back({c, k});
+      for (int8_t le : kHexClassEdges[k]) {
+        const Id e2 = edges_.cell_edge2edge[12 * static_cast<int64_t>(c) + le];
+        if (seen_edges.try_emplace(e2, 1).second) queue.push_back(e2);
+      }
+    }
+  }
+  if (out->inside.empty()) {
+    *why = "no region cells in it";
+    return false;
+  }
+  std::sort(contacts.begin(), contacts.end());
+  contacts.erase(std::unique(contacts.begin(), contacts.end()), contacts.end());
+  std::vector<Id> ring_sorted = out->ring;
+  std::sort(ring_sorted.begin(), ring_sorted.end());
+  if (contacts != ring_sorted) {
+    *why = "crosses the pillow in more than one clean ring";
+    return false;
+  }
+  for (Id e : out->dual_edges) {
+    if (!CompatibleMerge(edges_.edge2verts[2 * e], edges_.edge2verts[2 * e + 1])) {
+      *why = "runs along the boundary, a feature or a block interface";
+      return false;
+    }
+  }
+  return true;
+}
+
+// Checks a pair's merges and deletions: class rules, then every face around a merged node.
+bool HexPass::Commit(bool ok, std::string why, size_t mark, const std::vector<Id>& killed,
+                     const std::vector<Id>& touched, PairKey key) {
+  std::vector<Id> roots;
+  if (ok) {
+    for (Id v : touched) roots.push_back(uf_->Find(v));
+    std::sort(roots.begin(), roots.end());
+    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+    for (Id r : roots) {
+      const std::vector<Id>& m = uf_->Members(r);
+      int fixed = 0;
+      for (Id v : m) {
+        fixed += info_.fixed[v];
+        if (!CompatibleMerge(v, m[0])) {
+          ok = false;
+          why = "would merge nodes of different boundary faces, features or blocks";
+        }
+      }
+      if (fixed > 1) {
+        ok = false;
+        why = "would merge two fixed nodes";
+      }
+      if (!ok) break;
+    }
+  }
+  if (ok) {
+    std::vector<Id> around;
+    for (Id r : roots) {
+      for (Id v : uf_->Members(r)) {
+        for (Id c : vert2cells_.row(v)) around.push_back(c);
+      }
+    }
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    struct FaceUse {
+      std::array<Id, 4> key;
+      int8_t flip;
+      bool operator<(const FaceUse& o) const { return key != o.key ? key < o.key : flip < o.flip; }
+    };
+    std::vector<FaceUse> uses;
+    for (Id c : around) {
+      if (dead_[c]) continue;
+      Id r[8];
+      for (int i = 0; i < 8; ++i) r[i] = uf_->Find(mesh_.cell(c)[i]);
+      for (int i = 0; i < 8 && ok; ++i) {
+        for (int j = i + 1; j < 8; ++j) {
+          if (r[i] == r[j]) {
+            ok = false;
+            why = "a hex would lose a node";
+          }
+        }
+      }
+      for (const auto& f : Hex8::kFacet2Verts) {
+        Id v[4] = {r[f[0]], r[f[1]], r[f[2]], r[f[3]]};
+        bool near = false;
+        for (Id x : v) near |= std::binary_search(roots.begin(), roots.end(), x);
+        if (!near) continue;
+        // Canonical: rotate the smallest first; flip = whether the rest runs in decreasing order.
+        int at = 0;
+        for (int j = 1; j < 4; ++j) {
+          if (v[j] < v[at]) at = j;
+        }
+        const Id a = v[(at + 1) % 4], b = v[(at + 2) % 4], d = v[(at + 3) % 4];
+        uses.push_back({{v[at], b, std::min(a, d), std::max(a, d)}, static_cast<int8_t>(a > d)});
+      }
+    }
+    std::sort(uses.begin(), uses.end());
+    for (size_t i = 0; i < uses.size() && ok;) {
+      size_t j = i;
+      while (j < uses.size() && uses[j].key == uses[i].key) ++j;
+      if (j - i > 2) {
+        ok = false;
+        why = "a face would be shared by three hexes";
+      } else if (j - i == 2 && uses[i].flip == uses[i + 1].flip) {
+        ok = false;
+        why = "orientation would flip";
+      } else if (j - i == 1) {
+        for (Id x : uses[i].key) {
+          bool boundary = false;
+          for (Id v : uf_->Members(uf_->Find(x))) boundary |= info_.planes[v] != 0;
+          if (!boundary) {
+            ok = false;
+            why = "would open a hole";
+          }
+        }
+      }
+      i = j;
+    }
+  }
+  if (!ok) {
+    uf_->Undo(mark);
+    for (Id c : killed) dead_[c] = 0;
+    ++diag_->operations_backed_out;
+    ++diag_->backed_out[why];
+    return false;
+  }
+  ++diag_->chords_extracted;
+  pair_touched_.push_back({key, touched});
+  return true;
+}
+
+bool HexPass::ApplyPair(int ai, int bi, const std::vector<Id>& band, PairKey key) {
+  const size_t mark = uf_->Mark();
+  std::vector<Id> killed, touched;
+  auto merge = [&](Id x, Id y) {
+    touched.push_back(x);
+    touched.push_back(y);
+    uf_->Union(x, y);
+  };
+  bool ok = true;
+  std::string why;
+  // Column collapse of both rings toward the band: for each top edge from the far side face to the near
+  // one, its near top node swallows the copy of its far top node (the 2D diagonal rule, face by face).
+  for (int which : {ai, bi}) {
+    for (Id h : cands_[which].ring) {
+      if (dead_[h] || toward_[h] < 0) {
+        ok = false;
+        why = "ring already used or not facing its partner";
+        break;
+      }
+      const auto& near = Hex8::kFacet2Verts[toward_[h]];
+      const auto& far = Hex8::kFacet2Verts[kHexOppositeFace[toward_[h]]];
+      const Id* v = mesh_.cell(h);
+      for (int8_t t : far) {
+        if (t < 4) continue;
+        const int8_t n1 = static_cast<int8_t>(4 + (t - 4 + 1) % 4), n2 = static_cast<int8_t>(4 + (t - 4 + 3) % 4);
+        const int8_t across = std::find(near.begin(), near.end(), n1) != near.end() ? n1 : n2;
+        merge(v[across], v[t - 4]);
+      }
+      dead_[h] = 1;
+      killed.push_back(h);
+    }
+    if (!ok) break;
+  }
+  // The band (the bridge ring and the pillow between the rings) collapses onto its outside faces, and both
+  // sheets' region hexes collapse across their dual edges.
+  for (Id h : band) {
+    if (!ok) break;
+    if (dead_[h]) {
+      ok = false;
+      why = "band already used";
+      break;
+    }
+    const Id* v = mesh_.cell(h);
+    for (int i = 0; i < 4; ++i) merge(v[i], v[i + 4]);
+    dead_[h] = 1;
+    killed.push_back(h);
+  }
+  for (int which : {ai, bi}) {
+    if (!ok) break;
+    for (Id e : cands_[which].dual_edges) merge(edges_.edge2verts[2 * e], edges_.edge2verts[2 * e + 1]);
+    for (const SheetCell& sc : cands_[which].inside) {
+      if (dead_[sc.cell]) {
+        ok = false;
+        why = "sheets overlap";
+        break;
+      }
+      dead_[sc.cell] = 1;
+      killed.push_back(sc.cell);
+    }
+  }
+  return Commit(ok, why, mark, killed, touched, key);
+}
+
+PassResult HexPass::Compact() {
+  PassResult out;
+  const Id nverts = mesh_.nverts();
+  std::vector<uint8_t> used(nverts, 0);
+  for (Id c = 0; c < mesh_.ncells(); ++c) {
+    if (dead_[c]) continue;
+    for (int i = 0; i < 8; ++i) used[uf_->Find(mesh_.cell(c)[i])] = 1;
+  }
+  std::vector<Id> old2new(nverts, kNone);
+  for (Id v = 0; v < nverts; ++v) {
+    if (!used[v] || uf_->Find(v) != v) continue;
+    old2new[v] = static_cast<Id>(out.mesh.coords.size() / 3);
+    const std::vector<Id>& m = uf_->Members(v);
+    uint8_t locked = 0;
+    Id origin = kNone, pick = kNone;
+    for (Id w : m) {
+      locked |= locked_[w];
+      if (w < in_.nverts() && (origin == kNone || (locked_[w] && !locked_[origin]))) origin = w;
+      if (info_.fixed[w] && pick == kNone) pick = w;
+    }
+    out.vert_locked.push_back(locked);
+    out.vert2input.push_back(origin);
+    double pos[3] = {0, 0, 0};
+    if (pick != kNone) {
+      for (int k = 0; k < 3; ++k) pos[k] = mesh_.coords[3 * static_cast<int64_t>(pick) + k];
+    } else {
+      for (Id w : m) {
+        for (int k = 0; k < 3; ++k)
+          pos[k] += mesh_.coords[3 * static_cast<int64_t>(w) + k] / static_cast<double>(m.size());
+      }
+    }
+    out.mesh.coords.insert(out.mesh.coords.end(), pos, pos + 3);
+  }
+  out.mesh.cell_type = CellType::kHex8;
+  const Id first_pillow = mesh_.ncells() - npillow_;
+  for (Id c = 0; c < mesh_.ncells(); ++c) {
+    if (dead_[c]) continue;
+    for (int i = 0; i < 8; ++i) out.mesh.cell2verts.push_back(old2new[uf_->Find(mesh_.cell(c)[i])]);
+    out.mesh.cell_blocks.push_back(mesh_.cell_blocks[c]);
+    out.cell_roles.push_back(roles_[c]);
+    out.cell2input.push_back(c < first_pillow ? c : pillow2facet_[c - first_pillow] / 6);
+  }
+  out.input2output.resize(in_.nverts());
+  for (Id v = 0; v < in_.nverts(); ++v) out.input2output[v] = old2new[uf_->Find(v)];
+  for (auto& [key, nodes] : pair_touched_) {
+    std::vector<Id> mapped;
+    for (Id v : nodes) {
+      if (const Id w = old2new[uf_->Find(v)]; w != kNone) mapped.push_back(w);
+    }
+    std::sort(mapped.begin(), mapped.end());
+    mapped.erase(std::unique(mapped.begin(), mapped.end()), mapped.end());
+    out.pair_nodes.push_back({key, std::move(mapped)});
+  }
+  return out;
+}
+
+PassResult HexPass::Run() {
+  PassResult none;
+  none.mesh = in_;
+  none.cell_roles = in_roles_;
+  none.vert_locked = in_locked_;
+  none.vert2input.resize(in_.nverts());
+  std::iota(none.vert2input.begin(), none.vert2input.end(), 0);
+  none.input2output = none.vert2input;
+  none.cell2input.resize(in_.ncells());
+  std::iota(none.cell2input.begin(), none.cell2input.end(), 0);
+
+  std::vector<uint8_t> in_region(in_.ncells(), 0);
+  for (Id c = 0; c < in_.ncells(); ++c) in_region[c] = in_roles_[c] == CellRole::kRegion;
+  Pillowed p = PillowCells(in_, BuildFacetAdjacency(in_).value(), in_region);
+  npillow_ = static_cast<Id>(p.pillow2facet.size());
+  if (npillow_ == 0) {
+    none.notes.push_back("the region has no interior boundary to pillow");
+    return none;
+  }
+  mesh_ = std::move(p.mesh);
+  pillow2facet_ = std::move(p.pillow2facet);
+  roles_ = in_roles_;
+  roles_.resize(mesh_.ncells(), CellRole::kTransition);
+  locked_ = in_locked_;
+  locked_.resize(mesh_.nverts(), 0);
+  is_pillow_.assign(mesh_.ncells(), 0);
+  std::fill(is_pillow_.end() - npillow_, is_pillow_.end(), 1);
+  absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(mesh_);
+  if (!adj.ok()) {
+    none.notes.push_back(absl::StrCat("the region cannot be pillowed: ", adj.status().message()));
+    return none;
+  }
+  facet2opp_ = *std::move(adj);
+  vert2cells_ = BuildVertexToCells(mesh_);
+  edges_ = BuildEdgeTable(mesh_);
+  edge2ce_ = BuildEdgeToCellEdges(mesh_, edges_);
+  std::vector<uint8_t> movable(mesh_.ncells(), 0);
+  for (Id c = 0; c < mesh_.ncells(); ++c) movable[c] = roles_[c] == CellRole::kRegion || is_pillow_[c];
+  info_ = ClassifyHexNodes(mesh_, facet2opp_, vert2cells_, movable);
+
+  // Candidates: every ring of the pillow, once.
+  std::vector<uint8_t> ring_seen(mesh_.ncells(), 0);
+  const Id first_pillow = mesh_.ncells() - npillow_;
+  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
+    for (int8_t face : {int8_t{3}, int8_t{2}}) {
+      if (ring_seen[h] & FaceParityBit(face)) continue;
+      Candidate cand;
+      std::string why;
+      ++diag_->chords_considered;
+      if (TraceCandidate(h, face, &ring_seen, &cand, &why)) {
+        cands_.push_back(std::move(cand));
+      } else {
+        Reject(why);
+      }
+    }
+  }
+  // A family: mutually disjoint candidates, largest first.
+  std::vector<int> order(cands_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return cands_[a].inside.size() > cands_[b].inside.size(); });
+  std::vector<int32_t> owner(mesh_.ncells(), -1);
+  std::vector<int> family;
+  for (int i : order) {
+    bool clash = false;
+    for (const SheetCell& sc : cands_[i].inside) clash |= owner[sc.cell] >= 0;
+    for (Id h : cands_[i].ring) clash |= owner[h] >= 0;
+    if (clash) {
+      Reject("not in the chosen family");
+      continue;
+    }
+    for (const SheetCell& sc : cands_[i].inside) owner[sc.cell] = i;
+    for (Id h : cands_[i].ring) owner[h] = i;
+    family.push_back(i);
+  }
+  if (family.size() < 3) {
+    none.notes.push_back("too few parallel sheets in the region to form a pair");
+    return none;
+  }
+  // The pillow surface without the family's rings falls into components; rings and components form a
+  // tree (a path for a nested family). Its longest path orders the rings.
+  std::vector<int32_t> comp(mesh_.ncells(), -1);
+  int32_t ncomp = 0;
+  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
+    if (owner[h] >= 0 || comp[h] >= 0) continue;
+    std::deque<Id> q = {h};
+    comp[h] = ncomp;
+    while (!q.empty()) {
+      const Id x = q.front();
+      q.pop_front();
+      for (int8_t f : kSideFaces) {
+        const Id g = facet2opp_[6 * static_cast<int64_t>(x) + f];
+        if (g == kNone || !is_pillow_[g / 6] || owner[g / 6] >= 0 || comp[g / 6] >= 0) continue;
+        comp[g / 6] = ncomp;
+        q.push_back(g / 6);
+      }
+    }
+    ++ncomp;
+  }
+  // Graph nodes: family rings 0..m-1, then components m..m+ncomp-1.
+  const int m = static_cast<int>(family.size());
+  std::vector<int> ring_index(cands_.size(), -1);
+  for (int r = 0; r < m; ++r) ring_index[family[r]] = r;
+  std::vector<std::vector<int>> graph(m + ncomp);
+  auto link = [&](int a, int b) {
+    if (a == b) return;
+    if (std::find(graph[a].begin(), graph[a].end(), b) == graph[a].end()) {
+      graph[a].push_back(b);
+      graph[b].push_back(a);
+    }
+  };
+  for (int r = 0; r < m; ++r) {
+    for (Id h : cands_[family[r]].ring) {
+      for (int8_t f : kSideFaces) {
+        const Id g = facet2opp_[6 * static_cast<int64_t>(h) + f];
+        if (g == kNone || !is_pillow_[g / 6]) continue;
+        const Id x = g / 6;
+        if (owner[x] >= 0) {
+          if (ring_index[owner[x]] >= 0) link(r, ring_index[owner[x]]);
+        } else {
+          link(r, m + comp[x]);
+        }
+      }
+    }
+  }
+  auto farthest = [&](int from, std::vector<int>* parent) {
+    std::vector<int> dist(graph.size(), -1);
+    parent->assign(graph.size(), -1);
+    std::deque<int> q = {from};
+    dist[from] = 0;
+    int last = from;
+    while (!q.empty()) {
+      const int x = q.front();
+      q.pop_front();
+      last = x;
+      for (int y : graph[x]) {
+        if (dist[y] >= 0) continue;
+        dist[y] = dist[x] + 1;
+        (*parent)[y] = x;
+        q.push_back(y);
+      }
+    }
+    return last;
+  };
+  std::vector<int> parent;
+  const int end_a = farthest(0, &parent);
+  const int end_b = farthest(end_a, &parent);
+  std::vector<int> path;
+  for (int x = end_b; x >= 0; x = parent[x]) path.push_back(x);
+  std::vector<int> rings_on_path, ring_pos;  // ring graph nodes in path order, their index in `path`
+  for (int i = 0; i < static_cast<int>(path.size()); ++i) {
+    if (path[i] < m) {
+      rings_on_path.push_back(path[i]);
+      ring_pos.push_back(i);
+    }
+  }
+  diag_->chords_rejected["not on the longest chain of the family"] +=
+      static_cast<int64_t>(m) - static_cast<int64_t>(rings_on_path.size());
+
+  dead_.assign(mesh_.ncells(), 0);
+  uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
+  toward_.assign(mesh_.ncells(), -1);
+  // Pairs (k, k+2) with one spacer: the phase with the largest estimated gain.
+  const int nr = static_cast<int>(rings_on_path.size());
+  int best_phase = -1;
+  int64_t best_gain = 0;
+  for (int phase = 0; phase < 4; ++phase) {
+    int64_t gain = 0;
+    for (int k = phase; k + 2 < nr; k += 4) {
+      // Both sheets' region hexes, both collapsed rings and the bridge ring (the band, on a grid).
+      const Candidate& a = cands_[family[rings_on_path[k]]];
+      const Candidate& b = cands_[family[rings_on_path[k + 2]]];
+      gain += static_cast<int64_t>(a.inside.size() + b.inside.size() + a.ring.size() + b.ring.size() +
+                                   cands_[family[rings_on_path[k + 1]]].ring.size());
+    }
+    if (gain > best_gain) {
+      best_gain = gain;
+      best_phase = phase;
+    }
+  }
+  if (best_phase < 0) {
+    none.notes.push_back("too few parallel sheets in the region to form a pair");
+    return none;
+  }
+  if (best_gain <= npillow_) {
+    none.notes.push_back(
+        absl::StrCat("pass skipped: it would remove about ", best_gain, " cells but its pillow adds ", npillow_));
+    ++diag_->passes_skipped;
+    return none;
+  }
+  int accepted = 0;
+  for (int k = best_phase; k + 2 < nr; k += 4) {
+    const int ga = rings_on_path[k], gb = rings_on_path[k + 2];
+    const PairKey key = {0, static_cast<int32_t>(cands_[family[ga]].ring[0])};
+    if (banned_.count(key)) {
+      ++diag_->backed_out["left inverted cells after smoothing"];
+      continue;
+    }
+    // The band: the bridge ring and the components on the path between the two rings.
+    std::vector<uint8_t> in_band_node(graph.size(), 0);
+    for (int i = ring_pos[k] + 1; i < ring_pos[k + 2]; ++i) in_band_node[path[i]] = 1;
+    std::vector<Id> band;
+    for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
+      const int node = owner[h] >= 0 ? (ring_index[owner[h]] >= 0 ? ring_index[owner[h]] : -1) : m + comp[h];
+      if (node >= 0 && in_band_node[node]) band.push_back(h);
+    }
+    std::vector<uint8_t> band_cell(mesh_.ncells(), 0);
+    for (Id h : band) band_cell[h] = 1;
+    // Each ring hex faces the band through exactly one side face.
+    bool facing = true;
+    for (int g : {ga, gb}) {
+      const Candidate& c = cands_[family[g]];
+      for (size_t i = 0; i < c.ring.size(); ++i) {
+        const int8_t e = c.ring_entry[i];
+        int8_t hit = -1;
+        for (int8_t f : kSideFaces) {
+          if (f == e || f == kHexOppositeFace[e]) continue;
+          const Id gg = facet2opp_[6 * static_cast<int64_t>(c.ring[i]) + f];
+          if (gg != kNone && band_cell[gg / 6]) hit = hit < 0 ? f : -2;
+        }
+        toward_[c.ring[i]] = hit >= 0 ? hit : -1;
+        facing &= hit >= 0;
+      }
+    }
+    if (!facing) {
+      ++diag_->operations_backed_out;
+      ++diag_->backed_out["a ring does not face its partner"];
+      continue;
+    }
+    if (ApplyPair(family[ga], family[gb], band, key)) {
+      ++accepted;
+      diag_->chords_paired += 2;
+    }
+  }
+  if (accepted == 0) {
+    none.notes.push_back("every pair was backed out");
+    return none;
+  }
+  PassResult out = Compact();
+  out.changed = true;
+  out.pairs = accepted;
+  return out;
+}
+
+}  // namespace
+
+PassResult RunHexPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
+                      const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
+                      CoarsenDiagnostics* diag) {
+  HexPass pass(mesh, cell_roles, vert_locked, banned, diag);
+  return pass.Run();
+}
+
+}  // namespace meshadapt::core

@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: Apache-2.0
+// One coarsening pass on a HEX8 mesh (the 3D counterpart of quad_pass.h, with sheets for chords and
+// column collapses of pillow rings for face collapses). Smoothing and the validity gate are the driver's.
+#ifndef MESHADAPT_CORE_HEX_PASS_H_
+#define MESHADAPT_CORE_HEX_PASS_H_
+
+#include <set>
+#include <vector>
+
+#include "core/coarsen.h"
+#include "core/mesh.h"
+#include "core/quad_pass.h"
+
+namespace meshadapt::core {
+
+// Same contract as RunQuadPass, for HEX8 meshes.
+PassResult RunHexPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
+                      const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
+                      CoarsenDiagnostics* diag);
+
+}  // namespace meshadapt::core
+
+#endif  // MESHADAPT_CORE_HEX_PASS_H_
