@@ -658,13 +658,18 @@ PassResult HexPass::Run() {
   dead_.assign(mesh_.ncells(), 0);
   uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
   toward_.assign(mesh_.ncells(), -1);
-  // Pairs (k, k+2) with one spacer: the phase with the largest estimated gain.
+  // Pairs (k, k+2) with one spacer: the phase with the largest estimated gain. A path that ends in a ring
+  // rather than a pillow cap ends on the mesh boundary (the region touches it there): the sheet next to that
+  // boundary must be a spacer, or the pair's outside would turn toward a cap that is not there.
   const int nr = static_cast<int>(rings_on_path.size());
+  const bool open_first = !path.empty() && path.front() < m, open_last = !path.empty() && path.back() < m;
+  auto allowed = [&](int k) { return !(open_first && k == 0) && !(open_last && k + 2 == nr - 1); };
   int best_phase = -1;
   int64_t best_gain = 0;
   for (int phase = 0; phase < 4; ++phase) {
     int64_t gain = 0;
     for (int k = phase; k + 2 < nr; k += 4) {
+      if (!allowed(k)) continue;
       // Both sheets' region hexes, both collapsed rings and the bridge ring (the band, on a grid).
       const Candidate& a = cands_[family[rings_on_path[k]]];
       const Candidate& b = cands_[family[rings_on_path[k + 2]]];
@@ -688,6 +693,7 @@ PassResult HexPass::Run() {
   }
   int accepted = 0;
   for (int k = best_phase; k + 2 < nr; k += 4) {
+    if (!allowed(k)) continue;
     const int ga = rings_on_path[k], gb = rings_on_path[k + 2];
     const PairKey key = {0, static_cast<int32_t>(cands_[family[ga]].ring[0])};
     if (banned_.count(key)) {

@@ -47,6 +47,30 @@ void BM_CoarsenGrid1M(benchmark::State& state) {
 }
 BENCHMARK(BM_CoarsenGrid1M)->Arg(125)->Arg(250)->Arg(375)->Arg(500)->Unit(benchmark::kMillisecond);
 
+const core::Mesh& Hex1M() {
+  static const core::Mesh* mesh = new core::Mesh(testing::HexGrid(100, 100, 100));
+  return *mesh;
+}
+
+// Central cube of side arg hexes in the 1M-hex grid, one level (three passes).
+void BM_CoarsenHex1M(benchmark::State& state) {
+  const double half = static_cast<double>(state.range(0)) / 2;
+  core::CoarsenOptions options;
+  options.region.lo = {50 - half, 50 - half, 50 - half};
+  options.region.hi = {50 + half, 50 + half, 50 + half};
+  core::CoarsenDiagnostics last;
+  for (auto _ : state) {
+    absl::StatusOr<core::CoarsenResult> r = core::Coarsen(Hex1M(), options);
+    if (!r.ok()) {
+      state.SkipWithError(std::string(r.status().message()).c_str());
+      break;
+    }
+    last = r->diagnostics;
+  }
+  Report(state, last);
+}
+BENCHMARK(BM_CoarsenHex1M)->Arg(20)->Arg(30)->Arg(40)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
+
 void Figures(benchmark::State& state, const core::Mesh& mesh, const core::Region& region, int levels) {
   core::CoarsenOptions options;
   options.region = region;
@@ -66,6 +90,16 @@ void Figures(benchmark::State& state, const core::Mesh& mesh, const core::Region
 core::Mesh Data(const char* name) {
   return io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/" + name).value().mesh;
 }
+
+void BM_Hex40Box20(benchmark::State& state) {
+  Figures(state, testing::HexGrid(40, 40, 40), [] {
+    core::Region r;
+    r.lo = {10, 10, 10};
+    r.hi = {30, 30, 30};
+    return r;
+  }(), 1);
+}
+BENCHMARK(BM_Hex40Box20)->Unit(benchmark::kMillisecond);
 
 void BM_Grid64Box32(benchmark::State& state) {
   Figures(state, testing::QuadGrid(64, 64), Box(16, 16, 48, 48), static_cast<int>(state.range(0)));
