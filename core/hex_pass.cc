@@ -390,6 +390,7 @@ bool HexPass::ApplyPair(int ai, int bi, const std::vector<Id>& band, PairKey key
   // Column collapse of both rings toward the band: for each top edge from the far side face to the near
   // one, its near top node swallows the copy of its far top node (the 2D diagonal rule, face by face).
   for (int which : {ai, bi}) {
+    if (which < 0) continue;  // a pillow cap: it goes with the band
     for (Id h : cands_[which].ring) {
       if (dead_[h] || toward_[h] < 0) {
         ok = false;
@@ -426,6 +427,7 @@ bool HexPass::ApplyPair(int ai, int bi, const std::vector<Id>& band, PairKey key
   }
   for (int which : {ai, bi}) {
     if (!ok) break;
+    if (which < 0) continue;
     for (Id e : cands_[which].dual_edges) merge(edges_.edge2verts[2 * e], edges_.edge2verts[2 * e + 1]);
     for (const SheetCell& sc : cands_[which].inside) {
       if (dead_[sc.cell]) {
@@ -645,36 +647,61 @@ PassResult HexPass::Run() {
   const int end_b = farthest(end_a, &parent);
   std::vector<int> path;
   for (int x = end_b; x >= 0; x = parent[x]) path.push_back(x);
-  std::vector<int> rings_on_path, ring_pos;  // ring graph nodes in path order, their index in `path`
+  std::vector<int> ring_pos;  // indices in `path` of its rings
   for (int i = 0; i < static_cast<int>(path.size()); ++i) {
-    if (path[i] < m) {
-      rings_on_path.push_back(path[i]);
-      ring_pos.push_back(i);
-    }
+    if (path[i] < m) ring_pos.push_back(i);
   }
   diag_->chords_rejected["not on the longest chain of the family"] +=
-      static_cast<int64_t>(m) - static_cast<int64_t>(rings_on_path.size());
+      static_cast<int64_t>(m) - static_cast<int64_t>(ring_pos.size());
 
   dead_.assign(mesh_.ncells(), 0);
   uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
   toward_.assign(mesh_.ncells(), -1);
-  // Pairs (k, k+2) with one spacer: the phase with the largest estimated gain. A path that ends in a ring
-  // rather than a pillow cap ends on the mesh boundary (the region touches it there): the sheet next to that
-  // boundary must be a spacer, or the pair's outside would turn toward a cap that is not there.
-  const int nr = static_cast<int>(rings_on_path.size());
+  // Slots along the path: the pillow cap at each end (the component there, when the path ends in one) and
+  // the rings between. Pairs are (k, k+2) over slots with a bridge ring between and a spacer after: a cap
+  // paired with the second ring is the "caps" layout (the cap's pillow is extracted with the pair, so no
+  // transition is left there). A path that ends in a ring ends on the mesh boundary (the region touches it):
+  // the sheet next to that boundary must be a spacer.
+  std::vector<int> slots;  // indices into path
+  if (!path.empty() && path.front() >= m) slots.push_back(0);
+  for (int pos : ring_pos) slots.push_back(pos);
+  if (path.size() > 1 && path.back() >= m) slots.push_back(static_cast<int>(path.size()) - 1);
+  const int ns = static_cast<int>(slots.size());
+  auto is_cap = [&](int k) { return path[slots[k]] >= m; };
+  auto cand_of = [&](int k) { return is_cap(k) ? -1 : family[path[slots[k]]]; };
   const bool open_first = !path.empty() && path.front() < m, open_last = !path.empty() && path.back() < m;
-  auto allowed = [&](int k) { return !(open_first && k == 0) && !(open_last && k + 2 == nr - 1); };
+  auto allowed = [&](int k) {
+    return !is_cap(k + 1) && !(open_first && k == 0) && !(open_last && k + 2 == ns - 1) &&
+           !(is_cap(k) && is_cap(k + 2));
+  };
+  std::vector<int64_t> node_size(graph.size(), 0);
+  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
+    if (owner[h] >= 0) {
+      if (ring_index[owner[h]] >= 0) ++node_size[ring_index[owner[h]]];
+    } else {
+      ++node_size[m + comp[h]];
+    }
+  }
+  // Cells a pair removes: both sheets' region hexes, both collapsed rings, and the band between them (the
+  // bridge ring, components between, and a cap when one side is a cap).
+  auto pair_gain = [&](int k) {
+    int64_t g = 0;
+    for (int i = slots[k] + 1; i < slots[k + 2]; ++i) g += node_size[path[i]];
+    for (int e : {k, k + 2}) {
+      if (is_cap(e)) {
+        g += node_size[path[slots[e]]];
+      } else {
+        g += static_cast<int64_t>(cands_[cand_of(e)].inside.size() + cands_[cand_of(e)].ring.size());
+      }
+    }
+    return g;
+  };
   int best_phase = -1;
   int64_t best_gain = 0;
   for (int phase = 0; phase < 4; ++phase) {
     int64_t gain = 0;
-    for (int k = phase; k + 2 < nr; k += 4) {
-      if (!allowed(k)) continue;
-      // Both sheets' region hexes, both collapsed rings and the bridge ring (the band, on a grid).
-      const Candidate& a = cands_[family[rings_on_path[k]]];
-      const Candidate& b = cands_[family[rings_on_path[k + 2]]];
-      gain += static_cast<int64_t>(a.inside.size() + b.inside.size() + a.ring.size() + b.ring.size() +
-                                   cands_[family[rings_on_path[k + 1]]].ring.size());
+    for (int k = phase; k + 2 < ns; k += 4) {
+      if (allowed(k)) gain += pair_gain(k);
     }
     if (gain > best_gain) {
       best_gain = gain;
@@ -692,17 +719,19 @@ PassResult HexPass::Run() {
     return none;
   }
   int accepted = 0;
-  for (int k = best_phase; k + 2 < nr; k += 4) {
+  for (int k = best_phase; k + 2 < ns; k += 4) {
     if (!allowed(k)) continue;
-    const int ga = rings_on_path[k], gb = rings_on_path[k + 2];
-    const PairKey key = {0, static_cast<int32_t>(cands_[family[ga]].ring[0])};
+    const int ca = cand_of(k), cb = cand_of(k + 2);
+    const PairKey key = {is_cap(k) ? 1 : 0, static_cast<int32_t>(cands_[ca >= 0 ? ca : cb].ring[0])};
     if (banned_.count(key)) {
       ++diag_->backed_out["left inverted cells after smoothing"];
       continue;
     }
-    // The band: the bridge ring and the components on the path between the two rings.
     std::vector<uint8_t> in_band_node(graph.size(), 0);
-    for (int i = ring_pos[k] + 1; i < ring_pos[k + 2]; ++i) in_band_node[path[i]] = 1;
+    for (int i = slots[k] + 1; i < slots[k + 2]; ++i) in_band_node[path[i]] = 1;
+    for (int e : {k, k + 2}) {
+      if (is_cap(e)) in_band_node[path[slots[e]]] = 1;
+    }
     std::vector<Id> band;
     for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
       const int node = owner[h] >= 0 ? (ring_index[owner[h]] >= 0 ? ring_index[owner[h]] : -1) : m + comp[h];
@@ -710,10 +739,11 @@ PassResult HexPass::Run() {
     }
     std::vector<uint8_t> band_cell(mesh_.ncells(), 0);
     for (Id h : band) band_cell[h] = 1;
-    // Each ring hex faces the band through exactly one side face.
+    // Each collapsed ring hex faces the band through exactly one side face.
     bool facing = true;
-    for (int g : {ga, gb}) {
-      const Candidate& c = cands_[family[g]];
+    for (int c_index : {ca, cb}) {
+      if (c_index < 0) continue;
+      const Candidate& c = cands_[c_index];
       for (size_t i = 0; i < c.ring.size(); ++i) {
         const int8_t e = c.ring_entry[i];
         int8_t hit = -1;
@@ -731,9 +761,9 @@ PassResult HexPass::Run() {
       ++diag_->backed_out["a ring does not face its partner"];
       continue;
     }
-    if (ApplyPair(family[ga], family[gb], band, key)) {
+    if (ApplyPair(ca, cb, band, key)) {
       ++accepted;
-      diag_->chords_paired += 2;
+      diag_->chords_paired += (ca >= 0) + (cb >= 0);
     }
   }
   if (accepted == 0) {
