@@ -12,9 +12,16 @@ PACKAGES=(
   libabsl-dev zlib1g-dev
   # command-line tool
   libcli11-dev nlohmann-json3-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # gRPC service and client: API code generation, transport, TLS / checksum, logs, metrics
+  protobuf-compiler protobuf-compiler-grpc libprotobuf-dev libgrpc++-dev libssl-dev libspdlog-dev
+  prometheus-cpp-dev
+  # tests and benchmarks (openssl: throwaway certificates for the TLS tests)
+  libgtest-dev libgmock-dev libbenchmark-dev openssl
 )
+# `install-deps.sh --fuzz`: also clang and libFuzzer, for deploy/run-fuzz.sh.
+if [[ "${1:-}" == "--fuzz" ]]; then
+  PACKAGES+=(clang libclang-rt-14-dev)
+fi
 # Optional, only to regenerate test and example meshes: gmsh python3-meshio (not installed here).
 
 missing=()

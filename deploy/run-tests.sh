@@ -9,6 +9,10 @@ if grep -rnE '#include [<"](grpc|google/protobuf|spdlog)' core/; then
   echo "run-tests: core/ includes gRPC, protobuf or spdlog headers" >&2
   exit 1
 fi
+# buf (the API linter) comes from npm; without npm the proto_buf_lint test reports itself skipped.
+if command -v npm >/dev/null 2>&1; then
+  bash proto/lint.sh --install || { echo "run-tests: buf lint failed" >&2; exit 1; }
+fi
 bash deploy/build.sh -DMESHADAPT_WERROR=ON
 cd build
 ctest --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" --timeout 600

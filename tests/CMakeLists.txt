@@ -50,6 +50,7 @@ if(MESHADAPT_BUILD_TESTS)
   target_link_libraries(cli_tests PRIVATE meshadapt_io meshadapt_testing nlohmann_json::nlohmann_json GTest::gmock_main)
   add_dependencies(cli_tests meshadapt)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+  add_subdirectory(server)
 endif()
 
 if(MESHADAPT_BUILD_BENCH)

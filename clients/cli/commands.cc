@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <type_traits>
@@ -18,6 +19,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
+#include "clients/coarsen_client.h"
 #include "core/quality.h"
 #include "core/region.h"
 #include "core/validate.h"
@@ -301,6 +303,31 @@ absl::StatusOr<io::FileFormat> OutputFormat(const std::string& path, const io::W
   return format;
 }
 
+// The same job on a meshadapt-server: the reply's mesh and diagnostics stand in for core::Coarsen's.
+absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions& options, const core::Mesh& mesh,
+                                                    const core::CoarsenOptions& coarsen) {
+  client::ClientOptions client_options;
+  client_options.target = options.server;
+  client_options.tls_ca_file = options.tls_ca;
+  client_options.tls_cert_file = options.tls_cert;
+  client_options.tls_key_file = options.tls_key;
+  client_options.timeout_s = options.timeout_s;
+  absl::StatusOr<std::unique_ptr<client::CoarsenClient>> client = client::CoarsenClient::Create(client_options);
+  if (!client.ok()) return client.status();
+  absl::StatusOr<client::CoarsenReply> reply = (*client)->Coarsen(mesh, coarsen);
+  if (!reply.ok()) {
+    // Errors of the job itself read as they do in-process; transport errors name the server.
+    if (!absl::IsUnavailable(reply.status()) && !absl::IsDeadlineExceeded(reply.status())) return reply.status();
+    return absl::Status(reply.status().code(), absl::StrCat("server ", options.server, ": ", reply.status().message()));
+  }
+  core::CoarsenResult result;
+  result.mesh = std::move(reply->mesh);
+  result.diagnostics = std::move(reply->diagnostics);
+  result.old_verts2new_verts = std::move(reply->old_verts2new_verts);
+  result.new_cells2old_cells = std::move(reply->new_cells2old_cells);
+  return result;
+}
+
 }  // namespace
 
 int RunInfo(const InfoOptions& options, std::ostream& out, std::ostream& err) {
@@ -438,7 +465,8 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   coarsen.levels = options.levels;
   ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
   const auto coarsen_start = Clock::now();
-  absl::StatusOr<core::CoarsenResult> result = core::Coarsen(input, coarsen);
+  absl::StatusOr<core::CoarsenResult> result =
+      options.server.empty() ? core::Coarsen(input, coarsen) : CoarsenOnServer(options, input, coarsen);
   const double coarsen_ms = 1000 * Seconds(coarsen_start);
   if (!result.ok()) {
     err << "meshadapt: " << result.status().message() << "\n";

@@ -47,11 +47,16 @@ struct CoarsenCommandOptions {
   int levels = 1;
   std::string report;  // JSON report path; empty for none
   io::WriteOptions write;
+  // HOST:PORT of a meshadapt-server: the coarsening runs there instead of in-process; everything else
+  // (reading, validation, the region checks, writing, the report) is the same code.
+  std::string server;
+  std::string tls_ca, tls_cert, tls_key;  // TLS to the server (see client::ClientOptions)
+  double timeout_s = 0;                   // deadline of the remote call; 0: none
 };
-// Reads `in`, validates it (a fully reversed mesh is reoriented), coarsens inside the region, writes `out`
-// and prints a one-line summary (plus the pipeline's notes). kExitUsage for a malformed region option, an
-// unknown output extension or a 2D region on a HEX8 mesh; kExitInvalid for an unreadable or invalid input,
-// a region the core rejects (radius <= 0, cell id out of range, ...), a pipeline error or a failed write.
+// Reads `in`, validates it (a fully reversed mesh is reoriented), coarsens inside the region (in-process, or
+// on `server`), writes `out` and prints a one-line summary (plus the pipeline's notes). kExitUsage for a malformed
+// region option, an unknown output extension or a 2D region on a HEX8 mesh; kExitInvalid for an unreadable or invalid
+// input, a region the core rejects (radius <= 0, cell id out of range, ...), a pipeline error or a failed write.
 int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err);
 
 // The pipeline's diagnostics as the report's nested objects: input, output, region, levels_run, passes_run,

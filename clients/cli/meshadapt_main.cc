@@ -69,6 +69,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   coarsen_cmd->add_option("--report", coarsen.report, "Write the diagnostics to this JSON file");
   add_encoding(coarsen_cmd, &coarsen_encoding, &coarsen.write);
+  CLI::Option* server_opt = coarsen_cmd->add_option(
+      "--server", coarsen.server, "HOST:PORT of a meshadapt-server: coarsen there (same output and report)");
+  coarsen_cmd->add_option("--tls-ca", coarsen.tls_ca, "PEM CA of the server's certificate: connect with TLS")
+      ->needs(server_opt);
+  coarsen_cmd->add_option("--tls-cert", coarsen.tls_cert, "PEM client certificate (mutual TLS; needs --tls-ca)")
+      ->needs(server_opt);
+  coarsen_cmd->add_option("--tls-key", coarsen.tls_key, "PEM key of --tls-cert")->needs(server_opt);
+  coarsen_cmd->add_option("--timeout", coarsen.timeout_s, "Deadline of the server call in seconds (default none)")
+      ->check(CLI::PositiveNumber)
+      ->needs(server_opt);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: Apache-2.0
+// C++ client of meshadapt.v1: core::Mesh in, core::Mesh and diagnostics out, errors as absl::Status.
+#ifndef MESHADAPT_CLIENTS_COARSEN_CLIENT_H_
+#define MESHADAPT_CLIENTS_COARSEN_CLIENT_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/coarsen.h"
+#include "core/mesh.h"
+#include "grpcpp/support/status.h"
+
+namespace meshadapt::client {
+
+struct ClientOptions {
+  std::string target;  // HOST:PORT (any gRPC target)
+  // TLS when tls_ca_file is set (the CA that signed the server's certificate); cert + key add a client
+  // certificate (mutual TLS).
+  std::string tls_ca_file;
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  std::string tls_server_name;           // overrides the name checked against the server certificate
+  size_t chunk_bytes = size_t{1} << 20;  // request chunk messages, and the output chunks asked for
+  double timeout_s = 0;                  // deadline per call; 0: none
+};
+
+// What a successful Coarsen call returns.
+struct CoarsenReply {
+  core::Mesh mesh;
+  core::CoarsenDiagnostics diagnostics;
+  // core::CoarsenResult's provenance (the identity when the mesh came back unchanged).
+  std::vector<core::Id> old_verts2new_verts;
+  std::vector<core::Id> new_cells2old_cells;
+  std::vector<std::string> warnings;  // the server's validation warnings
+  std::string request_id;
+  bool unchanged = false;
+  std::vector<core::StageTime> server_timing;   // receive, queue, validate, coarsen, checksum, send
+  std::string sha256_hex;                       // checked against the mesh received
+  uint64_t bytes_sent = 0, bytes_received = 0;  // request / response message bytes
+};
+
+struct CallOptions {
+  bool dry_run = false;
+  bool send_region = true;  // false: no region (allowed with dry_run only)
+  std::string request_id;
+  // Progress events: stage name ("queued", "validating", "coarsening", "sending") and fraction.
+  std::function<void(const std::string& stage, double fraction)> on_progress;
+};
+
+struct ServerInfo {
+  std::string version;
+  std::string api;
+  std::vector<core::CellType> cell_types;
+  uint64_t max_cells = 0, max_request_bytes = 0, max_message_bytes = 0;
+  uint32_t workers = 0, queue = 0;
+  int max_levels = 0;
+};
+
+class CoarsenClient {
+ public:
+  // INVALID_ARGUMENT for an empty target or unreadable TLS files. Connects lazily.
+  static absl::StatusOr<std::unique_ptr<CoarsenClient>> Create(const ClientOptions& options);
+  ~CoarsenClient();
+
+  // Streams `mesh` with `options` (region, levels; should_stop is not sent) and collects the reply.
+  // Errors carry the server's code and message (FromGrpcStatus); DATA_LOSS if the reply is incomplete or
+  // its checksum does not match.
+  absl::StatusOr<CoarsenReply> Coarsen(const core::Mesh& mesh, const core::CoarsenOptions& options,
+                                       const CallOptions& call = {});
+  absl::StatusOr<ServerInfo> GetServerInfo();
+
+ private:
+  struct Impl;
+  explicit CoarsenClient(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// grpc -> absl, code by code (UNKNOWN for a code either side adds); the message unchanged.
+absl::StatusCode FromGrpcCode(grpc::StatusCode code);
+absl::Status FromGrpcStatus(const grpc::Status& status);
+
+}  // namespace meshadapt::client
+
+#endif  // MESHADAPT_CLIENTS_COARSEN_CLIENT_H_

@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "server/coarsen_job.h"
+
+#include <algorithm>
+#include <exception>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "core/quality.h"
+#include "core/region.h"
+#include "core/validate.h"
+#include "proto/wire/mesh_wire.h"
+
+namespace meshadapt::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+core::Id Count(const std::vector<uint8_t>& mask) {
+  return static_cast<core::Id>(std::count(mask.begin(), mask.end(), 1));
+}
+
+// A dry run's diagnostics: what the core would report for a mesh it left unchanged.
+void DryRunDiagnostics(const core::Mesh& mesh, const std::vector<uint8_t>& selected, core::CoarsenDiagnostics* d) {
+  d->input_cells = d->output_cells = mesh.ncells();
+  d->input_nodes = d->output_nodes = mesh.nverts();
+  d->region_cells_before = d->region_cells_after = Count(selected);
+  const core::QualitySummary q = core::Summarize(core::ScaledJacobians(mesh));
+  d->min_scaled_jacobian_before = d->min_scaled_jacobian_after = q.min;
+  d->mean_scaled_jacobian_before = d->mean_scaled_jacobian_after = q.mean;
+  d->inverted_cells_after = 0;
+  d->conforming_after = true;  // it passed core::Validate
+  d->notes.push_back("dry run: the mesh was validated and returned unchanged");
+}
+
+void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress, JobOutcome* out) {
+  auto stopped = [&] {
+    if (!control->ShouldStop()) return false;
+    out->status = control->StopStatus();
+    return true;
+  };
+  if (stopped()) return;
+  progress(v1::STAGE_VALIDATING, 0);
+  auto start = Clock::now();
+  core::ValidationReport report;
+  const absl::Status valid = core::Validate(&mesh, &report);
+  if (!valid.ok()) {
+    out->status = absl::InvalidArgumentError(absl::StrCat("invalid mesh: ", valid.message()));
+    return;
+  }
+  out->warnings = report.warnings;
+  std::vector<uint8_t> selected;
+  if (spec.region.has_value()) {
+    absl::StatusOr<std::vector<uint8_t>> mask = core::SelectRegion(mesh, *spec.region);
+    if (!mask.ok()) {
+      out->status = mask.status();  // INVALID_ARGUMENT naming the region field
+      return;
+    }
+    if (Count(*mask) == 0) {
+      out->status = absl::InvalidArgumentError("the region selects no cells of the mesh");
+      return;
+    }
+    selected = *std::move(mask);
+  }
+  out->validate_ms = MsSince(start);
+  progress(v1::STAGE_VALIDATING, 1);
+  if (stopped()) return;
+
+  start = Clock::now();
+  if (spec.dry_run) {
+    out->output = std::move(mesh);
+    out->unchanged = true;
+    DryRunDiagnostics(out->output, selected, &out->diagnostics);
+  } else {
+    progress(v1::STAGE_COARSENING, 0);
+    core::CoarsenOptions options;
+    options.region = *spec.region;
+    options.levels = spec.levels;
+    int polls = 0;
+    // The core polls once per pass: one per sheet direction, so two per level for quads, three for hexes.
+    const double passes = (spec.cell_type == core::CellType::kHex8 ? 3.0 : 2.0) * spec.levels;
+    options.should_stop = [&] {
+      progress(v1::STAGE_COARSENING, std::min(1.0, polls++ / passes));
+      return control->ShouldStop();
+    };
+    absl::StatusOr<core::CoarsenResult> result = core::Coarsen(mesh, options);
+    if (!result.ok()) {
+      out->status = absl::IsCancelled(result.status()) && control->reason() != CallControl::Reason::kNone
+                        ? control->StopStatus()
+                        : result.status();
+      return;
+    }
+    out->output = std::move(result->mesh);
+    out->diagnostics = std::move(result->diagnostics);
+    out->unchanged = out->output == mesh;
+    if (!out->unchanged) {
+      out->provenance.old_verts2new_verts = std::move(result->old_verts2new_verts);
+      out->provenance.new_cells2old_cells = std::move(result->new_cells2old_cells);
+    }
+    progress(v1::STAGE_COARSENING, 1);
+  }
+  out->coarsen_ms = MsSince(start);
+  if (stopped()) return;
+
+  start = Clock::now();
+  out->sha256 = wire::MeshSha256(out->output);
+  out->checksum_ms = MsSince(start);
+}
+
+}  // namespace
+
+absl::Status CallControl::StopStatus() const {
+  switch (reason()) {
+    case Reason::kNone:
+      return absl::OkStatus();
+    case Reason::kClient:
+      return absl::CancelledError("the call was cancelled");
+    case Reason::kDeadline:
+      return absl::DeadlineExceededError("the call's deadline passed before the job finished");
+    case Reason::kShutdown:
+      return absl::UnavailableError("server shutting down: the job did not finish within the grace period");
+  }
+  return absl::CancelledError("stopped");
+}
+
+JobOutcome RunCoarsenJob(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress) {
+  JobOutcome out;
+  try {
+    Run(spec, std::move(mesh), control, progress, &out);
+  } catch (const std::exception& e) {
+    out = JobOutcome{};
+    out.status = absl::InternalError(absl::StrCat("the job failed: ", e.what()));
+  }
+  return out;
+}
+
+}  // namespace meshadapt::server

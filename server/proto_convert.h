@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: Apache-2.0
+// The Coarsen request stream to a job: the header's options checked, the mesh assembled from its chunks.
+#ifndef MESHADAPT_SERVER_PROTO_CONVERT_H_
+#define MESHADAPT_SERVER_PROTO_CONVERT_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/coarsen.h"
+#include "core/mesh.h"
+#include "meshadapt/v1/meshadapt.pb.h"
+#include "proto/wire/mesh_wire.h"
+
+namespace meshadapt::server {
+
+namespace v1 = ::meshadapt::v1;
+
+// What a header asks for.
+struct CoarsenSpec {
+  std::string request_id;  // the caller's; empty if none given
+  core::CellType cell_type = core::CellType::kQuad4;
+  uint64_t node_count = 0;
+  uint64_t cell_count = 0;
+  bool dry_run = false;
+  int levels = 1;
+  std::optional<core::Region> region;  // always set unless dry_run
+  size_t max_chunk_bytes = wire::kDefaultChunkBytes;
+};
+
+// Checks a header: the mesh header (wire::MeshAssembler::Start's rules), levels in 1..kMaxLevels (0 is 1),
+// a region unless dry_run (wire::RegionFromProto), smoothing not switched off (UNIMPLEMENTED), the request
+// id at most 128 characters. max_chunk_bytes is capped at `max_message_bytes`. INVALID_ARGUMENT naming the
+// field otherwise.
+absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size_t max_message_bytes);
+
+// The request stream's state machine: one header, then chunks. Also what the fuzzer drives.
+class RequestAssembler {
+ public:
+  explicit RequestAssembler(size_t max_message_bytes) : max_message_bytes_(max_message_bytes) {}
+
+  // INVALID_ARGUMENT for a message out of place (a chunk before the header, a second header, an empty
+  // message) and for whatever SpecFromHeader or wire::MeshAssembler::Add refuse.
+  absl::Status Add(const v1::CoarsenRequest& request);
+  bool has_header() const { return spec_.has_value(); }
+  const CoarsenSpec& spec() const { return *spec_; }
+  // The mesh, at the end of the stream: INVALID_ARGUMENT ("truncated stream") if the header or data are
+  // missing.
+  absl::StatusOr<core::Mesh> Finish();
+
+ private:
+  size_t max_message_bytes_;
+  std::optional<CoarsenSpec> spec_;
+  wire::MeshAssembler mesh_;
+};
+
+}  // namespace meshadapt::server
+
+#endif  // MESHADAPT_SERVER_PROTO_CONVERT_H_

@@ -1,0 +1,634 @@
+// SPDX-License-Identifier: Apache-2.0
+// MeshAdaptService end to end on an in-process server on 127.0.0.1:0: round trips, equality with the
+// in-process core, big meshes, every bad input, limits, cancellation, deadlines, saturation, concurrency,
+// server info, health, reflection, metrics.
+
+#include <chrono>
+#include <cmath>
+#include <future>
+#include <limits>
+#include <thread>
+
+#include "clients/coarsen_client.h"
+#include "core/validate.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "meshadapt_testing/reflection.pb.h"
+#include "proto/wire/mesh_wire.h"
+#include "tests/server/test_util.h"
+#include "tests/testing/mesh_builders.h"
+#include "tests/testing/status_matchers.h"
+
+namespace meshadapt::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Expects a call to fail with `code` and a message containing `substring`.
+#define EXPECT_CALL_STATUS(result, code, substring)                                     \
+  do {                                                                                  \
+    EXPECT_EQ((result).status.error_code(), (code)) << (result).status.error_message(); \
+    EXPECT_THAT((result).status.error_message(), HasSubstr(substring));                 \
+  } while (0)
+
+// Diagnostics equal apart from wall times.
+void ExpectSameDiagnostics(const core::CoarsenDiagnostics& a, const core::CoarsenDiagnostics& b) {
+  EXPECT_EQ(a.input_cells, b.input_cells);
+  EXPECT_EQ(a.input_nodes, b.input_nodes);
+  EXPECT_EQ(a.output_cells, b.output_cells);
+  EXPECT_EQ(a.output_nodes, b.output_nodes);
+  EXPECT_EQ(a.region_cells_before, b.region_cells_before);
+  EXPECT_EQ(a.region_cells_after, b.region_cells_after);
+  EXPECT_EQ(a.levels_run, b.levels_run);
+  EXPECT_EQ(a.passes_run, b.passes_run);
+  EXPECT_EQ(a.passes_skipped, b.passes_skipped);
+  EXPECT_EQ(a.chords_considered, b.chords_considered);
+  EXPECT_EQ(a.chords_paired, b.chords_paired);
+  EXPECT_EQ(a.chords_extracted, b.chords_extracted);
+  EXPECT_EQ(a.chords_rejected, b.chords_rejected);
+  EXPECT_EQ(a.operations_backed_out, b.operations_backed_out);
+  EXPECT_EQ(a.backed_out, b.backed_out);
+  EXPECT_EQ(a.doublets_removed, b.doublets_removed);
+  EXPECT_EQ(a.min_scaled_jacobian_before, b.min_scaled_jacobian_before);
+  EXPECT_EQ(a.mean_scaled_jacobian_before, b.mean_scaled_jacobian_before);
+  EXPECT_EQ(a.min_scaled_jacobian_after, b.min_scaled_jacobian_after);
+  EXPECT_EQ(a.mean_scaled_jacobian_after, b.mean_scaled_jacobian_after);
+  EXPECT_EQ(a.inverted_cells_after, b.inverted_cells_after);
+  EXPECT_EQ(a.conforming_after, b.conforming_after);
+  EXPECT_EQ(a.transition_valence, b.transition_valence);
+  EXPECT_EQ(a.notes, b.notes);
+  ASSERT_EQ(a.timing.size(), b.timing.size());
+  for (size_t i = 0; i < a.timing.size(); ++i) EXPECT_EQ(a.timing[i].stage, b.timing[i].stage);
+}
+
+std::string Sha(const core::Mesh& mesh) {
+  const std::array<uint8_t, 32> sha = wire::MeshSha256(mesh);
+  return std::string(sha.begin(), sha.end());
+}
+
+core::Mesh PlateLike() {
+  core::Mesh mesh = Perturb(QuadGrid(40, 30), 0.15, 11);
+  SplitBlocks(&mesh, 20, 1, 2);
+  return mesh;
+}
+
+TEST(ServiceTest, QuadDryRunRoundTrip) {
+  TestServer server;
+  auto stub = server.Stub();
+  const core::Mesh mesh = PlateLike();
+  const core::Region region = Box(5, 5, 30, 25);
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, &region, 1, /*dry_run=*/true, 4096));
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_EQ(result.mesh, mesh);
+  ASSERT_NE(result.summary(), nullptr);
+  EXPECT_TRUE(result.summary()->dry_run());
+  EXPECT_TRUE(result.summary()->unchanged());
+  EXPECT_EQ(result.summary()->output_sha256(), Sha(mesh));
+  ASSERT_NE(result.diagnostics(), nullptr);
+  EXPECT_EQ(result.diagnostics()->coarsen().input_cells(), 1200u);
+  EXPECT_EQ(result.diagnostics()->coarsen().output_cells(), 1200u);
+  EXPECT_GT(result.diagnostics()->coarsen().region_cells_before(), 0u);
+  // Progress comes in stage order; the last message is the summary.
+  int last_stage = 0;
+  for (const v1::CoarsenResponse& r : result.responses) {
+    if (!r.has_progress()) continue;
+    EXPECT_GE(r.progress().stage(), last_stage);
+    EXPECT_NE(r.progress().stage(), v1::STAGE_COARSENING);  // a dry run does not coarsen
+    last_stage = r.progress().stage();
+  }
+  EXPECT_TRUE(result.responses.back().has_summary());
+}
+
+TEST(ServiceTest, HexDryRunRoundTripWithoutRegion) {
+  TestServer server;
+  auto stub = server.Stub();
+  core::Mesh mesh = Perturb(HexGrid(6, 5, 4), 0.1, 3);
+  SplitBlocks(&mesh, 3, 4, 9);
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, nullptr, 1, /*dry_run=*/true, 2048));
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_EQ(result.mesh, mesh);
+  EXPECT_EQ(result.summary()->output_sha256(), Sha(mesh));
+  EXPECT_EQ(result.summary()->input_cells(), 120u);
+}
+
+TEST(ServiceTest, ReversedMeshComesBackReorientedWithAWarning) {
+  TestServer server;
+  auto stub = server.Stub();
+  core::Mesh mesh = QuadGrid(4, 4);
+  for (core::Id c = 0; c < mesh.ncells(); ++c) std::swap(mesh.cell2verts[4 * c + 1], mesh.cell2verts[4 * c + 3]);
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, nullptr, 1, /*dry_run=*/true));
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  core::Mesh expected = mesh;
+  ASSERT_OK(core::Validate(&expected));
+  EXPECT_EQ(result.mesh, expected);
+  ASSERT_EQ(result.diagnostics()->warnings_size(), 1);
+  EXPECT_THAT(result.diagnostics()->warnings(0), HasSubstr("numbered clockwise"));
+}
+
+TEST(ServiceTest, QuadCoarseningEqualsInProcessCoreByteForByte) {
+  TestServer server;
+  auto stub = server.Stub();
+  const core::Mesh mesh = PlateLike();
+  for (int levels : {1, 2}) {
+    SCOPED_TRACE(levels);
+    const core::Region region = Box(4, 4, 36, 26);
+    const core::CoarsenResult expected = CoarsenInProcess(mesh, region, levels);
+    ASSERT_LT(expected.mesh.ncells(), mesh.ncells());
+    const CallResult result = RunCall(stub.get(), RequestStream(mesh, &region, levels, false, 8192));
+    ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+    EXPECT_EQ(result.mesh, expected.mesh);  // coordinates compared bit for bit
+    EXPECT_EQ(result.summary()->output_sha256(), Sha(expected.mesh));
+    EXPECT_EQ(result.old2new, expected.old_verts2new_verts);
+    EXPECT_EQ(result.new2old, expected.new_cells2old_cells);
+    ExpectSameDiagnostics(wire::DiagnosticsFromProto(result.diagnostics()->coarsen()), expected.diagnostics);
+    EXPECT_FALSE(result.summary()->unchanged());
+    std::vector<std::string> stages;
+    for (const v1::StageTiming& t : result.summary()->stage_timings()) stages.push_back(t.stage());
+    EXPECT_THAT(stages, ::testing::ElementsAre("receive", "queue", "validate", "coarsen", "checksum", "send"));
+  }
+}
+
+TEST(ServiceTest, ClientLibraryMatchesInProcess) {
+  TestServer server;
+  client::ClientOptions options;
+  options.target = server.address();
+  options.chunk_bytes = 16384;
+  ASSERT_OK_AND_ASSIGN(std::unique_ptr<client::CoarsenClient> client, client::CoarsenClient::Create(options));
+  const core::Mesh mesh = PlateLike();
+  core::CoarsenOptions coarsen;
+  coarsen.region.kind = core::Region::Kind::kCells;
+  for (core::Id c = 0; c < mesh.ncells(); ++c) {
+    if (mesh.cell_blocks[c] == 2) coarsen.region.cells.push_back(c);
+  }
+  coarsen.levels = 2;
+  const core::CoarsenResult expected = CoarsenInProcess(mesh, coarsen.region, 2);
+  std::vector<std::string> stages;
+  client::CallOptions call;
+  call.request_id = "client-test-1";
+  call.on_progress = [&](const std::string& stage, double) { stages.push_back(stage); };
+  ASSERT_OK_AND_ASSIGN(client::CoarsenReply reply, client->Coarsen(mesh, coarsen, call));
+  EXPECT_EQ(reply.mesh, expected.mesh);
+  EXPECT_EQ(reply.old_verts2new_verts, expected.old_verts2new_verts);
+  EXPECT_EQ(reply.new_cells2old_cells, expected.new_cells2old_cells);
+  ExpectSameDiagnostics(reply.diagnostics, expected.diagnostics);
+  EXPECT_EQ(reply.request_id, "client-test-1");
+  EXPECT_EQ(reply.sha256_hex.size(), 64u);
+  EXPECT_THAT(stages, ::testing::Contains("coarsening"));
+
+  ASSERT_OK_AND_ASSIGN(client::ServerInfo info, client->GetServerInfo());
+  EXPECT_EQ(info.api, "meshadapt.v1");
+  EXPECT_EQ(info.version, MESHADAPT_VERSION);
+  EXPECT_THAT(info.cell_types, ::testing::ElementsAre(core::CellType::kQuad4, core::CellType::kHex8));
+  EXPECT_EQ(info.workers, 2u);
+  EXPECT_EQ(info.max_levels, 64);
+  EXPECT_EQ(info.max_message_bytes, 4u << 20);
+}
+
+TEST(ServiceTest, HexCoarseningEqualsTheCore) {
+  TestServer server;
+  auto stub = server.Stub();
+  const core::Mesh mesh = HexGrid(10, 10, 10);
+  core::Region region;
+  region.kind = core::Region::Kind::kBox;
+  region.lo = {2, 2, 2};
+  region.hi = {8, 8, 8};
+  core::CoarsenOptions options;
+  options.region = region;
+  const absl::StatusOr<core::CoarsenResult> expected = core::Coarsen(mesh, options);
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, &region, 1, false));
+  if (expected.ok()) {
+    ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+    EXPECT_EQ(result.mesh, expected->mesh);
+    EXPECT_EQ(result.old2new, expected->old_verts2new_verts);
+    EXPECT_EQ(result.new2old, expected->new_cells2old_cells);
+    ExpectSameDiagnostics(wire::DiagnosticsFromProto(result.diagnostics()->coarsen()), expected->diagnostics);
+  } else {
+    // Today: UNIMPLEMENTED from the core, passed through with its message.
+    EXPECT_EQ(static_cast<int>(result.status.error_code()), static_cast<int>(expected.status().code()));
+    EXPECT_EQ(result.status.error_message(), expected.status().message());
+  }
+}
+
+TEST(ServiceTest, MeshOver20MegabytesRoundTrips) {
+  TestServer server;
+  auto stub = server.Stub();
+  const core::Mesh mesh = QuadGrid(760, 760);
+  const auto requests = RequestStream(mesh, nullptr, 1, /*dry_run=*/true);
+  size_t wire_bytes = 0;
+  for (const auto& r : requests) {
+    wire_bytes += r.ByteSizeLong();
+    EXPECT_LE(r.ByteSizeLong(), size_t{1} << 20);
+  }
+  ASSERT_GT(wire_bytes, size_t{20} << 20);
+  const auto start = Clock::now();
+  const CallResult result = RunCall(stub.get(), requests);
+  const double ms = MsSince(start);
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_EQ(result.mesh, mesh);
+  EXPECT_EQ(result.summary()->bytes_received(), wire_bytes);
+  std::printf("[ figures ] %.1f MB dry_run round trip (%zu request messages): %.0f ms\n", wire_bytes / 1e6,
+              requests.size(), ms);
+}
+
+// --- bad requests: every one is INVALID_ARGUMENT naming the problem ---
+
+struct BadCase {
+  const char* name;
+  std::function<std::vector<v1::CoarsenRequest>()> requests;
+  grpc::StatusCode code;
+  const char* message;
+};
+
+std::vector<v1::CoarsenRequest> Good(const core::Mesh& mesh, const core::Region* region, size_t chunk = 1024) {
+  return RequestStream(mesh, region, 1, false, chunk);
+}
+
+TEST(ServiceTest, EveryBadRequestIsRefusedNamingTheProblem) {
+  TestServer server;
+  auto stub = server.Stub();
+  const core::Mesh mesh = QuadGrid(12, 10);
+  const core::Region region = Box(2, 2, 9, 8);
+  const std::vector<BadCase> cases = {
+      {"chunk before the header",
+       [&] {
+         auto r = Good(mesh, &region);
+         r.erase(r.begin());
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "before the header"},
+      {"second header",
+       [&] {
+         auto r = Good(mesh, &region);
+         r.insert(r.begin() + 1, r[0]);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "second header"},
+      {"empty message",
+       [&] {
+         auto r = Good(mesh, &region);
+         r.insert(r.begin() + 1, v1::CoarsenRequest());
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "neither a header nor a chunk"},
+      {"chunk out of order",
+       [&] {
+         auto r = Good(mesh, &region);
+         std::swap(r[1], r[2]);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "chunk out of order: chunk 1 arrived where chunk 0"},
+      {"offset does not follow",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[2].mutable_chunk()->set_coordinates_offset(r[2].chunk().coordinates_offset() + 3);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "chunk out of order: chunk 1 has coordinates at offset"},
+      {"more values than the header announces",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_mesh()->set_node_count(mesh.nverts() - 1);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "counts do not match the header"},
+      {"truncated stream",
+       [&] {
+         auto r = Good(mesh, &region);
+         r.pop_back();
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "truncated stream"},
+      {"no header at all", [] { return std::vector<v1::CoarsenRequest>{}; }, grpc::StatusCode::INVALID_ARGUMENT,
+       "ended before the header"},
+      {"node id out of range",
+       [&] {
+         core::Mesh bad = mesh;
+         bad.cell2verts[4 * 17 + 2] = bad.nverts() + 5;
+         return Good(bad, &region);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "invalid mesh: cell 17 corner 2 references node 148"},
+      {"node id beyond 32 bits",
+       [&] {
+         auto r = Good(mesh, &region, 1 << 20);
+         r[1].mutable_chunk()->set_connectivity(9, 4'000'000'000u);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "cell 2 references node 4000000000"},
+      {"NaN coordinate",
+       [&] {
+         core::Mesh bad = mesh;
+         bad.coords[3 * 40 + 1] = std::numeric_limits<double>::quiet_NaN();
+         return Good(bad, &region);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "node 40 has a non-finite coordinate"},
+      {"unknown cell type",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_mesh()->set_cell_type(static_cast<v1::CellType>(9));
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "cell_type 9 is not a known cell type"},
+      {"cell type not set",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_mesh()->set_cell_type(v1::CELL_TYPE_UNSPECIFIED);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "CELL_TYPE_UNSPECIFIED"},
+      {"empty mesh",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_mesh()->set_cell_count(0);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "cell_count is 0"},
+      {"region selecting nothing",
+       [&] {
+         const core::Region far = Box(100, 100, 200, 200);
+         return Good(mesh, &far);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "the region selects no cells"},
+      {"region the core refuses",
+       [&] {
+         core::Region sphere;
+         sphere.kind = core::Region::Kind::kSphere;
+         sphere.radius = -1;
+         return Good(mesh, &sphere);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "region.radius = -1 must be positive"},
+      {"cell id out of range",
+       [&] {
+         core::Region cells;
+         cells.kind = core::Region::Kind::kCells;
+         cells.cells = {3, 500};
+         return Good(mesh, &cells);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "500"},
+      {"no region", [&] { return Good(mesh, nullptr); }, grpc::StatusCode::INVALID_ARGUMENT, "no region given"},
+      {"levels out of range",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_options()->set_levels(65);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "levels is 65"},
+      {"inverted cell",
+       [&] {
+         core::Mesh bad = mesh;
+         bad.coords[3 * 14] += 3;  // an interior node pulled across its neighbours
+         return Good(bad, &region);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "invalid mesh:"},
+      {"provenance in a request",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_mesh()->set_provenance(true);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "responses only"},
+      {"smoothing switched off",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_options()->set_smoothing(false);
+         return r;
+       },
+       grpc::StatusCode::UNIMPLEMENTED, "always smooths"},
+  };
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    const CallResult result = RunCall(stub.get(), c.requests());
+    EXPECT_CALL_STATUS(result, c.code, c.message);
+    EXPECT_EQ(result.summary(), nullptr);
+  }
+  // The server is still fine.
+  EXPECT_TRUE(RunCall(stub.get(), Good(mesh, &region)).status.ok());
+  EXPECT_EQ(Health(server.address()), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+TEST(ServiceTest, OverLimitIsResourceExhausted) {
+  server::ServerOptions options = TestOptions();
+  options.max_cells = 100;
+  options.max_request_bytes = 200'000;
+  options.max_message_bytes = 64 * 1024;
+  options.max_memory_bytes = 1'000'000;
+  TestServer server(options);
+  auto stub = server.Stub();
+  const core::Region region = Box(0, 0, 1000, 1000);
+  {
+    const core::Mesh mesh = QuadGrid(11, 10);
+    const auto start = Clock::now();
+    const CallResult result = RunCall(stub.get(), RequestStream(mesh, &region, 1, false));
+    EXPECT_CALL_STATUS(result, grpc::StatusCode::RESOURCE_EXHAUSTED, "110 cells; this server accepts at most 100");
+    EXPECT_LT(MsSince(start), 2000);
+  }
+  {
+    // Refused on the header: the mesh cannot fit in --max-request-bytes.
+    v1::CoarsenRequest header = Header(QuadGrid(10, 10), &region, 1, false);
+    header.mutable_header()->mutable_mesh()->set_node_count(20000);
+    const CallResult result = RunCall(stub.get(), {header});
+    EXPECT_CALL_STATUS(result, grpc::StatusCode::RESOURCE_EXHAUSTED, "--max-request-bytes");
+  }
+  {
+    // Refused on the header: the estimated memory is over --max-memory.
+    v1::CoarsenRequest header = Header(QuadGrid(10, 10), &region, 1, false);
+    header.mutable_header()->mutable_mesh()->set_node_count(8000);
+    const CallResult result = RunCall(stub.get(), {header});
+    EXPECT_CALL_STATUS(result, grpc::StatusCode::RESOURCE_EXHAUSTED, "--max-memory");
+  }
+  {
+    // One message over --max-message-bytes: gRPC itself refuses it.
+    const core::Mesh mesh = QuadGrid(9, 9);
+    auto requests = RequestStream(mesh, &region, 1, false, 1 << 20);
+    requests[1].mutable_chunk()->mutable_coordinates()->Resize(20000, 0.0);
+    const CallResult result = RunCall(stub.get(), requests);
+    EXPECT_EQ(result.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << result.status.error_message();
+  }
+  EXPECT_EQ(Health(server.address()), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+TEST(ServiceTest, StreamPastMaxRequestBytesIsResourceExhausted) {
+  server::ServerOptions options = TestOptions();
+  const core::Mesh mesh = QuadGrid(60, 60);
+  const core::Region region = Box(0, 0, 1000, 1000);
+  auto requests = RequestStream(mesh, &region, 1, false, 8192);
+  size_t total = 0;
+  for (const auto& r : requests) total += r.ByteSizeLong();
+  options.max_request_bytes = static_cast<int64_t>(total) - 100;  // the header's lower bound still fits
+  TestServer server(options);
+  auto stub = server.Stub();
+  const CallResult result = RunCall(stub.get(), requests);
+  EXPECT_CALL_STATUS(result, grpc::StatusCode::RESOURCE_EXHAUSTED, "(--max-request-bytes)");
+}
+
+// A 400 x 400 grid coarsened over most of its area: each pass takes a few hundred ms, so a cancel or a
+// deadline arrives while the core runs.
+core::Mesh SlowMesh() { return QuadGrid(400, 400); }
+core::Region SlowRegion() { return Box(20, 20, 380, 380); }
+
+TEST(ServiceTest, ClientCancelStopsTheCoreAndFreesTheWorker) {
+  server::ServerOptions options = TestOptions();
+  options.workers = 1;
+  options.queue = 0;
+  TestServer server(options);
+  auto stub = server.Stub();
+  const core::Mesh mesh = SlowMesh();
+  const core::Region region = SlowRegion();
+  CallSettings settings;
+  // Cancelled once the first pass is done, so the core is in the middle of the second.
+  settings.cancel_at = v1::STAGE_COARSENING;
+  settings.cancel_above_fraction = 0;
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, &region, 3, false), settings);
+  const auto cancelled_at = Clock::now();
+  EXPECT_EQ(result.status.error_code(), grpc::StatusCode::CANCELLED) << result.status.error_message();
+  // The worker comes free once the core polls should_stop (between passes).
+  ASSERT_TRUE(WaitFor([&] { return server.server().service().open_calls() == 0; }, std::chrono::seconds(5)));
+  const double latency = MsSince(cancelled_at);
+  EXPECT_EQ(server.server().service().pool().running(), 0);
+  std::printf("[ figures ] cancel -> worker free: %.0f ms\n", latency);
+  EXPECT_LT(latency, 3000);
+  EXPECT_THAT(server.server().metrics().Text(),
+              HasSubstr(R"(meshadapt_requests_total{code="CANCELLED",method="Coarsen"} 1)"));
+  // The single worker takes the next job at once.
+  const core::Mesh small = QuadGrid(10, 10);
+  const core::Region small_region = Box(2, 2, 8, 8);
+  EXPECT_TRUE(RunCall(stub.get(), RequestStream(small, &small_region, 1, false)).status.ok());
+}
+
+TEST(ServiceTest, DeadlineStopsTheCoreAndFreesTheWorker) {
+  server::ServerOptions options = TestOptions();
+  options.workers = 1;
+  options.queue = 0;
+  TestServer server(options);
+  auto stub = server.Stub();
+  const core::Mesh mesh = SlowMesh();
+  const core::Region region = SlowRegion();
+  CallSettings settings;
+  settings.deadline = std::chrono::milliseconds(400);
+  const auto start = Clock::now();
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, &region, 3, false), settings);
+  EXPECT_EQ(result.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << result.status.error_message();
+  const double client_ms = MsSince(start);
+  ASSERT_TRUE(WaitFor([&] { return server.server().service().open_calls() == 0; }, std::chrono::seconds(5)));
+  std::printf("[ figures ] deadline 400 ms: client status after %.0f ms, worker free after %.0f ms\n", client_ms,
+              MsSince(start));
+  EXPECT_LT(MsSince(start), 3400);
+  EXPECT_THAT(server.server().metrics().Text(),
+              HasSubstr(R"(meshadapt_requests_total{code="DEADLINE_EXCEEDED",method="Coarsen"} 1)"));
+  const core::Mesh small = QuadGrid(10, 10);
+  const core::Region small_region = Box(2, 2, 8, 8);
+  EXPECT_TRUE(RunCall(stub.get(), RequestStream(small, &small_region, 1, false)).status.ok());
+}
+
+TEST(ServiceTest, SaturatedServerRefusesAtOnceAndStaysHealthy) {
+  server::ServerOptions options = TestOptions();
+  options.workers = 1;
+  options.queue = 1;
+  TestServer server(options);
+  auto stub = server.Stub();
+  const core::Mesh mesh = QuadGrid(20, 20);
+  const core::Region region = Box(3, 3, 17, 17);
+  const auto requests = RequestStream(mesh, &region, 1, false, 2048);
+  // Two calls hold the two admission slots (workers + queue) mid-upload.
+  OpenCall a(stub.get()), b(stub.get());
+  ASSERT_TRUE(a.Send(requests[0]) && a.Send(requests[1]));
+  ASSERT_TRUE(b.Send(requests[0]));
+  ASSERT_TRUE(WaitFor([&] { return server.server().service().admission().admitted() == 2; }, std::chrono::seconds(5)));
+  const auto start = Clock::now();
+  const CallResult refused = RunCall(stub.get(), requests);
+  EXPECT_CALL_STATUS(refused, grpc::StatusCode::RESOURCE_EXHAUSTED, "server busy: 2 requests in flight");
+  EXPECT_LT(MsSince(start), 1000);
+  EXPECT_EQ(Health(server.address()), grpc::health::v1::HealthCheckResponse::SERVING);
+  EXPECT_EQ(Health(server.address(), "meshadapt.v1.MeshAdaptService"), grpc::health::v1::HealthCheckResponse::SERVING);
+  // The held calls complete normally, and the slots come back.
+  for (size_t i = 2; i < requests.size(); ++i) ASSERT_TRUE(a.Send(requests[i]));
+  for (size_t i = 1; i < requests.size(); ++i) ASSERT_TRUE(b.Send(requests[i]));
+  const CallResult ra = a.Close(mesh.nverts());
+  const CallResult rb = b.Close(mesh.nverts());
+  EXPECT_TRUE(ra.status.ok()) << ra.status.error_message();
+  EXPECT_TRUE(rb.status.ok()) << rb.status.error_message();
+  EXPECT_EQ(ra.mesh, rb.mesh);
+  EXPECT_TRUE(RunCall(stub.get(), requests).status.ok());
+  EXPECT_THAT(server.server().metrics().Text(),
+              HasSubstr(R"(meshadapt_requests_total{code="RESOURCE_EXHAUSTED",method="Coarsen"} 1)"));
+}
+
+TEST(ServiceTest, EightConcurrentRequestsEqualInProcess) {
+  TestServer server;
+  const core::Mesh mesh = Perturb(QuadGrid(48, 40), 0.15, 21);
+  std::vector<core::Region> regions;
+  for (int i = 0; i < 8; ++i) regions.push_back(Box(2 + i, 3, 26 + 2 * i, 20 + i));
+  std::vector<std::future<CallResult>> calls;
+  for (int i = 0; i < 8; ++i) {
+    calls.push_back(std::async(std::launch::async, [&, i] {
+      auto stub = server.Stub();
+      return RunCall(stub.get(), RequestStream(mesh, &regions[i], 1 + i % 2, false, 4096 << (i % 3)));
+    }));
+  }
+  for (int i = 0; i < 8; ++i) {
+    SCOPED_TRACE(i);
+    const CallResult result = calls[i].get();
+    ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+    const core::CoarsenResult expected = CoarsenInProcess(mesh, regions[i], 1 + i % 2);
+    EXPECT_EQ(result.mesh, expected.mesh);
+    EXPECT_EQ(result.old2new, expected.old_verts2new_verts);
+    EXPECT_EQ(result.summary()->output_sha256(), Sha(expected.mesh));
+  }
+}
+
+TEST(ServiceTest, HealthAndReflectionAreRegistered) {
+  TestServer server;
+  EXPECT_EQ(Health(server.address()), grpc::health::v1::HealthCheckResponse::SERVING);
+  EXPECT_EQ(Health(server.address(), "meshadapt.v1.MeshAdaptService"), grpc::health::v1::HealthCheckResponse::SERVING);
+  namespace reflection = ::meshadapt::testing::reflection;
+  // The real method, with wire-compatible messages (see protos/meshadapt_testing/reflection.proto).
+  std::shared_ptr<grpc::Channel> channel = Channel(server.address());
+  const grpc::internal::RpcMethod method("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                                         grpc::internal::RpcMethod::BIDI_STREAMING, channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  std::unique_ptr<grpc::ClientReaderWriter<reflection::ServerReflectionRequest, reflection::ServerReflectionResponse>>
+      stream(grpc::internal::ClientReaderWriterFactory<reflection::ServerReflectionRequest,
+                                                       reflection::ServerReflectionResponse>::Create(channel.get(),
+                                                                                                     method, &context));
+  reflection::ServerReflectionRequest request;
+  request.set_list_services("");
+  ASSERT_TRUE(stream->Write(request));
+  stream->WritesDone();
+  reflection::ServerReflectionResponse response;
+  std::vector<std::string> services;
+  while (stream->Read(&response)) {
+    for (const auto& s : response.list_services_response().service()) services.push_back(s.name());
+  }
+  EXPECT_TRUE(stream->Finish().ok());
+  EXPECT_THAT(services, ::testing::IsSupersetOf({"meshadapt.v1.MeshAdaptService", "grpc.health.v1.Health"}));
+}
+
+TEST(ServiceTest, MetricsEndpointServesPrometheusText) {
+  server::ServerOptions options = TestOptions();
+  options.metrics_listen = "127.0.0.1:0";
+  TestServer server(options);
+  ASSERT_GT(server.server().metrics_port(), 0);
+  auto stub = server.Stub();
+  const core::Mesh mesh = QuadGrid(10, 10);
+  const core::Region region = Box(2, 2, 8, 8);
+  ASSERT_TRUE(RunCall(stub.get(), RequestStream(mesh, &region, 1, false)).status.ok());
+  const core::Region nothing = Box(50, 50, 60, 60);
+  RunCall(stub.get(), RequestStream(mesh, &nothing, 1, false));
+  ASSERT_TRUE(WaitFor([&] { return server.server().service().open_calls() == 0; }, std::chrono::seconds(5)));
+  const std::string text = HttpGet(server.server().metrics_port(), "/metrics");
+  EXPECT_THAT(text, HasSubstr("200 OK"));
+  for (const char* line : {R"(meshadapt_requests_total{code="OK",method="Coarsen"} 1)",
+                           R"(meshadapt_requests_total{code="INVALID_ARGUMENT",method="Coarsen"} 1)",
+                           R"(meshadapt_request_duration_seconds_count{method="Coarsen"} 2)",
+                           R"(meshadapt_cells_total{direction="in"} 100)", R"(meshadapt_bytes_total{direction="in"})",
+                           R"(meshadapt_bytes_total{direction="out"})", "meshadapt_in_flight_requests 0",
+                           "meshadapt_queue_depth 0", "meshadapt_workers_busy 0"}) {
+    EXPECT_THAT(text, HasSubstr(line));
+  }
+}
+
+}  // namespace
+}  // namespace meshadapt::testing

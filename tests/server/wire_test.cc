@@ -1,0 +1,200 @@
+// SPDX-License-Identifier: Apache-2.0
+// Chunking, assembly, checksum, regions and diagnostics on the wire, without a server.
+#include <cmath>
+#include <numeric>
+
+#include "gtest/gtest.h"
+#include "proto/wire/mesh_wire.h"
+#include "tests/testing/mesh_builders.h"
+#include "tests/testing/status_matchers.h"
+
+namespace meshadapt::wire {
+namespace {
+
+using ::meshadapt::testing::StatusIs;
+
+core::Mesh OneQuad() {
+  core::Mesh mesh;
+  mesh.cell_type = core::CellType::kQuad4;
+  mesh.coords = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  mesh.cell2verts = {0, 1, 2, 3};
+  mesh.cell_blocks = {7};
+  return mesh;
+}
+
+TEST(MeshWireTest, Sha256IsOverTheCanonicalLittleEndianBytes) {
+  // python3: hashlib.sha256(struct.pack('<B',1) + struct.pack('<QQ',4,1) + struct.pack('<12d',...) +
+  //          struct.pack('<4I',0,1,2,3) + struct.pack('<i',7)).hexdigest()
+  const std::array<uint8_t, 32> sha = MeshSha256(OneQuad());
+  EXPECT_EQ(ToHex(std::string(sha.begin(), sha.end())),
+            "eb5181ee7954803316225cd35accd8dd243353d1274340c907aee433d1c7f264");
+  core::Mesh other = OneQuad();
+  other.cell_blocks[0] = 8;
+  EXPECT_NE(MeshSha256(other), sha);
+}
+
+TEST(MeshWireTest, ChunksRespectTheSizeAndReassembleExactly) {
+  core::Mesh mesh = testing::Perturb(testing::QuadGrid(120, 90), 0.2, 5);
+  testing::SplitBlocks(&mesh, 60, -3, 1 << 20);  // negative ids take 10 bytes on the wire
+  Provenance provenance;
+  provenance.old_verts2new_verts.resize(static_cast<size_t>(mesh.nverts()));
+  std::iota(provenance.old_verts2new_verts.begin(), provenance.old_verts2new_verts.end(), 0);
+  provenance.old_verts2new_verts[5] = core::kNone;
+  provenance.new_cells2old_cells.assign(static_cast<size_t>(mesh.ncells()), 3);
+  for (size_t max_bytes : {size_t{1024}, size_t{4096}, size_t{65536}, kDefaultChunkBytes}) {
+    SCOPED_TRACE(max_bytes);
+    MeshChunker chunker(&mesh, max_bytes, &provenance);
+    MeshAssembler assembler;
+    v1::MeshHeader header = MakeMeshHeader(mesh);
+    header.set_provenance(true);
+    ASSERT_OK(assembler.Start(header, mesh.nverts()));
+    v1::CoarsenResponse response;
+    int chunks = 0;
+    while (!chunker.Done() && chunks < 100000) {
+      chunker.Next(response.mutable_output_chunk());
+      EXPECT_LE(response.ByteSizeLong(), max_bytes);
+      ASSERT_OK(assembler.Add(response.output_chunk()));
+      ++chunks;
+    }
+    EXPECT_TRUE(assembler.Complete());
+    Provenance back;
+    ASSERT_OK_AND_ASSIGN(core::Mesh out, assembler.Take(&back));
+    EXPECT_EQ(out, mesh);
+    EXPECT_EQ(back.old_verts2new_verts, provenance.old_verts2new_verts);
+    EXPECT_EQ(back.new_cells2old_cells, provenance.new_cells2old_cells);
+  }
+}
+
+TEST(MeshWireTest, AssemblerRefusesOutOfOrderOverlongAndTruncated) {
+  const core::Mesh mesh = testing::QuadGrid(30, 30);
+  MeshChunker chunker(&mesh, 4096);
+  std::vector<v1::MeshChunk> chunks;
+  while (!chunker.Done()) chunker.Next(&chunks.emplace_back());
+  ASSERT_GT(chunks.size(), 3u);
+  {
+    MeshAssembler a;
+    ASSERT_OK(a.Start(MakeMeshHeader(mesh)));
+    ASSERT_OK(a.Add(chunks[0]));
+    EXPECT_THAT(a.Add(chunks[2]), StatusIs(absl::StatusCode::kInvalidArgument, "chunk 2 arrived where chunk 1"));
+  }
+  {
+    MeshAssembler a;
+    ASSERT_OK(a.Start(MakeMeshHeader(mesh)));
+    v1::MeshChunk shifted = chunks[0];
+    shifted.set_coordinates_offset(3);
+    EXPECT_THAT(a.Add(shifted), StatusIs(absl::StatusCode::kInvalidArgument, "coordinates at offset 3 but 0"));
+  }
+  {
+    MeshAssembler a;
+    v1::MeshHeader small = MakeMeshHeader(mesh);
+    small.set_node_count(10);
+    ASSERT_OK(a.Start(small));
+    EXPECT_THAT(a.Add(chunks[0]), StatusIs(absl::StatusCode::kInvalidArgument, "the header announces 30"));
+  }
+  {
+    MeshAssembler a;
+    ASSERT_OK(a.Start(MakeMeshHeader(mesh)));
+    ASSERT_OK(a.Add(chunks[0]));
+    EXPECT_FALSE(a.Complete());
+    EXPECT_THAT(a.Take(), StatusIs(absl::StatusCode::kInvalidArgument, "truncated stream"));
+  }
+  {
+    MeshAssembler a;
+    v1::MeshHeader header = MakeMeshHeader(mesh);
+    header.set_provenance(true);
+    EXPECT_THAT(a.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "responses only"));
+    header.set_provenance(false);
+    ASSERT_OK(a.Start(header));
+    v1::MeshChunk with_provenance = chunks[0];
+    with_provenance.add_old_nodes_to_new_nodes(1);
+    EXPECT_THAT(a.Add(with_provenance), StatusIs(absl::StatusCode::kInvalidArgument, "only responses may carry"));
+  }
+}
+
+TEST(MeshWireTest, HeaderChecks) {
+  MeshAssembler a;
+  v1::MeshHeader header;
+  header.set_node_count(4);
+  header.set_cell_count(1);
+  EXPECT_THAT(a.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "CELL_TYPE_UNSPECIFIED"));
+  header.set_cell_type(static_cast<v1::CellType>(7));
+  EXPECT_THAT(a.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "7 is not a known cell type"));
+  header.set_cell_type(v1::CELL_TYPE_HEX8);
+  header.set_node_count(0);
+  EXPECT_THAT(a.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "node_count is 0"));
+  header.set_node_count(uint64_t{1} << 40);
+  EXPECT_THAT(a.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "fit in int32 ids"));
+  header.set_node_count(8);
+  header.set_cell_count(300'000'000);
+  EXPECT_THAT(a.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "header.mesh:"));
+}
+
+TEST(MeshWireTest, RegionsRoundTrip) {
+  core::Region cells;
+  cells.kind = core::Region::Kind::kCells;
+  cells.cells = {3, 4, 5, 9, 1, 2, 20};
+  v1::Region proto;
+  RegionToProto(cells, &proto);
+  EXPECT_EQ(proto.cells().ranges_size(), 4);  // 3-5, 9, 1-2, 20
+  ASSERT_OK_AND_ASSIGN(core::Region back, RegionFromProto(proto, 100));
+  EXPECT_EQ(back.cells, cells.cells);
+  // A range past the end stops at its first id out of range (the core names it).
+  v1::Region huge;
+  v1::CellRange* range = huge.mutable_cells()->add_ranges();
+  range->set_first(5);
+  range->set_last(4'000'000'000u);
+  ASSERT_OK_AND_ASSIGN(core::Region stopped, RegionFromProto(huge, 10));
+  EXPECT_EQ(stopped.cells.size(), 6u);
+  EXPECT_EQ(stopped.cells.back(), 10);
+  range->set_first(6);
+  range->set_last(5);
+  EXPECT_THAT(RegionFromProto(huge, 10), StatusIs(absl::StatusCode::kInvalidArgument, "runs backwards"));
+  EXPECT_THAT(RegionFromProto(v1::Region(), 10), StatusIs(absl::StatusCode::kInvalidArgument, "no region given"));
+
+  core::Region sphere;
+  sphere.kind = core::Region::Kind::kSphere;
+  sphere.centre = {1, 2, 3};
+  sphere.radius = 4;
+  RegionToProto(sphere, &proto);
+  ASSERT_OK_AND_ASSIGN(core::Region s, RegionFromProto(proto, 10));
+  EXPECT_EQ(s.centre, sphere.centre);
+  EXPECT_EQ(s.radius, 4);
+  core::Region blocks;
+  blocks.kind = core::Region::Kind::kBlocks;
+  blocks.blocks = {2, -1};
+  RegionToProto(blocks, &proto);
+  ASSERT_OK_AND_ASSIGN(core::Region b, RegionFromProto(proto, 10));
+  EXPECT_EQ(b.blocks, blocks.blocks);
+}
+
+TEST(MeshWireTest, DiagnosticsRoundTrip) {
+  core::CoarsenDiagnostics d;
+  d.input_cells = 10;
+  d.output_nodes = 4;
+  d.levels_run = 2;
+  d.chords_rejected = {{"touches the boundary", 3}};
+  d.backed_out = {{"left inverted cells after smoothing", 1}};
+  d.transition_valence = {{3, 5}, {5, 6}};
+  d.notes = {"a", "b"};
+  d.timing = {{"select", 1.5}, {"pass", 2.5}};
+  d.min_scaled_jacobian_after = 0.25;
+  d.conforming_after = true;
+  d.total_ms = 9;
+  v1::CoarsenDiagnostics proto;
+  DiagnosticsToProto(d, &proto);
+  const core::CoarsenDiagnostics back = DiagnosticsFromProto(proto);
+  EXPECT_EQ(back.input_cells, 10);
+  EXPECT_EQ(back.output_nodes, 4);
+  EXPECT_EQ(back.chords_rejected, d.chords_rejected);
+  EXPECT_EQ(back.backed_out, d.backed_out);
+  EXPECT_EQ(back.transition_valence, d.transition_valence);
+  EXPECT_EQ(back.notes, d.notes);
+  ASSERT_EQ(back.timing.size(), 2u);
+  EXPECT_EQ(back.timing[1].stage, "pass");
+  EXPECT_EQ(back.min_scaled_jacobian_after, 0.25);
+  EXPECT_TRUE(back.conforming_after);
+  EXPECT_EQ(back.total_ms, 9);
+}
+
+}  // namespace
+}  // namespace meshadapt::wire
