@@ -499,15 +499,7 @@ PassResult HexPass::Compact() {
 }
 
 PassResult HexPass::Run() {
-  PassResult none;
-  none.mesh = in_;
-  none.cell_roles = in_roles_;
-  none.vert_locked = in_locked_;
-  none.vert2input.resize(in_.nverts());
-  std::iota(none.vert2input.begin(), none.vert2input.end(), 0);
-  none.input2output = none.vert2input;
-  none.cell2input.resize(in_.ncells());
-  std::iota(none.cell2input.begin(), none.cell2input.end(), 0);
+  PassResult none = UnchangedPass(in_, in_roles_, in_locked_);
 
   std::vector<uint8_t> in_region(in_.ncells(), 0);
   for (Id c = 0; c < in_.ncells(); ++c) in_region[c] = in_roles_[c] == CellRole::kRegion;

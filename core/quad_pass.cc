@@ -175,6 +175,7 @@ class Pass {
   void Collapse(Id pillow_cell, bool toward_next, std::vector<Id>* touched);
   bool ClassAllowed(Id root, std::string* why) const;
   PassResult Compact();
+  PassResult Finish(int accepted);  // compaction and doublet cleanup after `accepted` operations
   void Reject(const std::string& reason) { ++diag_->chords_rejected[reason]; }
 
   const Mesh& in_;
@@ -913,15 +914,7 @@ bool Pass::ExtractAlone(int index) {
 }
 
 PassResult Pass::Run() {
-  PassResult none;
-  none.mesh = in_;
-  none.cell_roles = in_roles_;
-  none.vert_locked = in_locked_;
-  none.vert2input.resize(in_.nverts());
-  std::iota(none.vert2input.begin(), none.vert2input.end(), 0);
-  none.input2output = none.vert2input;
-  none.cell2input.resize(in_.ncells());
-  std::iota(none.cell2input.begin(), none.cell2input.end(), 0);
+  PassResult none = UnchangedPass(in_, in_roles_, in_locked_);
   if (!SetupPlain()) {
     none.notes.push_back("the mesh is not conforming");
     return none;
@@ -1070,11 +1063,7 @@ PassResult Pass::Run() {
       none.notes.push_back("every boundary-to-boundary chord was backed out");
       return none;
     }
-    PassResult out = Compact();
-    diag_->doublets_removed += RemoveDoublets(&out);
-    out.changed = true;
-    out.pairs = accepted;
-    return out;
+    return Finish(accepted);
   }
   if (!pillowed) {
     none.notes.push_back("the region has no interior boundary to pillow and no chord across it");
@@ -1102,6 +1091,10 @@ PassResult Pass::Run() {
     none.notes.push_back("every pair was backed out");
     return none;
   }
+  return Finish(accepted);
+}
+
+PassResult Pass::Finish(int accepted) {
   PassResult out = Compact();
   diag_->doublets_removed += RemoveDoublets(&out);
   out.changed = true;
@@ -1110,6 +1103,20 @@ PassResult Pass::Run() {
 }
 
 }  // namespace
+
+PassResult UnchangedPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
+                         const std::vector<uint8_t>& vert_locked) {
+  PassResult none;
+  none.mesh = mesh;
+  none.cell_roles = cell_roles;
+  none.vert_locked = vert_locked;
+  none.vert2input.resize(mesh.nverts());
+  std::iota(none.vert2input.begin(), none.vert2input.end(), 0);
+  none.input2output = none.vert2input;
+  none.cell2input.resize(mesh.ncells());
+  std::iota(none.cell2input.begin(), none.cell2input.end(), 0);
+  return none;
+}
 
 PassResult RunQuadPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                        const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,

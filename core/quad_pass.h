@@ -40,6 +40,10 @@ struct PassResult {
   std::vector<std::string> notes;
 };
 
+// A PassResult that changes nothing (identity maps), for passes that find nothing to do.
+PassResult UnchangedPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
+                         const std::vector<uint8_t>& vert_locked);
+
 // Runs one pass. `cell_roles` marks the region (kRegion), the earlier transition and the outside;
 // `vert_locked` the nodes that belong to no cell of the user's region (they keep their position and
 // the result says which nodes are still locked). `banned` pairs are not formed. Counters go to `diag` (chords
