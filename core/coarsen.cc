@@ -154,7 +154,11 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             }
             break;
           }
-          Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked));
+          if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+          SmoothOptions smooth;
+          smooth.should_stop = options.should_stop;
+          Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked), smooth);
+          if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
           timer.Lap("smooth");
           // The gate: pairs whose nodes touch a cell left inverted are banned and the pass rerun.
           std::vector<uint8_t> bad_node(pass.mesh.nverts(), 0);

@@ -1196,6 +1196,7 @@ int RunOptimizer(Mesh* mesh, Local* local, const SmoothOptions& options, int64_t
   Problem problem;
   int sweeps = 0;
   for (int sweep = 0; sweep < options.optimize_sweeps; ++sweep) {
+    if (options.should_stop && options.should_stop()) break;
     ++sweeps;
     bool improved = false;
     for (Id i = 0; i < nn; ++i) {

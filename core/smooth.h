@@ -6,6 +6,7 @@
 #define MESHADAPT_CORE_SMOOTH_H_
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "absl/types/span.h"
@@ -20,6 +21,8 @@ struct SmoothOptions {
   // The optimiser visits only free nodes of cells whose scaled Jacobian is below this (cheap on big
   // regions where Laplacian already does well).
   double optimize_below = 0.5;
+  // Polled before every optimiser sweep; true stops smoothing early (the caller then abandons the result).
+  std::function<bool()> should_stop;
 };
 
 struct SmoothStats {
