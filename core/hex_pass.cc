@@ -443,59 +443,15 @@ bool HexPass::ApplyPair(int ai, int bi, const std::vector<Id>& band, PairKey key
 }
 
 PassResult HexPass::Compact() {
-  PassResult out;
-  const Id nverts = mesh_.nverts();
-  std::vector<uint8_t> used(nverts, 0);
-  for (Id c = 0; c < mesh_.ncells(); ++c) {
-    if (dead_[c]) continue;
-    for (int i = 0; i < 8; ++i) used[uf_->Find(mesh_.cell(c)[i])] = 1;
-  }
-  std::vector<Id> old2new(nverts, kNone);
-  for (Id v = 0; v < nverts; ++v) {
-    if (!used[v] || uf_->Find(v) != v) continue;
-    old2new[v] = static_cast<Id>(out.mesh.coords.size() / 3);
-    const std::vector<Id>& m = uf_->Members(v);
-    uint8_t locked = 0;
-    Id origin = kNone, pick = kNone;
-    for (Id w : m) {
-      locked |= locked_[w];
-      if (w < in_.nverts() && (origin == kNone || (locked_[w] && !locked_[origin]))) origin = w;
-      if (info_.fixed[w] && pick == kNone) pick = w;
-    }
-    out.vert_locked.push_back(locked);
-    out.vert2input.push_back(origin);
-    double pos[3] = {0, 0, 0};
-    if (pick != kNone) {
-      for (int k = 0; k < 3; ++k) pos[k] = mesh_.coords[3 * static_cast<int64_t>(pick) + k];
-    } else {
-      for (Id w : m) {
-        for (int k = 0; k < 3; ++k)
-          pos[k] += mesh_.coords[3 * static_cast<int64_t>(w) + k] / static_cast<double>(m.size());
-      }
-    }
-    out.mesh.coords.insert(out.mesh.coords.end(), pos, pos + 3);
-  }
-  out.mesh.cell_type = CellType::kHex8;
-  const Id first_pillow = mesh_.ncells() - npillow_;
-  for (Id c = 0; c < mesh_.ncells(); ++c) {
-    if (dead_[c]) continue;
-    for (int i = 0; i < 8; ++i) out.mesh.cell2verts.push_back(old2new[uf_->Find(mesh_.cell(c)[i])]);
-    out.mesh.cell_blocks.push_back(mesh_.cell_blocks[c]);
-    out.cell_roles.push_back(roles_[c]);
-    out.cell2input.push_back(c < first_pillow ? c : pillow2facet_[c - first_pillow] / 6);
-  }
-  out.input2output.resize(in_.nverts());
-  for (Id v = 0; v < in_.nverts(); ++v) out.input2output[v] = old2new[uf_->Find(v)];
-  for (auto& [key, nodes] : pair_touched_) {
-    std::vector<Id> mapped;
-    for (Id v : nodes) {
-      if (const Id w = old2new[uf_->Find(v)]; w != kNone) mapped.push_back(w);
-    }
-    std::sort(mapped.begin(), mapped.end());
-    mapped.erase(std::unique(mapped.begin(), mapped.end()), mapped.end());
-    out.pair_nodes.push_back({key, std::move(mapped)});
-  }
-  return out;
+  // A class takes a fixed node's position, else the mean (boundary classes lie in one plane or line).
+  return CompactMerged({&mesh_, uf_.get(), &dead_, &roles_, &locked_, in_.nverts(), mesh_.ncells() - npillow_,
+                        &pillow2facet_, &pair_touched_},
+                       [this](const std::vector<Id>& m) {
+                         for (Id w : m) {
+                           if (info_.fixed[w]) return w;
+                         }
+                         return kNone;
+                       });
 }
 
 PassResult HexPass::Run() {

@@ -646,74 +646,19 @@ bool Pass::Commit(bool ok, std::string why, size_t uf_mark, const std::vector<Id
 }
 
 PassResult Pass::Compact() {
-  PassResult out;
-  const Id nverts = mesh_.nverts();
-  // Class positions: a corner, else a fixed node, else the boundary nodes' mean, else the mean.
-  std::vector<Id> old2new(nverts, kNone);
-  std::vector<uint8_t> used(nverts, 0);
-  for (Id c = 0; c < mesh_.ncells(); ++c) {
-    if (dead_[c]) continue;
-    for (int i = 0; i < 4; ++i) used[uf_->Find(mesh_.cell(c)[i])] = 1;
-  }
-  for (Id v = 0; v < nverts; ++v) {
-    if (!used[v] || uf_->Find(v) != v) continue;
-    old2new[v] = static_cast<Id>(out.mesh.coords.size() / 3);
-    const std::vector<Id>& m = uf_->Members(v);
-    uint8_t locked = 0;
-    Id origin = kNone;
-    for (Id w : m) {
-      locked |= locked_[w];
-      if (w < in_.nverts() && (origin == kNone || (locked_[w] && !locked_[origin]))) origin = w;
-    }
-    out.vert_locked.push_back(locked);
-    out.vert2input.push_back(origin);
-    double pos[3] = {0, 0, 0};
-    Id pick = kNone;
-    for (Id w : m) {
-      if (info_.corner[w]) pick = w;
-    }
-    if (pick == kNone) {
-      for (Id w : m) {
-        if (info_.fixed[w]) {
-          pick = w;
-          break;
-        }
-      }
-    }
-    if (pick != kNone || m.size() == 1) {
-      if (pick == kNone) pick = v;
-      for (int k = 0; k < 3; ++k) pos[k] = mesh_.coords[3 * static_cast<int64_t>(pick) + k];
-    } else {
-      for (Id w : m) {
-        for (int k = 0; k < 3; ++k)
-          pos[k] += mesh_.coords[3 * static_cast<int64_t>(w) + k] / static_cast<double>(m.size());
-      }
-      if (in_.cell_type == CellType::kQuad4) pos[2] = mesh_.coords[3 * static_cast<int64_t>(m[0]) + 2];
-    }
-    out.mesh.coords.insert(out.mesh.coords.end(), pos, pos + 3);
-  }
-  out.mesh.cell_type = mesh_.cell_type;
-  const Id first_pillow = mesh_.ncells() - npillow_;
-  for (Id c = 0; c < mesh_.ncells(); ++c) {
-    if (dead_[c]) continue;
-    for (int i = 0; i < 4; ++i) out.mesh.cell2verts.push_back(old2new[uf_->Find(mesh_.cell(c)[i])]);
-    out.mesh.cell_blocks.push_back(mesh_.cell_blocks[c]);
-    out.cell_roles.push_back(roles_[c]);
-    out.cell2input.push_back(c < first_pillow ? c : pillow2facet_[c - first_pillow] / 4);
-  }
-  out.input2output.resize(in_.nverts());
-  for (Id v = 0; v < in_.nverts(); ++v) out.input2output[v] = old2new[uf_->Find(v)];
-  for (auto& [key, nodes] : pair_touched_) {
-    std::vector<Id> mapped;
-    for (Id v : nodes) {
-      const Id w = old2new[uf_->Find(v)];
-      if (w != kNone) mapped.push_back(w);
-    }
-    std::sort(mapped.begin(), mapped.end());
-    mapped.erase(std::unique(mapped.begin(), mapped.end()), mapped.end());
-    out.pair_nodes.push_back({key, std::move(mapped)});
-  }
-  return out;
+  // A class takes a corner's position, else a fixed node's, else the mean (of boundary nodes only, which
+  // the merge rules make all of them when any is).
+  return CompactMerged({&mesh_, uf_.get(), &dead_, &roles_, &locked_, in_.nverts(), mesh_.ncells() - npillow_,
+                        &pillow2facet_, &pair_touched_},
+                       [this](const std::vector<Id>& m) {
+                         for (Id w : m) {
+                           if (info_.corner[w]) return w;
+                         }
+                         for (Id w : m) {
+                           if (info_.fixed[w]) return w;
+                         }
+                         return m.size() == 1 ? m[0] : kNone;
+                       });
 }
 
 // Removes interior nodes with exactly two cells: (v, x, w, y) + (v, y, z, x) -> (x, w, y, z).
@@ -1103,6 +1048,67 @@ PassResult Pass::Finish(int accepted) {
 }
 
 }  // namespace
+
+PassResult CompactMerged(const MergedMesh& in, const std::function<Id(const std::vector<Id>&)>& pick) {
+  const Mesh& mesh = *in.mesh;
+  const UndoableUnionFind& uf = *in.uf;
+  const int nk = mesh.verts_per_cell();
+  const int nf = FacetsPerCell(mesh.cell_type);
+  PassResult out;
+  const Id nverts = mesh.nverts();
+  std::vector<Id> old2new(nverts, kNone);
+  std::vector<uint8_t> used(nverts, 0);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if ((*in.dead)[c]) continue;
+    for (int i = 0; i < nk; ++i) used[uf.Find(mesh.cell(c)[i])] = 1;
+  }
+  for (Id v = 0; v < nverts; ++v) {
+    if (!used[v] || uf.Find(v) != v) continue;
+    old2new[v] = static_cast<Id>(out.mesh.coords.size() / 3);
+    const std::vector<Id>& m = uf.Members(v);
+    uint8_t locked = 0;
+    Id origin = kNone;
+    for (Id w : m) {
+      locked |= (*in.locked)[w];
+      if (w < in.input_nverts && (origin == kNone || ((*in.locked)[w] && !(*in.locked)[origin]))) origin = w;
+    }
+    out.vert_locked.push_back(locked);
+    out.vert2input.push_back(origin);
+    double pos[3] = {0, 0, 0};
+    const Id at = pick(m);
+    if (at != kNone) {
+      for (int k = 0; k < 3; ++k) pos[k] = mesh.coords[3 * static_cast<int64_t>(at) + k];
+    } else {
+      for (Id w : m) {
+        for (int k = 0; k < 3; ++k)
+          pos[k] += mesh.coords[3 * static_cast<int64_t>(w) + k] / static_cast<double>(m.size());
+      }
+      // A planar mesh keeps its plane exactly.
+      if (mesh.cell_type == CellType::kQuad4) pos[2] = mesh.coords[3 * static_cast<int64_t>(m[0]) + 2];
+    }
+    out.mesh.coords.insert(out.mesh.coords.end(), pos, pos + 3);
+  }
+  out.mesh.cell_type = mesh.cell_type;
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if ((*in.dead)[c]) continue;
+    for (int i = 0; i < nk; ++i) out.mesh.cell2verts.push_back(old2new[uf.Find(mesh.cell(c)[i])]);
+    out.mesh.cell_blocks.push_back(mesh.cell_blocks[c]);
+    out.cell_roles.push_back((*in.roles)[c]);
+    out.cell2input.push_back(c < in.first_pillow ? c : (*in.pillow2facet)[c - in.first_pillow] / nf);
+  }
+  out.input2output.resize(in.input_nverts);
+  for (Id v = 0; v < in.input_nverts; ++v) out.input2output[v] = old2new[uf.Find(v)];
+  for (const auto& [key, nodes] : *in.touched) {
+    std::vector<Id> mapped;
+    for (Id v : nodes) {
+      if (const Id w = old2new[uf.Find(v)]; w != kNone) mapped.push_back(w);
+    }
+    std::sort(mapped.begin(), mapped.end());
+    mapped.erase(std::unique(mapped.begin(), mapped.end()), mapped.end());
+    out.pair_nodes.push_back({key, std::move(mapped)});
+  }
+  return out;
+}
 
 PassResult UnchangedPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                          const std::vector<uint8_t>& vert_locked) {

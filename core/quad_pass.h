@@ -6,6 +6,7 @@
 #define MESHADAPT_CORE_QUAD_PASS_H_
 
 #include <cstdint>
+#include <functional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -39,6 +40,27 @@ struct PassResult {
   std::vector<std::pair<PairKey, std::vector<Id>>> pair_nodes;
   std::vector<std::string> notes;
 };
+
+class UndoableUnionFind;
+
+// What a pass hands to CompactMerged: its working mesh (input nodes and cells first, then pillow ones),
+// the merges, the deleted cells and the bookkeeping to carry.
+struct MergedMesh {
+  const Mesh* mesh;
+  const UndoableUnionFind* uf;
+  const std::vector<uint8_t>* dead;
+  const std::vector<CellRole>* roles;
+  const std::vector<uint8_t>* locked;
+  Id input_nverts;
+  Id first_pillow;                                                  // cells from here are pillow cells
+  const std::vector<Id>* pillow2facet;                              // their facets in the input
+  const std::vector<std::pair<PairKey, std::vector<Id>>>* touched;  // nodes each accepted operation merged
+};
+
+// Applies the merges and deletions: one node per class, at the position of the node pick(members)
+// returns, or at the members' mean when it returns kNone; live cells in order; all maps of PassResult
+// filled. Shared by the quad and hex passes.
+PassResult CompactMerged(const MergedMesh& merged, const std::function<Id(const std::vector<Id>&)>& pick);
 
 // A PassResult that changes nothing (identity maps), for passes that find nothing to do.
 PassResult UnchangedPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
