@@ -726,6 +726,32 @@ class MinNormSolver {
 };
 
 // One free node with its cells frozen around it: the max-min objective over the corners that depend on it.
+
+// Backtracking line search for a node problem (2D or 3D) from x along unit direction d, first step *h;
+// doubles while that keeps improving. On success updates x, f and *h.
+template <typename Problem, typename V>
+bool LineSearchAlong(const Problem& p, V d, V* x, double* f, double* h) {
+  const double h_min = 1e-7 * p.length();
+  for (double t = *h; t >= h_min; t *= 0.25) {
+    V y = p.Project(*x + t * d);
+    double fy = p.Objective(y);
+    if (!(fy > *f)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const V z = p.Project(*x + 2 * t * d);
+      const double fz = p.Objective(z);
+      if (!(fz > fy)) break;
+      y = z;
+      fy = fz;
+      t *= 2;
+    }
+    *x = y;
+    *f = fy;
+    *h = t;
+    return true;
+  }
+  return false;
+}
+
 class NodeProblem {
  public:
   using Vec = Vec2;
@@ -822,29 +848,7 @@ class NodeProblem {
     return len > 0 ? (1.0 / len) * d : Vec2{};
   }
 
-  // Backtracking line search from x along unit direction d, first step *h; doubles while that keeps
-  // improving. On success updates x, f and *h.
-  bool LineSearch(Vec2 d, Vec2* x, double* f, double* h) const {
-    const double h_min = 1e-7 * length();
-    for (double t = *h; t >= h_min; t *= 0.25) {
-      Vec2 y = Project(*x + t * d);
-      double fy = Objective(y);
-      if (!(fy > *f)) continue;
-      for (int k = 0; k < 3; ++k) {
-        const Vec2 z = Project(*x + 2 * t * d);
-        const double fz = Objective(z);
-        if (!(fz > fy)) break;
-        y = z;
-        fy = fz;
-        t *= 2;
-      }
-      *x = y;
-      *f = fy;
-      *h = t;
-      return true;
-    }
-    return false;
-  }
+  bool LineSearch(Vec2 d, Vec2* x, double* f, double* h) const { return LineSearchAlong(*this, d, x, f, h); }
 
   // Compass poll around x (both ways along the segment for a boundary node), for kinks the active set
   // misjudged. Takes the best improving point.
@@ -1037,29 +1041,7 @@ class HexNodeProblem {
     return len > 0 ? (1.0 / len) * d : Vec3{};
   }
 
-  // Backtracking line search from x along unit direction d, first step *h; doubles while that keeps
-  // improving. On success updates x, f and *h.
-  bool LineSearch(Vec3 d, Vec3* x, double* f, double* h) const {
-    const double h_min = 1e-7 * length();
-    for (double t = *h; t >= h_min; t *= 0.25) {
-      Vec3 y = Project(*x + t * d);
-      double fy = Objective(y);
-      if (!(fy > *f)) continue;
-      for (int k = 0; k < 3; ++k) {
-        const Vec3 z = Project(*x + 2 * t * d);
-        const double fz = Objective(z);
-        if (!(fz > fy)) break;
-        y = z;
-        fy = fz;
-        t *= 2;
-      }
-      *x = y;
-      *f = fy;
-      *h = t;
-      return true;
-    }
-    return false;
-  }
+  bool LineSearch(Vec3 d, Vec3* x, double* f, double* h) const { return LineSearchAlong(*this, d, x, f, h); }
 
   // Compass poll around x (axes and cube diagonals; in-plane axes and diagonals; both ways along a line),
   // for kinks the active set misjudged. Takes the best improving point.
