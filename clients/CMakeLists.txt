@@ -5,6 +5,30 @@ target_include_directories(meshadapt_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_client PRIVATE ${MESHADAPT_WARNINGS})
 target_link_libraries(meshadapt_client PUBLIC meshadapt_core meshadapt_wire gRPC::grpc++)
 
+# meshadapt_health_client: grpc.health.v1 Check (`meshadapt health`). Its generated stub is kept out of
+# meshadapt_client so nothing that also builds its own health stub (tests/server) links two copies.
+set(MESHADAPT_HEALTH_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/protos/grpc/health/v1/health.proto)
+set(MESHADAPT_HEALTH_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(MESHADAPT_HEALTH_GEN
+  ${MESHADAPT_HEALTH_OUT}/grpc/health/v1/health.pb.cc ${MESHADAPT_HEALTH_OUT}/grpc/health/v1/health.pb.h
+  ${MESHADAPT_HEALTH_OUT}/grpc/health/v1/health.grpc.pb.cc ${MESHADAPT_HEALTH_OUT}/grpc/health/v1/health.grpc.pb.h)
+add_custom_command(
+  OUTPUT ${MESHADAPT_HEALTH_GEN}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${MESHADAPT_HEALTH_OUT}
+  COMMAND protobuf::protoc --proto_path=${CMAKE_CURRENT_SOURCE_DIR}/protos --cpp_out=${MESHADAPT_HEALTH_OUT}
+    --grpc_out=${MESHADAPT_HEALTH_OUT} --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>
+    ${MESHADAPT_HEALTH_PROTO}
+  DEPENDS ${MESHADAPT_HEALTH_PROTO} protobuf::protoc gRPC::grpc_cpp_plugin
+  COMMENT "protoc: grpc/health/v1/health.proto (client stub)"
+  VERBATIM
+)
+add_library(meshadapt_health_proto STATIC ${MESHADAPT_HEALTH_GEN})
+target_include_directories(meshadapt_health_proto SYSTEM PUBLIC ${MESHADAPT_HEALTH_OUT})
+target_link_libraries(meshadapt_health_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+add_library(meshadapt_health_client STATIC health_client.cc)
+target_compile_options(meshadapt_health_client PRIVATE ${MESHADAPT_WARNINGS})
+target_link_libraries(meshadapt_health_client PUBLIC meshadapt_client PRIVATE meshadapt_health_proto)
+
 # Command-line client `meshadapt`: runs the core in-process, or through the service with --server.
 add_executable(meshadapt
   cli/commands.cc
@@ -12,4 +36,15 @@ add_executable(meshadapt
 )
 target_compile_options(meshadapt PRIVATE ${MESHADAPT_WARNINGS})
 target_include_directories(meshadapt PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(meshadapt PRIVATE meshadapt_io meshadapt_client CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(meshadapt PRIVATE meshadapt_io meshadapt_client meshadapt_health_client CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+
+# Load generator `meshadapt-load` (ghz-style report; README "Load testing").
+add_executable(meshadapt-load load/load_main.cc load/load_runner.cc load/load_report.cc)
+target_compile_options(meshadapt-load PRIVATE ${MESHADAPT_WARNINGS})
+target_include_directories(meshadapt-load PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(meshadapt-load PRIVATE meshadapt_io meshadapt_client CLI11::CLI11 nlohmann_json::nlohmann_json
+                      Threads::Threads)
+
+# Python client stubs (clients/python; the Node.js client in clients/node needs no build step).
+add_subdirectory(python)

@@ -1,6 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "clients/coarsen_client.h"
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -8,7 +13,11 @@
 #include <sstream>
 #include <utility>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "grpcpp/grpcpp.h"
 #include "meshadapt/v1/meshadapt.grpc.pb.h"
 #include "proto/wire/mesh_wire.h"
@@ -59,41 +68,31 @@ CoarsenClient::CoarsenClient(std::unique_ptr<Impl> impl) : impl_(std::move(impl)
 CoarsenClient::~CoarsenClient() = default;
 
 absl::StatusOr<std::unique_ptr<CoarsenClient>> CoarsenClient::Create(const ClientOptions& options) {
-  if (options.target.empty()) return absl::InvalidArgumentError("no server address given (HOST:PORT)");
-  std::shared_ptr<grpc::ChannelCredentials> credentials;
   grpc::ChannelArguments args;
-  if (!options.tls_ca_file.empty()) {
-    grpc::SslCredentialsOptions ssl;
-    absl::StatusOr<std::string> ca = ReadFile("TLS CA", options.tls_ca_file);
-    if (!ca.ok()) return ca.status();
-    ssl.pem_root_certs = *ca;
-    if (!options.tls_cert_file.empty() || !options.tls_key_file.empty()) {
-      absl::StatusOr<std::string> cert = ReadFile("TLS client certificate", options.tls_cert_file);
-      if (!cert.ok()) return cert.status();
-      absl::StatusOr<std::string> key = ReadFile("TLS client key", options.tls_key_file);
-      if (!key.ok()) return key.status();
-      ssl.pem_cert_chain = *cert;
-      ssl.pem_private_key = *key;
-    }
-    credentials = grpc::SslCredentials(ssl);
-    if (!options.tls_server_name.empty()) args.SetSslTargetNameOverride(options.tls_server_name);
-  } else {
-    if (!options.tls_cert_file.empty() || !options.tls_key_file.empty()) {
-      return absl::InvalidArgumentError("a TLS client certificate needs the server's CA as well");
-    }
-    credentials = grpc::InsecureChannelCredentials();
-  }
   // The server sends chunks of at most what we ask for, plus its own small messages.
   args.SetMaxReceiveMessageSize(static_cast<int>(std::max(options.chunk_bytes, wire::kMinChunkBytes) + (1 << 20)));
   args.SetMaxSendMessageSize(-1);
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = MakeChannel(options, args);
+  if (!channel.ok()) return channel.status();
   auto impl = std::make_unique<Impl>();
   impl->options = options;
-  impl->stub = v1::MeshAdaptService::NewStub(grpc::CreateCustomChannel(options.target, credentials, args));
+  impl->stub = v1::MeshAdaptService::NewStub(*channel);
   return std::unique_ptr<CoarsenClient>(new CoarsenClient(std::move(impl)));
 }
 
 absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, const core::CoarsenOptions& options,
                                                     const CallOptions& call) {
+  // The size field replaces the region; node / cell values follow the mesh arrays in the chunks.
+  const core::SizeField* size_field = options.size_field.get();
+  const std::vector<double>* target_sizes = nullptr;
+  v1::SizeField size_proto;
+  if (size_field != nullptr) {
+    if (absl::Status s = wire::SizeFieldToProto(*size_field, &size_proto); !s.ok()) return s;
+    if (size_field->kind == core::SizeField::Kind::kNodeValues ||
+        size_field->kind == core::SizeField::Kind::kCellValues) {
+      target_sizes = &size_field->values;
+    }
+  }
   grpc::ClientContext context;
   impl_->SetDeadline(&context);
   std::unique_ptr<grpc::ClientReaderWriter<v1::CoarsenRequest, v1::CoarsenResponse>> stream =
@@ -103,7 +102,12 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   v1::CoarsenRequest request;
   v1::CoarsenHeader* header = request.mutable_header();
   *header->mutable_mesh() = wire::MakeMeshHeader(mesh);
-  if (call.send_region) wire::RegionToProto(options.region, header->mutable_region());
+  wire::SetsToProto(options.sets, header->mutable_mesh()->mutable_sets());
+  if (size_field != nullptr) {
+    *header->mutable_size_field() = std::move(size_proto);
+  } else if (call.send_region) {
+    wire::RegionToProto(options.region, header->mutable_region());
+  }
   header->mutable_options()->set_levels(options.levels);
   header->mutable_options()->set_dry_run(call.dry_run);
   header->mutable_options()->set_max_chunk_bytes(static_cast<uint32_t>(impl_->options.chunk_bytes));
@@ -111,7 +115,7 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   reply.bytes_sent += request.ByteSizeLong();
   // A failed write means the server has finished the call (an error): its status says why.
   bool writing = stream->Write(request);
-  wire::MeshChunker chunker(&mesh, impl_->options.chunk_bytes);
+  wire::MeshChunker chunker(&mesh, impl_->options.chunk_bytes, nullptr, target_sizes);
   while (writing && !chunker.Done()) {
     chunker.Next(request.mutable_chunk());
     reply.bytes_sent += request.ByteSizeLong();
@@ -139,6 +143,14 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
       case v1::CoarsenResponse::kOutputMesh:
         protocol = assembler.Start(response.output_mesh(), mesh.nverts());
         have_header = protocol.ok();
+        if (protocol.ok()) {
+          absl::StatusOr<core::MeshSets> sets = wire::SetsFromProto(response.output_mesh().sets());
+          if (sets.ok()) {
+            reply.sets = *std::move(sets);
+          } else {
+            protocol = absl::DataLossError(sets.status().message());
+          }
+        }
         break;
       case v1::CoarsenResponse::kOutputChunk:
         protocol = have_header ? assembler.Add(response.output_chunk())
@@ -196,6 +208,95 @@ absl::StatusOr<ServerInfo> CoarsenClient::GetServerInfo() {
   info.queue = response.queue();
   info.max_levels = response.max_levels();
   return info;
+}
+
+absl::StatusOr<std::string> ChannelTarget(const std::string& addresses) {
+  if (addresses.find(',') == std::string::npos || addresses.find("://") != std::string::npos) return addresses;
+  for (absl::string_view scheme : {"dns:", "ipv4:", "ipv6:", "unix:", "unix-abstract:", "vsock:"}) {
+    if (absl::StartsWith(addresses, scheme)) return addresses;
+  }
+  std::vector<std::string> v4, v6;
+  for (absl::string_view entry : absl::StrSplit(addresses, ',')) {
+    entry = absl::StripAsciiWhitespace(entry);
+    const size_t colon = entry.rfind(':');
+    if (entry.empty() || colon == absl::string_view::npos || colon + 1 == entry.size() || colon == 0) {
+      return absl::InvalidArgumentError(absl::StrCat("'", entry, "' in '", addresses, "' is not HOST:PORT"));
+    }
+    std::string host(entry.substr(0, colon));
+    const std::string port(entry.substr(colon + 1));
+    if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+    in_addr a4;
+    in6_addr a6;
+    if (inet_pton(AF_INET, host.c_str(), &a4) == 1) {
+      v4.push_back(absl::StrCat(host, ":", port));
+      continue;
+    }
+    if (inet_pton(AF_INET6, host.c_str(), &a6) == 1) {
+      v6.push_back(absl::StrCat("[", host, "]:", port));
+      continue;
+    }
+    addrinfo hints{};
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_STREAM;
+    addrinfo* found = nullptr;
+    if (const int rc = getaddrinfo(host.c_str(), port.c_str(), &hints, &found); rc != 0) {
+      return absl::InvalidArgumentError(absl::StrCat("cannot resolve '", host, "': ", gai_strerror(rc)));
+    }
+    for (addrinfo* ai = found; ai != nullptr; ai = ai->ai_next) {
+      char text[INET6_ADDRSTRLEN] = {};
+      if (ai->ai_family == AF_INET) {
+        inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(ai->ai_addr)->sin_addr, text, sizeof text);
+        v4.push_back(absl::StrCat(text, ":", port));
+      } else if (ai->ai_family == AF_INET6) {
+        inet_ntop(AF_INET6, &reinterpret_cast<sockaddr_in6*>(ai->ai_addr)->sin6_addr, text, sizeof text);
+        v6.push_back(absl::StrCat("[", text, "]:", port));
+      }
+    }
+    freeaddrinfo(found);
+  }
+  // One scheme per target: IPv4 when there is any (loopback names resolve to both families).
+  std::vector<std::string>& chosen = v4.empty() ? v6 : v4;
+  std::vector<std::string> unique;
+  for (const std::string& a : chosen) {
+    if (std::find(unique.begin(), unique.end(), a) == unique.end()) unique.push_back(a);
+  }
+  return absl::StrCat(v4.empty() ? "ipv6:" : "ipv4:", absl::StrJoin(unique, ","));
+}
+
+absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ClientOptions& options, grpc::ChannelArguments args) {
+  if (options.target.empty()) return absl::InvalidArgumentError("no server address given (HOST:PORT)");
+  absl::StatusOr<std::string> target = ChannelTarget(options.target);
+  if (!target.ok()) return target.status();
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+  if (!options.tls_ca_file.empty()) {
+    grpc::SslCredentialsOptions ssl;
+    absl::StatusOr<std::string> ca = ReadFile("TLS CA", options.tls_ca_file);
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *ca;
+    if (!options.tls_cert_file.empty() || !options.tls_key_file.empty()) {
+      absl::StatusOr<std::string> cert = ReadFile("TLS client certificate", options.tls_cert_file);
+      if (!cert.ok()) return cert.status();
+      absl::StatusOr<std::string> key = ReadFile("TLS client key", options.tls_key_file);
+      if (!key.ok()) return key.status();
+      ssl.pem_cert_chain = *cert;
+      ssl.pem_private_key = *key;
+    }
+    credentials = grpc::SslCredentials(ssl);
+    if (!options.tls_server_name.empty()) args.SetSslTargetNameOverride(options.tls_server_name);
+  } else {
+    if (!options.tls_cert_file.empty() || !options.tls_key_file.empty()) {
+      return absl::InvalidArgumentError("a TLS client certificate needs the server's CA as well");
+    }
+    credentials = grpc::InsecureChannelCredentials();
+  }
+  // Every call picks the next ready address (pick_first, gRPC's default, would use one server only).
+  // Balanced over several servers, the channel also watches each one's grpc.health.v1 status: a draining
+  // replica (NOT_SERVING) gets no new calls before it closes its connections, which would cancel them.
+  const bool balanced = target->find(',') != std::string::npos || absl::StartsWith(*target, "dns:");
+  args.SetServiceConfigJSON(balanced ? R"({"loadBalancingConfig": [{"round_robin": {}}],
+                                          "healthCheckConfig": {"serviceName": ""}})"
+                                     : R"({"loadBalancingConfig": [{"round_robin": {}}]})");
+  return grpc::CreateCustomChannel(*target, credentials, args);
 }
 
 absl::StatusCode FromGrpcCode(grpc::StatusCode code) {

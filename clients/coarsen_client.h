@@ -14,12 +14,16 @@
 #include "absl/status/statusor.h"
 #include "core/coarsen.h"
 #include "core/mesh.h"
+#include "grpcpp/channel.h"
+#include "grpcpp/support/channel_arguments.h"
 #include "grpcpp/support/status.h"
 
 namespace meshadapt::client {
 
 struct ClientOptions {
-  std::string target;  // HOST:PORT (any gRPC target)
+  // HOST:PORT, any gRPC target (dns:///name:port, ipv4:..., unix:...), or HOST:PORT,HOST:PORT,... (see
+  // ChannelTarget); calls are balanced round-robin over every address the target resolves to.
+  std::string target;
   // TLS when tls_ca_file is set (the CA that signed the server's certificate); cert + key add a client
   // certificate (mutual TLS).
   std::string tls_ca_file;
@@ -37,6 +41,7 @@ struct CoarsenReply {
   // core::CoarsenResult's provenance (the identity when the mesh came back unchanged).
   std::vector<core::Id> old_verts2new_verts;
   std::vector<core::Id> new_cells2old_cells;
+  core::MeshSets sets;                // the request's sets (CoarsenOptions::sets) on `mesh`
   std::vector<std::string> warnings;  // the server's validation warnings
   std::string request_id;
   bool unchanged = false;
@@ -68,7 +73,9 @@ class CoarsenClient {
   static absl::StatusOr<std::unique_ptr<CoarsenClient>> Create(const ClientOptions& options);
   ~CoarsenClient();
 
-  // Streams `mesh` with `options` (region, levels; should_stop is not sent) and collects the reply.
+  // Streams `mesh` with `options` (region or size field, levels, sets; should_stop is not sent) and collects
+  // the reply. A size field's node / cell values travel in the chunks; a threshold to facets must carry its
+  // side set's id (ThresholdField::side_set_id), else INVALID_ARGUMENT before anything is sent.
   // Errors carry the server's code and message (FromGrpcStatus); DATA_LOSS if the reply is incomplete or
   // its checksum does not match.
   absl::StatusOr<CoarsenReply> Coarsen(const core::Mesh& mesh, const core::CoarsenOptions& options,
@@ -80,6 +87,18 @@ class CoarsenClient {
   explicit CoarsenClient(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// The gRPC target for `addresses`: a single address or a target with a scheme unchanged; a comma-separated
+// list of HOST:PORT ([V6]:PORT) becomes one ipv4: (or, with no IPv4 address, ipv6:) target of all their
+// addresses, host names resolved once, here. INVALID_ARGUMENT for an empty entry, a missing port or a name
+// that does not resolve.
+absl::StatusOr<std::string> ChannelTarget(const std::string& addresses);
+
+// A channel to options.target (through ChannelTarget) with its TLS settings and a round_robin service
+// config (for a comma list or a dns: target also client-side health checking, which skips draining
+// servers), on top of `args`. INVALID_ARGUMENT for an empty target or unreadable TLS files.
+absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ClientOptions& options,
+                                                           grpc::ChannelArguments args = {});
 
 // grpc -> absl, code by code (UNKNOWN for a code either side adds); the message unchanged.
 absl::StatusCode FromGrpcCode(grpc::StatusCode code);

@@ -3,16 +3,22 @@ add_library(meshadapt_core
   adjacency.cc
   coarsen.cc
   csr.cc
+  grid.cc
   hex_dual.cc
   hex_ops.cc
   hex_pass.cc
   mesh.cc
+  mesh_sets.cc
   orient.cc
   pillow.cc
+  provenance.cc
   quad_dual.cc
   quad_pass.cc
   quality.cc
   region.cc
+  set_transfer.cc
+  size_coarsen.cc
+  size_field.cc
   smooth.cc
   submesh.cc
   validate.cc

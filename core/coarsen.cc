@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <optional>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -14,6 +15,8 @@
 #include "core/quad_pass.h"
 #include "core/quality.h"
 #include "core/region.h"
+#include "core/set_transfer.h"
+#include "core/size_coarsen.h"
 #include "core/smooth.h"
 #include "core/status_macros.h"
 #include "core/submesh.h"
@@ -79,6 +82,7 @@ std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& ro
 }  // namespace
 
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options) {
+  if (options.size_field) return CoarsenToSize(mesh, *options.size_field, options);
   const auto start = Clock::now();
   CoarsenResult result;
   CoarsenDiagnostics& diag = result.diagnostics;
@@ -87,6 +91,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
   }
   RETURN_IF_ERROR(CheckValid(mesh));
+  RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
   ASSIGN_OR_RETURN(std::vector<uint8_t> mask, SelectRegion(mesh, options.region));
   diag.input_cells = mesh.ncells();
   diag.input_nodes = mesh.nverts();
@@ -103,6 +108,10 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   timer.Lap("select");
 
   Mesh work = mesh;
+  MeshSets sets = options.sets;
+  const bool has_sets = !sets.side_sets.empty() || !sets.node_sets.empty();
+  const std::optional<SetGeometry> set_geometry =
+      has_sets ? std::optional<SetGeometry>(std::in_place, mesh, sets) : std::nullopt;
   std::vector<Id> input2work(mesh.nverts()), work2input_cell(mesh.ncells());
   std::iota(input2work.begin(), input2work.end(), 0);
   std::iota(work2input_cell.begin(), work2input_cell.end(), 0);
@@ -115,11 +124,17 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         for (int i = 0; i < work.verts_per_cell(); ++i) locked[work.cell(c)[i]] = 0;
       }
     }
+    if (has_sets) {
+      const std::vector<uint8_t> ends = SetBoundaryNodes(work, sets);
+      for (Id v = 0; v < work.nverts(); ++v) locked[v] |= ends[v];
+    }
     bool shaped = false;
     for (int level = 0; level < options.levels; ++level) {
       bool any = false;
+      int family_rank = 0;  // a hex pass that changed nothing makes the next one try another family
       const int families = mesh.cell_type == CellType::kHex8 ? 3 : 2;  // one pass per direction
       for (int family = 0; family < families; ++family) {
+        const int runs_before = diag.passes_run;
         if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
         // Work on the region and the cells around it only: every cost below follows the region's size.
         std::vector<uint8_t> seed(work.ncells(), 0);
@@ -137,17 +152,31 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           ASSIGN_OR_RETURN(std::vector<Id> facet2opp, BuildFacetAdjacency(sub.mesh));
           ShapeRegion(sub.mesh, facet2opp, 0.0, &sub_mask);
           for (Id c = 0; c < sub.mesh.ncells(); ++c) {
-            if (sub_roles[c] == CellRole::kRegion && !sub_mask[c]) sub_roles[c] = CellRole::kOutside;
+            if (sub_roles[c] == CellRole::kRegion && !sub_mask[c]) {
+              sub_roles[c] = CellRole::kOutside;
+              roles[sub.sub2full_cell[c]] = CellRole::kOutside;  // for the later passes too
+            }
           }
           shaped = true;
           timer.Lap("shape");
         }
         std::set<PairKey> banned;
-        for (int attempt = 0; attempt < 4; ++attempt) {
+        // HEX8: a pair must also leave no cell below this (half the input's worst cell, at most 0.2):
+        // a barely valid hex transition is worse than no coarsening.
+        const double quality_floor =
+            mesh.cell_type == CellType::kHex8 ? std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, 0.2) : 0.0;
+        // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families.
+        for (int attempt = 0, family_attempts = 0; attempt < 12; ++attempt) {
           PassResult pass = mesh.cell_type == CellType::kHex8
-                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag)
+                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank)
                                 : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
           timer.Lap("pass");
+          if (!pass.changed && pass.try_next_family) {
+            ++family_rank;
+            banned.clear();
+            family_attempts = 0;
+            continue;
+          }
           if (!pass.changed) {
             for (std::string& note : pass.notes) {
               diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": ", note));
@@ -157,18 +186,32 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
           SmoothOptions smooth;
           smooth.should_stop = options.should_stop;
+          // HEX8: the optimiser works on cells worse than (about) the input's worst, not on every poor input
+          // cell of a poor mesh (gmsh's tet-to-hex subdivision has a mean of 0.5).
+          if (mesh.cell_type == CellType::kHex8) {
+            smooth.optimize_below = std::min(smooth.optimize_below, 0.9 * diag.min_scaled_jacobian_before);
+          }
           Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked), smooth);
           if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
           timer.Lap("smooth");
-          // The gate: pairs whose nodes touch a cell left inverted are banned and the pass rerun.
+          // The gate: pairs whose nodes touch a cell left inverted (or, HEX8, below the floor) are banned and
+          // the pass rerun.
           std::vector<uint8_t> bad_node(pass.mesh.nverts(), 0);
           bool inverted = false;
           for (Id c = 0; c < pass.mesh.ncells(); ++c) {
-            if (ScaledJacobian(pass.mesh, c) > 0) continue;
+            if (ScaledJacobian(pass.mesh, c) > quality_floor) continue;
             inverted = true;
             for (int i = 0; i < pass.mesh.verts_per_cell(); ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
           }
           const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
+          const int64_t removed = static_cast<int64_t>(sub.mesh.ncells()) - pass.mesh.ncells();
+          if (!inverted && conforming && pass.other_families && 2 * removed < pass.planned_net) {
+            // Most of the family's pairs were backed out: another family may do better on this mesh.
+            ++family_rank;
+            banned.clear();
+            family_attempts = 0;
+            continue;
+          }
           if (!inverted && conforming && pass.mesh.ncells() >= sub.mesh.ncells()) {
             // The pillow cost more than the pairs removed: never leave more cells than were there.
             diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": undone, it would go from ",
@@ -176,7 +219,11 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             ++diag.passes_skipped;
             break;
           }
-          if (!inverted && conforming) {
+          // The set guard: a pass that would empty a side set or node set has the pairs near it backed out.
+          std::optional<PassSets> carried;
+          if (!inverted && conforming && has_sets) carried = CarrySetsThroughPass(work, sets, sub, pass, *set_geometry);
+          const bool sets_ok = !carried || carried->emptied.empty();
+          if (!inverted && conforming && sets_ok) {
             std::vector<CellRole> new_roles;
             std::vector<uint8_t> new_locked;
             // Locked marks nodes that belong to no cell of the user's region; cut nodes were locked only
@@ -212,6 +259,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             }
             for (Id c : pass.cell2input) next_cells.push_back(work2input_cell[sub.sub2full_cell[c]]);
             work2input_cell = std::move(next_cells);
+            if (carried) sets = FinishPassSets(std::move(*carried), full2out, result2out);
             work = std::move(stitched);
             roles = std::move(new_roles);
             locked = std::move(new_locked);
@@ -221,6 +269,14 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             break;
           }
           size_t before = banned.size();
+          std::string reason = conforming ? "left inverted cells after smoothing" : "non-conforming result";
+          if (!sets_ok) {
+            reason = absl::StrCat("would empty ", carried->emptied[0]);
+            for (Id v : carried->emptied_nodes) bad_node[v] = 1;
+            ++diag.set_guard_backouts;
+            diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": pairs backed out, the pass ",
+                                              reason));
+          }
           for (const auto& [key, nodes] : pass.pair_nodes) {
             for (Id v : nodes) {
               if (bad_node[v] || !conforming) {
@@ -233,10 +289,16 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             for (const auto& [key, nodes] : pass.pair_nodes) banned.insert(key);
           }
           diag.operations_backed_out += static_cast<int64_t>(banned.size() - before);
-          diag.backed_out[conforming ? "left inverted cells after smoothing" : "non-conforming result"] +=
-              static_cast<int64_t>(banned.size() - before);
+          diag.backed_out[reason] += static_cast<int64_t>(banned.size() - before);
           timer.Lap("gate");
+          if (++family_attempts == 4) {
+            if (!pass.other_families) break;
+            ++family_rank;
+            banned.clear();
+            family_attempts = 0;
+          }
         }
+        family_rank = diag.passes_run > runs_before ? 0 : family_rank + 1;
       }
       if (!any) break;
       ++diag.levels_run;
@@ -274,6 +336,24 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   result.mesh = std::move(work);
   result.old_verts2new_verts = std::move(input2work);
   result.new_cells2old_cells = std::move(work2input_cell);
+  {
+    const std::map<int32_t, int64_t> before = CountBlocks(mesh), after = CountBlocks(result.mesh);
+    for (const auto& [id, n] : before) {
+      const auto it = options.sets.block_names.find(id);
+      const auto out = after.find(id);
+      diag.blocks.push_back({id, it == options.sets.block_names.end() ? "" : it->second, n,
+                             out == after.end() ? 0 : out->second});
+    }
+    for (size_t s = 0; s < sets.side_sets.size(); ++s) {
+      diag.side_sets.push_back({sets.side_sets[s].id, sets.side_sets[s].name, options.sets.side_sets[s].size(),
+                                sets.side_sets[s].size()});
+    }
+    for (size_t s = 0; s < sets.node_sets.size(); ++s) {
+      diag.node_sets.push_back({sets.node_sets[s].id, sets.node_sets[s].name, options.sets.node_sets[s].size(),
+                                sets.node_sets[s].size()});
+    }
+  }
+  result.sets = std::move(sets);
   diag.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   return result;
 }

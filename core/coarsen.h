@@ -7,12 +7,15 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/ids.h"
 #include "core/mesh.h"
+#include "core/mesh_sets.h"
 
 namespace meshadapt::core {
 
@@ -28,11 +31,34 @@ struct Region {
   std::vector<int32_t> blocks;  // kBlocks
 };
 
+struct SizeField;  // core/size_field.h
+
 struct CoarsenOptions {
   Region region;
   int levels = 1;  // number of 2:1 passes, each on the surviving region
   // Polled between stages and pairs; returning true stops the run with CANCELLED.
   std::function<bool()> should_stop;
+  // Side sets, node sets and block names of `mesh` (ValidateSets must pass), carried to the result
+  // (core/set_transfer.h); a pass that would empty a non-empty set is not done.
+  MeshSets sets;
+  // When set, `region` is ignored: each level's region comes from this target size field and `levels` is
+  // the most levels run (core/size_coarsen.h).
+  std::shared_ptr<const SizeField> size_field;
+};
+
+// How well the output fits a size field: achieved / target size per output cell (core/size_field.h).
+// Bins: < 0.25, [0.25, 0.5), [0.5, 1), [1, 2], (2, 4], > 4; bins 2 and 3 are within a factor of 2.
+struct SizeFit {
+  static constexpr int kBins = 6;
+  std::array<int64_t, kBins> histogram{};  // every output cell
+  int64_t cells = 0;
+  double within_factor_2 = 0;  // fraction of the cells in bins 2 and 3
+  // The coarsened cells: output cells that come from a cell of the first level's region (transition
+  // included).
+  std::array<int64_t, kBins> coarsened_histogram{};
+  int64_t coarsened_cells = 0;
+  double coarsened_within_factor_2 = 0;
+  std::vector<int64_t> level_region_cells;  // cells in each level's region, as given to that level
 };
 
 // One stage's wall time, in pipeline order.
@@ -63,7 +89,16 @@ struct CoarsenDiagnostics {
   std::map<int, int64_t> transition_valence;  // interior node valence -> count, nodes of changed cells
   std::vector<std::string> notes;             // e.g. why nothing was coarsened
   std::vector<StageTime> timing;
+  // Blocks, side sets and node sets: entries before and after (cells, facets, nodes).
+  struct Count {
+    int32_t id = 0;
+    std::string name;
+    int64_t before = 0, after = 0;
+  };
+  std::vector<Count> blocks, side_sets, node_sets;
+  int64_t set_guard_backouts = 0;  // pass attempts undone because they would empty a set
   double total_ms = 0;
+  std::optional<SizeFit> size_fit;  // runs with a size field only
 };
 
 struct CoarsenResult {
@@ -75,6 +110,7 @@ struct CoarsenResult {
   // built on).
   std::vector<Id> old_verts2new_verts;
   std::vector<Id> new_cells2old_cells;
+  MeshSets sets;  // options.sets on the output mesh
 };
 
 // Coarsens `mesh` (valid, QUAD4 for now) inside options.region, conformingly: the result is all-quad,
@@ -83,7 +119,8 @@ struct CoarsenResult {
 // small or too thin to coarsen is not an error: the mesh comes back unchanged with a note saying why.
 // Errors: INVALID_ARGUMENT for a bad region (empty, out-of-range cell ids, non-positive radius, inverted
 // box), levels < 1 or an invalid mesh; UNIMPLEMENTED for HEX8 (issue 4); CANCELLED from should_stop;
-// INTERNAL if a post-condition fails (a bug).
+// INTERNAL if a post-condition fails (a bug). With options.size_field set, runs CoarsenToSize
+// (core/size_coarsen.h) instead.
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options);
 
 }  // namespace meshadapt::core

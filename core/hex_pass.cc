@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <deque>
+#include <iterator>
 #include <numeric>
 #include <string>
 
@@ -129,8 +130,8 @@ struct Candidate {
 class HexPass {
  public:
   HexPass(const Mesh& mesh, const std::vector<CellRole>& roles, const std::vector<uint8_t>& locked,
-          const std::set<PairKey>& banned, CoarsenDiagnostics* diag)
-      : in_(mesh), in_roles_(roles), in_locked_(locked), banned_(banned), diag_(diag) {}
+          const std::set<PairKey>& banned, CoarsenDiagnostics* diag, int family_rank)
+      : in_(mesh), in_roles_(roles), in_locked_(locked), banned_(banned), diag_(diag), family_rank_(family_rank) {}
   PassResult Run();
 
  private:
@@ -144,12 +145,34 @@ class HexPass {
   bool Commit(bool ok, std::string why, size_t mark, const std::vector<Id>& killed, const std::vector<Id>& touched,
               PairKey key);
   PassResult Compact();
+  struct FamilyPlan {
+    std::vector<int> family;                 // candidate indices
+    std::vector<int32_t> comp;               // pillow hex -> component of the pillow less the rings
+    std::vector<int> ring_index;             // candidate -> ring number in the family, or -1
+    std::vector<int> path, slots;            // graph nodes along the longest path; slots: its caps and rings
+    std::vector<int64_t> node_size;          // pillow hexes per graph node
+    std::vector<std::pair<int, int>> pairs;  // slot pairs to collapse and extract
+    int64_t gain = 0;                        // cells the pairs remove
+    int64_t off_path = 0;                    // family rings not on the path
+  };
+  // Graph nodes a pair over slots k < k2 collapses: the path between its two slots and a cap at either end.
+  std::vector<int> BandNodes(const FamilyPlan& plan, int k, int k2) const;
+  FamilyPlan PlanFamily(const std::vector<int>& family, const std::vector<int32_t>& owner) const;
+  PassResult RunPillowFree(PassResult none);
+  // The gate's name for the pair over slots k < k2: its kind and its first ring's first pillow hex.
+  PairKey KeyOf(const FamilyPlan& plan, int k, int k2) const {
+    const int m = static_cast<int>(plan.family.size());
+    const int a = plan.path[plan.slots[k]], b = plan.path[plan.slots[k2]];
+    const int kind = k2 == k + 1 ? 2 : (a >= m ? 1 : 0);
+    return {kind, static_cast<int32_t>(cands_[plan.family[a < m ? a : b]].ring[0])};
+  }
 
   const Mesh& in_;
   const std::vector<CellRole>& in_roles_;
   const std::vector<uint8_t>& in_locked_;
   const std::set<PairKey>& banned_;
   CoarsenDiagnostics* diag_;
+  int family_rank_;
 
   Mesh mesh_;
   std::vector<CellRole> roles_;
@@ -165,6 +188,7 @@ class HexPass {
   std::vector<int8_t> toward_;  // per pillow hex collapsed: its side face toward the partner
   std::vector<uint8_t> dead_;
   std::unique_ptr<UndoableUnionFind> uf_;
+  absl::flat_hash_map<int32_t, int64_t> block_cells_;  // live cells per block
   std::vector<std::pair<PairKey, std::vector<Id>>> pair_touched_;
 };
 
@@ -263,6 +287,38 @@ bool HexPass::TraceCandidate(Id ring_cell, int8_t face, std::vector<uint8_t>* ri
   contacts.erase(std::unique(contacts.begin(), contacts.end()), contacts.end());
   std::vector<Id> ring_sorted = out->ring;
   std::sort(ring_sorted.begin(), ring_sorted.end());
+  if (contacts != ring_sorted && !col.closed) {
+    // A region through the mesh: the sheet may leave the pillow through a second open ring, a column
+    // whose ends are on the mesh boundary too (the sheet crosses the region's side twice).
+    std::vector<Id> rest;
+    std::set_difference(contacts.begin(), contacts.end(), ring_sorted.begin(), ring_sorted.end(),
+                        std::back_inserter(rest));
+    if (rest.size() + ring_sorted.size() == contacts.size()) {
+      for (int8_t face : {int8_t{2}, int8_t{3}}) {
+        const Column other = TraceColumn(mesh_, facet2opp_, rest[0], face);
+        if (other.closed || other.self_intersecting || other.steps.size() != rest.size()) continue;
+        std::vector<Id> cells;
+        bool clean = true;
+        for (const ColumnStep& st : other.steps) {
+          cells.push_back(st.cell);
+          clean &= is_pillow_[st.cell] && st.entry >= 2;
+        }
+        std::sort(cells.begin(), cells.end());
+        const ColumnStep& f = other.steps.front();
+        const ColumnStep& l = other.steps.back();
+        clean &= cells == rest && facet2opp_[6 * static_cast<int64_t>(f.cell) + f.entry] == kNone &&
+                 facet2opp_[6 * static_cast<int64_t>(l.cell) + kHexOppositeFace[l.entry]] == kNone;
+        if (!clean) continue;
+        for (const ColumnStep& st : other.steps) {
+          (*ring_seen)[st.cell] |= FaceParityBit(st.entry);
+          out->ring.push_back(st.cell);
+          out->ring_entry.push_back(st.entry);
+        }
+        ring_sorted = contacts;
+        break;
+      }
+    }
+  }
   if (contacts != ring_sorted) {
     *why = "crosses the pillow in more than one clean ring";
     return false;
@@ -299,6 +355,18 @@ bool HexPass::Commit(bool ok, std::string why, size_t mark, const std::vector<Id
         why = "would merge two fixed nodes";
       }
       if (!ok) break;
+    }
+  }
+  bool counted = false;
+  if (ok) {
+    // Blocks must keep a cell.
+    counted = true;
+    for (Id c : killed) --block_cells_[mesh_.cell_blocks[c]];
+    for (Id c : killed) {
+      if (block_cells_[mesh_.cell_blocks[c]] <= 0) {
+        ok = false;
+        why = "a block would lose all its cells";
+      }
     }
   }
   if (ok) {
@@ -368,6 +436,9 @@ bool HexPass::Commit(bool ok, std::string why, size_t mark, const std::vector<Id
   if (!ok) {
     uf_->Undo(mark);
     for (Id c : killed) dead_[c] = 0;
+    if (counted) {
+      for (Id c : killed) ++block_cells_[mesh_.cell_blocks[c]];
+    }
     ++diag_->operations_backed_out;
     ++diag_->backed_out[why];
     return false;
@@ -459,13 +530,14 @@ PassResult HexPass::Run() {
 
   std::vector<uint8_t> in_region(in_.ncells(), 0);
   for (Id c = 0; c < in_.ncells(); ++c) in_region[c] = in_roles_[c] == CellRole::kRegion;
-  Pillowed p = PillowCells(in_, BuildFacetAdjacency(in_).value(), in_region);
+  const std::vector<Id> in_facet2opp = BuildFacetAdjacency(in_).value();
+  Pillowed p = PillowCells(in_, in_facet2opp, in_region);
   npillow_ = static_cast<Id>(p.pillow2facet.size());
-  if (npillow_ == 0) {
-    none.notes.push_back("the region has no interior boundary to pillow");
+  if (npillow_ == 0 && std::find(in_region.begin(), in_region.end(), 1) == in_region.end()) {
+    none.notes.push_back("the region has no cells");
     return none;
   }
-  mesh_ = std::move(p.mesh);
+  mesh_ = npillow_ == 0 ? in_ : std::move(p.mesh);
   pillow2facet_ = std::move(p.pillow2facet);
   roles_ = in_roles_;
   roles_.resize(mesh_.ncells(), CellRole::kTransition);
@@ -485,6 +557,8 @@ PassResult HexPass::Run() {
   std::vector<uint8_t> movable(mesh_.ncells(), 0);
   for (Id c = 0; c < mesh_.ncells(); ++c) movable[c] = roles_[c] == CellRole::kRegion || is_pillow_[c];
   info_ = ClassifyHexNodes(mesh_, facet2opp_, vert2cells_, movable);
+  for (int32_t b : mesh_.cell_blocks) ++block_cells_[b];
+  if (npillow_ == 0) return RunPillowFree(std::move(none));
 
   // Candidates: every ring of the pillow, once.
   std::vector<uint8_t> ring_seen(mesh_.ncells(), 0);
@@ -502,187 +576,90 @@ PassResult HexPass::Run() {
       }
     }
   }
-  // A family: mutually disjoint candidates, largest first.
+  // Families: up to three, each a maximal set of mutually disjoint candidates (largest first) among those
+  // no earlier family took; on a grid they are the three sheet directions. The pass runs, among the
+  // families that pay for the pillow, the one with the most sheets: the finest direction, so a level
+  // coarsens each direction once instead of the same one three times.
   std::vector<int> order(cands_.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return cands_[a].inside.size() > cands_[b].inside.size(); });
+  std::vector<uint8_t> taken(cands_.size(), 0);
   std::vector<int32_t> owner(mesh_.ncells(), -1);
-  std::vector<int> family;
-  for (int i : order) {
-    bool clash = false;
-    for (const SheetCell& sc : cands_[i].inside) clash |= owner[sc.cell] >= 0;
-    for (Id h : cands_[i].ring) clash |= owner[h] >= 0;
-    if (clash) {
-      Reject("not in the chosen family");
-      continue;
+  std::vector<FamilyPlan> plans;
+  for (int f = 0; f < 3; ++f) {
+    std::vector<int> family;
+    for (int i : order) {
+      if (taken[i]) continue;
+      bool clash = false;
+      for (const SheetCell& sc : cands_[i].inside) clash |= owner[sc.cell] >= 0;
+      for (Id h : cands_[i].ring) clash |= owner[h] >= 0;
+      if (clash) continue;
+      for (const SheetCell& sc : cands_[i].inside) owner[sc.cell] = i;
+      for (Id h : cands_[i].ring) owner[h] = i;
+      family.push_back(i);
     }
-    for (const SheetCell& sc : cands_[i].inside) owner[sc.cell] = i;
-    for (Id h : cands_[i].ring) owner[h] = i;
-    family.push_back(i);
+    if (family.empty()) break;
+    for (int i : family) taken[i] = 1;
+    if (family.size() >= 3) plans.push_back(PlanFamily(family, owner));
+    for (int i : family) {
+      for (const SheetCell& sc : cands_[i].inside) owner[sc.cell] = -1;
+      for (Id h : cands_[i].ring) owner[h] = -1;
+    }
   }
-  if (family.size() < 3) {
-    none.notes.push_back("too few parallel sheets in the region to form a pair");
+  std::stable_sort(plans.begin(), plans.end(), [&](const FamilyPlan& a, const FamilyPlan& b) {
+    const bool pa = a.gain > npillow_, pb = b.gain > npillow_;
+    if (pa != pb) return pa;
+    if (pa && a.family.size() != b.family.size()) return a.family.size() > b.family.size();
+    return a.gain > b.gain;
+  });
+  if (family_rank_ >= static_cast<int>(plans.size())) {
+    none.notes.push_back(plans.empty() ? "too few parallel sheets in the region to form a pair"
+                                       : "no other sheet family to try");
     return none;
   }
-  // The pillow surface without the family's rings falls into components; rings and components form a
-  // tree (a path for a nested family). Its longest path orders the rings.
-  std::vector<int32_t> comp(mesh_.ncells(), -1);
-  int32_t ncomp = 0;
-  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
-    if (owner[h] >= 0 || comp[h] >= 0) continue;
-    std::deque<Id> q = {h};
-    comp[h] = ncomp;
-    while (!q.empty()) {
-      const Id x = q.front();
-      q.pop_front();
-      for (int8_t f : kSideFaces) {
-        const Id g = facet2opp_[6 * static_cast<int64_t>(x) + f];
-        if (g == kNone || !is_pillow_[g / 6] || owner[g / 6] >= 0 || comp[g / 6] >= 0) continue;
-        comp[g / 6] = ncomp;
-        q.push_back(g / 6);
-      }
-    }
-    ++ncomp;
-  }
-  // Graph nodes: family rings 0..m-1, then components m..m+ncomp-1.
-  const int m = static_cast<int>(family.size());
-  std::vector<int> ring_index(cands_.size(), -1);
-  for (int r = 0; r < m; ++r) ring_index[family[r]] = r;
-  std::vector<std::vector<int>> graph(m + ncomp);
-  auto link = [&](int a, int b) {
-    if (a == b) return;
-    if (std::find(graph[a].begin(), graph[a].end(), b) == graph[a].end()) {
-      graph[a].push_back(b);
-      graph[b].push_back(a);
-    }
-  };
-  for (int r = 0; r < m; ++r) {
-    for (Id h : cands_[family[r]].ring) {
-      for (int8_t f : kSideFaces) {
-        const Id g = facet2opp_[6 * static_cast<int64_t>(h) + f];
-        if (g == kNone || !is_pillow_[g / 6]) continue;
-        const Id x = g / 6;
-        if (owner[x] >= 0) {
-          if (ring_index[owner[x]] >= 0) link(r, ring_index[owner[x]]);
-        } else {
-          link(r, m + comp[x]);
-        }
-      }
-    }
-  }
-  auto farthest = [&](int from, std::vector<int>* parent) {
-    std::vector<int> dist(graph.size(), -1);
-    parent->assign(graph.size(), -1);
-    std::deque<int> q = {from};
-    dist[from] = 0;
-    int last = from;
-    while (!q.empty()) {
-      const int x = q.front();
-      q.pop_front();
-      last = x;
-      for (int y : graph[x]) {
-        if (dist[y] >= 0) continue;
-        dist[y] = dist[x] + 1;
-        (*parent)[y] = x;
-        q.push_back(y);
-      }
-    }
-    return last;
-  };
-  std::vector<int> parent;
-  const int end_a = farthest(0, &parent);
-  const int end_b = farthest(end_a, &parent);
-  std::vector<int> path;
-  for (int x = end_b; x >= 0; x = parent[x]) path.push_back(x);
-  std::vector<int> ring_pos;  // indices in `path` of its rings
-  for (int i = 0; i < static_cast<int>(path.size()); ++i) {
-    if (path[i] < m) ring_pos.push_back(i);
-  }
-  diag_->chords_rejected["not on the longest chain of the family"] +=
-      static_cast<int64_t>(m) - static_cast<int64_t>(ring_pos.size());
-
-  dead_.assign(mesh_.ncells(), 0);
-  uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
-  toward_.assign(mesh_.ncells(), -1);
-  // Slots along the path: the pillow cap at each end (the component there, when the path ends in one) and
-  // the rings between. Pairs are (k, k+2) over slots with a bridge ring between and a spacer after: a cap
-  // paired with the second ring is the "caps" layout (the cap's pillow is extracted with the pair, so no
-  // transition is left there). A path that ends in a ring ends on the mesh boundary (the region touches it):
-  // the sheet next to that boundary must be a spacer.
-  std::vector<int> slots;  // indices into path
-  if (!path.empty() && path.front() >= m) slots.push_back(0);
-  for (int pos : ring_pos) slots.push_back(pos);
-  if (path.size() > 1 && path.back() >= m) slots.push_back(static_cast<int>(path.size()) - 1);
-  const int ns = static_cast<int>(slots.size());
-  auto is_cap = [&](int k) { return path[slots[k]] >= m; };
-  auto cand_of = [&](int k) { return is_cap(k) ? -1 : family[path[slots[k]]]; };
-  const bool open_first = !path.empty() && path.front() < m, open_last = !path.empty() && path.back() < m;
-  auto allowed = [&](int k) {
-    return !is_cap(k + 1) && !(open_first && k == 0) && !(open_last && k + 2 == ns - 1) &&
-           !(is_cap(k) && is_cap(k + 2));
-  };
-  std::vector<int64_t> node_size(graph.size(), 0);
-  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
-    if (owner[h] >= 0) {
-      if (ring_index[owner[h]] >= 0) ++node_size[ring_index[owner[h]]];
-    } else {
-      ++node_size[m + comp[h]];
-    }
-  }
-  // Cells a pair removes: both sheets' region hexes, both collapsed rings, and the band between them (the
-  // bridge ring, components between, and a cap when one side is a cap).
-  auto pair_gain = [&](int k) {
-    int64_t g = 0;
-    for (int i = slots[k] + 1; i < slots[k + 2]; ++i) g += node_size[path[i]];
-    for (int e : {k, k + 2}) {
-      if (is_cap(e)) {
-        g += node_size[path[slots[e]]];
-      } else {
-        g += static_cast<int64_t>(cands_[cand_of(e)].inside.size() + cands_[cand_of(e)].ring.size());
-      }
-    }
-    return g;
-  };
-  int best_phase = -1;
-  int64_t best_gain = 0;
-  for (int phase = 0; phase < 4; ++phase) {
-    int64_t gain = 0;
-    for (int k = phase; k + 2 < ns; k += 4) {
-      if (allowed(k)) gain += pair_gain(k);
-    }
-    if (gain > best_gain) {
-      best_gain = gain;
-      best_phase = phase;
-    }
-  }
-  if (best_phase < 0) {
+  FamilyPlan best = std::move(plans[family_rank_]);
+  const bool best_pays = best.gain > npillow_;
+  diag_->chords_rejected["not in the chosen family"] +=
+      static_cast<int64_t>(cands_.size()) - static_cast<int64_t>(best.family.size());
+  const bool more_families = family_rank_ + 1 < static_cast<int>(plans.size());
+  if (best.pairs.empty()) {
     none.notes.push_back("too few parallel sheets in the region to form a pair");
+    none.try_next_family = more_families;
     return none;
   }
-  if (best_gain <= npillow_) {
+  diag_->chords_rejected["not on the longest chain of the family"] += best.off_path;
+  if (!best_pays) {
     none.notes.push_back(
-        absl::StrCat("pass skipped: it would remove about ", best_gain, " cells but its pillow adds ", npillow_));
+        absl::StrCat("pass skipped: it would remove about ", best.gain, " cells but its pillow adds ", npillow_));
     ++diag_->passes_skipped;
     return none;
   }
+  const FamilyPlan& plan = best;
+  for (int i : plan.family) {
+    for (const SheetCell& sc : cands_[i].inside) owner[sc.cell] = i;
+    for (Id h : cands_[i].ring) owner[h] = i;
+  }
+  const int m = static_cast<int>(plan.family.size());
+  const Id first_pillow_cell = mesh_.ncells() - npillow_;
+  dead_.assign(mesh_.ncells(), 0);
+  uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
+  toward_.assign(mesh_.ncells(), -1);
+  auto is_cap = [&](int k) { return plan.path[plan.slots[k]] >= m; };
+  auto cand_of = [&](int k) { return is_cap(k) ? -1 : plan.family[plan.path[plan.slots[k]]]; };
   int accepted = 0;
-  for (int k = best_phase; k + 2 < ns; k += 4) {
-    if (!allowed(k)) continue;
-    const int ca = cand_of(k), cb = cand_of(k + 2);
-    const PairKey key = {is_cap(k) ? 1 : 0, static_cast<int32_t>(cands_[ca >= 0 ? ca : cb].ring[0])};
+  for (const auto& [k, k2] : plan.pairs) {
+    const int ca = cand_of(k), cb = cand_of(k2);
+    const PairKey key = KeyOf(plan, k, k2);
     if (banned_.count(key)) {
       ++diag_->backed_out["left inverted cells after smoothing"];
       continue;
     }
-    std::vector<uint8_t> in_band_node(graph.size(), 0);
-    for (int i = slots[k] + 1; i < slots[k + 2]; ++i) in_band_node[path[i]] = 1;
-    for (int e : {k, k + 2}) {
-      if (is_cap(e)) in_band_node[path[slots[e]]] = 1;
-    }
+    std::vector<uint8_t> in_band_node(plan.node_size.size(), 0);
+    for (int x : BandNodes(plan, k, k2)) in_band_node[x] = 1;
     std::vector<Id> band;
-    for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
-      const int node = owner[h] >= 0 ? (ring_index[owner[h]] >= 0 ? ring_index[owner[h]] : -1) : m + comp[h];
+    for (Id h = first_pillow_cell; h < mesh_.ncells(); ++h) {
+      const int node = owner[h] >= 0 ? plan.ring_index[owner[h]] : m + plan.comp[h];
       if (node >= 0 && in_band_node[node]) band.push_back(h);
     }
     std::vector<uint8_t> band_cell(mesh_.ncells(), 0);
@@ -716,20 +693,328 @@ PassResult HexPass::Run() {
   }
   if (accepted == 0) {
     none.notes.push_back("every pair was backed out");
+    none.try_next_family = more_families;
     return none;
   }
   PassResult out = Compact();
   out.changed = true;
   out.pairs = accepted;
+  out.planned_net = plan.gain - npillow_;
+  out.other_families = more_families;
   return out;
+}
+
+std::vector<int> HexPass::BandNodes(const FamilyPlan& plan, int k, int k2) const {
+  const int m = static_cast<int>(plan.family.size());
+  std::vector<int> out;
+  for (int i = plan.slots[k] + 1; i < plan.slots[k2]; ++i) out.push_back(plan.path[i]);
+  for (int e : {k, k2}) {
+    if (plan.path[plan.slots[e]] >= m) out.push_back(plan.path[plan.slots[e]]);
+  }
+  return out;
+}
+
+// A region with nothing to pillow (it covers its part of the mesh): every sheet lies in the region and
+// ends on the mesh boundary or closes, so every other sheet of a family is extracted directly. A family is
+// a maximal set of disjoint sheets; the extracted ones share no node (picked greedily in breadth-first
+// order over "shares a node", from an end of that graph), which is 2:1 across a family of parallel sheets.
+PassResult HexPass::RunPillowFree(PassResult none) {
+  std::vector<uint8_t> seen(3 * static_cast<size_t>(mesh_.ncells()), 0);
+  std::vector<Sheet> sheets;
+  for (Id c = 0; c < mesh_.ncells(); ++c) {
+    if (roles_[c] != CellRole::kRegion) continue;
+    for (int k = 0; k < 3; ++k) {
+      if (seen[3 * static_cast<size_t>(c) + k]) continue;
+      Sheet sheet = TraceSheet(mesh_, facet2opp_, edges_, edge2ce_, c, kHexClassEdges[k][0]);
+      for (const SheetCell& sc : sheet.cells) seen[3 * static_cast<size_t>(sc.cell) + sc.edge_class] = 1;
+      ++diag_->chords_considered;
+      if (sheet.self_intersecting || sheet.self_touching) {
+        Reject(sheet.self_intersecting ? "self-intersecting" : "self-touching");
+        continue;
+      }
+      bool inside = true, compatible = true;
+      for (const SheetCell& sc : sheet.cells) inside &= roles_[sc.cell] == CellRole::kRegion;
+      for (Id e : sheet.dual_edges) compatible &= CompatibleMerge(edges_.edge2verts[2 * e], edges_.edge2verts[2 * e + 1]);
+      if (!inside) {
+        Reject("leaves the region");
+      } else if (!compatible) {
+        Reject("runs along the boundary, a feature or a block interface");
+      } else {
+        sheets.push_back(std::move(sheet));
+      }
+    }
+  }
+  std::vector<int> order(sheets.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return sheets[a].cells.size() > sheets[b].cells.size(); });
+  struct FreePlan {
+    std::vector<int> picked;
+    int64_t gain = 0;
+  };
+  std::vector<FreePlan> plans;
+  std::vector<uint8_t> taken(sheets.size(), 0);
+  std::vector<int32_t> owner(mesh_.ncells(), -1);
+  std::vector<std::vector<int>> node2sheets(mesh_.nverts());
+  for (int f = 0; f < 3; ++f) {
+    std::vector<int> family;
+    for (int i : order) {
+      if (taken[i]) continue;
+      bool clash = false;
+      for (const SheetCell& sc : sheets[i].cells) clash |= owner[sc.cell] >= 0;
+      if (clash) continue;
+      for (const SheetCell& sc : sheets[i].cells) owner[sc.cell] = i;
+      family.push_back(i);
+    }
+    if (family.empty()) break;
+    for (int i : family) taken[i] = 1;
+    // Sheets sharing a node, as a graph over family positions.
+    const int m = static_cast<int>(family.size());
+    std::vector<std::vector<int>> graph(m);
+    for (int r = 0; r < m; ++r) {
+      for (const SheetCell& sc : sheets[family[r]].cells) {
+        for (int i = 0; i < 8; ++i) {
+          std::vector<int>& at = node2sheets[mesh_.cell(sc.cell)[i]];
+          if (std::find(at.begin(), at.end(), r) == at.end()) at.push_back(r);
+        }
+      }
+    }
+    for (int r = 0; r < m; ++r) {
+      for (const SheetCell& sc : sheets[family[r]].cells) {
+        for (int i = 0; i < 8; ++i) {
+          for (int q : node2sheets[mesh_.cell(sc.cell)[i]]) {
+            if (q != r && std::find(graph[r].begin(), graph[r].end(), q) == graph[r].end()) graph[r].push_back(q);
+          }
+        }
+      }
+    }
+    for (int r = 0; r < m; ++r) {
+      for (const SheetCell& sc : sheets[family[r]].cells) {
+        for (int i = 0; i < 8; ++i) node2sheets[mesh_.cell(sc.cell)[i]].clear();
+      }
+    }
+    auto bfs = [&](int from) {
+      std::vector<int> dist(m, -1), seq;
+      std::deque<int> q = {from};
+      dist[from] = 0;
+      while (!q.empty()) {
+        const int x = q.front();
+        q.pop_front();
+        seq.push_back(x);
+        for (int y : graph[x]) {
+          if (dist[y] < 0) {
+            dist[y] = dist[x] + 1;
+            q.push_back(y);
+          }
+        }
+      }
+      for (int r = 0; r < m; ++r) {
+        if (dist[r] < 0) seq.push_back(r);  // other components, in family order
+      }
+      return seq;
+    };
+    const std::vector<int> seq = bfs(bfs(0).back());
+    FreePlan plan;
+    std::vector<uint8_t> blocked(m, 0);
+    for (int r : seq) {
+      if (blocked[r]) continue;
+      plan.picked.push_back(family[r]);
+      plan.gain += static_cast<int64_t>(sheets[family[r]].cells.size());
+      for (int q : graph[r]) blocked[q] = 1;
+    }
+    if (plan.picked.size() >= 1 && m >= 2) plans.push_back(std::move(plan));
+    for (int i : family) {
+      for (const SheetCell& sc : sheets[i].cells) owner[sc.cell] = -1;
+    }
+  }
+  std::stable_sort(plans.begin(), plans.end(), [](const FreePlan& a, const FreePlan& b) { return a.gain > b.gain; });
+  if (family_rank_ >= static_cast<int>(plans.size())) {
+    none.notes.push_back(plans.empty() ? "the region has no interior boundary to pillow and no sheet to extract"
+                                       : "no other sheet family to try");
+    return none;
+  }
+  const FreePlan& plan = plans[family_rank_];
+  const bool more_families = family_rank_ + 1 < static_cast<int>(plans.size());
+  dead_.assign(mesh_.ncells(), 0);
+  uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
+  int accepted = 0;
+  for (int i : plan.picked) {
+    const PairKey key = {3, static_cast<int32_t>(sheets[i].cells[0].cell)};
+    if (banned_.count(key)) continue;
+    const size_t mark = uf_->Mark();
+    std::vector<Id> killed, touched;
+    for (Id e : sheets[i].dual_edges) {
+      const Id a = edges_.edge2verts[2 * e], b = edges_.edge2verts[2 * e + 1];
+      touched.push_back(a);
+      touched.push_back(b);
+      uf_->Union(a, b);
+    }
+    bool ok = true;
+    for (const SheetCell& sc : sheets[i].cells) {
+      ok &= !dead_[sc.cell];
+      dead_[sc.cell] = 1;
+      killed.push_back(sc.cell);
+    }
+    if (Commit(ok, "sheets overlap", mark, killed, touched, key)) {
+      ++accepted;
+      ++diag_->chords_paired;
+    }
+  }
+  if (accepted == 0) {
+    none.notes.push_back("every sheet extraction was backed out");
+    none.try_next_family = more_families;
+    return none;
+  }
+  PassResult out = Compact();
+  out.changed = true;
+  out.pairs = accepted;
+  out.planned_net = plan.gain;
+  out.other_families = more_families;
+  return out;
+}
+
+// The pillow surface without the family's rings falls into components; rings and components form a tree
+// (a path for a nested family). Its longest path orders the rings: slots are the pillow cap at each end
+// (the component there, when the path ends in one) and the rings between. Pairs are (k, k+2) over slots
+// with a bridge ring between and a spacer after: a cap paired with the second ring is the "caps" layout
+// (the cap's pillow is extracted with the pair, so no transition is left there), and a ring next to a cap
+// with no room for a bridge pairs with the cap directly (g = 0). A path that ends in a ring ends on the
+// mesh boundary (the region touches it): the sheet next to that boundary must be a spacer.
+HexPass::FamilyPlan HexPass::PlanFamily(const std::vector<int>& family, const std::vector<int32_t>& owner) const {
+  FamilyPlan plan;
+  plan.family = family;
+  const Id first_pillow = mesh_.ncells() - npillow_;
+  plan.comp.assign(mesh_.ncells(), -1);
+  int32_t ncomp = 0;
+  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
+    if (owner[h] >= 0 || plan.comp[h] >= 0) continue;
+    std::deque<Id> q = {h};
+    plan.comp[h] = ncomp;
+    while (!q.empty()) {
+      const Id x = q.front();
+      q.pop_front();
+      for (int8_t f : kSideFaces) {
+        const Id g = facet2opp_[6 * static_cast<int64_t>(x) + f];
+        if (g == kNone || !is_pillow_[g / 6] || owner[g / 6] >= 0 || plan.comp[g / 6] >= 0) continue;
+        plan.comp[g / 6] = ncomp;
+        q.push_back(g / 6);
+      }
+    }
+    ++ncomp;
+  }
+  // Graph nodes: family rings 0..m-1, then components m..m+ncomp-1.
+  const int m = static_cast<int>(family.size());
+  plan.ring_index.assign(cands_.size(), -1);
+  for (int r = 0; r < m; ++r) plan.ring_index[family[r]] = r;
+  std::vector<std::vector<int>> graph(m + ncomp);
+  auto link = [&](int a, int b) {
+    if (a == b) return;
+    if (std::find(graph[a].begin(), graph[a].end(), b) == graph[a].end()) {
+      graph[a].push_back(b);
+      graph[b].push_back(a);
+    }
+  };
+  for (int r = 0; r < m; ++r) {
+    for (Id h : cands_[family[r]].ring) {
+      for (int8_t f : kSideFaces) {
+        const Id g = facet2opp_[6 * static_cast<int64_t>(h) + f];
+        if (g == kNone || !is_pillow_[g / 6]) continue;
+        const Id x = g / 6;
+        if (owner[x] >= 0) {
+          if (plan.ring_index[owner[x]] >= 0) link(r, plan.ring_index[owner[x]]);
+        } else {
+          link(r, m + plan.comp[x]);
+        }
+      }
+    }
+  }
+  auto farthest = [&](int from, std::vector<int>* parent) {
+    std::vector<int> dist(graph.size(), -1);
+    parent->assign(graph.size(), -1);
+    std::deque<int> q = {from};
+    dist[from] = 0;
+    int last = from;
+    while (!q.empty()) {
+      const int x = q.front();
+      q.pop_front();
+      last = x;
+      for (int y : graph[x]) {
+        if (dist[y] >= 0) continue;
+        dist[y] = dist[x] + 1;
+        (*parent)[y] = x;
+        q.push_back(y);
+      }
+    }
+    return last;
+  };
+  std::vector<int> parent;
+  const int end_a = farthest(0, &parent);
+  const int end_b = farthest(end_a, &parent);
+  for (int x = end_b; x >= 0; x = parent[x]) plan.path.push_back(x);
+  const std::vector<int>& path = plan.path;
+  std::vector<int> ring_pos;  // indices in `path` of its rings
+  for (int i = 0; i < static_cast<int>(path.size()); ++i) {
+    if (path[i] < m) ring_pos.push_back(i);
+  }
+  plan.off_path = static_cast<int64_t>(m) - static_cast<int64_t>(ring_pos.size());
+  std::vector<int>& slots = plan.slots;
+  if (!path.empty() && path.front() >= m) slots.push_back(0);
+  for (int pos : ring_pos) slots.push_back(pos);
+  if (path.size() > 1 && path.back() >= m) slots.push_back(static_cast<int>(path.size()) - 1);
+  const int ns = static_cast<int>(slots.size());
+  auto is_cap = [&](int k) { return path[slots[k]] >= m; };
+  const bool open_first = !path.empty() && path.front() < m, open_last = !path.empty() && path.back() < m;
+  auto allowed = [&](int k) {
+    return !is_cap(k + 1) && !(open_first && k == 0) && !(open_last && k + 2 == ns - 1) &&
+           !(is_cap(k) && is_cap(k + 2));
+  };
+  plan.node_size.assign(graph.size(), 0);
+  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
+    if (owner[h] >= 0) {
+      if (plan.ring_index[owner[h]] >= 0) ++plan.node_size[plan.ring_index[owner[h]]];
+    } else {
+      ++plan.node_size[m + plan.comp[h]];
+    }
+  }
+  // Cells a pair removes: both sheets' region hexes, both collapsed rings, and the band between them (the
+  // bridge ring, components between, and a cap when one side is a cap).
+  auto pair_gain = [&](int k, int k2) {
+    int64_t g = 0;
+    for (int x : BandNodes(plan, k, k2)) g += plan.node_size[x];
+    for (int e : {k, k2}) {
+      if (!is_cap(e)) {
+        const Candidate& c = cands_[family[path[slots[e]]]];
+        g += static_cast<int64_t>(c.inside.size() + c.ring.size());
+      }
+    }
+    return g;
+  };
+  for (int phase = 0; phase < 4; ++phase) {
+    std::vector<std::pair<int, int>> pairs;
+    int64_t gain = 0;
+    if (phase == 3 && ns > 3 && is_cap(0) && !is_cap(1)) pairs.push_back({0, 1});
+    int k = phase;
+    for (; k + 2 < ns; k += 4) {
+      if (allowed(k)) pairs.push_back({k, k + 2});
+    }
+    if (k + 1 == ns - 1 && k > 0 && is_cap(ns - 1) && !is_cap(k)) pairs.push_back({k, k + 1});
+    // A pair the gate banned (it left inverted cells) is not tried again: another phase may do better.
+    std::erase_if(pairs, [&](const std::pair<int, int>& ab) { return banned_.count(KeyOf(plan, ab.first, ab.second)) > 0; });
+    for (const auto& [a, b] : pairs) gain += pair_gain(a, b);
+    if (gain > plan.gain) {
+      plan.gain = gain;
+      plan.pairs = std::move(pairs);
+    }
+  }
+  return plan;
 }
 
 }  // namespace
 
 PassResult RunHexPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                       const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
-                      CoarsenDiagnostics* diag) {
-  HexPass pass(mesh, cell_roles, vert_locked, banned, diag);
+                      CoarsenDiagnostics* diag, int family_rank) {
+  HexPass pass(mesh, cell_roles, vert_locked, banned, diag, family_rank);
   return pass.Run();
 }
 

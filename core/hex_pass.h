@@ -13,10 +13,12 @@
 
 namespace meshadapt::core {
 
-// Same contract as RunQuadPass, for HEX8 meshes.
+// Same contract as RunQuadPass, for HEX8 meshes. The pass picks one sheet family (direction) from a
+// ranking (families that pay for their pillow first, then more sheets, then more cells removed);
+// family_rank > 0 takes a lower one, for a retry after the first choice changed nothing.
 PassResult RunHexPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                       const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
-                      CoarsenDiagnostics* diag);
+                      CoarsenDiagnostics* diag, int family_rank = 0);
 
 }  // namespace meshadapt::core
 

@@ -88,7 +88,12 @@ Pillowed PillowCells(const Mesh& mesh, const std::vector<Id>& facet2opp, const s
       }
       std::sort(neighbours.begin(), neighbours.end());
       neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
+      // QUAD4: the boundary first, else the interface. HEX8: both, so that the copy of a node where a block
+      // interface meets the boundary stays on their shared line.
       const int kind = !normals[0].empty() ? 0 : 1;
+      if (mesh.cell_type == CellType::kHex8 && !normals[0].empty() && !normals[1].empty()) {
+        normals[0].insert(normals[0].end(), normals[1].begin(), normals[1].end());
+      }
       double target[3];
       for (int k = 0; k < 3; ++k) target[k] = centroid[k] / std::max(ncells, 1);
       if (!normals[kind].empty()) {

@@ -35,6 +35,13 @@ struct PassResult {
   std::vector<Id> cell2input;        // an input cell each output cell comes from (a pillow cell: the cell it
                                      // stands on)
   bool changed = false;
+  // Unchanged, but another sheet family could be tried on the same mesh (HEX8: this one's pairs were all
+  // backed out or banned).
+  bool try_next_family = false;
+  // HEX8, changed: the cells the chosen family's pairs were planned to remove net of the pillow, and
+  // whether a lower-ranked family exists (the driver tries it when far fewer cells went).
+  int64_t planned_net = 0;
+  bool other_families = false;
   int pairs = 0;
   // For each accepted pair, its key and the output node ids its merges produced (for the validity gate).
   std::vector<std::pair<PairKey, std::vector<Id>>> pair_nodes;

@@ -13,6 +13,7 @@
 #include "absl/types/span.h"
 #include "core/adjacency.h"
 #include "core/csr.h"
+#include "core/reference_cell.h"
 
 namespace meshadapt::core {
 namespace {
@@ -374,8 +375,94 @@ absl::StatusOr<std::vector<uint8_t>> SelectRegion(const Mesh& mesh, const Region
   return absl::InvalidArgumentError(absl::StrCat("region.kind = ", static_cast<int>(region.kind), " is unknown"));
 }
 
-// HEX8: closing only (faces for edges); the manifold condition around edges and nodes in 3D comes with the
-// hex pipeline.
+namespace {
+
+// HEX8: around every node and every edge, the region cells must be connected through the faces that contain
+// that node or edge; otherwise the region touches itself there and its pillow would be non-manifold (a face
+// of four hexes). The smaller pieces leave the region (largest piece kept; ties: the lowest cell id), never
+// the other way round, so this only shrinks. Returns the number of cells dropped.
+int64_t DropNonManifoldHex(const Mesh& mesh, const std::vector<Id>& facet2opp, std::vector<uint8_t>* in) {
+  std::vector<uint8_t>& sel = *in;
+  const Csr vert2cells = BuildVertexToCells(mesh);
+  int64_t dropped = 0;
+  std::vector<Id> group, comp_of;
+  // Keeps the largest face-connected piece of `group` (cells sharing a face that holds all of `verts`).
+  auto split = [&](const Id* verts, int nverts) {
+    if (group.size() < 2) return false;
+    std::sort(group.begin(), group.end());
+    comp_of.assign(group.size(), kNone);
+    std::vector<int64_t> sizes;
+    std::vector<Id> queue;
+    for (size_t i = 0; i < group.size(); ++i) {
+      if (comp_of[i] != kNone) continue;
+      const Id comp = static_cast<Id>(sizes.size());
+      sizes.push_back(0);
+      queue.assign(1, static_cast<Id>(i));
+      comp_of[i] = comp;
+      while (!queue.empty()) {
+        const Id k = queue.back();
+        queue.pop_back();
+        ++sizes[comp];
+        const Id c = group[k];
+        for (int f = 0; f < 6; ++f) {
+          const auto& fv = Hex8::kFacet2Verts[f];
+          int hits = 0;
+          for (int8_t j : fv) {
+            for (int t = 0; t < nverts; ++t) hits += mesh.cell(c)[j] == verts[t];
+          }
+          if (hits < nverts) continue;
+          const Id g = facet2opp[6 * static_cast<int64_t>(c) + f];
+          if (g == kNone) continue;
+          const auto it = std::lower_bound(group.begin(), group.end(), g / 6);
+          if (it == group.end() || *it != g / 6) continue;
+          const size_t at = static_cast<size_t>(it - group.begin());
+          if (comp_of[at] == kNone) {
+            comp_of[at] = comp;
+            queue.push_back(static_cast<Id>(at));
+          }
+        }
+      }
+    }
+    if (sizes.size() < 2) return false;
+    const Id keep = static_cast<Id>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+    for (size_t i = 0; i < group.size(); ++i) {
+      if (comp_of[i] != keep) {
+        sel[group[i]] = 0;
+        ++dropped;
+      }
+    }
+    return true;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (Id v = 0; v < mesh.nverts(); ++v) {
+      group.clear();
+      for (Id c : vert2cells.row(v)) {
+        if (sel[c]) group.push_back(c);
+      }
+      changed |= split(&v, 1);
+    }
+    for (Id c = 0; c < mesh.ncells(); ++c) {
+      if (!sel[c]) continue;
+      for (const auto& e : Hex8::kEdge2Verts) {
+        const Id ev[2] = {mesh.cell(c)[e[0]], mesh.cell(c)[e[1]]};
+        group.clear();
+        for (Id d : vert2cells.row(ev[0])) {
+          if (!sel[d]) continue;
+          const Id* dv = mesh.cell(d);
+          if (std::find(dv, dv + 8, ev[1]) != dv + 8) group.push_back(d);
+        }
+        changed |= split(ev, 2);
+        if (!sel[c]) break;
+      }
+    }
+  }
+  return dropped;
+}
+
+}  // namespace
+
+// HEX8: closing (faces for edges), then the manifold condition around nodes and edges by dropping cells.
 int64_t ShapeRegion(const Mesh& mesh, const std::vector<Id>& facet2opp, double max_growth,
                     std::vector<uint8_t>* cell_in_region) {
   if (cell_in_region == nullptr || static_cast<Id>(cell_in_region->size()) != mesh.ncells() ||
@@ -388,7 +475,9 @@ int64_t ShapeRegion(const Mesh& mesh, const std::vector<Id>& facet2opp, double m
   for (uint8_t& s : *cell_in_region) s = s != 0;
   const double cap = max_growth > 0 ? std::floor(max_growth * initial) : 0;  // NaN: no growth
   Shaper shaper(mesh, facet2opp, static_cast<int64_t>(std::min(cap, 9e18)), cell_in_region);
-  return shaper.Run();
+  const int64_t added = shaper.Run();
+  if (mesh.cell_type != CellType::kHex8) return added;
+  return added - DropNonManifoldHex(mesh, facet2opp, cell_in_region);
 }
 
 }  // namespace meshadapt::core

@@ -24,6 +24,8 @@ absl::StatusOr<std::vector<uint8_t>> SelectRegion(const Mesh& mesh, const Region
 //     those make doublets at concave corners;
 //  2. manifold: at every node, the selected cells around it must form one contiguous fan; where they form
 //     several, the outside cells between them are added (or, past the growth cap, the smaller fans dropped).
+//  3. HEX8: around every node and edge the selected cells must be connected through faces holding it (the
+//     region must not touch itself along an edge or at a node); smaller pieces are dropped.
 // facet2opp from BuildFacetAdjacency. Returns the number of cells added minus removed.
 int64_t ShapeRegion(const Mesh& mesh, const std::vector<Id>& facet2opp, double max_growth,
                     std::vector<uint8_t>* cell_in_region);

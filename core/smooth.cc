@@ -81,6 +81,7 @@ enum class Kind : uint8_t { kFixed, kInterior, kSlide, kPlane };
 struct BoundaryFace {
   Id next, opp, prev;
   Vec3 n;
+  bool strict = true;  // false: it started flat or folded, and only the node's own corners are checked
 };
 
 // The free nodes and the cells touching them, numbered locally so that the sweeps work on compact arrays.
@@ -151,10 +152,17 @@ void ClassifyHexBoundaryNode(const Mesh& mesh, Local* local, Id i, std::vector<s
   Vec3 planes[2];
   int nplanes = 0;
   ends->clear();
+  // Faces that are convex give the planes. A face that is not (flat or folded: what a column collapse leaves
+  // where a ring ends on the boundary) joins a plane through all its points; moves must then make the node's
+  // own corners of it convex, which is how such a face gets unfolded.
+  int deferred = 0;
   for (Id k = local->bface_off[i]; k < local->bface_off[i + 1]; ++k) {
     const BoundaryFace& f = local->bfaces[k];
     const Vec3 nx = Pos3(mesh, f.next), o = Pos3(mesh, f.opp), p = Pos3(mesh, f.prev);
-    if (!(Dot(f.n, f.n) > 0) || !FaceOk(x, nx, o, p, f.n)) return;
+    if (!(Dot(f.n, f.n) > 0) || !FaceOk(x, nx, o, p, f.n)) {
+      ++deferred;
+      continue;
+    }
     int g = 0;
     while (g < nplanes && !(Dot(f.n, planes[g]) > 0 && OnPlane(x, planes[g], nx) && OnPlane(x, planes[g], o) &&
                             OnPlane(x, planes[g], p))) {
@@ -166,6 +174,21 @@ void ClassifyHexBoundaryNode(const Mesh& mesh, Local* local, Id i, std::vector<s
     }
     ends->push_back({f.next, g});
     ends->push_back({f.prev, g});
+  }
+  if (deferred > 0) {
+    if (nplanes == 0) return;
+    for (Id k = local->bface_off[i]; k < local->bface_off[i + 1]; ++k) {
+      BoundaryFace& f = local->bfaces[k];
+      const Vec3 nx = Pos3(mesh, f.next), o = Pos3(mesh, f.opp), p = Pos3(mesh, f.prev);
+      if (Dot(f.n, f.n) > 0 && FaceOk(x, nx, o, p, f.n)) continue;
+      int g = 0;
+      while (g < nplanes && !(OnPlane(x, planes[g], nx) && OnPlane(x, planes[g], o) && OnPlane(x, planes[g], p))) ++g;
+      if (g == nplanes) return;
+      f.n = planes[g];
+      f.strict = false;
+      ends->push_back({f.next, g});
+      ends->push_back({f.prev, g});
+    }
   }
   // A closed fan: every boundary edge at the node is shared by exactly two of its faces.
   std::sort(ends->begin(), ends->end());
@@ -456,7 +479,8 @@ bool HexFacesOk(const Mesh& mesh, const Local& local, Id i) {
   const Vec3 x = Pos3(mesh, local.node2vert[i]);
   for (Id k = local.bface_off[i]; k < local.bface_off[i + 1]; ++k) {
     const BoundaryFace& f = local.bfaces[k];
-    if (!FaceOk(x, Pos3(mesh, f.next), Pos3(mesh, f.opp), Pos3(mesh, f.prev), f.n)) return false;
+    const Vec3 nx = Pos3(mesh, f.next), o = Pos3(mesh, f.opp), p = Pos3(mesh, f.prev);
+    if (f.strict ? !FaceOk(x, nx, o, p, f.n) : !FaceCornersOk(x, nx, o, p, f.n)) return false;
   }
   return true;
 }

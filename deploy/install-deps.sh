@@ -8,8 +8,8 @@ set -euo pipefail
 PACKAGES=(
   # toolchain
   g++ make cmake pkg-config
-  # core and io
-  libabsl-dev zlib1g-dev
+  # core and io (libexodusii-dev: Exodus II, with netCDF)
+  libabsl-dev zlib1g-dev libexodusii-dev
   # command-line tool
   libcli11-dev nlohmann-json3-dev
   # gRPC service and client: API code generation, transport, TLS / checksum, logs, metrics
@@ -17,12 +17,24 @@ PACKAGES=(
   prometheus-cpp-dev
   # tests and benchmarks (openssl: throwaway certificates for the TLS tests)
   libgtest-dev libgmock-dev libbenchmark-dev openssl
+  # the Exodus files we write must open in VTK's (ParaView's) vtkExodusIIReader
+  python3-vtk9
+  # Python client (stubs from protoc's grpc_python_plugin, in protobuf-compiler-grpc) and its tests; the
+  # standard health.proto for the buf curl check
+  python3 python3-grpcio python3-protobuf python3-numpy python3-meshio grpc-proto
+  # deployment tests (tests/deploy): JSON reports and metrics in the scale-out test
+  jq
 )
+# kubectl renders deploy/k8s (`kubectl kustomize`) for its offline check: Debian's kubernetes-client,
+# unless a kubectl is installed already (another package's /usr/bin/kubectl would conflict with it).
+if ! command -v kubectl >/dev/null 2>&1; then
+  PACKAGES+=(kubernetes-client)
+fi
 # `install-deps.sh --fuzz`: also clang and libFuzzer, for deploy/run-fuzz.sh.
 if [[ "${1:-}" == "--fuzz" ]]; then
   PACKAGES+=(clang libclang-rt-14-dev)
 fi
-# Optional, only to regenerate test and example meshes: gmsh python3-meshio (not installed here).
+# Optional, only to regenerate test and example meshes: gmsh (not installed here).
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -12,6 +12,8 @@ fi
 # buf (the API linter) comes from npm; without npm the proto_buf_lint test reports itself skipped.
 if command -v npm >/dev/null 2>&1; then
   bash proto/lint.sh --install || { echo "run-tests: buf lint failed" >&2; exit 1; }
+  # The Dockerfile linters and the Kubernetes schemas of tests/deploy, likewise.
+  bash tests/deploy/tools.sh --install
 fi
 bash deploy/build.sh -DMESHADAPT_WERROR=ON
 cd build

@@ -3,11 +3,13 @@
 
 #include <algorithm>
 #include <exception>
+#include <memory>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/quality.h"
 #include "core/region.h"
+#include "core/size_field.h"
 #include "core/validate.h"
 #include "proto/wire/mesh_wire.h"
 
@@ -46,6 +48,27 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
   if (stopped()) return;
   progress(v1::STAGE_VALIDATING, 0);
   auto start = Clock::now();
+  // A threshold to a side set measures to that set's facets: taken before validation, which may reorient
+  // cells (their facets keep their nodes).
+  std::shared_ptr<const core::SizeField> size_field = spec.size_field;
+  if (size_field && size_field->threshold.side_set_id.has_value()) {
+    const int32_t id = *size_field->threshold.side_set_id;
+    const auto& sides = spec.sets.side_sets;
+    const auto set = std::find_if(sides.begin(), sides.end(), [&](const core::SideSet& s) { return s.id == id; });
+    if (set == sides.end()) {
+      out->status = absl::InvalidArgumentError(absl::StrCat("header.size_field.threshold.side_set_id ", id,
+                                                            " names no side set of header.mesh.sets"));
+      return;
+    }
+    absl::StatusOr<std::vector<core::Id>> facets = core::SideSetFacetNodes(mesh, *set);
+    if (!facets.ok()) {
+      out->status = absl::InvalidArgumentError(absl::StrCat("header.mesh.sets: ", facets.status().message()));
+      return;
+    }
+    auto resolved = std::make_shared<core::SizeField>(*size_field);
+    resolved->threshold.facet_nodes = *std::move(facets);
+    size_field = std::move(resolved);
+  }
   core::ValidationReport report;
   const absl::Status valid = core::Validate(&mesh, &report);
   if (!valid.ok()) {
@@ -66,6 +89,13 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     }
     selected = *std::move(mask);
   }
+  if (size_field) {
+    // The core checks it too; here it is refused before any work, naming the request's field.
+    if (absl::Status s = core::CheckSizeField(mesh, *size_field); !s.ok()) {
+      out->status = absl::InvalidArgumentError(absl::StrCat("header.", s.message()));
+      return;
+    }
+  }
   out->validate_ms = MsSince(start);
   progress(v1::STAGE_VALIDATING, 1);
   if (stopped()) return;
@@ -73,13 +103,16 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
   start = Clock::now();
   if (spec.dry_run) {
     out->output = std::move(mesh);
+    out->sets = spec.sets;
     out->unchanged = true;
     DryRunDiagnostics(out->output, selected, &out->diagnostics);
   } else {
     progress(v1::STAGE_COARSENING, 0);
     core::CoarsenOptions options;
-    options.region = *spec.region;
+    if (spec.region.has_value()) options.region = *spec.region;
+    options.size_field = size_field;
     options.levels = spec.levels;
+    options.sets = spec.sets;
     int polls = 0;
     // The core polls once per pass: one per sheet direction, so two per level for quads, three for hexes.
     const double passes = (spec.cell_type == core::CellType::kHex8 ? 3.0 : 2.0) * spec.levels;
@@ -96,6 +129,7 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     }
     out->output = std::move(result->mesh);
     out->diagnostics = std::move(result->diagnostics);
+    out->sets = std::move(result->sets);
     out->unchanged = out->output == mesh;
     if (!out->unchanged) {
       out->provenance.old_verts2new_verts = std::move(result->old_verts2new_verts);

@@ -55,13 +55,16 @@ struct JobOutcome {
   std::vector<std::string> warnings;     // validation warnings
   core::CoarsenDiagnostics diagnostics;  // the core's; for a dry run, counts, region and quality
   wire::Provenance provenance;           // the core's maps (empty when unchanged: the identity)
+  core::MeshSets sets;                   // the request's sets on `output`
   bool unchanged = false;
   std::array<uint8_t, 32> sha256{};
   double validate_ms = 0, coarsen_ms = 0, checksum_ms = 0;
 };
 
 // Runs the job. The status is INVALID_ARGUMENT for an invalid mesh (core::Validate's message), a region the
-// core refuses (core::SelectRegion's) or one that selects no cell; the core's own status otherwise
+// core refuses (core::SelectRegion's) or one that selects no cell, a size field that does not fit the mesh
+// (core::CheckSizeField's, prefixed "header.") or a side set it names that is out of range; the core's own
+// status otherwise
 // (UNIMPLEMENTED for HEX8, INTERNAL for a bug); control->StopStatus() when stopped. Exceptions (bad_alloc)
 // become INTERNAL.
 JobOutcome RunCoarsenJob(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress);

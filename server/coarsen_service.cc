@@ -142,14 +142,17 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
                                                        " per request (--max-cells)"));
     }
     // Every value takes at least a byte on the wire, coordinates eight.
-    const uint64_t min_wire = spec.node_count * 24 + spec.cell_count * (core::VertsPerCell(spec.cell_type) + 1);
+    const uint64_t min_wire = spec.node_count * 24 + spec.cell_count * (core::VertsPerCell(spec.cell_type) + 1) +
+                              spec.target_size_count * sizeof(double);
     if (min_wire > static_cast<uint64_t>(options.max_request_bytes)) {
       return absl::ResourceExhaustedError(
           absl::StrCat("the mesh needs at least ", min_wire, " bytes on the wire; this server accepts at most ",
                        options.max_request_bytes, " per request (--max-request-bytes)"));
     }
-    const int64_t memory = kMemoryPerArrayByte *
-                           static_cast<int64_t>(wire::MeshArrayBytes(spec.cell_type, spec.node_count, spec.cell_count));
+    const int64_t memory =
+        kMemoryPerArrayByte *
+        static_cast<int64_t>(wire::MeshArrayBytes(spec.cell_type, spec.node_count, spec.cell_count) +
+                             spec.target_size_count * sizeof(double));
     std::string why;
     if (!service_->admission_.TryAdmit(memory, &ticket_, &why)) return absl::ResourceExhaustedError(why);
     return absl::OkStatus();
@@ -200,6 +203,7 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       v1::CoarsenResponse header;
       *header.mutable_output_mesh() = wire::MakeMeshHeader(outcome_->output);
       header.mutable_output_mesh()->set_provenance(!outcome_->unchanged);
+      wire::SetsToProto(outcome_->sets, header.mutable_output_mesh()->mutable_sets());
       pending_.push_back(std::move(header));
       chunker_.emplace(&outcome_->output, assembler_.spec().max_chunk_bytes,
                        outcome_->unchanged ? nullptr : &outcome_->provenance);

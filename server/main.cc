@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -58,6 +59,16 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--port-file", options.port_file, "Write the bound gRPC port to this file once listening");
+  // Every flag can also come from the environment (MESHADAPT_LISTEN, MESHADAPT_GRACE_PERIOD, ...), which is
+  // how the container image and the Kubernetes ConfigMap set them; a flag given on the command line wins.
+  for (CLI::Option* option : app.get_options()) {
+    if (option->get_lnames().empty() || option->get_lnames()[0] == "help" || option->get_lnames()[0] == "version") {
+      continue;
+    }
+    std::string env = "MESHADAPT_" + option->get_lnames()[0];
+    for (char& c : env) c = c == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    option->envname(env);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

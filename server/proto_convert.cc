@@ -21,9 +21,12 @@ absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size
         absl::StrCat("header.request_id has ", header.request_id().size(), " characters; at most 128"));
   }
   spec.request_id = header.request_id();
+  absl::StatusOr<core::MeshSets> sets = wire::SetsFromProto(header.mesh().sets());
+  if (!sets.ok()) return absl::InvalidArgumentError(absl::StrCat("header.mesh.", sets.status().message()));
+  spec.sets = *std::move(sets);
   const v1::CoarsenOptions& options = header.options();
   spec.dry_run = options.dry_run();
-  spec.levels = options.levels() == 0 ? 1 : options.levels();
+  spec.levels = options.levels() == 0 ? (header.has_size_field() ? 8 : 1) : options.levels();
   if (spec.levels < 1 || spec.levels > kMaxLevels) {
     return absl::InvalidArgumentError(
         absl::StrCat("header.options.levels is ", options.levels(), "; it must be 1 to ", kMaxLevels));
@@ -33,7 +36,22 @@ absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size
   }
   spec.max_chunk_bytes = options.max_chunk_bytes() == 0 ? wire::kDefaultChunkBytes : options.max_chunk_bytes();
   spec.max_chunk_bytes = std::clamp(spec.max_chunk_bytes, wire::kMinChunkBytes, max_message_bytes);
-  if (header.has_region() || !spec.dry_run) {
+  if (header.has_size_field()) {
+    if (header.has_region()) {
+      return absl::InvalidArgumentError("header.region and header.size_field are exclusive: give one of them");
+    }
+    absl::StatusOr<core::SizeField> field = wire::SizeFieldFromProto(header.size_field(), spec.cell_type);
+    if (!field.ok()) return field.status();
+    if (const std::optional<int32_t> id = field->threshold.side_set_id; id.has_value()) {
+      const auto& sides = spec.sets.side_sets;
+      if (std::none_of(sides.begin(), sides.end(), [&](const core::SideSet& s) { return s.id == *id; })) {
+        return absl::InvalidArgumentError(absl::StrCat("header.size_field.threshold.side_set_id ", *id,
+                                                       " names no side set of header.mesh.sets"));
+      }
+    }
+    spec.size_field = std::make_shared<core::SizeField>(*std::move(field));
+    spec.target_size_count = wire::TargetSizeCount(header.size_field(), spec.node_count, spec.cell_count);
+  } else if (header.has_region() || !spec.dry_run) {
     absl::StatusOr<core::Region> region = wire::RegionFromProto(header.region(), spec.cell_count);
     if (!region.ok()) return region.status();
     spec.region = *std::move(region);
@@ -45,7 +63,10 @@ absl::Status RequestAssembler::Add(const v1::CoarsenRequest& request) {
   switch (request.payload_case()) {
     case v1::CoarsenRequest::kHeader: {
       if (spec_.has_value()) return absl::InvalidArgumentError("a second header arrived; send exactly one, first");
-      absl::Status mesh = mesh_.Start(request.header().mesh());
+      const v1::CoarsenHeader& header = request.header();
+      absl::Status mesh = mesh_.Start(
+          header.mesh(), -1,
+          wire::TargetSizeCount(header.size_field(), header.mesh().node_count(), header.mesh().cell_count()));
       if (!mesh.ok()) return mesh;
       absl::StatusOr<CoarsenSpec> spec = SpecFromHeader(request.header(), max_message_bytes_);
       if (!spec.ok()) return spec.status();
@@ -63,7 +84,12 @@ absl::Status RequestAssembler::Add(const v1::CoarsenRequest& request) {
 
 absl::StatusOr<core::Mesh> RequestAssembler::Finish() {
   if (!spec_.has_value()) return absl::InvalidArgumentError("truncated stream: it ended before the header");
-  return mesh_.Take();
+  absl::StatusOr<core::Mesh> mesh = mesh_.Take();
+  if (!mesh.ok() || spec_->target_size_count == 0) return mesh;
+  std::vector<double> sizes = mesh_.TakeTargetSizes();
+  if (absl::Status s = wire::CheckTargetSizes(sizes); !s.ok()) return s;
+  spec_->size_field->values = std::move(sizes);
+  return mesh;
 }
 
 }  // namespace meshadapt::server

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "core/coarsen.h"
 #include "core/mesh.h"
+#include "core/size_field.h"
 #include "meshadapt/v1/meshadapt.pb.h"
 #include "proto/wire/mesh_wire.h"
 
@@ -27,13 +29,19 @@ struct CoarsenSpec {
   uint64_t cell_count = 0;
   bool dry_run = false;
   int levels = 1;
-  std::optional<core::Region> region;  // always set unless dry_run
+  std::optional<core::Region> region;  // set unless dry_run or size_field (checked if given with dry_run)
+  // header.size_field: node / cell values are filled in by RequestAssembler::Finish; a side-set threshold
+  // has side_set_id set (naming one of `sets`) and its facets resolved by the job.
+  std::shared_ptr<core::SizeField> size_field;
+  uint64_t target_size_count = 0;  // MeshChunk.target_sizes values the stream brings
   size_t max_chunk_bytes = wire::kDefaultChunkBytes;
+  core::MeshSets sets;  // header.mesh.sets
 };
 
-// Checks a header: the mesh header (wire::MeshAssembler::Start's rules), levels in 1..kMaxLevels (0 is 1),
-// a region unless dry_run (wire::RegionFromProto), smoothing not switched off (UNIMPLEMENTED), the request
-// id at most 128 characters. max_chunk_bytes is capped at `max_message_bytes`. INVALID_ARGUMENT naming the
+// Checks a header: the mesh header (wire::MeshAssembler::Start's rules), levels in 1..kMaxLevels (0 is 1;
+// with a size field 8), a region unless dry_run or a size field (wire::RegionFromProto; not both a region
+// and a size field), the size field (wire::SizeFieldFromProto; a side_set_id must name a side set of
+// header.mesh.sets), smoothing not switched off (UNIMPLEMENTED), the request id at most 128 characters. max_chunk_bytes is capped at `max_message_bytes`. INVALID_ARGUMENT naming the
 // field otherwise.
 absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size_t max_message_bytes);
 
@@ -48,7 +56,8 @@ class RequestAssembler {
   bool has_header() const { return spec_.has_value(); }
   const CoarsenSpec& spec() const { return *spec_; }
   // The mesh, at the end of the stream: INVALID_ARGUMENT ("truncated stream") if the header or data are
-  // missing.
+  // missing, or for a target size that is not finite and positive (wire::CheckTargetSizes). Moves the
+  // target sizes into spec().size_field.
   absl::StatusOr<core::Mesh> Finish();
 
  private:

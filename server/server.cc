@@ -150,6 +150,11 @@ void MeshAdaptServer::Shutdown(std::chrono::milliseconds grace) {
            {{"open_calls", static_cast<int64_t>(service_->open_calls())},
             {"grace_ms", static_cast<int64_t>(grace.count())}});
   const bool idle = service_->WaitIdle(start + grace);
+  // Closing the connections (GOAWAY) cancels calls that are on their way to us at that moment, and a
+  // cancelled call is not retried elsewhere. Clients that watch health (the balanced ones) stop sending once
+  // they see NOT_SERVING, so give them kDrainNotice (within the grace period) before closing; a call that
+  // still comes meanwhile is refused with UNAVAILABLE.
+  if (idle) std::this_thread::sleep_until(std::min(start + kDrainNotice, start + grace));
   if (!idle) {
     LogEvent(spdlog::level::warn, "grace_period_over", {{"open_calls", static_cast<int64_t>(service_->open_calls())}});
     service_->StopAll(CallControl::Reason::kShutdown);

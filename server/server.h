@@ -19,6 +19,9 @@ namespace meshadapt::server {
 // and checks the rest; INVALID_ARGUMENT naming the flag.
 absl::StatusOr<ServerOptions> ResolveOptions(ServerOptions options);
 
+// How long a drain stays up after health goes NOT_SERVING, even when idle (capped by the grace period).
+inline constexpr std::chrono::milliseconds kDrainNotice{500};
+
 class MeshAdaptServer {
  public:
   // Resolves `options`, listens and starts serving (health SERVING). INVALID_ARGUMENT for bad options or
@@ -31,7 +34,8 @@ class MeshAdaptServer {
   const ServerOptions& options() const { return options_; }
 
   // Drains: health NOT_SERVING, new Coarsen calls refused with UNAVAILABLE, open calls given `grace` to
-  // finish; then the rest are stopped (UNAVAILABLE), gRPC shuts down and the workers are joined.
+  // finish (and at least kDrainNotice within it passes); then the rest are stopped (UNAVAILABLE), gRPC shuts
+  // down and the workers are joined.
   // Idempotent; blocks until done.
   void Shutdown(std::chrono::milliseconds grace);
 

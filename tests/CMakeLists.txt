@@ -5,6 +5,7 @@ include(GoogleTest)
 add_library(meshadapt_testing STATIC
   testing/coarsen_checks.cc
   testing/mesh_builders.cc
+  testing/set_checks.cc
 )
 target_include_directories(meshadapt_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_testing PRIVATE ${MESHADAPT_WARNINGS})
@@ -15,13 +16,16 @@ if(MESHADAPT_BUILD_TESTS)
     core/adjacency_test.cc
     core/coarsen_test.cc
     core/csr_test.cc
+    core/hex_coarsen_test.cc
     core/hex_dual_test.cc
+    core/mesh_sets_test.cc
     core/pillow_test.cc
     core/property_test.cc
     core/quad_dual_test.cc
     core/quality_test.cc
     core/reference_cell_test.cc
     core/region_test.cc
+    core/size_field_test.cc
     core/smooth_test.cc
     core/validate_test.cc
   )
@@ -31,6 +35,7 @@ if(MESHADAPT_BUILD_TESTS)
   gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(io_tests
+    io/exodus_test.cc
     io/gmsh_test.cc
     io/io_util_test.cc
     io/mesh_file_test.cc
@@ -50,7 +55,26 @@ if(MESHADAPT_BUILD_TESTS)
   target_link_libraries(cli_tests PRIVATE meshadapt_io meshadapt_testing nlohmann_json::nlohmann_json GTest::gmock_main)
   add_dependencies(cli_tests meshadapt)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+  # Exodus files we write open in VTK's (ParaView's) vtkExodusIIReader with the report's counts.
+  add_test(NAME exodus_vtk_reader
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/exodus_vtk_check.py $<TARGET_FILE:meshadapt>
+                   ${PROJECT_SOURCE_DIR}/deploy/examples ${CMAKE_CURRENT_BINARY_DIR}/exodus_vtk_check)
+  set_tests_properties(exodus_vtk_reader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
   add_subdirectory(server)
+  add_subdirectory(deploy)
+
+  # `meshadapt health`, the progress bar and meshadapt-load against in-process servers (the load tool and
+  # the CLI run as child processes).
+  add_executable(tools_tests tools/tools_test.cc server/test_util.cc)
+  target_compile_options(tools_tests PRIVATE ${MESHADAPT_WARNINGS})
+  target_compile_definitions(tools_tests PRIVATE
+    MESHADAPT_CLI="$<TARGET_FILE:meshadapt>"
+    MESHADAPT_LOAD="$<TARGET_FILE:meshadapt-load>")
+  target_link_libraries(tools_tests PRIVATE meshadapt_server_lib meshadapt_client meshadapt_io meshadapt_testing
+                        server_test_protos nlohmann_json::nlohmann_json GTest::gmock_main)
+  add_dependencies(tools_tests meshadapt meshadapt-load)
+  gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+  add_subdirectory(clients)
 endif()
 
 if(MESHADAPT_BUILD_BENCH)

@@ -4,24 +4,33 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <type_traits>
 #include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
 #include "clients/coarsen_client.h"
+#include "clients/health_client.h"
+#include "core/provenance.h"
 #include "core/quality.h"
 #include "core/region.h"
+#include "core/size_field.h"
 #include "core/validate.h"
 #include "nlohmann/json.hpp"
 
@@ -143,6 +152,10 @@ struct RegionArg {
   core::Region region;
   int numbers = 0;                                  // --box / --sphere: how many were given
   std::vector<std::pair<int64_t, int64_t>> ranges;  // --cells, inclusive
+  std::shared_ptr<core::SizeField> size;            // --size-box / --size-ball / --size-threshold / --size-field
+  bool size_2d = false;                             // given in the x-y form (QUAD4 meshes only)
+  std::string size_file;                            // --size-field: values read once the mesh is
+  std::string size_side_set;                        // --size-threshold ...;sideset=NAME_OR_ID
 };
 
 absl::StatusOr<std::vector<double>> ParseNumbers(const std::string& option, absl::string_view text) {
@@ -187,10 +200,118 @@ absl::StatusOr<std::vector<std::pair<int64_t, int64_t>>> ParseCellRanges(absl::s
   return ranges;
 }
 
+// --size-box X0,Y0[,Z0],X1,Y1[,Z1],VIN,VOUT,THICKNESS; --size-ball CX,CY[,CZ],R,VIN,VOUT,THICKNESS;
+// --size-threshold DIST_MIN,DIST_MAX,SIZE_MIN,SIZE_MAX;points=X,Y,Z[;X,Y,Z...] | ;box=X0,Y0,Z0,X1,Y1,Z1
+// | ;sideset=NAME_OR_ID [;sigmoid]; --size-field FILE (README "Size fields").
+absl::Status ParseSizeArg(const std::string& option, const std::string& text, RegionArg* arg) {
+  auto field = std::make_shared<core::SizeField>();
+  if (option == "size-box" || option == "size-ball") {
+    absl::StatusOr<std::vector<double>> v = ParseNumbers(option, text);
+    if (!v.ok()) return v.status();
+    const bool box = option == "size-box";
+    const size_t n2 = box ? 7 : 6, n3 = box ? 9 : 7;
+    if (v->size() != n2 && v->size() != n3) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--", option, " takes ",
+                       box ? "X0,Y0,X1,Y1,VIN,VOUT,THICKNESS or X0,Y0,Z0,X1,Y1,Z1,VIN,VOUT,THICKNESS"
+                           : "CX,CY,R,VIN,VOUT,THICKNESS or CX,CY,CZ,R,VIN,VOUT,THICKNESS",
+                       ", not ", v->size(), " numbers"));
+    }
+    arg->size_2d = v->size() == n2;
+    const size_t d = arg->size_2d ? 2 : 3;
+    if (box) {
+      field->kind = core::SizeField::Kind::kBox;
+      for (size_t k = 0; k < d; ++k) {
+        field->lo[k] = (*v)[k];
+        field->hi[k] = (*v)[d + k];
+      }
+    } else {
+      field->kind = core::SizeField::Kind::kBall;
+      for (size_t k = 0; k < d; ++k) field->centre[k] = (*v)[k];
+      field->radius = (*v)[d];
+    }
+    const size_t at = v->size() - 3;
+    field->v_in = (*v)[at];
+    field->v_out = (*v)[at + 1];
+    field->thickness = (*v)[at + 2];
+  } else if (option == "size-threshold") {
+    field->kind = core::SizeField::Kind::kThreshold;
+    core::ThresholdField& t = field->threshold;
+    std::vector<std::string> parts = absl::StrSplit(text, ';');
+    absl::StatusOr<std::vector<double>> head = ParseNumbers(option, parts[0]);
+    if (!head.ok()) return head.status();
+    if (head->size() != 4) {
+      return absl::InvalidArgumentError(
+          "--size-threshold takes DIST_MIN,DIST_MAX,SIZE_MIN,SIZE_MAX;points=X,Y,Z[;X,Y,Z...] or "
+          "DIST_MIN,DIST_MAX,SIZE_MIN,SIZE_MAX;box=X0,Y0,Z0,X1,Y1,Z1 (then ;sigmoid if wanted)");
+    }
+    t.dist_min = (*head)[0];
+    t.dist_max = (*head)[1];
+    t.size_min = (*head)[2];
+    t.size_max = (*head)[3];
+    bool source = false, in_points = false;
+    for (size_t i = 1; i < parts.size(); ++i) {
+      absl::string_view part = parts[i];
+      if (part == "sigmoid") {
+        t.sigmoid = true;
+        in_points = false;
+        continue;
+      }
+      if (absl::ConsumePrefix(&part, "sideset=")) {
+        if (source) return absl::InvalidArgumentError("--size-threshold: give one source");
+        if (part.empty()) return absl::InvalidArgumentError("--size-threshold: sideset= takes a side set name or id");
+        t.source = core::ThresholdField::Source::kFacets;
+        arg->size_side_set = std::string(part);
+        source = true;
+        in_points = false;
+        continue;
+      }
+      const bool points = absl::ConsumePrefix(&part, "points=");
+      const bool box = !points && absl::ConsumePrefix(&part, "box=");
+      if ((points || box) && source) return absl::InvalidArgumentError("--size-threshold: give one source");
+      if (!points && !box && !in_points) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--size-threshold: '", parts[i], "' is not points=..., box=... or sigmoid"));
+      }
+      absl::StatusOr<std::vector<double>> v = ParseNumbers(option, part);
+      if (!v.ok()) return v.status();
+      if (box) {
+        if (v->size() != 6) return absl::InvalidArgumentError("--size-threshold: box= takes X0,Y0,Z0,X1,Y1,Z1");
+        t.source = core::ThresholdField::Source::kBox;
+        for (int k = 0; k < 3; ++k) {
+          t.lo[k] = (*v)[k];
+          t.hi[k] = (*v)[3 + k];
+        }
+      } else {
+        if (v->size() % 3 != 0) {
+          return absl::InvalidArgumentError("--size-threshold: points= takes X,Y,Z per point (z 0 for QUAD4)");
+        }
+        t.source = core::ThresholdField::Source::kPoints;
+        t.points.insert(t.points.end(), v->begin(), v->end());
+      }
+      source = true;
+      in_points = points || (in_points && !box);
+    }
+    if (!source) {
+      return absl::InvalidArgumentError("--size-threshold: give a source, points=..., box=... or sideset=...");
+    }
+  } else if (option == "size-field") {
+    // Per-node or per-cell values: the kind is known once the file is read.
+    field->kind = core::SizeField::Kind::kNodeValues;
+    arg->size_file = text;
+  }
+  arg->size = std::move(field);
+  return absl::OkStatus();
+}
+
 // NOT_FOUND only for a --cells file that exists but cannot be read (an input error, not usage).
 absl::StatusOr<RegionArg> ParseRegionArg(const std::string& option, const std::string& text) {
   RegionArg arg;
   core::Region& r = arg.region;
+  if (absl::StartsWith(option, "size-")) {
+    if (absl::Status s = ParseSizeArg(option, text, &arg); !s.ok()) return s;
+    return arg;
+  }
   if (option == "box") {
     absl::StatusOr<std::vector<double>> v = ParseNumbers(option, text);
     if (!v.ok()) return v.status();
@@ -303,9 +424,58 @@ absl::StatusOr<io::FileFormat> OutputFormat(const std::string& path, const io::W
   return format;
 }
 
+// One line redrawn in place: the server's stage, that stage's fraction and the time since the call began.
+// Redrawn on each progress event and every 200 ms between them (so the time moves during a long pass).
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::ostream* err) : err_(err), start_(Clock::now()) {
+    ticker_ = std::thread([this] {
+      std::unique_lock<std::mutex> lock(mu_);
+      while (!done_) {
+        if (ticked_.wait_for(lock, std::chrono::milliseconds(200), [this] { return done_; })) break;
+        DrawLocked();
+      }
+    });
+  }
+  ~ProgressBar() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      done_ = true;
+      if (drawn_) *err_ << "\r\033[K" << std::flush;  // erase: the summary line follows
+    }
+    ticked_.notify_all();
+    ticker_.join();
+  }
+  void Update(const std::string& stage, double fraction) {
+    std::lock_guard<std::mutex> lock(mu_);
+    stage_ = stage;
+    fraction_ = std::clamp(fraction, 0.0, 1.0);
+    DrawLocked();
+  }
+
+ private:
+  void DrawLocked() {
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(std::lround(fraction_ * kWidth));
+    *err_ << absl::StrFormat("\r\033[Kmeshadapt: [%s%s] %3d%% %-10s %6.1f s", std::string(filled, '#'),
+                             std::string(kWidth - filled, '.'), std::lround(100 * fraction_), stage_, Seconds(start_))
+          << std::flush;
+    drawn_ = true;
+  }
+
+  std::ostream* err_;
+  const Clock::time_point start_;
+  std::mutex mu_;
+  std::condition_variable ticked_;
+  bool done_ = false, drawn_ = false;
+  std::string stage_ = "uploading";  // until the server's first event (QUEUED: the mesh has arrived)
+  double fraction_ = 0;
+  std::thread ticker_;
+};
+
 // The same job on a meshadapt-server: the reply's mesh and diagnostics stand in for core::Coarsen's.
 absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions& options, const core::Mesh& mesh,
-                                                    const core::CoarsenOptions& coarsen) {
+                                                    const core::CoarsenOptions& coarsen, std::ostream& err) {
   client::ClientOptions client_options;
   client_options.target = options.server;
   client_options.tls_ca_file = options.tls_ca;
@@ -314,7 +484,16 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
   client_options.timeout_s = options.timeout_s;
   absl::StatusOr<std::unique_ptr<client::CoarsenClient>> client = client::CoarsenClient::Create(client_options);
   if (!client.ok()) return client.status();
-  absl::StatusOr<client::CoarsenReply> reply = (*client)->Coarsen(mesh, coarsen);
+  absl::StatusOr<client::CoarsenReply> reply;
+  {
+    std::optional<ProgressBar> bar;
+    client::CallOptions call;
+    if (options.progress) {
+      bar.emplace(&err);
+      call.on_progress = [&bar](const std::string& stage, double fraction) { bar->Update(stage, fraction); };
+    }
+    reply = (*client)->Coarsen(mesh, coarsen, call);
+  }
   if (!reply.ok()) {
     // Errors of the job itself read as they do in-process; transport errors name the server.
     if (!absl::IsUnavailable(reply.status()) && !absl::IsDeadlineExceeded(reply.status())) return reply.status();
@@ -325,7 +504,71 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
   result.diagnostics = std::move(reply->diagnostics);
   result.old_verts2new_verts = std::move(reply->old_verts2new_verts);
   result.new_cells2old_cells = std::move(reply->new_cells2old_cells);
+  result.sets = std::move(reply->sets);
   return result;
+}
+
+// Completes the size field parts that need the mesh: --size-field's values (the file's point array
+// target_size, else its cell array) and --size-threshold's sideset=. Returns an exit code, or -1 to go on.
+int ResolveSizeField(const RegionArg& arg, const core::Mesh& input, const core::MeshSets& sets, std::ostream& err) {
+  core::SizeField& field = *arg.size;
+  if (!arg.size_file.empty()) {
+    absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(arg.size_file);
+    if (!file.ok()) {
+      err << "meshadapt: --size-field: " << file.status().message() << "\n";
+      return kExitInvalid;
+    }
+    constexpr absl::string_view kArray = "target_size";
+    const auto point = file->point_data.find(std::string(kArray));
+    const auto cell = file->cell_data.find(std::string(kArray));
+    if (point != file->point_data.end()) {
+      if (point->second.size() != static_cast<size_t>(input.nverts())) {
+        err << "meshadapt: --size-field " << arg.size_file << ": point array " << kArray << " has "
+            << point->second.size() << " values, but the input mesh has " << input.nverts() << " nodes\n";
+        return kExitUsage;
+      }
+      field.kind = core::SizeField::Kind::kNodeValues;
+      field.values = point->second;
+    } else if (cell != file->cell_data.end()) {
+      if (cell->second.size() != static_cast<size_t>(input.ncells())) {
+        err << "meshadapt: --size-field " << arg.size_file << ": cell array " << kArray << " has "
+            << cell->second.size() << " values, but the input mesh has " << input.ncells() << " cells\n";
+        return kExitUsage;
+      }
+      field.kind = core::SizeField::Kind::kCellValues;
+      field.values = cell->second;
+    } else {
+      err << "meshadapt: --size-field " << arg.size_file << " has no point or cell array named " << kArray
+          << " (VTU, VTK legacy or Gmsh ASCII $NodeData / $ElementData)\n";
+      return kExitUsage;
+    }
+  }
+  if (!arg.size_side_set.empty()) {
+    int32_t id = 0;
+    const bool numeric = absl::SimpleAtoi(arg.size_side_set, &id);
+    const core::SideSet* found = nullptr;
+    for (const core::SideSet& s : sets.side_sets) {
+      if (s.name == arg.size_side_set || (numeric && s.id == id)) {
+        found = &s;
+        break;
+      }
+    }
+    if (found == nullptr) {
+      std::vector<std::string> names;
+      for (const core::SideSet& s : sets.side_sets) names.push_back(s.name.empty() ? absl::StrCat(s.id) : s.name);
+      err << "meshadapt: --size-threshold: sideset=" << arg.size_side_set << " is no side set of the input ("
+          << (names.empty() ? std::string("it has none") : "it has " + absl::StrJoin(names, ", ")) << ")\n";
+      return kExitUsage;
+    }
+    absl::StatusOr<std::vector<core::Id>> facets = core::SideSetFacetNodes(input, *found);
+    if (!facets.ok()) {
+      err << "meshadapt: " << facets.status().message() << "\n";
+      return kExitInvalid;
+    }
+    field.threshold.facet_nodes = *std::move(facets);
+    field.threshold.side_set_id = found->id;
+  }
+  return -1;
 }
 
 }  // namespace
@@ -402,6 +645,28 @@ int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& e
   return kExitOk;
 }
 
+int RunHealth(const HealthOptions& options, std::ostream& out, std::ostream& err) {
+  client::ClientOptions client_options;
+  client_options.target = options.server;
+  client_options.tls_ca_file = options.tls_ca;
+  client_options.tls_cert_file = options.tls_cert;
+  client_options.tls_key_file = options.tls_key;
+  client_options.timeout_s = options.timeout_s;
+  const std::string what = options.service.empty() ? options.server : options.server + " (" + options.service + ")";
+  absl::StatusOr<std::string> status = client::CheckHealth(client_options, options.service);
+  if (!status.ok()) {
+    err << "meshadapt: health of " << what << ": " << absl::StatusCodeToString(status.status().code()) << ": "
+        << status.status().message() << "\n";
+    return kExitInvalid;
+  }
+  if (*status != "SERVING") {
+    err << "meshadapt: " << what << ": " << *status << "\n";
+    return kExitInvalid;
+  }
+  out << what << ": SERVING\n";
+  return kExitOk;
+}
+
 nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
   nlohmann::ordered_json j;
   j["input"] = {{"cells", d.input_cells},
@@ -425,10 +690,38 @@ nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
   j["operations_backed_out"] = {{"total", d.operations_backed_out}, {"by_reason", CountsToJson(d.backed_out)}};
   j["doublets_removed"] = d.doublets_removed;
   j["transition_valence"] = CountsToJson(d.transition_valence);
+  auto counts = [](const std::vector<core::CoarsenDiagnostics::Count>& v, const char* unit) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (const auto& c : v) {
+      a.push_back({{"id", c.id}, {"name", c.name}, {std::string(unit) + "_before", c.before},
+                   {std::string(unit) + "_after", c.after}});
+    }
+    return a;
+  };
+  j["blocks"] = counts(d.blocks, "cells");
+  j["side_sets"] = counts(d.side_sets, "facets");
+  j["node_sets"] = counts(d.node_sets, "nodes");
+  j["set_guard_backouts"] = d.set_guard_backouts;
   j["notes"] = d.notes;
   nlohmann::ordered_json stages = nlohmann::ordered_json::array();
   for (const core::StageTime& t : d.timing) stages.push_back({{"stage", t.stage}, {"ms", t.ms}});
   j["timing_ms"] = {{"total", d.total_ms}, {"stages", stages}};
+  if (d.size_fit) {
+    const core::SizeFit& f = *d.size_fit;
+    static constexpr const char* kBins[core::SizeFit::kBins] = {"<0.25", "0.25-0.5", "0.5-1", "1-2", "2-4", ">4"};
+    auto histogram = [](const std::array<int64_t, core::SizeFit::kBins>& h) {
+      nlohmann::ordered_json o = nlohmann::ordered_json::object();
+      for (int b = 0; b < core::SizeFit::kBins; ++b) o[kBins[b]] = h[b];
+      return o;
+    };
+    j["size_fit"] = {{"cells", f.cells},
+                     {"within_factor_2", f.within_factor_2},
+                     {"histogram", histogram(f.histogram)},
+                     {"coarsened_cells", f.coarsened_cells},
+                     {"coarsened_within_factor_2", f.coarsened_within_factor_2},
+                     {"coarsened_histogram", histogram(f.coarsened_histogram)},
+                     {"level_region_cells", f.level_region_cells}};
+  }
   return j;
 }
 
@@ -455,18 +748,35 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     return kExitInvalid;
   }
   const core::Mesh& input = file->mesh;
+  if (arg->size && input.cell_type == core::CellType::kHex8 && arg->size_2d) {
+    err << "meshadapt: " << options.in << " is a HEX8 mesh: give --" << options.region_option << " with z\n";
+    return kExitUsage;
+  }
   if (input.cell_type == core::CellType::kHex8 && (arg->numbers == 4 || arg->numbers == 3)) {
     err << "meshadapt: " << options.in << " is a HEX8 mesh: give --" << options.region_option << " with z ("
         << (arg->numbers == 4 ? "X0,Y0,Z0,X1,Y1,Z1" : "CX,CY,CZ,R") << ")\n";
     return kExitUsage;
   }
   core::CoarsenOptions coarsen;
+  // Side sets, node sets and block names (Exodus sets, Gmsh / VTK physical groups); other lower cells follow
+  // their nodes.
+  core::LowerDimCells rest;
+  coarsen.sets = io::CollectSets(*file, &rest);
+  if (validation.reoriented && !file->sets.side_sets.empty()) {
+    err << "meshadapt: " << options.in << ": the cells were reoriented, so the file's side sets no longer name "
+        << "their facets; write the mesh with the other orientation\n";
+    return kExitInvalid;
+  }
+  if (arg->size) {
+    if (const int code = ResolveSizeField(*arg, input, coarsen.sets, err); code >= 0) return code;
+  }
   coarsen.region = arg->region;
   coarsen.levels = options.levels;
+  coarsen.size_field = arg->size;
   ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
   const auto coarsen_start = Clock::now();
   absl::StatusOr<core::CoarsenResult> result =
-      options.server.empty() ? core::Coarsen(input, coarsen) : CoarsenOnServer(options, input, coarsen);
+      options.server.empty() ? core::Coarsen(input, coarsen) : CoarsenOnServer(options, input, coarsen, err);
   const double coarsen_ms = 1000 * Seconds(coarsen_start);
   if (!result.ok()) {
     err << "meshadapt: " << result.status().message() << "\n";
@@ -477,12 +787,19 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
 
   io::MeshFile written;
   written.mesh = output;
-  // Boundary sets (the file's lower-dimensional cells) follow the nodes; a set that loses every cell is
-  // reported.
+  // Sets come back from the coarsening (never emptied); the other lower-dimensional cells follow their
+  // nodes, and a group of them that loses every cell is reported.
+  written.sets = result->sets;
+  written.physical_names = file->physical_names;
+  if (options.provenance) {
+    written.input_cell = result->new_cells2old_cells;
+    written.input_node =
+        core::OutputNodeSources(input, output, result->old_verts2new_verts, result->new_cells2old_cells);
+  }
   core::Id dropped = 0;
-  written.lower = core::RenumberLowerCells(file->lower, result->old_verts2new_verts, &dropped);
+  written.lower = core::RenumberLowerCells(rest, result->old_verts2new_verts, &dropped);
   if (dropped > 0) {
-    std::set<int32_t> before(file->lower.tags.begin(), file->lower.tags.end());
+    std::set<int32_t> before(rest.tags.begin(), rest.tags.end());
     std::set<int32_t> after(written.lower.tags.begin(), written.lower.tags.end());
     err << "note: " << dropped << " lower-dimensional cells collapsed with their nodes and were dropped\n";
     for (int32_t tag : before) {
@@ -499,7 +816,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     j["input"]["path"] = options.in;
     j["output"]["path"] = options.out;
     j["output"]["lower_dim_cells"] = written.lower.ncells();
-    j["region"]["kind"] = std::string(RegionKindName(coarsen.region.kind));
+    j["region"]["kind"] = arg->size ? options.region_option : std::string(RegionKindName(coarsen.region.kind));
     j["levels_requested"] = options.levels;
     std::ofstream report(options.report, std::ios::binary | std::ios::trunc);
     report << j.dump(2) << "\n";
@@ -510,6 +827,30 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     }
   }
   for (const std::string& note : d.notes) out << "note: " << note << "\n";
+  if (!d.side_sets.empty() || !d.node_sets.empty() || d.blocks.size() > 1) {
+    auto line = [&out](absl::string_view what, absl::string_view unit, const std::vector<core::CoarsenDiagnostics::Count>& counts) {
+      if (counts.empty()) return;
+      out << what << ":";
+      for (size_t i = 0; i < counts.size(); ++i) {
+        const auto& c = counts[i];
+        out << (i ? ", " : " ") << c.id << (c.name.empty() ? "" : " (" + c.name + ")") << " " << c.before << " -> "
+            << c.after;
+      }
+      out << " " << unit << "\n";
+    };
+    line("blocks", "cells", d.blocks);
+    line("side sets", "facets", d.side_sets);
+    line("node sets", "nodes", d.node_sets);
+  }
+  if (d.size_fit) {
+    const core::SizeFit& f = *d.size_fit;
+    const auto& h = f.coarsened_histogram;
+    out << absl::StrFormat(
+        "size fit: %d coarsened cells, %.1f%% within a factor of 2 of their target (achieved / target <0.25: %d, "
+        "0.25-0.5: %d, 0.5-1: %d, 1-2: %d, 2-4: %d, >4: %d); all cells %.1f%%\n",
+        f.coarsened_cells, 100 * f.coarsened_within_factor_2, h[0], h[1], h[2], h[3], h[4], h[5],
+        100 * f.within_factor_2);
+  }
   out << absl::StrFormat(
       "%s -> %s: cells %d -> %d, region cells %d -> %d, min scaled Jacobian %.4f, coarsening %.3f s (total %.3f s)\n",
       options.in, options.out, d.input_cells, d.output_cells, d.region_cells_before, d.region_cells_after,

@@ -46,18 +46,33 @@ struct CoarsenCommandOptions {
   std::string region_value;
   int levels = 1;
   std::string report;  // JSON report path; empty for none
+  bool provenance = false;  // write cell data input_cell and point data input_node into `out`
   io::WriteOptions write;
   // HOST:PORT of a meshadapt-server: the coarsening runs there instead of in-process; everything else
   // (reading, validation, the region checks, writing, the report) is the same code.
   std::string server;
   std::string tls_ca, tls_cert, tls_key;  // TLS to the server (see client::ClientOptions)
   double timeout_s = 0;                   // deadline of the remote call; 0: none
+  // Draw a progress bar on `err` from the server's progress events (main: stderr is a terminal and no
+  // --quiet). The bar is erased before the summary line.
+  bool progress = false;
 };
 // Reads `in`, validates it (a fully reversed mesh is reoriented), coarsens inside the region (in-process, or
 // on `server`), writes `out` and prints a one-line summary (plus the pipeline's notes). kExitUsage for a malformed
 // region option, an unknown output extension or a 2D region on a HEX8 mesh; kExitInvalid for an unreadable or invalid
 // input, a region the core rejects (radius <= 0, cell id out of range, ...), a pipeline error or a failed write.
 int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err);
+
+struct HealthOptions {
+  std::string server;   // HOST:PORT (any target ClientOptions takes)
+  std::string service;  // "" : the server as a whole
+  double timeout_s = 5;
+  std::string tls_ca, tls_cert, tls_key;
+};
+// grpc.health.v1 Check. Prints "ADDR: SERVING" and returns kExitOk when the server says SERVING; otherwise
+// prints the status (NOT_SERVING, ...) or why the call failed (nothing listening, deadline) to `err` and
+// returns kExitInvalid.
+int RunHealth(const HealthOptions& options, std::ostream& out, std::ostream& err);
 
 // The pipeline's diagnostics as the report's nested objects: input, output, region, levels_run, passes_run,
 // passes_skipped, chords, operations_backed_out, doublets_removed, transition_valence, notes, timing_ms.

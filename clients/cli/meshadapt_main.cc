@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // `meshadapt`: inspect, validate, convert and coarsen quad / hex meshes (see README "Command-line reference").
+#include <unistd.h>
+
 #include <iostream>
 #include <string>
 #include <tuple>
 
 #include "CLI/CLI.hpp"
+#include "absl/strings/match.h"
 #include "clients/cli/commands.h"
 
 int main(int argc, char** argv) {
@@ -64,10 +67,25 @@ int main(int argc, char** argv) {
   CLI::Option* cells_opt = region->add_option(
       "--cells", cells, "FILE_OR_LIST: cell ids and ranges (3,4,7-12), or a file of ids separated by spaces or commas");
   CLI::Option* block_opt = region->add_option("--block", blocks, "ID[,ID...]: the cells of these blocks");
+  std::string size_box, size_ball, size_threshold, size_field;
+  CLI::Option* size_box_opt = region->add_option(
+      "--size-box", size_box, "X0,Y0[,Z0],X1,Y1[,Z1],VIN,VOUT,THICKNESS: coarsen to Gmsh's Box size field");
+  CLI::Option* size_ball_opt = region->add_option(
+      "--size-ball", size_ball, "CX,CY[,CZ],R,VIN,VOUT,THICKNESS: coarsen to Gmsh's Ball size field");
+  CLI::Option* size_threshold_opt = region->add_option(
+      "--size-threshold", size_threshold,
+      "DMIN,DMAX,SMIN,SMAX;points=X,Y,Z[;X,Y,Z...] or ;box=X0,Y0,Z0,X1,Y1,Z1 or ;sideset=NAME [;sigmoid]: Gmsh's "
+      "Threshold field");
+  CLI::Option* size_field_opt = region->add_option(
+      "--size-field", size_field,
+      "FILE: coarsen to the target sizes in FILE's point (or cell) array target_size, on the input's nodes (cells)");
   region->require_option(1);
-  coarsen_cmd->add_option("--levels", coarsen.levels, "Number of 2:1 coarsening passes (default 1)")
-      ->check(CLI::Range(1, 64));
+  CLI::Option* levels_opt =
+      coarsen_cmd->add_option("--levels", coarsen.levels, "Number of 2:1 coarsening passes (default 1; size fields: at most, default 8)")
+          ->check(CLI::Range(1, 64));
   coarsen_cmd->add_option("--report", coarsen.report, "Write the diagnostics to this JSON file");
+  coarsen_cmd->add_flag("--provenance", coarsen.provenance,
+                        "Write cell data input_cell and point data input_node (an input cell / node per output one)");
   add_encoding(coarsen_cmd, &coarsen_encoding, &coarsen.write);
   CLI::Option* server_opt = coarsen_cmd->add_option(
       "--server", coarsen.server, "HOST:PORT of a meshadapt-server: coarsen there (same output and report)");
@@ -79,6 +97,21 @@ int main(int argc, char** argv) {
   coarsen_cmd->add_option("--timeout", coarsen.timeout_s, "Deadline of the server call in seconds (default none)")
       ->check(CLI::PositiveNumber)
       ->needs(server_opt);
+
+  bool quiet = false;
+  coarsen_cmd->add_flag("--quiet,-q", quiet, "No progress bar (drawn on a terminal stderr with --server)");
+
+  cli::HealthOptions health;
+  CLI::App* health_cmd = app.add_subcommand(
+      "health", "grpc.health.v1 check of a meshadapt-server: exit 0 when SERVING, 1 otherwise (probes, scripts)");
+  health_cmd->add_option("--server", health.server, "HOST:PORT of the server")->required();
+  health_cmd->add_option("--service", health.service, "Service name to check (default \"\": the whole server)");
+  health_cmd->add_option("--timeout", health.timeout_s, "Seconds to wait for the answer")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  health_cmd->add_option("--tls-ca", health.tls_ca, "PEM CA of the server's certificate: connect with TLS");
+  health_cmd->add_option("--tls-cert", health.tls_cert, "PEM client certificate (mutual TLS; needs --tls-ca)");
+  health_cmd->add_option("--tls-key", health.tls_key, "PEM key of --tls-cert");
 
   try {
     app.parse(argc, argv);
@@ -96,14 +129,20 @@ int main(int argc, char** argv) {
   if (coarsen_cmd->parsed()) {
     for (const auto& [name, option, value] :
          {std::tuple{"box", box_opt, &box}, std::tuple{"sphere", sphere_opt, &sphere},
-          std::tuple{"cells", cells_opt, &cells}, std::tuple{"block", block_opt, &blocks}}) {
+          std::tuple{"cells", cells_opt, &cells}, std::tuple{"block", block_opt, &blocks},
+          std::tuple{"size-box", size_box_opt, &size_box}, std::tuple{"size-ball", size_ball_opt, &size_ball},
+          std::tuple{"size-threshold", size_threshold_opt, &size_threshold},
+          std::tuple{"size-field", size_field_opt, &size_field}}) {
       if (option->count() > 0) {
         coarsen.region_option = name;
         coarsen.region_value = *value;
       }
     }
+    if (absl::StartsWith(coarsen.region_option, "size-") && levels_opt->count() == 0) coarsen.levels = 8;
     coarsen.write.encoding = encoding(coarsen_encoding);
+    coarsen.progress = !quiet && !coarsen.server.empty() && isatty(STDERR_FILENO) == 1;
     return cli::RunCoarsen(coarsen, std::cout, std::cerr);
   }
+  if (health_cmd->parsed()) return cli::RunHealth(health, std::cout, std::cerr);
   return cli::kExitUsage;
 }

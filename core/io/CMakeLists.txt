@@ -1,6 +1,8 @@
-# meshadapt_io: file readers and writers; depends on meshadapt_core only (plus zlib for compressed VTU).
+# meshadapt_io: file readers and writers; depends on meshadapt_core only (plus zlib for compressed VTU and
+# libexodusii for Exodus II).
 add_library(meshadapt_io
   assemble.cc
+  exodus.cc
   gmsh_reader.cc
   gmsh_writer.cc
   io_util.cc
@@ -10,4 +12,8 @@ add_library(meshadapt_io
   vtu.cc
 )
 target_compile_options(meshadapt_io PRIVATE ${MESHADAPT_WARNINGS})
-target_link_libraries(meshadapt_io PUBLIC meshadapt_core PRIVATE ZLIB::ZLIB)
+# Exodus II: Debian's libexodusii-dev (it brings netCDF).
+find_path(EXODUSII_INCLUDE_DIR exodusII.h REQUIRED)
+find_library(EXODUSII_LIBRARY NAMES exoIIv2c exodus REQUIRED)
+target_include_directories(meshadapt_io SYSTEM PRIVATE ${EXODUSII_INCLUDE_DIR})
+target_link_libraries(meshadapt_io PUBLIC meshadapt_core PRIVATE ZLIB::ZLIB ${EXODUSII_LIBRARY})

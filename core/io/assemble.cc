@@ -76,7 +76,8 @@ void FileCells::Reserve(size_t ncells, size_t nverts) {
   verts.reserve(nverts);
 }
 
-absl::StatusOr<MeshFile> AssembleMeshFile(absl::string_view name, std::vector<double> coords, FileCells cells) {
+absl::StatusOr<MeshFile> AssembleMeshFile(absl::string_view name, std::vector<double> coords, FileCells cells,
+                                          FileData data) {
   const size_t ncells = cells.kinds.size();
   if (cells.tags.size() != ncells || cells.ids.size() != ncells) {
     return absl::InternalError(absl::StrCat(name, ": reader produced inconsistent cell arrays"));
@@ -115,6 +116,29 @@ absl::StatusOr<MeshFile> AssembleMeshFile(absl::string_view name, std::vector<do
   mesh.cell_type = top_dim == 3 ? core::CellType::kHex8 : core::CellType::kQuad4;
   mesh.coords = std::move(coords);
   const int k = core::VertsPerCell(mesh.cell_type);
+  for (auto& [array, values] : data.point) {
+    if (values.size() != static_cast<size_t>(nverts)) {
+      file.warnings.push_back(absl::StrCat("point data ", array, " has ", values.size(), " values for ", nverts,
+                                           " points; ignored"));
+      continue;
+    }
+    file.point_data[array] = std::move(values);
+  }
+  for (auto& [array, values] : data.cell) {
+    if (values.size() != ncells) {
+      file.warnings.push_back(absl::StrCat("cell data ", array, " has ", values.size(), " values for ", ncells,
+                                           " cells; ignored"));
+      continue;
+    }
+    if (nmesh != ncells) {
+      size_t kept = 0;
+      for (size_t c = 0; c < ncells; ++c) {
+        if (cells.kinds[c] == want) values[kept++] = values[c];
+      }
+      values.resize(kept);
+    }
+    file.cell_data[array] = std::move(values);
+  }
   if (nmesh == ncells) {
     // The common case: nothing aside, so the arrays move straight in.
     mesh.cell2verts = std::move(cells.verts);

@@ -5,6 +5,8 @@
 #define MESHADAPT_CORE_IO_ASSEMBLE_H_
 
 #include <cstdint>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -33,11 +35,19 @@ struct FileCells {
   void Reserve(size_t ncells, size_t nverts);
 };
 
+// Data arrays a reader kept (IsKeptDataArray), in file order: one value per node, one per file cell.
+struct FileData {
+  std::map<std::string, std::vector<double>> point, cell;
+};
+
 // The mesh is made of the cells of the highest dimension present: all QUAD4 (dimension 2) or all HEX8
 // (dimension 3). Lower-dimensional vertex / line / triangle / quad cells go to MeshFile::lower.
 // Errors (INVALID_ARGUMENT, prefixed by `name`): no cells; top-dimensional cells of another or mixed kind
-// (naming the first offending cell by its file id); node ids out of range. `coords` is 3 per node.
-absl::StatusOr<MeshFile> AssembleMeshFile(absl::string_view name, std::vector<double> coords, FileCells cells);
+// (naming the first offending cell by its file id); node ids out of range. `coords` is 3 per node. `data`
+// goes to MeshFile::point_data / cell_data (cell arrays reduced to the mesh cells); an array of the wrong
+// length is dropped with a warning.
+absl::StatusOr<MeshFile> AssembleMeshFile(absl::string_view name, std::vector<double> coords, FileCells cells,
+                                          FileData data = {});
 
 }  // namespace meshadapt::io
 

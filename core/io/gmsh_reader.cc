@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -71,6 +72,8 @@ class Parser {
   absl::Status ReadMeshFormat();
   absl::Status SkipSection(absl::string_view section, size_t at);
   absl::Status ReadEntities();
+  absl::Status ReadPhysicalNames();
+  absl::Status ReadData(bool nodes, absl::string_view section, size_t at);
   absl::Status ReadEntitiesBinary();
   absl::Status ReadNodes22();
   absl::Status ReadNodes41();
@@ -106,11 +109,13 @@ class Parser {
   bool have_entities_ = false;
   std::map<std::pair<int, int>, int32_t> entity_physical_;  // (dim, entity tag) -> first physical tag
   std::set<std::pair<int, int>> missing_entities_;
+  core::PhysicalNames physical_names_;
   std::vector<int64_t> node_tags_;
   std::vector<double> coords_;
   std::optional<NodeTagMap> nodes_;
   bool have_elements_ = false;
   FileCells cells_;
+  FileData data_;
   std::vector<std::string> warnings_;
 };
 
@@ -183,6 +188,93 @@ absl::Status Parser::ReadMeshFormat() {
     text_.set_pos(bin.pos());
   }
   return Expect("$EndMeshFormat");
+}
+
+// Always text, in both encodings: a count, then `dim tag "name"` per line.
+absl::Status Parser::ReadPhysicalNames() {
+  int64_t n = 0;
+  RETURN_IF_ERROR(Count(&n, "number of physical names"));
+  for (int64_t i = 0; i < n; ++i) {
+    int64_t dim = 0, tag = 0;
+    RETURN_IF_ERROR(Int(&dim, "physical name dimension"));
+    const size_t tag_at = SkipSpace();
+    RETURN_IF_ERROR(Int(&tag, "physical tag"));
+    int32_t physical = 0;
+    RETURN_IF_ERROR(Physical(tag, tag_at, &physical));
+    const size_t at = SkipSpace();
+    absl::string_view rest = text_.RestOfLine();
+    while (!rest.empty() && IsSpace(rest.back())) rest.remove_suffix(1);
+    if (rest.size() < 2 || rest.front() != '"' || rest.back() != '"') {
+      return ErrorAt(at, "expected a quoted physical name");
+    }
+    physical_names_[{static_cast<int>(dim), physical}] = std::string(rest.substr(1, rest.size() - 2));
+  }
+  return Expect("$EndPhysicalNames");
+}
+
+// $NodeData / $ElementData (ASCII): string tags (the first is the name), real tags, integer tags (time
+// step, components, count), then `tag value` lines. Only kept arrays (IsKeptDataArray) with one component
+// are read; entries the section does not list stay NaN (refused later as a size).
+absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) {
+  const size_t start = text_.pos();
+  int64_t nstrings = 0;
+  RETURN_IF_ERROR(Count(&nstrings, "number of string tags"));
+  std::string name;
+  for (int64_t i = 0; i < nstrings; ++i) {
+    SkipSpace();
+    absl::string_view rest = absl::StripAsciiWhitespace(text_.RestOfLine());
+    if (rest.size() >= 2 && rest.front() == '"' && rest.back() == '"') rest = rest.substr(1, rest.size() - 2);
+    if (i == 0) name = std::string(rest);
+  }
+  if (!IsKeptDataArray(name)) {
+    text_.set_pos(start);
+    return SkipSection(section, at);
+  }
+  int64_t nreals = 0, nints = 0;
+  RETURN_IF_ERROR(Count(&nreals, "number of real tags"));
+  for (int64_t i = 0; i < nreals; ++i) {
+    double unused = 0;
+    RETURN_IF_ERROR(Double(&unused, "real tag"));
+  }
+  RETURN_IF_ERROR(Count(&nints, "number of integer tags"));
+  std::vector<int64_t> ints(static_cast<size_t>(std::min<int64_t>(nints, 16)));
+  for (int64_t i = 0; i < nints; ++i) {
+    int64_t v = 0;
+    RETURN_IF_ERROR(Int(&v, "integer tag"));
+    if (i < 16) ints[static_cast<size_t>(i)] = v;
+  }
+  if (ints.size() < 3) return ErrorAt(at, absl::StrCat(section, " ", name, ": expected 3 integer tags"));
+  if (ints[1] != 1) {
+    return ErrorAt(at, absl::StrCat(section, " ", name, ": ", ints[1], " components; expected 1"));
+  }
+  const int64_t count = ints[2];
+  if (count < 0 || static_cast<uint64_t>(count) > Remaining() / 4) {
+    return ErrorAt(at, absl::StrCat(section, " ", name, ": ", count, " entries do not fit the file"));
+  }
+  if (nodes ? !nodes_ : !have_elements_) {
+    return ErrorAt(at, absl::StrCat(section, " comes before ", nodes ? "$Nodes" : "$Elements"));
+  }
+  std::optional<NodeTagMap> element_map;
+  if (!nodes) {
+    ASSIGN_OR_RETURN(element_map, NodeTagMap::Build(cells_.ids));
+  }
+  const NodeTagMap& map = nodes ? *nodes_ : *element_map;
+  std::vector<double>& values = (nodes ? data_.point : data_.cell)[name];
+  values.assign(nodes ? coords_.size() / 3 : cells_.ids.size(), std::numeric_limits<double>::quiet_NaN());
+  for (int64_t i = 0; i < count; ++i) {
+    const size_t tag_at = SkipSpace();
+    int64_t tag = 0;
+    double v = 0;
+    RETURN_IF_ERROR(Int(&tag, nodes ? "node tag" : "element tag"));
+    RETURN_IF_ERROR(Double(&v, "value"));
+    const core::Id index = map.Find(tag);
+    if (index == kNone) {
+      return ErrorAt(tag_at, absl::StrCat(section, " ", name, ": ", nodes ? "node" : "element", " tag ", tag,
+                                          " is not defined"));
+    }
+    values[static_cast<size_t>(index)] = v;
+  }
+  return Expect(absl::StrCat("$End", section.substr(1)));
 }
 
 absl::Status Parser::SkipSection(absl::string_view section, size_t at) {
@@ -741,15 +833,20 @@ absl::StatusOr<MeshFile> Parser::Parse() {
       RETURN_IF_ERROR(version_ == 22 ? ReadElements22() : ReadElements41());
     } else if (section == "$Entities" && version_ == 41) {
       RETURN_IF_ERROR(ReadEntities());
+    } else if (section == "$PhysicalNames") {
+      RETURN_IF_ERROR(ReadPhysicalNames());
+    } else if ((section == "$NodeData" || section == "$ElementData") && !binary_) {
+      RETURN_IF_ERROR(ReadData(section == "$NodeData", section, at));
     } else {
-      // $PhysicalNames, $PartitionedEntities, $Periodic, $NodeData, ... carry nothing the mesh needs.
+      // $PartitionedEntities, $Periodic, $NodeData, ... carry nothing the mesh needs.
       RETURN_IF_ERROR(SkipSection(section, at));
     }
   }
   if (!nodes_) return absl::InvalidArgumentError(absl::StrCat(name_, ": the file has no $Nodes section"));
   if (!have_elements_) return absl::InvalidArgumentError(absl::StrCat(name_, ": the file has no $Elements section"));
-  ASSIGN_OR_RETURN(MeshFile file, AssembleMeshFile(name_, std::move(coords_), std::move(cells_)));
-  file.warnings = std::move(warnings_);
+  ASSIGN_OR_RETURN(MeshFile file, AssembleMeshFile(name_, std::move(coords_), std::move(cells_), std::move(data_)));
+  file.warnings.insert(file.warnings.begin(), warnings_.begin(), warnings_.end());
+  file.physical_names = std::move(physical_names_);
   for (const auto& [dim, tag] : missing_entities_) {
     file.warnings.push_back(absl::StrCat(name_, ": elements of entity (dimension ", dim, ", tag ", tag,
                                          ") have no $Entities record; their block id is 0"));

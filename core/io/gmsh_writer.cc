@@ -142,6 +142,12 @@ class Writer {
   void Elements41();
   void Nodes22();
   void Elements22();
+  void PhysicalNames();
+  void Data(absl::string_view section, absl::string_view name, const std::vector<Id>& values);
+  void Provenance() {
+    if (file_.input_node.size() == static_cast<size_t>(mesh_.nverts())) Data("NodeData", "input_node", file_.input_node);
+    if (file_.input_cell.size() == static_cast<size_t>(ncells_)) Data("ElementData", "input_cell", file_.input_cell);
+  }
 
   const MeshFile& file_;
   const core::Mesh& mesh_;
@@ -237,6 +243,40 @@ void Writer::MeshFormat(absl::string_view version) {
     out_.Char('\n');
   }
   out_.Str("$EndMeshFormat\n");
+}
+
+void Writer::PhysicalNames() {
+  if (file_.physical_names.empty()) return;
+  out_.Str("$PhysicalNames\n");
+  out_.Int(static_cast<int64_t>(file_.physical_names.size()));
+  out_.Char('\n');
+  for (const auto& [key, name] : file_.physical_names) {
+    out_.Int(key.first);
+    out_.Char(' ');
+    out_.Int(key.second);
+    out_.Str(" \"");
+    out_.Str(name);
+    out_.Str("\"\n");
+  }
+  out_.Str("$EndPhysicalNames\n");
+}
+
+// One scalar per node / mesh cell, tags as written (1-based), at time step 0.
+void Writer::Data(absl::string_view section, absl::string_view name, const std::vector<Id>& values) {
+  out_.Str(absl::StrCat("$", section, "\n1\n\"", name, "\"\n1\n0\n3\n0\n1\n", values.size(), "\n"));
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (binary_) {
+      out_.Raw<int32_t>(static_cast<int32_t>(i + 1));
+      out_.Raw<double>(static_cast<double>(values[i]));
+    } else {
+      out_.Int(static_cast<int64_t>(i + 1));
+      out_.Char(' ');
+      out_.Int(values[i]);
+      out_.Char('\n');
+    }
+  }
+  if (binary_) out_.Char('\n');
+  out_.Str(absl::StrCat("$End", section, "\n"));
 }
 
 void Writer::Entities41() {
@@ -456,17 +496,21 @@ std::string Writer::Write41() {
                              8 * file_.lower.verts.size() + 20 * runs_.size()
                        : 1024 + 80 * entities_.size() + 64 * nv + 8 * (mesh_.cell2verts.size() + nelems_));
   MeshFormat("4.1");
+  PhysicalNames();
   Entities41();
   Nodes41();
   Elements41();
+  Provenance();
   return out_.Take();
 }
 
 std::string Writer::Write22() {
   Plan();
   MeshFormat("2.2");
+  PhysicalNames();
   Nodes22();
   Elements22();
+  Provenance();
   return out_.Take();
 }
 

@@ -3,10 +3,15 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <set>
+#include <unistd.h>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/io/exodus.h"
 #include "core/io/gmsh.h"
 #include "core/io/io_util.h"
 #include "core/io/vtk_legacy.h"
@@ -14,6 +19,13 @@
 #include "core/status_macros.h"
 
 namespace meshadapt::io {
+
+bool IsKeptDataArray(absl::string_view name) {
+  for (absl::string_view kept : kKeptDataArrays) {
+    if (name == kept) return true;
+  }
+  return false;
+}
 
 absl::string_view FileFormatName(FileFormat format) {
   switch (format) {
@@ -23,8 +35,64 @@ absl::string_view FileFormatName(FileFormat format) {
       return "vtk";
     case FileFormat::kVtu:
       return "vtu";
+    case FileFormat::kExodus:
+      return "exodus";
   }
   return "?";
+}
+
+namespace {
+
+// A scratch file for formats whose library wants a path (Exodus); removed when this goes away.
+class TempPath {
+ public:
+  TempPath() {
+    const char* dir = std::getenv("TMPDIR");
+    std::string tmpl = absl::StrCat(dir && *dir ? dir : "/tmp", "/meshadapt-XXXXXX");
+    const int fd = mkstemp(tmpl.data());
+    if (fd >= 0) {
+      close(fd);
+      path_ = tmpl;
+    }
+  }
+  TempPath(const TempPath&) = delete;
+  TempPath& operator=(const TempPath&) = delete;
+  ~TempPath() {
+    if (!path_.empty()) std::remove(path_.c_str());
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// Gmsh and VTK carry sets as lower-dimensional cells (and Gmsh names as physical names).
+MeshFile Flatten(const MeshFile& file) {
+  MeshFile out = file;
+  out.sets = core::MeshSets();
+  const core::LowerDimCells extra = core::LowerCellsFromSets(file.mesh, file.sets, &out.physical_names);
+  for (core::Id c = 0; c < extra.ncells(); ++c) {
+    out.lower.Add(extra.types[c], extra.verts.data() + extra.offsets[c], extra.tags[c]);
+  }
+  return out;
+}
+
+}  // namespace
+
+core::MeshSets CollectSets(const MeshFile& file, core::LowerDimCells* rest) {
+  core::MeshSets sets = file.sets;
+  const core::MeshSets lower = core::SetsFromLowerCells(file.mesh, file.lower, file.physical_names, rest);
+  std::set<int32_t> side_ids, node_ids;
+  for (const core::SideSet& s : sets.side_sets) side_ids.insert(s.id);
+  for (const core::NodeSet& s : sets.node_sets) node_ids.insert(s.id);
+  for (const core::SideSet& s : lower.side_sets) {
+    if (!side_ids.count(s.id)) sets.side_sets.push_back(s);
+  }
+  for (const core::NodeSet& s : lower.node_sets) {
+    if (!node_ids.count(s.id)) sets.node_sets.push_back(s);
+  }
+  for (const auto& [id, name] : lower.block_names) sets.block_names.emplace(id, name);
+  return sets;
 }
 
 absl::string_view EncodingName(Encoding encoding) {
@@ -45,8 +113,9 @@ absl::StatusOr<FileFormat> FormatFromPath(absl::string_view path) {
   if (ext == ".msh") return FileFormat::kGmsh;
   if (ext == ".vtk") return FileFormat::kVtkLegacy;
   if (ext == ".vtu") return FileFormat::kVtu;
+  if (ext == ".exo" || ext == ".e" || ext == ".ex2") return FileFormat::kExodus;
   return absl::InvalidArgumentError(
-      absl::StrCat(path, ": unknown file extension '", ext, "'; expected .msh, .vtk or .vtu"));
+      absl::StrCat(path, ": unknown file extension '", ext, "'; expected .msh, .vtk, .vtu or .exo"));
 }
 
 absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_view name) {
@@ -57,6 +126,14 @@ absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_vie
   if (absl::StartsWith(head, "$MeshFormat")) return ParseGmsh(bytes, name);
   if (absl::StartsWith(head, "# vtk DataFile")) return ParseVtkLegacy(bytes, name);
   if (absl::StartsWith(head, "<?xml") || absl::StartsWith(head, "<VTKFile")) return ParseVtu(bytes, name);
+  if (LooksLikeNetcdf(bytes.substr(0, 8))) {
+    const TempPath tmp;
+    if (tmp.path().empty()) return absl::InternalError("cannot create a scratch file for Exodus");
+    RETURN_IF_ERROR(WriteFileBytes(tmp.path(), bytes));
+    absl::StatusOr<MeshFile> file = ReadExodus(tmp.path());
+    if (!file.ok()) return absl::Status(file.status().code(), absl::StrCat(name, ": ", file.status().message()));
+    return file;
+  }
   if (bytes.empty()) return absl::InvalidArgumentError(absl::StrCat(name, ": the file is empty"));
   return absl::InvalidArgumentError(absl::StrCat(
       name,
@@ -66,12 +143,22 @@ absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_vie
 
 absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path) {
   ASSIGN_OR_RETURN(FileBytes bytes, FileBytes::Open(path));
+  if (LooksLikeNetcdf(bytes.view().substr(0, 8))) return ReadExodus(path);
   return ParseMeshFile(bytes.view(), path);
 }
 
 absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat format, const WriteOptions& options) {
   if (options.encoding == Encoding::kBase64 && format != FileFormat::kVtu) {
     return absl::InvalidArgumentError("base64 encoding exists only for .vtu files");
+  }
+  if (format == FileFormat::kExodus) {
+    const TempPath tmp;
+    if (tmp.path().empty()) return absl::InternalError("cannot create a scratch file for Exodus");
+    RETURN_IF_ERROR(WriteExodus(tmp.path(), file));
+    return ReadFileBytes(tmp.path());
+  }
+  if (!file.sets.side_sets.empty() || !file.sets.node_sets.empty() || !file.sets.block_names.empty()) {
+    return FormatMeshFile(Flatten(file), format, options);
   }
   switch (format) {
     case FileFormat::kGmsh:
@@ -80,12 +167,15 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
       return FormatVtkLegacy(file, options);
     case FileFormat::kVtu:
       return FormatVtu(file, options);
+    case FileFormat::kExodus:
+      break;
   }
   return absl::InternalError("unknown format");
 }
 
 absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const WriteOptions& options) {
   ASSIGN_OR_RETURN(FileFormat format, FormatFromPath(path));
+  if (format == FileFormat::kExodus) return WriteExodus(path, file);
   ASSIGN_OR_RETURN(std::string bytes, FormatMeshFile(file, format, options));
   return WriteFileBytes(path, bytes);
 }

@@ -3,6 +3,7 @@
 #ifndef MESHADAPT_CORE_IO_MESH_FILE_H_
 #define MESHADAPT_CORE_IO_MESH_FILE_H_
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "core/mesh.h"
+#include "core/mesh_sets.h"
 
 namespace meshadapt::io {
 
@@ -19,10 +21,31 @@ struct MeshFile {
   core::Mesh mesh;
   core::LowerDimCells lower;
   std::vector<std::string> warnings;
+  // Side sets, node sets and block names as Exodus carries them. Gmsh and VTK readers leave side and node
+  // sets in `lower` (CollectSets converts); the writers of those formats write `sets` as lower cells.
+  core::MeshSets sets;
+  core::PhysicalNames physical_names;  // Gmsh $PhysicalNames
+  // Optional provenance arrays, written as cell data `input_cell` and point data `input_node` (Exodus:
+  // element and nodal variables at one time step); empty when absent.
+  std::vector<core::Id> input_cell, input_node;
+  // Scalar point / cell data arrays named in kKeptDataArrays, by name: one value per node, one per mesh
+  // cell (those of lower-dimensional cells dropped). Read from VTU, VTK legacy and Gmsh ASCII
+  // $NodeData / $ElementData; not written.
+  std::map<std::string, std::vector<double>> point_data, cell_data;
 };
 
-enum class FileFormat { kGmsh, kVtkLegacy, kVtu };
-absl::string_view FileFormatName(FileFormat format);  // "gmsh" / "vtk" / "vtu"
+// The data arrays the readers keep (others are skipped, so big result files cost nothing extra):
+// `target_size`, a size field for `meshadapt coarsen --size-field`.
+inline constexpr absl::string_view kKeptDataArrays[] = {"target_size"};
+bool IsKeptDataArray(absl::string_view name);
+
+enum class FileFormat { kGmsh, kVtkLegacy, kVtu, kExodus };
+absl::string_view FileFormatName(FileFormat format);  // "gmsh" / "vtk" / "vtu" / "exodus"
+
+// Every side set, node set and block name of `file` in one form: file.sets plus the sets its lower cells
+// make (core::SetsFromLowerCells with file.physical_names; sets already in file.sets by id are kept). The
+// lower cells that are no set go to `rest`.
+core::MeshSets CollectSets(const MeshFile& file, core::LowerDimCells* rest);
 
 // Encoding of the data arrays. kBinary is raw bytes (MSH binary, VTK BINARY, VTU raw appended data);
 // kBase64 is VTU's inline base64 "binary" arrays and exists only for .vtu.
@@ -35,10 +58,11 @@ struct WriteOptions {
   bool vtu_compress = false;         // zlib-compress VTU binary arrays (vtkZLibDataCompressor)
 };
 
-// The format a path's extension names (.msh, .vtk, .vtu; case-insensitive), INVALID_ARGUMENT otherwise.
+// The format a path's extension names (.msh, .vtk, .vtu, .exo / .e / .ex2; case-insensitive),
+// INVALID_ARGUMENT otherwise.
 absl::StatusOr<FileFormat> FormatFromPath(absl::string_view path);
 
-// Reads a mesh file. The format is taken from the content (MSH, VTK legacy or VTU header), so a misnamed
+// Reads a mesh file. The format is taken from the content (MSH, VTK legacy, VTU or netCDF header), so a misnamed
 // file still reads. Errors: NOT_FOUND if the file cannot be opened; INVALID_ARGUMENT for a malformed file,
 // naming the file, the line (text) or byte offset (binary) and what was expected. The mesh is not validated
 // here (core::Validate does that); ids are checked to be in range.

@@ -309,6 +309,10 @@ class LegacyReader {
       int64_t n = 0;
       RETURN_IF_ERROR(CountProduct(line, ntuples, per_tuple, &n));
       const std::string what = absl::StrCat(kw, " ", line.tokens[1]);
+      if (kw == "SCALARS" && section_ != Section::kNone && IsKeptDataArray(line.tokens[1])) {
+        if (per_tuple != 1) return Err(line.pos, absl::StrCat(what, ": expected 1 component"));
+        return ReadKept(type, static_cast<size_t>(n), line.tokens[1], what);
+      }
       if (kw == "SCALARS" && section_ == Section::kCell) {
         const int priority = vtk::BlockIdPriority(line.tokens[1]);
         if (priority >= 0) {
@@ -319,6 +323,12 @@ class LegacyReader {
       return SkipValues(type, static_cast<size_t>(n), what);
     }
     return Err(line.pos, absl::StrCat("unknown keyword '", line.tokens[0].substr(0, 40), "'"));
+  }
+
+  // A kept data array (IsKeptDataArray) of the current POINT_DATA / CELL_DATA section.
+  absl::Status ReadKept(LegacyType type, size_t n, absl::string_view name, absl::string_view what) {
+    auto& arrays = section_ == Section::kCell ? data_.cell : data_.point;
+    return ReadNumbers(type, n, &arrays[std::string(name)], what, nullptr);
   }
 
   absl::Status ReadCandidate(LegacyType type, size_t n, int priority, absl::string_view name, absl::string_view what) {
@@ -359,7 +369,13 @@ class LegacyReader {
       RETURN_IF_ERROR(CountProduct(arr, ncomp, ntuples, &n));
       const std::string what = absl::StrCat("FIELD array ", arr.tokens[0]);
       const int priority = vtk::BlockIdPriority(arr.tokens[0]);
-      if (section_ == Section::kCell && priority >= 0) {
+      if (section_ != Section::kNone && IsKeptDataArray(arr.tokens[0])) {
+        if (ncomp != 1) return Err(arr.pos, absl::StrCat(what, ": expected 1 component"));
+        if (ntuples != section_count_) {
+          return Err(arr.pos, absl::StrCat(what, ": ", ntuples, " tuples, but the section has ", section_count_));
+        }
+        RETURN_IF_ERROR(ReadKept(type, static_cast<size_t>(n), arr.tokens[0], what));
+      } else if (section_ == Section::kCell && priority >= 0) {
         if (ncomp != 1) return Err(arr.pos, absl::StrCat(what, ": block ids must have 1 component"));
         if (ntuples != section_count_) {
           return Err(arr.pos, absl::StrCat(what, ": ", ntuples, " tuples, but CELL_DATA has ", section_count_));
@@ -560,7 +576,7 @@ class LegacyReader {
                                            }
                                            return Err(at, message);
                                          }));
-    return AssembleMeshFile(name_, std::move(coords_), std::move(cells));
+    return AssembleMeshFile(name_, std::move(coords_), std::move(cells), std::move(data_));
   }
 
   absl::string_view bytes_;
@@ -581,6 +597,7 @@ class LegacyReader {
   std::vector<int64_t> types_;
   DataLoc cells_loc_, offsets_loc_, conn_loc_, types_loc_;
   std::optional<BlockCandidate> block_;
+  FileData data_;
 };
 
 void AppendLine(std::string* out, absl::string_view a) {
@@ -673,6 +690,19 @@ absl::StatusOr<std::string> FormatVtkLegacy(const MeshFile& file, const WriteOpt
   AppendLine(&out, "SCALARS block_id int 1");
   AppendLine(&out, "LOOKUP_TABLE default");
   append_ints(tags);
+  if (file.input_cell.size() == static_cast<size_t>(file.mesh.ncells())) {
+    std::vector<int32_t> input_cell(file.input_cell.begin(), file.input_cell.end());
+    input_cell.resize(ncells, -1);  // -1 on the lower-dimensional cells
+    AppendLine(&out, "SCALARS input_cell int 1");
+    AppendLine(&out, "LOOKUP_TABLE default");
+    append_ints(input_cell);
+  }
+  if (file.input_node.size() == static_cast<size_t>(file.mesh.nverts())) {
+    AppendLine(&out, absl::StrCat("POINT_DATA ", file.mesh.nverts()));
+    AppendLine(&out, "SCALARS input_node int 1");
+    AppendLine(&out, "LOOKUP_TABLE default");
+    append_ints(std::vector<int32_t>(file.input_node.begin(), file.input_node.end()));
+  }
   return out;
 }
 

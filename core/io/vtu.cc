@@ -448,15 +448,16 @@ class VtuReader {
 
     std::vector<double> coords;
     FileCells cells;
+    FileData data;
     int npieces = 0;
     for (int c : grid->children) {
       const XmlElement& piece = doc_.elements[c];
       if (piece.name != "Piece") continue;
       ++npieces;
-      RETURN_IF_ERROR(ParsePiece(piece, &coords, &cells));
+      RETURN_IF_ERROR(ParsePiece(piece, &coords, &cells, &data));
     }
     if (npieces == 0) return Err(grid->pos, "<UnstructuredGrid> has no <Piece>");
-    return AssembleMeshFile(name_, std::move(coords), std::move(cells));
+    return AssembleMeshFile(name_, std::move(coords), std::move(cells), std::move(data));
   }
 
  private:
@@ -753,7 +754,27 @@ class VtuReader {
     return absl::OkStatus();
   }
 
-  absl::Status ParsePiece(const XmlElement& piece, std::vector<double>* coords, FileCells* cells) {
+  // The kept (IsKeptDataArray) scalar arrays of <PointData> / <CellData>, appended at `base` (an array some
+  // earlier piece lacked is left short, so AssembleMeshFile drops it).
+  absl::Status ReadKeptArrays(const XmlElement* section, size_t n, absl::string_view why, size_t base,
+                              std::map<std::string, std::vector<double>>* out) {
+    if (!section) return absl::OkStatus();
+    for (int c : section->children) {
+      const XmlElement& e = doc_.elements[c];
+      const std::string* name = e.Attr("Name");
+      if (e.name != "DataArray" || !name || !IsKeptDataArray(*name)) continue;
+      ASSIGN_OR_RETURN(ArrayInfo info, Info(e));
+      if (info.ncomp != 1) {
+        return Err(e.pos, absl::StrCat(info.what, ": NumberOfComponents=\"", info.ncomp, "\", expected 1"));
+      }
+      std::vector<double>& values = (*out)[*name];
+      if (values.size() != base) continue;
+      RETURN_IF_ERROR(ReadArray(&info, n, why, &values, base));
+    }
+    return absl::OkStatus();
+  }
+
+  absl::Status ParsePiece(const XmlElement& piece, std::vector<double>* coords, FileCells* cells, FileData* data) {
     ASSIGN_OR_RETURN(const int64_t npoints, IntAttr(piece, "NumberOfPoints", core::kMaxId));
     ASSIGN_OR_RETURN(const int64_t ncells, IntAttr(piece, "NumberOfCells", core::kMaxId));
     const int64_t point_base = static_cast<int64_t>(coords->size() / 3);
@@ -772,6 +793,10 @@ class VtuReader {
     }
     RETURN_IF_ERROR(ReadArray(&pinfo, static_cast<size_t>(npoints) * 3, "NumberOfPoints x 3 components", coords,
                               static_cast<size_t>(point_base) * 3));
+    RETURN_IF_ERROR(ReadKeptArrays(Child(piece, "PointData"), static_cast<size_t>(npoints), "NumberOfPoints",
+                                   static_cast<size_t>(point_base), &data->point));
+    RETURN_IF_ERROR(ReadKeptArrays(Child(piece, "CellData"), static_cast<size_t>(ncells), "NumberOfCells",
+                                   static_cast<size_t>(cell_base), &data->cell));
 
     // Cells.
     const XmlElement* cells_el = Child(piece, "Cells");
@@ -1007,7 +1032,24 @@ absl::StatusOr<std::string> FormatVtu(const MeshFile& file, const WriteOptions& 
   out.append("      </Cells>\n      <CellData Scalars=\"block_id\">\n");
   RETURN_IF_ERROR(array(
       "        ", "Int32", "block_id", 1, [&] { int_lines(tags, 16); }, [&] { return LittleEndianBytes(tags); }));
-  out.append("      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n");
+  // Provenance: -1 on the lower-dimensional cells.
+  if (file.input_cell.size() == static_cast<size_t>(m.ncells())) {
+    std::vector<int32_t> input_cell(file.input_cell.begin(), file.input_cell.end());
+    input_cell.resize(ncells, -1);
+    RETURN_IF_ERROR(array(
+        "        ", "Int32", "input_cell", 1, [&] { int_lines(input_cell, 16); },
+        [&] { return LittleEndianBytes(input_cell); }));
+  }
+  out.append("      </CellData>\n");
+  if (file.input_node.size() == static_cast<size_t>(npoints)) {
+    const std::vector<int32_t> input_node(file.input_node.begin(), file.input_node.end());
+    out.append("      <PointData>\n");
+    RETURN_IF_ERROR(array(
+        "        ", "Int32", "input_node", 1, [&] { int_lines(input_node, 16); },
+        [&] { return LittleEndianBytes(input_node); }));
+    out.append("      </PointData>\n");
+  }
+  out.append("    </Piece>\n  </UnstructuredGrid>\n");
   if (options.encoding == Encoding::kBinary) {
     out.append("  <AppendedData encoding=\"raw\">\n   _");
     out.append(appended);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <numeric>
 #include <vector>
@@ -17,8 +18,8 @@ namespace meshadapt::wire {
 namespace {
 
 // Tag, length and offset fields of a MeshChunk inside its CoarsenRequest / CoarsenResponse, at their largest:
-// wrapper tag + length (6), sequence (11), five offsets (55), five packed-field tags + lengths (30).
-constexpr size_t kChunkFraming = 128;
+// wrapper tag + length (6), sequence (11), six offsets (66), six packed-field tags + lengths (36).
+constexpr size_t kChunkFraming = 160;
 
 size_t VarintSize(uint64_t v) {
   size_t n = 1;
@@ -66,23 +67,34 @@ v1::MeshHeader MakeMeshHeader(const core::Mesh& mesh) {
   return header;
 }
 
-MeshChunker::MeshChunker(const core::Mesh* mesh, size_t max_chunk_bytes, const Provenance* provenance)
-    : mesh_(mesh), provenance_(provenance), payload_bytes_(std::max(max_chunk_bytes, kMinChunkBytes) - kChunkFraming) {}
+MeshChunker::MeshChunker(const core::Mesh* mesh, size_t max_chunk_bytes, const Provenance* provenance,
+                         const std::vector<double>* target_sizes)
+    : mesh_(mesh),
+      provenance_(provenance),
+      target_sizes_(target_sizes),
+      payload_bytes_(std::max(max_chunk_bytes, kMinChunkBytes) - kChunkFraming) {}
 
 namespace {
 
-// The five arrays of a MeshChunk, in sending order.
-enum Array { kCoords = 0, kConn, kBlocks, kOld2New, kNew2Old };
+// The six arrays of a MeshChunk; sent in the order coordinates, connectivity, block ids, target sizes,
+// provenance maps.
+enum Array { kCoords = 0, kConn, kBlocks, kOld2New, kNew2Old, kSizes };
+constexpr int kArrays = 6;
+constexpr const char* kArrayNames[kArrays] = {"coordinates",            "connectivity",           "block_ids",
+                                              "old_nodes_to_new_nodes", "new_cells_to_old_cells", "target_sizes"};
 
 size_t ZigZagSize(int32_t v) { return VarintSize((static_cast<uint32_t>(v) << 1) ^ static_cast<uint32_t>(v >> 31)); }
 
 }  // namespace
 
 bool MeshChunker::Done() const {
-  const size_t sizes[5] = {mesh_->coords.size(), mesh_->cell2verts.size(), mesh_->cell_blocks.size(),
-                           provenance_ ? provenance_->old_verts2new_verts.size() : 0,
-                           provenance_ ? provenance_->new_cells2old_cells.size() : 0};
-  for (int a = 0; a < 5; ++a) {
+  const size_t sizes[kArrays] = {mesh_->coords.size(),
+                                 mesh_->cell2verts.size(),
+                                 mesh_->cell_blocks.size(),
+                                 provenance_ ? provenance_->old_verts2new_verts.size() : 0,
+                                 provenance_ ? provenance_->new_cells2old_cells.size() : 0,
+                                 target_sizes_ ? target_sizes_->size() : 0};
+  for (int a = 0; a < kArrays; ++a) {
     if (done_[a] != sizes[a]) return false;
   }
   return true;
@@ -136,6 +148,18 @@ void MeshChunker::Next(v1::MeshChunk* chunk) {
     }
     if (blocks < mesh_->cell_blocks.size()) return;
   }
+  if (target_sizes_ != nullptr) {
+    size_t& sizes = done_[kSizes];
+    if (sizes < target_sizes_->size()) {
+      const size_t n = std::min(target_sizes_->size() - sizes, budget / sizeof(double));
+      chunk->set_target_sizes_offset(sizes);
+      chunk->mutable_target_sizes()->Add(target_sizes_->begin() + static_cast<std::ptrdiff_t>(sizes),
+                                         target_sizes_->begin() + static_cast<std::ptrdiff_t>(sizes + n));
+      sizes += n;
+      budget -= n * sizeof(double);
+      if (sizes < target_sizes_->size()) return;
+    }
+  }
   if (provenance_ == nullptr) return;
   size_t& old2new = done_[kOld2New];
   const std::vector<core::Id>& o2n = provenance_->old_verts2new_verts;
@@ -162,7 +186,7 @@ void MeshChunker::Next(v1::MeshChunk* chunk) {
   }
 }
 
-absl::Status MeshAssembler::Start(const v1::MeshHeader& header, int64_t provenance_nodes) {
+absl::Status MeshAssembler::Start(const v1::MeshHeader& header, int64_t provenance_nodes, uint64_t target_sizes) {
   absl::StatusOr<core::CellType> type = CellTypeFromProto(header.cell_type());
   if (!type.ok()) return type.status();
   if (header.node_count() == 0) return absl::InvalidArgumentError("header.mesh.node_count is 0: the mesh is empty");
@@ -181,6 +205,7 @@ absl::Status MeshAssembler::Start(const v1::MeshHeader& header, int64_t provenan
   }
   mesh_ = core::Mesh{};
   provenance_ = Provenance{};
+  target_sizes_.clear();
   mesh_.cell_type = *type;
   nodes_ = header.node_count();
   cells_ = header.cell_count();
@@ -191,10 +216,12 @@ absl::Status MeshAssembler::Start(const v1::MeshHeader& header, int64_t provenan
   total_[kBlocks] = cells_;
   total_[kOld2New] = has_provenance_ ? static_cast<size_t>(provenance_nodes) : 0;
   total_[kNew2Old] = has_provenance_ ? cells_ : 0;
+  total_[kSizes] = provenance_nodes < 0 ? target_sizes : 0;
   // Reserved, not resized: memory is committed as data arrives, and admission has already counted it.
   mesh_.coords.reserve(total_[kCoords]);
   mesh_.cell2verts.reserve(total_[kConn]);
   mesh_.cell_blocks.reserve(total_[kBlocks]);
+  target_sizes_.reserve(total_[kSizes]);
   next_sequence_ = 0;
   return absl::OkStatus();
 }
@@ -209,30 +236,43 @@ size_t MeshAssembler::Size(int array) const {
       return mesh_.cell_blocks.size();
     case kOld2New:
       return provenance_.old_verts2new_verts.size();
-    default:
+    case kNew2Old:
       return provenance_.new_cells2old_cells.size();
+    default:
+      return target_sizes_.size();
   }
 }
 
 absl::Status MeshAssembler::Add(const v1::MeshChunk& chunk) {
-  static constexpr const char* kNames[] = {"coordinates", "connectivity", "block_ids", "old_nodes_to_new_nodes",
-                                           "new_cells_to_old_cells"};
+  const auto& kNames = kArrayNames;
   if (chunk.sequence() != next_sequence_) {
     return absl::InvalidArgumentError(absl::StrCat("chunk out of order: chunk ", chunk.sequence(),
                                                    " arrived where chunk ", next_sequence_, " was expected"));
   }
   const uint64_t seq = next_sequence_++;
-  const size_t sizes[5] = {static_cast<size_t>(chunk.coordinates_size()),
-                           static_cast<size_t>(chunk.connectivity_size()), static_cast<size_t>(chunk.block_ids_size()),
-                           static_cast<size_t>(chunk.old_nodes_to_new_nodes_size()),
-                           static_cast<size_t>(chunk.new_cells_to_old_cells_size())};
-  const uint64_t offsets[5] = {chunk.coordinates_offset(), chunk.connectivity_offset(), chunk.block_ids_offset(),
-                               chunk.old_nodes_to_new_nodes_offset(), chunk.new_cells_to_old_cells_offset()};
+  const size_t sizes[kArrays] = {static_cast<size_t>(chunk.coordinates_size()),
+                                 static_cast<size_t>(chunk.connectivity_size()),
+                                 static_cast<size_t>(chunk.block_ids_size()),
+                                 static_cast<size_t>(chunk.old_nodes_to_new_nodes_size()),
+                                 static_cast<size_t>(chunk.new_cells_to_old_cells_size()),
+                                 static_cast<size_t>(chunk.target_sizes_size())};
+  const uint64_t offsets[kArrays] = {chunk.coordinates_offset(),
+                                     chunk.connectivity_offset(),
+                                     chunk.block_ids_offset(),
+                                     chunk.old_nodes_to_new_nodes_offset(),
+                                     chunk.new_cells_to_old_cells_offset(),
+                                     chunk.target_sizes_offset()};
   size_t carried = 0;
-  for (int a = 0; a < 5; ++a) {
+  for (int a = 0; a < kArrays; ++a) {
     carried += sizes[a];
     if (sizes[a] == 0) continue;
-    if (a >= kOld2New && !has_provenance_) {
+    if (a == kSizes && total_[kSizes] == 0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "chunk ", seq, " carries target_sizes, ",
+          provenance_nodes_ >= 0 ? "which only requests may carry"
+                                 : "but header.size_field is neither node_values nor cell_values"));
+    }
+    if ((a == kOld2New || a == kNew2Old) && !has_provenance_) {
       return absl::InvalidArgumentError(
           absl::StrCat("chunk ", seq, " carries ", kNames[a],
                        provenance_nodes_ < 0 ? ", which only responses may carry" : " but the header announced none"));
@@ -265,20 +305,20 @@ absl::Status MeshAssembler::Add(const v1::MeshChunk& chunk) {
                                          chunk.old_nodes_to_new_nodes().end());
   provenance_.new_cells2old_cells.insert(provenance_.new_cells2old_cells.end(), chunk.new_cells_to_old_cells().begin(),
                                          chunk.new_cells_to_old_cells().end());
+  target_sizes_.insert(target_sizes_.end(), chunk.target_sizes().begin(), chunk.target_sizes().end());
   return absl::OkStatus();
 }
 
 bool MeshAssembler::Complete() const {
-  for (int a = 0; a < 5; ++a) {
+  for (int a = 0; a < kArrays; ++a) {
     if (Size(a) != total_[a]) return false;
   }
   return true;
 }
 
 absl::StatusOr<core::Mesh> MeshAssembler::Take(Provenance* provenance) {
-  static constexpr const char* kNames[] = {"coordinates", "connectivity", "block_ids", "old_nodes_to_new_nodes",
-                                           "new_cells_to_old_cells"};
-  for (int a = 0; a < 5; ++a) {
+  const auto& kNames = kArrayNames;
+  for (int a = 0; a < kArrays; ++a) {
     if (Size(a) != total_[a]) {
       return absl::InvalidArgumentError(absl::StrCat("truncated stream: it ended after ", Size(a), " of ", total_[a],
                                                      " ", kNames[a], " values (", next_sequence_, " chunks received)"));
@@ -381,6 +421,216 @@ absl::StatusOr<core::Region> RegionFromProto(const v1::Region& region, uint64_t 
   return r;
 }
 
+namespace {
+
+void VecToProto(const std::array<double, 3>& p, v1::Vector3* v) {
+  v->set_x(p[0]);
+  v->set_y(p[1]);
+  v->set_z(p[2]);
+}
+
+std::array<double, 3> VecFromProto(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+absl::Status CheckPositive(absl::string_view field, double v) {
+  if (std::isfinite(v) && v > 0) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat("header.size_field.", field, " is ", v, "; it must be finite and positive"));
+}
+
+absl::Status CheckFiniteVec(absl::string_view field, const v1::Vector3& v) {
+  if (std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z())) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat("header.size_field.", field, " is not finite"));
+}
+
+// min <= max on the axes the cell type uses.
+absl::Status CheckBoxBounds(absl::string_view field, const v1::Vector3& lo, const v1::Vector3& hi, int dim) {
+  if (absl::Status s = CheckFiniteVec(absl::StrCat(field, ".min"), lo); !s.ok()) return s;
+  if (absl::Status s = CheckFiniteVec(absl::StrCat(field, ".max"), hi); !s.ok()) return s;
+  const double l[3] = {lo.x(), lo.y(), lo.z()}, h[3] = {hi.x(), hi.y(), hi.z()};
+  for (int k = 0; k < dim; ++k) {
+    if (l[k] > h[k]) {
+      const absl::string_view axis = absl::string_view("xyz").substr(k, 1);
+      return absl::InvalidArgumentError(absl::StrCat("header.size_field.", field, ".min.", axis, " (", l[k],
+                                                     ") is above max.", axis, " (", h[k], ")"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckTransition(absl::string_view kind, double v_in, double v_out, double thickness) {
+  if (absl::Status s = CheckPositive(absl::StrCat(kind, ".v_in"), v_in); !s.ok()) return s;
+  if (absl::Status s = CheckPositive(absl::StrCat(kind, ".v_out"), v_out); !s.ok()) return s;
+  if (!std::isfinite(thickness) || thickness < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("header.size_field.", kind, ".thickness is ", thickness, "; it must be finite and >= 0"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status SizeFieldToProto(const core::SizeField& field, v1::SizeField* out) {
+  out->Clear();
+  switch (field.kind) {
+    case core::SizeField::Kind::kNodeValues:
+      out->mutable_node_values();
+      return absl::OkStatus();
+    case core::SizeField::Kind::kCellValues:
+      out->mutable_cell_values();
+      return absl::OkStatus();
+    case core::SizeField::Kind::kBox: {
+      v1::SizeBox* b = out->mutable_box();
+      VecToProto(field.lo, b->mutable_min());
+      VecToProto(field.hi, b->mutable_max());
+      b->set_v_in(field.v_in);
+      b->set_v_out(field.v_out);
+      b->set_thickness(field.thickness);
+      return absl::OkStatus();
+    }
+    case core::SizeField::Kind::kBall: {
+      v1::SizeBall* b = out->mutable_ball();
+      VecToProto(field.centre, b->mutable_center());
+      b->set_radius(field.radius);
+      b->set_v_in(field.v_in);
+      b->set_v_out(field.v_out);
+      b->set_thickness(field.thickness);
+      return absl::OkStatus();
+    }
+    case core::SizeField::Kind::kThreshold: {
+      const core::ThresholdField& t = field.threshold;
+      v1::SizeThreshold* p = out->mutable_threshold();
+      p->set_dist_min(t.dist_min);
+      p->set_dist_max(t.dist_max);
+      p->set_size_min(t.size_min);
+      p->set_size_max(t.size_max);
+      p->set_sigmoid(t.sigmoid);
+      switch (t.source) {
+        case core::ThresholdField::Source::kPoints:
+          p->mutable_points();  // set even when empty, so the server names the empty list
+          for (size_t i = 0; i + 2 < t.points.size(); i += 3) {
+            VecToProto({t.points[i], t.points[i + 1], t.points[i + 2]}, p->mutable_points()->add_points());
+          }
+          break;
+        case core::ThresholdField::Source::kBox:
+          VecToProto(t.lo, p->mutable_box()->mutable_min());
+          VecToProto(t.hi, p->mutable_box()->mutable_max());
+          break;
+        case core::ThresholdField::Source::kFacets:
+          if (!t.side_set_id.has_value()) {
+            return absl::InvalidArgumentError(
+                "size field: a threshold to facets goes over the API as a side set (side_set_id) only");
+          }
+          p->set_side_set_id(*t.side_set_id);
+          break;
+      }
+      return absl::OkStatus();
+    }
+  }
+  return absl::InvalidArgumentError("size field: unknown kind");
+}
+
+absl::StatusOr<core::SizeField> SizeFieldFromProto(const v1::SizeField& p, core::CellType cell_type) {
+  const int dim = cell_type == core::CellType::kHex8 ? 3 : 2;
+  core::SizeField f;
+  switch (p.kind_case()) {
+    case v1::SizeField::kNodeValues:
+      f.kind = core::SizeField::Kind::kNodeValues;
+      return f;
+    case v1::SizeField::kCellValues:
+      f.kind = core::SizeField::Kind::kCellValues;
+      return f;
+    case v1::SizeField::kBox: {
+      const v1::SizeBox& b = p.box();
+      if (absl::Status s = CheckBoxBounds("box", b.min(), b.max(), dim); !s.ok()) return s;
+      if (absl::Status s = CheckTransition("box", b.v_in(), b.v_out(), b.thickness()); !s.ok()) return s;
+      f.kind = core::SizeField::Kind::kBox;
+      f.lo = VecFromProto(b.min());
+      f.hi = VecFromProto(b.max());
+      f.v_in = b.v_in();
+      f.v_out = b.v_out();
+      f.thickness = b.thickness();
+      return f;
+    }
+    case v1::SizeField::kBall: {
+      const v1::SizeBall& b = p.ball();
+      if (absl::Status s = CheckFiniteVec("ball.center", b.center()); !s.ok()) return s;
+      if (absl::Status s = CheckPositive("ball.radius", b.radius()); !s.ok()) return s;
+      if (absl::Status s = CheckTransition("ball", b.v_in(), b.v_out(), b.thickness()); !s.ok()) return s;
+      f.kind = core::SizeField::Kind::kBall;
+      f.centre = VecFromProto(b.center());
+      f.radius = b.radius();
+      f.v_in = b.v_in();
+      f.v_out = b.v_out();
+      f.thickness = b.thickness();
+      return f;
+    }
+    case v1::SizeField::kThreshold: {
+      const v1::SizeThreshold& t = p.threshold();
+      if (absl::Status s = CheckPositive("threshold.size_min", t.size_min()); !s.ok()) return s;
+      if (absl::Status s = CheckPositive("threshold.size_max", t.size_max()); !s.ok()) return s;
+      if (!std::isfinite(t.dist_min()) || !std::isfinite(t.dist_max()) || t.dist_min() < 0 ||
+          t.dist_min() > t.dist_max()) {
+        return absl::InvalidArgumentError(absl::StrCat("header.size_field.threshold: dist_min ", t.dist_min(),
+                                                       " and dist_max ", t.dist_max(),
+                                                       " must be finite with 0 <= dist_min <= dist_max"));
+      }
+      f.kind = core::SizeField::Kind::kThreshold;
+      core::ThresholdField& c = f.threshold;
+      c.dist_min = t.dist_min();
+      c.dist_max = t.dist_max();
+      c.size_min = t.size_min();
+      c.size_max = t.size_max();
+      c.sigmoid = t.sigmoid();
+      switch (t.source_case()) {
+        case v1::SizeThreshold::kPoints:
+          if (t.points().points_size() == 0) {
+            return absl::InvalidArgumentError("header.size_field.threshold.points has no points");
+          }
+          c.source = core::ThresholdField::Source::kPoints;
+          for (int i = 0; i < t.points().points_size(); ++i) {
+            const v1::Vector3& v = t.points().points(i);
+            if (absl::Status s = CheckFiniteVec(absl::StrCat("threshold.points.points[", i, "]"), v); !s.ok()) return s;
+            c.points.insert(c.points.end(), {v.x(), v.y(), v.z()});
+          }
+          break;
+        case v1::SizeThreshold::kBox:
+          if (absl::Status s = CheckBoxBounds("threshold.box", t.box().min(), t.box().max(), dim); !s.ok()) return s;
+          c.source = core::ThresholdField::Source::kBox;
+          c.lo = VecFromProto(t.box().min());
+          c.hi = VecFromProto(t.box().max());
+          break;
+        case v1::SizeThreshold::kSideSetId:
+          c.source = core::ThresholdField::Source::kFacets;
+          c.side_set_id = t.side_set_id();
+          break;
+        case v1::SizeThreshold::SOURCE_NOT_SET:
+          return absl::InvalidArgumentError(
+              "header.size_field.threshold: no source given (set points, box or side_set_id)");
+      }
+      return f;
+    }
+    case v1::SizeField::KIND_NOT_SET:
+      break;
+  }
+  return absl::InvalidArgumentError(
+      "header.size_field: no kind given (set box, ball, threshold, node_values or cell_values)");
+}
+
+uint64_t TargetSizeCount(const v1::SizeField& field, uint64_t node_count, uint64_t cell_count) {
+  if (field.has_node_values()) return node_count;
+  if (field.has_cell_values()) return cell_count;
+  return 0;
+}
+
+absl::Status CheckTargetSizes(const std::vector<double>& values) {
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i]) || values[i] <= 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("target_sizes[", i, "] is ", values[i], "; every target size must be finite and positive"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostics* out) {
   out->Clear();
   out->set_input_cells(static_cast<uint64_t>(d.input_cells));
@@ -413,6 +663,85 @@ void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostic
     timing->set_ms(t.ms);
   }
   out->set_total_ms(d.total_ms);
+  auto counts = [](const std::vector<core::CoarsenDiagnostics::Count>& from,
+                   google::protobuf::RepeatedPtrField<v1::EntityCount>* to) {
+    for (const auto& c : from) {
+      v1::EntityCount* e = to->Add();
+      e->set_id(c.id);
+      e->set_name(c.name);
+      e->set_before(c.before);
+      e->set_after(c.after);
+    }
+  };
+  counts(d.blocks, out->mutable_blocks());
+  counts(d.side_sets, out->mutable_side_sets());
+  counts(d.node_sets, out->mutable_node_sets());
+  out->set_set_guard_backouts(d.set_guard_backouts);
+  if (d.size_fit) {
+    const core::SizeFit& f = *d.size_fit;
+    v1::SizeFit* p = out->mutable_size_fit();
+    p->mutable_histogram()->Add(f.histogram.begin(), f.histogram.end());
+    p->set_cells(f.cells);
+    p->set_within_factor_2(f.within_factor_2);
+    p->mutable_coarsened_histogram()->Add(f.coarsened_histogram.begin(), f.coarsened_histogram.end());
+    p->set_coarsened_cells(f.coarsened_cells);
+    p->set_coarsened_within_factor_2(f.coarsened_within_factor_2);
+    p->mutable_level_region_cells()->Add(f.level_region_cells.begin(), f.level_region_cells.end());
+  }
+}
+
+void SetsToProto(const core::MeshSets& sets, v1::MeshSets* out) {
+  out->Clear();
+  for (const core::SideSet& s : sets.side_sets) {
+    v1::SideSet* p = out->add_side_sets();
+    p->set_id(s.id);
+    p->set_name(s.name);
+    p->mutable_cells()->Add(s.cells.begin(), s.cells.end());
+    p->mutable_local_facets()->Add(s.local_facets.begin(), s.local_facets.end());
+  }
+  for (const core::NodeSet& s : sets.node_sets) {
+    v1::NodeSet* p = out->add_node_sets();
+    p->set_id(s.id);
+    p->set_name(s.name);
+    p->mutable_nodes()->Add(s.nodes.begin(), s.nodes.end());
+  }
+  for (const auto& [id, name] : sets.block_names) (*out->mutable_block_names())[id] = name;
+}
+
+absl::StatusOr<core::MeshSets> SetsFromProto(const v1::MeshSets& p) {
+  core::MeshSets sets;
+  constexpr uint32_t kMax = static_cast<uint32_t>(core::kMaxId);
+  for (int i = 0; i < p.side_sets_size(); ++i) {
+    const v1::SideSet& s = p.side_sets(i);
+    if (s.cells_size() != s.local_facets_size()) {
+      return absl::InvalidArgumentError(absl::StrCat("sets.side_sets[", i, "]: ", s.cells_size(), " cells but ",
+                                                     s.local_facets_size(), " local_facets"));
+    }
+    core::SideSet set;
+    set.id = s.id();
+    set.name = s.name();
+    for (int k = 0; k < s.cells_size(); ++k) {
+      if (s.cells(k) > kMax || s.local_facets(k) > 5) {
+        return absl::InvalidArgumentError(absl::StrCat("sets.side_sets[", i, "] entry ", k, " is out of range"));
+      }
+      set.cells.push_back(static_cast<core::Id>(s.cells(k)));
+      set.local_facets.push_back(static_cast<int8_t>(s.local_facets(k)));
+    }
+    sets.side_sets.push_back(std::move(set));
+  }
+  for (int i = 0; i < p.node_sets_size(); ++i) {
+    const v1::NodeSet& s = p.node_sets(i);
+    core::NodeSet set;
+    set.id = s.id();
+    set.name = s.name();
+    for (uint32_t v : s.nodes()) {
+      if (v > kMax) return absl::InvalidArgumentError(absl::StrCat("sets.node_sets[", i, "]: node ", v, " out of range"));
+      set.nodes.push_back(static_cast<core::Id>(v));
+    }
+    sets.node_sets.push_back(std::move(set));
+  }
+  for (const auto& [id, name] : p.block_names()) sets.block_names[id] = name;
+  return sets;
 }
 
 core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& p) {
@@ -443,6 +772,27 @@ core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& p) {
   d.notes.assign(p.notes().begin(), p.notes().end());
   for (const v1::StageTiming& t : p.timing()) d.timing.push_back({t.stage(), t.ms()});
   d.total_ms = p.total_ms();
+  auto counts = [](const google::protobuf::RepeatedPtrField<v1::EntityCount>& from,
+                   std::vector<core::CoarsenDiagnostics::Count>* to) {
+    for (const v1::EntityCount& e : from) to->push_back({e.id(), e.name(), e.before(), e.after()});
+  };
+  counts(p.blocks(), &d.blocks);
+  counts(p.side_sets(), &d.side_sets);
+  counts(p.node_sets(), &d.node_sets);
+  d.set_guard_backouts = p.set_guard_backouts();
+  if (p.has_size_fit()) {
+    const v1::SizeFit& q = p.size_fit();
+    core::SizeFit& f = d.size_fit.emplace();
+    for (int b = 0; b < core::SizeFit::kBins && b < q.histogram_size(); ++b) f.histogram[b] = q.histogram(b);
+    f.cells = q.cells();
+    f.within_factor_2 = q.within_factor_2();
+    for (int b = 0; b < core::SizeFit::kBins && b < q.coarsened_histogram_size(); ++b) {
+      f.coarsened_histogram[b] = q.coarsened_histogram(b);
+    }
+    f.coarsened_cells = q.coarsened_cells();
+    f.coarsened_within_factor_2 = q.coarsened_within_factor_2();
+    f.level_region_cells.assign(q.level_region_cells().begin(), q.level_region_cells().end());
+  }
   return d;
 }
 

@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "core/coarsen.h"
 #include "core/mesh.h"
+#include "core/size_field.h"
 #include "meshadapt/v1/meshadapt.pb.h"
 
 namespace meshadapt::wire {
@@ -39,11 +40,12 @@ struct Provenance {
 
 // Cuts a mesh (and, given, its provenance) into MeshChunk messages, each serializing inside its
 // CoarsenRequest / CoarsenResponse to at most `max_chunk_bytes` (clamped to at least kMinChunkBytes):
-// coordinates, connectivity, block ids, then the provenance maps, several arrays per chunk where one ends.
-// `mesh` and `provenance` must outlive the chunker.
+// coordinates, connectivity, block ids, then the target sizes (requests) or the provenance maps (responses),
+// several arrays per chunk where one ends. `mesh`, `provenance` and `target_sizes` must outlive the chunker.
 class MeshChunker {
  public:
-  MeshChunker(const core::Mesh* mesh, size_t max_chunk_bytes, const Provenance* provenance = nullptr);
+  MeshChunker(const core::Mesh* mesh, size_t max_chunk_bytes, const Provenance* provenance = nullptr,
+              const std::vector<double>* target_sizes = nullptr);
   bool Done() const;
   // Fills `chunk` (cleared first) with the next slice. Precondition: !Done().
   void Next(v1::MeshChunk* chunk);
@@ -52,8 +54,9 @@ class MeshChunker {
  private:
   const core::Mesh* mesh_;
   const Provenance* provenance_;
+  const std::vector<double>* target_sizes_;
   size_t payload_bytes_;  // value bytes per chunk, framing subtracted
-  size_t done_[5] = {0, 0, 0, 0, 0};
+  size_t done_[6] = {0, 0, 0, 0, 0, 0};
   uint64_t sequence_ = 0;
 };
 
@@ -64,14 +67,17 @@ class MeshAssembler {
  public:
   // INVALID_ARGUMENT for an unknown cell type, zero counts, or counts past 32-bit ids (core::CheckCounts).
   // `provenance_nodes`: the input node count when this is a response that may carry provenance; -1 for a
-  // request, which must not.
-  absl::Status Start(const v1::MeshHeader& header, int64_t provenance_nodes = -1);
+  // request, which must not. `target_sizes`: how many MeshChunk.target_sizes values a request brings (its
+  // size field's node or cell count), 0 for none.
+  absl::Status Start(const v1::MeshHeader& header, int64_t provenance_nodes = -1, uint64_t target_sizes = 0);
   // INVALID_ARGUMENT naming the chunk and the array for any inconsistency. Precondition: Start succeeded.
   absl::Status Add(const v1::MeshChunk& chunk);
   bool Complete() const;
   // The mesh; INVALID_ARGUMENT naming the first incomplete array ("truncated") if not Complete().
   // `provenance` (may be null) gets the maps: as received, or the identity when the header said none.
   absl::StatusOr<core::Mesh> Take(Provenance* provenance = nullptr);
+  // The target sizes received (after Take).
+  std::vector<double> TakeTargetSizes() { return std::move(target_sizes_); }
 
   core::CellType cell_type() const { return mesh_.cell_type; }
   uint64_t node_count() const { return nodes_; }
@@ -82,8 +88,9 @@ class MeshAssembler {
   size_t Size(int array) const;
   core::Mesh mesh_;
   Provenance provenance_;
+  std::vector<double> target_sizes_;
   uint64_t nodes_ = 0, cells_ = 0;
-  size_t total_[5] = {0, 0, 0, 0, 0};
+  size_t total_[6] = {0, 0, 0, 0, 0, 0};
   bool has_provenance_ = false;
   int64_t provenance_nodes_ = -1;
   uint64_t next_sequence_ = 0;
@@ -97,9 +104,29 @@ void RegionToProto(const core::Region& region, v1::Region* out);
 // to more than 4 * cell_count + 1024 ids.
 absl::StatusOr<core::Region> RegionFromProto(const v1::Region& region, uint64_t cell_count);
 
+// A size field on the wire. ToProto: node / cell values become a SizeValues marker (the values go in the
+// chunks: MeshChunker's target_sizes); threshold facets must name their side set (side_set_id), else
+// INVALID_ARGUMENT.
+absl::Status SizeFieldToProto(const core::SizeField& field, v1::SizeField* out);
+// The core field (values empty: they arrive in the chunks; a side-set threshold has side_set_id set and
+// facet_nodes empty). INVALID_ARGUMENT naming the field (header.size_field...) for no kind, no threshold
+// source, a point list that is empty, sizes that are not finite and positive, lo > hi (on x and y only for
+// QUAD4), radius <= 0, thickness < 0, or distances out of order. The node / cell values are checked by
+// CheckTargetSizes.
+absl::StatusOr<core::SizeField> SizeFieldFromProto(const v1::SizeField& field, core::CellType cell_type);
+// How many MeshChunk.target_sizes values `field` needs: node_count, cell_count or 0.
+uint64_t TargetSizeCount(const v1::SizeField& field, uint64_t node_count, uint64_t cell_count);
+// INVALID_ARGUMENT naming the first value (target_sizes[i]) that is not finite and positive.
+absl::Status CheckTargetSizes(const std::vector<double>& values);
+
 // core::CoarsenDiagnostics <-> v1::CoarsenDiagnostics, field for field.
 void DiagnosticsToProto(const core::CoarsenDiagnostics& diagnostics, v1::CoarsenDiagnostics* out);
 core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& diagnostics);
+
+// core::MeshSets <-> v1::MeshSets. FromProto: INVALID_ARGUMENT for arrays of different lengths or ids past
+// 32 bits (core::ValidateSets checks them against the mesh).
+void SetsToProto(const core::MeshSets& sets, v1::MeshSets* out);
+absl::StatusOr<core::MeshSets> SetsFromProto(const v1::MeshSets& sets);
 
 // Bytes of the mesh's arrays (coordinates, connectivity, block ids) as they sit in memory.
 uint64_t MeshArrayBytes(core::CellType type, uint64_t nodes, uint64_t cells);

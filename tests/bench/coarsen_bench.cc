@@ -101,6 +101,29 @@ void BM_Hex40Box20(benchmark::State& state) {
 }
 BENCHMARK(BM_Hex40Box20)->Unit(benchmark::kMillisecond);
 
+void BM_Hex64Box40(benchmark::State& state) {
+  static const core::Mesh mesh = testing::HexGrid(64, 64, 64);
+  core::Region r;
+  r.lo = {12, 12, 12};
+  r.hi = {52, 52, 52};
+  Figures(state, mesh, r, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_Hex64Box40)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Extruded gmsh plate with a hole (16k hexes): an interior box, one through the thickness, the whole mesh.
+void BM_HexPlate(benchmark::State& state) {
+  static const core::Mesh mesh = Data("plate_hole_hex.msh");
+  core::Region r;
+  r.lo = {2.2, 0.3, state.range(0) == 0 ? 0.04 : -1};
+  r.hi = {3.7, 1.7, state.range(0) == 0 ? 0.36 : 1};
+  if (state.range(0) == 2) {
+    r.lo = {-9, -9, -9};
+    r.hi = {9, 9, 9};
+  }
+  Figures(state, mesh, r, 1);
+}
+BENCHMARK(BM_HexPlate)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
 void BM_Grid64Box32(benchmark::State& state) {
   Figures(state, testing::QuadGrid(64, 64), Box(16, 16, 48, 48), static_cast<int>(state.range(0)));
 }

@@ -2,11 +2,17 @@
 // End-to-end tests of the `meshadapt` binary: exit codes, messages and outputs as a user sees them.
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <iostream>
 #include <set>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "core/adjacency.h"
 #include "core/io/mesh_file.h"
@@ -15,6 +21,7 @@
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "tests/testing/mesh_builders.h"
+#include "tests/testing/set_checks.h"
 #include "tests/testing/status_matchers.h"
 
 namespace meshadapt {
@@ -382,7 +389,19 @@ TEST_F(CliTest, CoarsenCarriesBoundarySetsThrough) {
     ASSERT_EQ(run.code, 0) << region << ": " << run.output;
     ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.msh")));
     if (back.mesh == input.mesh) {
-      EXPECT_EQ(back.lower, input.lower) << region;
+      // The same lower cells; sets are written back set by set and facet by facet (in the cell's facet
+      // orientation), so their order and a line's direction may differ.
+      auto sorted = [](const core::LowerDimCells& l) {
+        std::vector<std::tuple<int32_t, int, std::vector<core::Id>>> out;
+        for (core::Id c = 0; c < l.ncells(); ++c) {
+          std::vector<core::Id> v(l.verts.begin() + l.offsets[c], l.verts.begin() + l.offsets[c + 1]);
+          std::sort(v.begin(), v.end());
+          out.emplace_back(l.tags[c], static_cast<int>(l.types[c]), std::move(v));
+        }
+        std::sort(out.begin(), out.end());
+        return out;
+      };
+      EXPECT_EQ(sorted(back.lower), sorted(input.lower)) << region;
       continue;
     }
     // Every line left is an edge of the output (the example's set also holds the block interface), and
@@ -418,6 +437,277 @@ TEST_F(CliTest, CoarsenCarriesBoundarySetsThrough) {
     EXPECT_LE(on_boundary, in_on_boundary);
     EXPECT_EQ(std::set<int32_t>(back.lower.tags.begin(), back.lower.tags.end()),
               std::set<int32_t>(input.lower.tags.begin(), input.lower.tags.end()));
+  }
+}
+
+TEST_F(CliTest, CoarsenToSizeFields) {
+  const core::Mesh mesh = testing::QuadGrid(64, 64);
+  const std::string in = Write("grid.msh", mesh);
+  for (const std::string args : {"--size-box 24,24,40,40,4,1,12", "--size-ball 32,32,8,4,1,12",
+                                 "--size-threshold \"3,15,4,1;points=32,32,0\"",
+                                 "--size-threshold \"0,12,4,1;box=24,24,0,40,40,0;sigmoid\""}) {
+    const CliRun run = Cli("coarsen " + in + " " + Path("out.vtu") + " " + args + " --report " + Path("r.json"));
+    ASSERT_EQ(run.code, 0) << args << ": " << run.output;
+    EXPECT_THAT(run.output, HasSubstr("size fit: ")) << args;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.vtu")));
+    EXPECT_OK(core::CheckValid(back.mesh));
+    EXPECT_LT(back.mesh.ncells(), mesh.ncells()) << args;
+    const nlohmann::json j = ReadJson("r.json");
+    EXPECT_EQ(j["region"]["kind"], args.substr(2, args.find(' ') - 2));
+    EXPECT_EQ(j["size_fit"]["cells"], back.mesh.ncells());
+    EXPECT_GE(j["size_fit"]["coarsened_within_factor_2"].get<double>(), 0.8) << args << ": " << j["size_fit"].dump();
+    EXPECT_EQ(j["size_fit"]["histogram"].size(), 6u);
+    EXPECT_GE(j["levels_run"].get<int>(), 1);
+  }
+  const std::string out = Path("bad.vtu");
+  for (const std::string args : {"--size-box 1,2,3", "--size-ball 1,2,3,4,5", "--size-threshold 1,2,3,4",
+                                 "--size-threshold \"1,2,3;points=0,0,0\"", "--size-threshold \"1,2,3,4;points=0,0\"",
+                                 "--size-threshold \"1,2,3,4;cone=1\"", "--size-box 0,0,1,1,1,1,0 --box 0,0,1,1"}) {
+    const CliRun run = Cli("coarsen " + in + " " + out + " " + args);
+    EXPECT_EQ(run.code, 2) << args << ": " << run.output;
+  }
+  // A field the core rejects (v_in <= 0) is exit 1 with its message; a 2D field on hexes is usage.
+  CliRun run = Cli("coarsen " + in + " " + out + " --size-box 0,0,1,1,0,1,0");
+  EXPECT_EQ(run.code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("v_in"));
+  const std::string hexes = Write("hexes.msh", testing::HexGrid(2, 2, 2));
+  EXPECT_EQ(Cli("coarsen " + hexes + " " + out + " --size-box 0,0,1,1,2,1,0").code, 2);
+}
+
+// An ASCII VTU of `mesh` (QUAD4) carrying `values` as the point (per_node) or cell array `name`.
+std::string VtuWithArray(const core::Mesh& mesh, const std::string& name, const std::vector<double>& values,
+                         bool per_node) {
+  std::string x = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+                  "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n";
+  x += "<Piece NumberOfPoints=\"" + std::to_string(mesh.nverts()) + "\" NumberOfCells=\"" +
+       std::to_string(mesh.ncells()) + "\">\n";
+  const std::string section = per_node ? "PointData" : "CellData";
+  x += "<" + section + "><DataArray type=\"Float64\" Name=\"" + name + "\" format=\"ascii\">\n";
+  for (double v : values) x += std::to_string(v) + "\n";
+  x += "</DataArray></" + section + ">\n";
+  x += "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (double c : mesh.coords) x += std::to_string(c) + " ";
+  x += "\n</DataArray></Points>\n<Cells><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (core::Id v : mesh.cell2verts) x += std::to_string(v) + " ";
+  x += "\n</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (core::Id c = 1; c <= mesh.ncells(); ++c) x += std::to_string(4 * c) + " ";
+  x += "\n</DataArray><DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (core::Id c = 0; c < mesh.ncells(); ++c) x += "9 ";
+  x += "\n</DataArray></Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  return x;
+}
+
+TEST_F(CliTest, CoarsenToASizeFieldFile) {
+  const core::Mesh mesh = testing::QuadGrid(48, 48);
+  const std::string in = Write("grid.msh", mesh);
+  // Target 4 near the centre, 1 far away: what --size-ball 24,24,8,4,1,12 asks for, sampled.
+  auto target = [](double x, double y) {
+    const double d = std::max(0.0, std::hypot(x - 24, y - 24) - 8);
+    return d >= 12 ? 1.0 : 4 + (d / 12) * (1 - 4);
+  };
+  std::vector<double> nodes, cells;
+  for (core::Id v = 0; v < mesh.nverts(); ++v) nodes.push_back(target(mesh.coords[3 * v], mesh.coords[3 * v + 1]));
+  for (core::Id c = 0; c < mesh.ncells(); ++c) cells.push_back(target(c % 48 + 0.5, c / 48 + 0.5));
+  for (const bool per_node : {true, false}) {
+    SCOPED_TRACE(per_node ? "point array" : "cell array");
+    const std::string field = Path(per_node ? "nodes.vtu" : "cells.vtu");
+    {
+      std::ofstream f(field);
+      f << VtuWithArray(mesh, "target_size", per_node ? nodes : cells, per_node);
+    }
+    ASSERT_OK_AND_ASSIGN(io::MeshFile read, io::ReadMeshFile(field));
+    ASSERT_EQ((per_node ? read.point_data : read.cell_data).count("target_size"), 1u);
+    EXPECT_EQ((per_node ? read.point_data : read.cell_data).at("target_size").size(), per_node ? nodes.size() : cells.size());
+    const CliRun run = Cli("coarsen " + in + " " + Path("out.vtu") + " --size-field " + field + " --report " + Path("r.json"));
+    ASSERT_EQ(run.code, 0) << run.output;
+    EXPECT_THAT(run.output, HasSubstr("size fit: "));
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.vtu")));
+    EXPECT_OK(core::CheckValid(back.mesh));
+    EXPECT_LT(back.mesh.ncells(), mesh.ncells());
+    const nlohmann::json j = ReadJson("r.json");
+    EXPECT_EQ(j["region"]["kind"], "size-field");
+    EXPECT_EQ(j["size_fit"]["cells"], back.mesh.ncells());
+    EXPECT_GE(j["size_fit"]["coarsened_within_factor_2"].get<double>(), 0.8) << j["size_fit"].dump();
+  }
+  // The same point array from a VTK legacy file and a Gmsh ASCII $NodeData gives the same output.
+  ASSERT_EQ(Cli("coarsen " + in + " " + Path("vtu.vtu") + " --size-field " + Path("nodes.vtu")).code, 0);
+  {
+    std::ofstream f(Path("nodes.vtk"));
+    f << "# vtk DataFile Version 3.0\nsizes\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " << mesh.nverts() << " double\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) f << mesh.coords[3 * v] << " " << mesh.coords[3 * v + 1] << " 0\n";
+    f << "CELLS " << mesh.ncells() << " " << 5 * mesh.ncells() << "\n";
+    for (core::Id c = 0; c < mesh.ncells(); ++c) {
+      f << "4 " << mesh.cell(c)[0] << " " << mesh.cell(c)[1] << " " << mesh.cell(c)[2] << " " << mesh.cell(c)[3] << "\n";
+    }
+    f << "CELL_TYPES " << mesh.ncells() << "\n";
+    for (core::Id c = 0; c < mesh.ncells(); ++c) f << "9\n";
+    f << "POINT_DATA " << mesh.nverts() << "\nSCALARS target_size double 1\nLOOKUP_TABLE default\n";
+    for (double v : nodes) f << std::to_string(v) << "\n";
+  }
+  {
+    std::ofstream f(Path("nodes.msh"));
+    f << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" << mesh.nverts() << "\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) f << v + 1 << " " << mesh.coords[3 * v] << " " << mesh.coords[3 * v + 1] << " 0\n";
+    f << "$EndNodes\n$Elements\n" << mesh.ncells() << "\n";
+    for (core::Id c = 0; c < mesh.ncells(); ++c) {
+      f << c + 1 << " 3 2 1 1";
+      for (int i = 0; i < 4; ++i) f << " " << mesh.cell(c)[i] + 1;
+      f << "\n";
+    }
+    f << "$EndElements\n$NodeData\n1\n\"target_size\"\n1\n0.0\n3\n0\n1\n" << mesh.nverts() << "\n";
+    // Listed backwards: entries go by node tag.
+    for (core::Id v = mesh.nverts() - 1; v >= 0; --v) f << v + 1 << " " << std::to_string(nodes[v]) << "\n";
+    f << "$EndNodeData\n";
+  }
+  for (const std::string ext : {"vtk", "msh"}) {
+    const CliRun run = Cli("coarsen " + in + " " + Path(ext + ".vtu") + " --size-field " + Path("nodes." + ext));
+    ASSERT_EQ(run.code, 0) << ext << ": " << run.output;
+    std::ifstream a(Path("vtu.vtu"), std::ios::binary), b(Path(ext + ".vtu"), std::ios::binary);
+    const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_GT(sa.size(), 1000u);
+    EXPECT_EQ(sa, sb) << ext;
+  }
+  // A field file for another mesh: exit 2 naming the file and the counts.
+  const std::string other = Path("other.vtu");
+  {
+    const core::Mesh small = testing::QuadGrid(4, 4);
+    std::ofstream f(other);
+    f << VtuWithArray(small, "target_size", std::vector<double>(static_cast<size_t>(small.nverts()), 2.0), true);
+  }
+  CliRun run = Cli("coarsen " + in + " " + Path("x.vtu") + " --size-field " + other);
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr(other));
+  EXPECT_THAT(run.output, HasSubstr("25 values, but the input mesh has 2401 nodes"));
+  // No target_size array; a file that does not exist.
+  const std::string unnamed = Path("unnamed.vtu");
+  {
+    std::ofstream f(unnamed);
+    f << VtuWithArray(mesh, "pressure", nodes, true);
+  }
+  run = Cli("coarsen " + in + " " + Path("x.vtu") + " --size-field " + unnamed);
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("no point or cell array named target_size"));
+  EXPECT_EQ(Cli("coarsen " + in + " " + Path("x.vtu") + " --size-field " + Path("missing.vtu")).code, 1);
+}
+
+TEST_F(CliTest, SizeThresholdToASideSet) {
+  io::MeshFile file;
+  file.mesh = testing::QuadGrid(48, 32);
+  core::SideSet& bottom = file.sets.side_sets.emplace_back();
+  bottom.id = 3;
+  bottom.name = "bottom";
+  for (core::Id c = 0; c < 48; ++c) {
+    bottom.cells.push_back(c);
+    bottom.local_facets.push_back(0);
+  }
+  const std::string in = Path("plate.msh");
+  ASSERT_OK(io::WriteMeshFile(in, file));
+  for (const std::string source : {"sideset=bottom", "sideset=3"}) {
+    const CliRun run =
+        Cli("coarsen " + in + " " + Path("out.msh") + " --size-threshold \"4,16,1,4;" + source + "\" --report " +
+            Path("r.json"));
+    ASSERT_EQ(run.code, 0) << source << ": " << run.output;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.msh")));
+    EXPECT_LT(back.mesh.ncells(), file.mesh.ncells());
+    // Coarsened away from the bottom only: the cells along it keep their size.
+    const nlohmann::json j = ReadJson("r.json");
+    EXPECT_GE(j["size_fit"]["coarsened_within_factor_2"].get<double>(), 0.8) << j["size_fit"].dump();
+  }
+  const CliRun run = Cli("coarsen " + in + " " + Path("x.msh") + " --size-threshold \"4,16,1,4;sideset=top\"");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("sideset=top is no side set of the input (it has bottom)"));
+}
+
+// Gmsh quads and Exodus hexes with two named blocks, three side sets and two node sets, coarsened to a
+// Threshold field: every set is in the report and in the written file, none empty, and they agree.
+TEST_F(CliTest, SizeThresholdKeepsEverySet) {
+  using P = std::array<double, 3>;
+  auto near = [](double a, double b) { return std::abs(a - b) < 1e-9; };
+  struct Case {
+    std::string in, out, field;
+  };
+  std::vector<Case> cases;
+  {
+    io::MeshFile quads;
+    quads.mesh = testing::QuadGrid(32, 32);
+    testing::SplitBlocks(&quads.mesh, 16.0, 1, 2);
+    quads.sets.block_names = {{1, "steel"}, {2, "rubber"}};
+    quads.sets.side_sets = {
+        testing::SideSetWhere(quads.mesh, 1, "bottom", [&](const P& c) { return near(c[1], 0); }),
+        testing::SideSetWhere(quads.mesh, 2, "right", [&](const P& c) { return near(c[0], 32); }),
+        testing::SideSetWhere(quads.mesh, 3, "top_left", [&](const P& c) { return near(c[1], 32) && c[0] < 10; })};
+    quads.sets.node_sets = {
+        testing::NodeSetWhere(quads.mesh, 1, "left_edge", [&](const P& x) { return near(x[0], 0); }),
+        testing::NodeSetWhere(quads.mesh, 2, "probes", [&](const P& x) {
+          return (near(x[0], 32) && near(x[1], 0)) || (near(x[0], 16) && near(x[1], 16));
+        })};
+    ASSERT_OK(io::WriteMeshFile(Path("quads.msh"), quads));
+    cases.push_back({Path("quads.msh"), Path("quads_out.msh"), "2,14,1,3;points=16,16,0"});
+  }
+  {
+    io::MeshFile hexes;
+    hexes.mesh = testing::HexGrid(12, 12, 12);
+    testing::SplitBlocks(&hexes.mesh, 6.0, 1, 2);
+    hexes.sets.block_names = {{1, "core"}, {2, "shell"}};
+    hexes.sets.side_sets = {
+        testing::SideSetWhere(hexes.mesh, 10, "bottom", [&](const P& c) { return near(c[2], 0); }),
+        testing::SideSetWhere(hexes.mesh, 11, "top", [&](const P& c) { return near(c[2], 12); }),
+        testing::SideSetWhere(hexes.mesh, 12, "left_front", [&](const P& c) { return near(c[0], 0) && c[1] < 6; })};
+    hexes.sets.node_sets = {
+        testing::NodeSetWhere(hexes.mesh, 20, "edge", [&](const P& x) { return near(x[0], 0) && near(x[1], 0); }),
+        testing::NodeSetWhere(hexes.mesh, 21, "probes", [&](const P& x) {
+          return near(x[0], 12) && near(x[1], 12) && near(x[2], 12);
+        })};
+    ASSERT_OK(io::WriteMeshFile(Path("hexes.exo"), hexes));
+    // A box-shaped marked set (a column through the interface), as the hex pipeline wants.
+    cases.push_back({Path("hexes.exo"), Path("hexes_out.exo"), "0,2,2,1;box=-1,-1,-1,9,9,13"});
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.in);
+    ASSERT_OK_AND_ASSIGN(io::MeshFile input, io::ReadMeshFile(c.in));
+    core::LowerDimCells rest;
+    const core::MeshSets in_sets = io::CollectSets(input, &rest);
+    ASSERT_EQ(in_sets.side_sets.size(), 3u);
+    ASSERT_EQ(in_sets.node_sets.size(), 2u);
+    const CliRun run = Cli("coarsen " + c.in + " " + c.out + " --size-threshold \"" + c.field + "\" --report " +
+                           Path("r.json"));
+    ASSERT_EQ(run.code, 0) << run.output;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(c.out));
+    EXPECT_OK(core::CheckValid(back.mesh));
+    EXPECT_LT(back.mesh.ncells(), input.mesh.ncells());
+    const core::MeshSets out_sets = io::CollectSets(back, &rest);
+    EXPECT_OK(core::ValidateSets(back.mesh, out_sets));
+    const nlohmann::json j = ReadJson("r.json");
+    EXPECT_GE(j["size_fit"]["coarsened_within_factor_2"].get<double>(), 0.8) << j["size_fit"].dump();
+    std::cout << c.in << ": cells " << input.mesh.ncells() << " -> " << back.mesh.ncells() << ", coarsened within 2x "
+              << j["size_fit"]["coarsened_within_factor_2"] << ", side sets " << j["side_sets"].dump() << ", node sets "
+              << j["node_sets"].dump() << "\n";
+    ASSERT_EQ(j["blocks"].size(), 2u) << j["blocks"].dump();
+    for (const auto& b : j["blocks"]) {
+      EXPECT_EQ(b["name"], in_sets.block_names.at(b["id"].get<int32_t>()));
+      EXPECT_GT(b["cells_after"].get<int64_t>(), 0) << b.dump();
+    }
+    ASSERT_EQ(j["side_sets"].size(), 3u) << j.dump();
+    ASSERT_EQ(out_sets.side_sets.size(), 3u);
+    int64_t facets_before = 0, facets_after = 0;
+    for (size_t s = 0; s < 3; ++s) {
+      const auto& e = j["side_sets"][s];
+      EXPECT_EQ(e["name"], in_sets.side_sets[s].name);
+      EXPECT_EQ(e["facets_before"].get<int64_t>(), in_sets.side_sets[s].size()) << e.dump();
+      EXPECT_GT(e["facets_after"].get<int64_t>(), 0) << e.dump();
+      EXPECT_EQ(e["facets_after"].get<int64_t>(), out_sets.side_sets[s].size()) << e.dump();
+      facets_before += e["facets_before"].get<int64_t>();
+      facets_after += e["facets_after"].get<int64_t>();
+    }
+    EXPECT_LT(facets_after, facets_before);  // the coarsening reached the sets
+    ASSERT_EQ(j["node_sets"].size(), 2u) << j.dump();
+    ASSERT_EQ(out_sets.node_sets.size(), 2u);
+    for (size_t s = 0; s < 2; ++s) {
+      const auto& e = j["node_sets"][s];
+      EXPECT_EQ(e["name"], in_sets.node_sets[s].name);
+      EXPECT_GT(e["nodes_after"].get<int64_t>(), 0) << e.dump();
+      EXPECT_EQ(e["nodes_after"].get<int64_t>(), out_sets.node_sets[s].size()) << e.dump();
+    }
   }
 }
 

@@ -16,7 +16,10 @@
 namespace meshadapt::core {
 namespace {
 
+using ::meshadapt::testing::CoarsenIn;
+using ::meshadapt::testing::Drop;
 using ::meshadapt::testing::MeetsCoarsenGuarantees;
+using ::meshadapt::testing::Selected;
 using ::meshadapt::testing::StatusIs;
 
 Region Box(double x0, double y0, double x1, double y1) {
@@ -27,26 +30,8 @@ Region Box(double x0, double y0, double x1, double y1) {
   return r;
 }
 
-std::vector<uint8_t> Selected(const Mesh& mesh, const Region& region) { return SelectRegion(mesh, region).value(); }
-
-CoarsenResult CoarsenIn(const Mesh& mesh, const Region& region, int levels = 1) {
-  CoarsenOptions options;
-  options.region = region;
-  options.levels = levels;
-  absl::StatusOr<CoarsenResult> result = Coarsen(mesh, options);
-  EXPECT_OK(result);
-  if (result.ok()) return *std::move(result);
-  CoarsenResult unchanged;
-  unchanged.mesh = mesh;
-  return unchanged;
-}
-
 Mesh ReadData(const std::string& name) {
   return io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/" + name).value().mesh;
-}
-
-double Drop(const CoarsenDiagnostics& d) {
-  return 1.0 - static_cast<double>(d.region_cells_after) / static_cast<double>(d.region_cells_before);
 }
 
 TEST(CoarsenTest, Grid64CentralBoxOneLevel) {
@@ -151,9 +136,9 @@ TEST(CoarsenTest, Errors) {
   Mesh bad = testing::QuadGrid(4, 4);
   bad.cell2verts[0] = 99;
   EXPECT_THAT(Coarsen(bad, options), StatusIs(absl::StatusCode::kInvalidArgument, "references node"));
+  options.region = Box(8, 8, 24, 24);
   options.should_stop = [] { return true; };
-  EXPECT_THAT(Coarsen(testing::QuadGrid(32, 32), CoarsenOptions{Box(8, 8, 24, 24), 1, [] { return true; }}),
-              StatusIs(absl::StatusCode::kCancelled, "cancelled"));
+  EXPECT_THAT(Coarsen(testing::QuadGrid(32, 32), options), StatusIs(absl::StatusCode::kCancelled, "cancelled"));
 }
 
 TEST(CoarsenTest, Deterministic) {
@@ -228,64 +213,6 @@ TEST(CoarsenTest, LBracket) {
   }
 }
 
-Region Box3(double x0, double y0, double z0, double x1, double y1, double z1) {
-  Region r;
-  r.lo = {x0, y0, z0};
-  r.hi = {x1, y1, z1};
-  return r;
-}
-
-TEST(HexCoarsenTest, Grid40CentralBox) {
-  const Mesh mesh = testing::HexGrid(40, 40, 40);
-  const Region region = Box3(10, 10, 10, 30, 30, 30);
-  const CoarsenResult r = CoarsenIn(mesh, region);
-  EXPECT_EQ(r.diagnostics.region_cells_before, 8000);
-  EXPECT_LT(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
-  // Caps layout: 65% here (the issue asks 70%), and the transition's quality (min scaled Jacobian about
-  // 0.06) is below the issue's 0.2: both are open.
-  EXPECT_GE(Drop(r.diagnostics), 0.60) << r.diagnostics.region_cells_after;
-  EXPECT_GT(r.diagnostics.min_scaled_jacobian_after, 0.0);
-  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-}
-
-TEST(HexCoarsenTest, RegionsTouchingAFaceAnEdgeAndACorner) {
-  const Mesh mesh = testing::HexGrid(24, 24, 24);
-  for (const Region& region : {Box3(6, 6, 0, 18, 18, 12), Box3(0, 0, 6, 12, 12, 18), Box3(0, 0, 0, 12, 12, 12),
-                               Box3(-1, -1, -1, 25, 25, 25)}) {
-    const CoarsenResult r = CoarsenIn(mesh, region);
-    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
-    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-  }
-}
-
-TEST(HexCoarsenTest, PerturbedPermutedAndBlocks) {
-  Mesh blocks = testing::HexGrid(20, 20, 20);
-  testing::SplitBlocks(&blocks, 10.0, 1, 2);
-  for (const Mesh& mesh : {testing::Perturb(testing::HexGrid(20, 20, 20), 0.15, 3),
-                           testing::Permute(testing::HexGrid(20, 20, 20), 4), blocks}) {
-    const Region region = Box3(3, 3, 3, 17, 17, 17);
-    const CoarsenResult r = CoarsenIn(mesh, region);
-    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
-    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-  }
-}
-
-TEST(HexCoarsenTest, GmshExtrudedHexes) {
-  const Mesh mesh =
-      io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/gmsh/extruded_hex_41_binary.msh").value().mesh;
-  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-  for (Id v = 0; v < mesh.nverts(); ++v) {
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], mesh.coords[3 * v + k]);
-      hi[k] = std::max(hi[k], mesh.coords[3 * v + k]);
-    }
-  }
-  const Region region = Box3(lo[0] - 1, lo[1] - 1, lo[2] - 1, hi[0] + 1, hi[1] + 1, hi[2] + 1);
-  const CoarsenResult r = CoarsenIn(mesh, region);
-  EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
-  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-}
-
 // Random boxes over mesh families, fixed seeds.
 TEST(CoarsenPropertyTest, RandomBoxesKeepEveryGuarantee) {
   struct Family {
@@ -311,22 +238,6 @@ TEST(CoarsenPropertyTest, RandomBoxesKeepEveryGuarantee) {
       EXPECT_TRUE(MeetsCoarsenGuarantees(f.mesh, r.mesh, Selected(f.mesh, region)));
       EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
     }
-  }
-}
-
-TEST(HexCoarsenPropertyTest, RandomBoxesKeepEveryGuarantee) {
-  const Mesh mesh = testing::Perturb(testing::HexGrid(16, 16, 16), 0.1, 5);
-  std::mt19937 rng(99);
-  std::uniform_real_distribution<double> u(-1.0, 17.0);
-  for (int trial = 0; trial < 6; ++trial) {
-    double a[6];
-    for (double& x : a) x = u(rng);
-    const Region region = Box3(std::min(a[0], a[3]), std::min(a[1], a[4]), std::min(a[2], a[5]), std::max(a[0], a[3]),
-                               std::max(a[1], a[4]), std::max(a[2], a[5]));
-    SCOPED_TRACE(trial);
-    const CoarsenResult r = CoarsenIn(mesh, region);
-    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
-    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
   }
 }
 

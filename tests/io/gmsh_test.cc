@@ -649,7 +649,8 @@ TEST(GmshErrorTest, MissingEndMarkers) {
   EXPECT_THAT(ParseGmsh(no_end, "t.msh"),
               StatusIs(kInvalid, At(no_end, "$NodeData") + "section $NodeData has no $EndNodeData"));
   const std::string no_end_names = absl::StrReplaceAll(kTwoQuads22, {{"$EndPhysicalNames", "$EndPhysical"}});
-  EXPECT_THAT(ParseGmsh(no_end_names, "t.msh"), StatusIs(kInvalid, "section $PhysicalNames has no $EndPhysicalNames"));
+  EXPECT_THAT(ParseGmsh(no_end_names, "t.msh"),
+              StatusIs(kInvalid, At(no_end_names, "$EndPhysical") + "expected '$EndPhysicalNames', found '$EndPhysical'"));
   std::string binary = TwoQuads41Binary(false);
   binary.replace(binary.find("$EndNodes"), 9, "$EndNodez");
   EXPECT_THAT(ParseGmsh(binary, "t.msh"),

@@ -22,7 +22,9 @@ TEST(MeshFileTest, FormatFromPath) {
   EXPECT_EQ(FormatFromPath("a/b.msh").value(), FileFormat::kGmsh);
   EXPECT_EQ(FormatFromPath("B.VTU").value(), FileFormat::kVtu);
   EXPECT_EQ(FormatFromPath("x.vtk").value(), FileFormat::kVtkLegacy);
-  EXPECT_THAT(FormatFromPath("mesh.exo"), StatusIs(kInvalid, "unknown file extension '.exo'"));
+  EXPECT_EQ(FormatFromPath("mesh.exo").value(), FileFormat::kExodus);
+  EXPECT_EQ(FormatFromPath("mesh.e").value(), FileFormat::kExodus);
+  EXPECT_THAT(FormatFromPath("mesh.stl"), StatusIs(kInvalid, "unknown file extension '.stl'"));
   EXPECT_THAT(FormatFromPath("noext"), StatusIs(kInvalid, "unknown file extension ''"));
 }
 

@@ -30,6 +30,7 @@ add_executable(server_tests
   drain_test.cc
   process_test.cc
   service_test.cc
+  size_field_service_test.cc
   status_convert_test.cc
   test_util.cc
   tls_test.cc

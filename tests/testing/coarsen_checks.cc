@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/adjacency.h"
+#include "core/region.h"
 #include "core/validate.h"
 #include "tests/testing/mesh_builders.h"
 
@@ -204,6 +205,26 @@ int64_t CellsInBox(const Mesh& mesh, double x0, double y0, double x1, double y1)
     n += x >= x0 && x <= x1 && y >= y0 && y <= y1;
   }
   return n;
+}
+
+core::CoarsenResult CoarsenIn(const core::Mesh& mesh, const core::Region& region, int levels) {
+  core::CoarsenOptions options;
+  options.region = region;
+  options.levels = levels;
+  absl::StatusOr<core::CoarsenResult> result = core::Coarsen(mesh, options);
+  EXPECT_TRUE(result.ok()) << result.status();
+  if (result.ok()) return *std::move(result);
+  core::CoarsenResult unchanged;
+  unchanged.mesh = mesh;
+  return unchanged;
+}
+
+std::vector<uint8_t> Selected(const core::Mesh& mesh, const core::Region& region) {
+  return core::SelectRegion(mesh, region).value();
+}
+
+double Drop(const core::CoarsenDiagnostics& d) {
+  return 1.0 - static_cast<double>(d.region_cells_after) / static_cast<double>(d.region_cells_before);
 }
 
 }  // namespace meshadapt::testing

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/coarsen.h"
 #include "core/mesh.h"
 #include "gtest/gtest.h"
 
@@ -22,6 +23,15 @@ namespace meshadapt::testing {
 
 // Output cells whose centroid is in [lo, hi] (x-y).
 int64_t CellsInBox(const core::Mesh& mesh, double x0, double y0, double x1, double y1);
+
+// core::Coarsen over `region` with `levels`; an error fails the test and gives the mesh back unchanged.
+core::CoarsenResult CoarsenIn(const core::Mesh& mesh, const core::Region& region, int levels = 1);
+
+// The input cells the region selects (SelectRegion, which must succeed).
+std::vector<uint8_t> Selected(const core::Mesh& mesh, const core::Region& region);
+
+// 1 - region cells after / before.
+double Drop(const core::CoarsenDiagnostics& d);
 
 }  // namespace meshadapt::testing
 

@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: Apache-2.0
+// meshadapt-load's report: ghz's JSON summary fields (times in ns; histogram marks in seconds, as ghz
+// writes them) plus cells and bytes per second, and the human summary printed from it.
+#ifndef MESHADAPT_CLIENTS_LOAD_LOAD_REPORT_H_
+#define MESHADAPT_CLIENTS_LOAD_LOAD_REPORT_H_
+
+#include <ostream>
+
+#include "clients/load/load_runner.h"
+#include "nlohmann/json.hpp"
+
+namespace meshadapt::load {
+
+// `options` goes into the report as given (the run's settings, for the record). As in ghz, `average` is
+// over every call and fastest, slowest, latencyDistribution and histogram over the OK calls only.
+nlohmann::ordered_json MakeReport(const LoadResult& result, nlohmann::ordered_json options);
+
+// The summary: counts, times, rates, histogram, latency distribution, status and error distributions.
+void PrintSummary(const nlohmann::ordered_json& report, std::ostream& out);
+
+}  // namespace meshadapt::load
+
+#endif  // MESHADAPT_CLIENTS_LOAD_LOAD_REPORT_H_

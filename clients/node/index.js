@@ -1,0 +1,403 @@
+// SPDX-License-Identifier: Apache-2.0
+// Node.js client of meshadapt.v1: flat typed arrays in, the coarsened mesh and its diagnostics out.
+//
+// The wire rules (chunk sizes, array order, offsets, the checksum) are those of proto/wire/mesh_wire.cc,
+// so a request from here is cut into the same messages as one from the C++ client. The .proto is loaded at
+// run time (@grpc/proto-loader), from the repository (or $MESHADAPT_PROTO).
+'use strict';
+
+const crypto = require('node:crypto');
+const path = require('node:path');
+const grpc = require('@grpc/grpc-js');
+const protoLoader = require('@grpc/proto-loader');
+const vtu = require('./vtu');
+
+const PROTO =
+  process.env.MESHADAPT_PROTO || path.join(__dirname, '..', '..', 'proto', 'meshadapt', 'v1', 'meshadapt.proto');
+const definition = protoLoader.loadSync(PROTO, {
+  keepCase: true,
+  longs: Number,
+  enums: String,
+  bytes: Buffer,
+  defaults: true,
+  oneofs: true,
+});
+const v1 = grpc.loadPackageDefinition(definition).meshadapt.v1;
+
+const DEFAULT_CHUNK_BYTES = 1 << 20;
+const MIN_CHUNK_BYTES = 1024;
+// Tag, length and offset fields of a chunk inside its CoarsenRequest at their largest (mesh_wire.cc).
+const CHUNK_FRAMING = 128;
+const VERTS_PER_CELL = { QUAD4: 4, HEX8: 8 };
+const CELL_TYPE_NUMBER = { QUAD4: 1, HEX8: 2 };
+const STAGES = {
+  STAGE_QUEUED: 'queued',
+  STAGE_VALIDATING: 'validating',
+  STAGE_COARSENING: 'coarsening',
+  STAGE_SENDING: 'sending',
+};
+
+// A failed call: `code` is the gRPC status name ('INVALID_ARGUMENT', ...; 'DATA_LOSS' for a bad reply).
+class MeshAdaptError extends Error {
+  constructor(code, details) {
+    super(`${code}: ${details}`);
+    this.name = 'MeshAdaptError';
+    this.code = code;
+    this.details = details;
+  }
+}
+
+const STATUS_NAMES = Object.fromEntries(Object.entries(grpc.status).map(([name, n]) => [n, name]));
+
+function fromGrpcError(err) {
+  return new MeshAdaptError(STATUS_NAMES[err.code] || 'UNKNOWN', err.details || err.message);
+}
+
+// The mesh's canonical little-endian bytes, the layout meshadapt.proto's checksum covers: u8 cell type,
+// u64 node count, u64 cell count, f64 coordinates (x y z per node), u32 connectivity, i32 block ids.
+function canonicalBytes(mesh) {
+  const head = Buffer.alloc(17);
+  head.writeUInt8(CELL_TYPE_NUMBER[mesh.cellType], 0);
+  head.writeBigUInt64LE(BigInt(mesh.coords.length / 3), 1);
+  head.writeBigUInt64LE(BigInt(mesh.blockIds.length), 9);
+  const le = (typed) => {
+    const bytes = Buffer.from(typed.buffer, typed.byteOffset, typed.byteLength);
+    if (require('node:os').endianness() === 'LE') return bytes;
+    const copy = Buffer.from(bytes);
+    if (typed.BYTES_PER_ELEMENT === 8) copy.swap64();
+    else copy.swap32();
+    return copy;
+  };
+  return Buffer.concat([
+    head,
+    le(Float64Array.from(mesh.coords)),
+    le(Uint32Array.from(mesh.cells)),
+    le(Int32Array.from(mesh.blockIds)),
+  ]);
+}
+
+function varintSize(v) {
+  let n = 1;
+  while (v >= 0x80) {
+    v = Math.floor(v / 128);
+    n++;
+  }
+  return n;
+}
+
+// Protobuf encodes a negative int32 as a 10-byte varint.
+const int32VarintSize = (v) => (v < 0 ? 10 : varintSize(v));
+
+// mesh_wire.cc's MeshChunker: coordinates, connectivity, block ids, in order, several arrays per chunk
+// where one ends, each chunk's CoarsenRequest at most maxChunkBytes.
+function* chunks(mesh, maxChunkBytes) {
+  const payload = Math.max(maxChunkBytes, MIN_CHUNK_BYTES) - CHUNK_FRAMING;
+  const arrays = [mesh.coords, mesh.cells, mesh.blockIds];
+  const sizeOf = [null, varintSize, int32VarintSize];
+  const fields = ['coordinates', 'connectivity', 'block_ids'];
+  const done = [0, 0, 0];
+  let sequence = 0;
+  while (done.some((d, a) => d < arrays[a].length)) {
+    const chunk = { sequence: sequence++ };
+    let budget = payload;
+    for (let a = 0; a < 3; a++) {
+      const values = arrays[a];
+      if (done[a] >= values.length) continue;
+      let end = done[a];
+      if (a === 0) {
+        end += Math.min(values.length - done[a], Math.floor(budget / 8));
+        budget -= 8 * (end - done[a]);
+      } else {
+        while (end < values.length) {
+          const size = sizeOf[a](values[end]);
+          if (size > budget) break;
+          budget -= size;
+          end++;
+        }
+      }
+      if (end > done[a]) {
+        chunk[`${fields[a]}_offset`] = done[a];
+        chunk[fields[a]] = Array.from(values.subarray(done[a], end));
+        done[a] = end;
+      }
+      if (done[a] < values.length) break;
+    }
+    yield chunk;
+  }
+}
+
+// Accepts nested ([[n0, n1, n2, n3], ...]) or flat arrays; returns flat typed arrays and the cell type.
+function meshArrays(cells, coords, blockIds, cellType) {
+  const nested = cells.length > 0 && typeof cells[0] !== 'number';
+  let k = nested ? cells[0].length : VERTS_PER_CELL[cellType];
+  if (!nested && !k) throw new TypeError("flat cells need cellType: 'QUAD4' or 'HEX8'");
+  if (k !== 4 && k !== 8) throw new TypeError('cells must have 4 (QUAD4) or 8 (HEX8) node ids each');
+  const flatCells = nested ? Uint32Array.from(cells.flat()) : Uint32Array.from(cells);
+  if (flatCells.length % k !== 0) throw new TypeError(`cells: ${flatCells.length} ids is not a multiple of ${k}`);
+  let flatCoords;
+  if (coords.length > 0 && typeof coords[0] !== 'number') {
+    flatCoords = new Float64Array(coords.length * 3);
+    coords.forEach((p, i) => {
+      flatCoords[3 * i] = p[0];
+      flatCoords[3 * i + 1] = p[1];
+      flatCoords[3 * i + 2] = p.length > 2 ? p[2] : 0;
+    });
+  } else {
+    flatCoords = Float64Array.from(coords);
+    if (flatCoords.length % 3 !== 0) throw new TypeError('flat coords need 3 values (x y z) per node');
+  }
+  const ncells = flatCells.length / k;
+  const blocks = blockIds ? Int32Array.from(blockIds) : new Int32Array(ncells);
+  if (blocks.length !== ncells) throw new TypeError('blockIds must hold one id per cell');
+  return { cellType: k === 4 ? 'QUAD4' : 'HEX8', cells: flatCells, coords: flatCoords, blockIds: blocks };
+}
+
+function vec(p) {
+  return { x: p[0], y: p[1], z: p.length > 2 ? p[2] : 0 };
+}
+
+function region({ box, sphere, cellIds, blocks }) {
+  const given = [box, sphere, cellIds, blocks].filter((r) => r !== undefined && r !== null);
+  if (given.length !== 1) throw new TypeError('give exactly one region: box, sphere, cellIds or blocks');
+  if (box) {
+    if (box.length !== 4 && box.length !== 6) throw new TypeError('box takes [x0, y0, x1, y1] or [x0, y0, z0, x1, y1, z1]');
+    const d = box.length / 2;
+    return { box: { min: vec(box.slice(0, d)), max: vec(box.slice(d)) } };
+  }
+  if (sphere) {
+    if (sphere.length !== 3 && sphere.length !== 4) throw new TypeError('sphere takes [cx, cy, r] or [cx, cy, cz, r]');
+    return { sphere: { center: vec(sphere.slice(0, -1)), radius: sphere[sphere.length - 1] } };
+  }
+  if (cellIds) {
+    // Consecutive ids as ranges, in the list's order, as the C++ client sends them.
+    const ranges = [];
+    for (let i = 0; i < cellIds.length; ) {
+      let j = i + 1;
+      while (j < cellIds.length && cellIds[j] === cellIds[j - 1] + 1) j++;
+      ranges.push({ first: cellIds[i], last: cellIds[j - 1] });
+      i = j;
+    }
+    return { cells: { ids: [], ranges } };
+  }
+  return { blocks: { block_ids: Array.from(blocks) } };
+}
+
+const NAMES = ['coordinates', 'connectivity', 'block_ids', 'old_nodes_to_new_nodes', 'new_cells_to_old_cells'];
+
+// mesh_wire.cc's MeshAssembler for the reply: sequence numbers without gaps, each array's offset equal to
+// what has arrived, no array longer than the header announces.
+class Assembler {
+  constructor(header, inputNodes) {
+    const type = header.cell_type.replace('CELL_TYPE_', '');
+    if (!VERTS_PER_CELL[type]) throw new Error(`output_mesh has cell type ${header.cell_type}`);
+    this.cellType = type;
+    this.provenance = header.provenance;
+    this.inputNodes = inputNodes;
+    this.cellCount = header.cell_count;
+    const p = header.provenance ? 1 : 0;
+    this.total = [3 * header.node_count, VERTS_PER_CELL[type] * header.cell_count, header.cell_count, p * inputNodes,
+      p * header.cell_count];
+    const types = [Float64Array, Uint32Array, Int32Array, Int32Array, Int32Array];
+    this.arrays = this.total.map((n, a) => new types[a](n));
+    this.size = [0, 0, 0, 0, 0];
+    this.nextSequence = 0;
+  }
+
+  add(chunk) {
+    if (chunk.sequence !== this.nextSequence) {
+      throw new Error(`chunk ${chunk.sequence} arrived where chunk ${this.nextSequence} was expected`);
+    }
+    const seq = this.nextSequence++;
+    let carried = 0;
+    NAMES.forEach((name, a) => {
+      const values = chunk[name];
+      carried += values.length;
+      if (values.length === 0) return;
+      if (a >= 3 && !this.provenance) throw new Error(`chunk ${seq} carries ${name} but the header announced none`);
+      const offset = chunk[`${name}_offset`];
+      if (offset !== this.size[a]) {
+        throw new Error(`chunk ${seq} has ${name} at offset ${offset} but ${this.size[a]} values have arrived`);
+      }
+      if (values.length > this.total[a] - this.size[a]) {
+        throw new Error(`chunk ${seq} brings ${name} past the ${this.total[a]} values the header announces`);
+      }
+      this.arrays[a].set(values, this.size[a]);
+      this.size[a] += values.length;
+    });
+    if (carried === 0) throw new Error(`chunk ${seq} carries no values`);
+  }
+
+  take() {
+    NAMES.forEach((name, a) => {
+      if (this.size[a] !== this.total[a]) {
+        throw new Error(`truncated: ${this.size[a]} of ${this.total[a]} ${name} values arrived`);
+      }
+    });
+    let [coords, cells, blockIds, oldToNew, newToOld] = this.arrays;
+    if (!this.provenance) {
+      // The mesh came back as it went: both maps are the identity.
+      oldToNew = Int32Array.from({ length: this.inputNodes }, (_, i) => i);
+      newToOld = Int32Array.from({ length: this.cellCount }, (_, i) => i);
+    }
+    return { cellType: this.cellType, cells, coords, blockIds, oldNodesToNewNodes: oldToNew, newCellsToOldCells: newToOld };
+  }
+}
+
+// A channel to one meshadapt-server. target: HOST:PORT. options: timeoutS (per call), chunkBytes,
+// tlsCa / tlsCert / tlsKey (PEM Buffers or paths).
+class Client {
+  constructor(target, options = {}) {
+    this.timeoutS = options.timeoutS || 0;
+    this.chunkBytes = Math.max(options.chunkBytes || DEFAULT_CHUNK_BYTES, MIN_CHUNK_BYTES);
+    const read = (x) => (x === undefined || Buffer.isBuffer(x) ? x : require('node:fs').readFileSync(x));
+    const credentials = options.tlsCa
+      ? grpc.credentials.createSsl(read(options.tlsCa), read(options.tlsKey), read(options.tlsCert))
+      : grpc.credentials.createInsecure();
+    // The server sends chunks of at most what we ask for, plus its own small messages.
+    this.stub = new v1.MeshAdaptService(target, credentials, {
+      'grpc.max_receive_message_length': this.chunkBytes + (1 << 20),
+      'grpc.max_send_message_length': -1,
+    });
+  }
+
+  close() {
+    this.stub.close();
+  }
+
+  deadline() {
+    return this.timeoutS > 0 ? { deadline: new Date(Date.now() + this.timeoutS * 1000) } : {};
+  }
+
+  serverInfo() {
+    return new Promise((resolve, reject) => {
+      this.stub.GetServerInfo({}, this.deadline(), (err, response) => {
+        if (err) reject(fromGrpcError(err));
+        else {
+          response.supported_cell_types = response.supported_cell_types.map(String);
+          resolve(response);
+        }
+      });
+    });
+  }
+
+  // Coarsens the mesh inside the region (exactly one of box, sphere, cellIds, blocks; see `meshadapt
+  // coarsen`). cells: nested [[...4 or 8 ids], ...] or flat with cellType; coords: nested [[x, y(, z)], ...]
+  // or flat x y z; blockIds: one per cell (default 0). Resolves to {cellType, cells, coords, blockIds,
+  // oldNodesToNewNodes, newCellsToOldCells, diagnostics, warnings, summary, sha256} (flat typed arrays);
+  // rejects with MeshAdaptError carrying the server's status name, TypeError for bad arguments.
+  async coarsen(cells, coords, options = {}) {
+    const mesh = meshArrays(cells, coords, options.blockIds, options.cellType);
+    const header = {
+      mesh: { cell_type: `CELL_TYPE_${mesh.cellType}`, node_count: mesh.coords.length / 3, cell_count: mesh.blockIds.length },
+      options: { levels: options.levels || 1, dry_run: !!options.dryRun, max_chunk_bytes: this.chunkBytes },
+      request_id: options.requestId || '',
+    };
+    const regionGiven = ['box', 'sphere', 'cellIds', 'blocks'].some((k) => options[k] !== undefined);
+    if (!options.dryRun || regionGiven) header.region = region(options);
+    const call = this.stub.Coarsen(this.deadline());
+    const reply = new Promise((resolve, reject) => {
+      let assembler = null;
+      let diagnostics = null;
+      let summary = null;
+      let protocol = null;
+      call.on('data', (response) => {
+        if (protocol) return;
+        try {
+          switch (response.event) {
+            case 'progress':
+              if (options.onProgress) {
+                options.onProgress(STAGES[response.progress.stage] || 'unspecified', response.progress.fraction);
+              }
+              break;
+            case 'diagnostics':
+              diagnostics = response.diagnostics;
+              break;
+            case 'output_mesh':
+              assembler = new Assembler(response.output_mesh, mesh.coords.length / 3);
+              break;
+            case 'output_chunk':
+              if (!assembler) throw new Error('output chunk before the output mesh header');
+              assembler.add(response.output_chunk);
+              break;
+            case 'summary':
+              summary = response.summary;
+              break;
+            default:
+              break;
+          }
+        } catch (e) {
+          protocol = new MeshAdaptError('DATA_LOSS', `bad reply from the server: ${e.message}`);
+          call.cancel();
+        }
+      });
+      call.on('error', (err) => reject(protocol || fromGrpcError(err)));
+      call.on('end', () => {
+        if (protocol) return reject(protocol);
+        if (!assembler || !diagnostics || !summary) {
+          return reject(
+            new MeshAdaptError('DATA_LOSS', "the server's reply lacks the output mesh, the diagnostics or the summary"));
+        }
+        let out;
+        try {
+          out = assembler.take();
+        } catch (e) {
+          return reject(new MeshAdaptError('DATA_LOSS', `bad reply from the server: ${e.message}`));
+        }
+        const digest = crypto.createHash('sha256').update(canonicalBytes(out)).digest();
+        if (!digest.equals(summary.output_sha256)) {
+          return reject(new MeshAdaptError('DATA_LOSS', "the output mesh does not match the server's SHA-256"));
+        }
+        summary.output_sha256 = digest.toString('hex');
+        resolve({ ...out, diagnostics: diagnostics.coarsen, warnings: diagnostics.warnings, summary, sha256: summary.output_sha256 });
+      });
+    });
+    // Writes respect flow control; a write after the server has failed the call is dropped (its status says why).
+    const send = async () => {
+      const write = (message) =>
+        call.write(message) ? Promise.resolve() : new Promise((resolve) => call.once('drain', resolve));
+      await write({ header });
+      for (const chunk of chunks(mesh, this.chunkBytes)) await write({ chunk });
+      call.end();
+    };
+    send().catch(() => {});
+    return reply;
+  }
+}
+
+function defaultServer() {
+  return process.env.MESHADAPT_SERVER || '127.0.0.1:50051';
+}
+
+// One call on a fresh channel. options: as Client.coarsen, plus server (default $MESHADAPT_SERVER or
+// 127.0.0.1:50051), timeoutS, chunkBytes.
+async function coarsen(cells, coords, options = {}) {
+  const client = new Client(options.server || defaultServer(), options);
+  try {
+    return await client.coarsen(cells, coords, options);
+  } finally {
+    client.close();
+  }
+}
+
+async function serverInfo(server, options = {}) {
+  const client = new Client(server || defaultServer(), options);
+  try {
+    return await client.serverInfo();
+  } finally {
+    client.close();
+  }
+}
+
+module.exports = {
+  Client,
+  MeshAdaptError,
+  coarsen,
+  serverInfo,
+  canonicalBytes,
+  chunks,
+  readVtu: vtu.readVtu,
+  writeVtu: vtu.writeVtu,
+  DEFAULT_CHUNK_BYTES,
+  MIN_CHUNK_BYTES,
+  proto: v1,
+};

@@ -1,0 +1,387 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "core/io/exodus.h"
+
+#include <exodusII.h>
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+#include <vector>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
+
+namespace meshadapt::io {
+namespace {
+
+// libexodusii keeps global state (options, open-file tables) and is not thread-safe.
+std::mutex& ExodusMutex() {
+  static std::mutex mu;
+  return mu;
+}
+
+class ExoFile {
+ public:
+  ExoFile() = default;
+  ExoFile(const ExoFile&) = delete;
+  ExoFile& operator=(const ExoFile&) = delete;
+  ~ExoFile() {
+    if (id_ >= 0) ex_close(id_);
+  }
+  int id() const { return id_; }
+  void set(int id) { id_ = id; }
+  int Release() {
+    const int id = id_;
+    id_ = -1;
+    return id;
+  }
+
+ private:
+  int id_ = -1;
+};
+
+absl::Status Check(int rc, const std::string& path, absl::string_view what) {
+  if (rc >= 0) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(path, ": Exodus: cannot ", what, " (error ", rc, ")"));
+}
+
+// Names of `count` entities of `type`, "" where the file has none.
+std::vector<std::string> GetNames(int exo, ex_entity_type type, int64_t count, int name_len) {
+  std::vector<std::string> out(count);
+  if (count == 0) return out;
+  std::vector<std::vector<char>> buf(count, std::vector<char>(name_len + 1, '\0'));
+  std::vector<char*> ptr(count);
+  for (int64_t i = 0; i < count; ++i) ptr[i] = buf[i].data();
+  if (ex_get_names(exo, type, ptr.data()) < 0) return out;
+  for (int64_t i = 0; i < count; ++i) out[i] = std::string(buf[i].data());
+  return out;
+}
+
+absl::Status PutNames(int exo, ex_entity_type type, const std::vector<std::string>& names, const std::string& path) {
+  if (names.empty()) return absl::OkStatus();
+  bool any = false;
+  for (const std::string& n : names) any |= !n.empty();
+  if (!any) return absl::OkStatus();
+  std::vector<std::string> copy = names;
+  std::vector<char*> ptr(copy.size());
+  for (size_t i = 0; i < copy.size(); ++i) ptr[i] = copy[i].data();
+  return Check(ex_put_names(exo, type, ptr.data()), path, "write names");
+}
+
+}  // namespace
+
+bool LooksLikeNetcdf(absl::string_view head) {
+  return absl::StartsWith(head, absl::string_view("CDF\x01", 4)) || absl::StartsWith(head, absl::string_view("CDF\x02", 4)) ||
+         absl::StartsWith(head, absl::string_view("CDF\x05", 4)) || absl::StartsWith(head, "\x89HDF\r\n\x1a\n");
+}
+
+absl::StatusOr<MeshFile> ReadExodus(const std::string& path) {
+  std::lock_guard<std::mutex> lock(ExodusMutex());
+  ex_opts(EX_DEFAULT);  // errors come back as codes; we word them
+  int comp_ws = 8, io_ws = 0;
+  float version = 0;
+  ExoFile exo;
+  exo.set(ex_open(path.c_str(), EX_READ, &comp_ws, &io_ws, &version));
+  if (exo.id() < 0) return absl::NotFoundError(absl::StrCat(path, ": cannot open as an Exodus II file"));
+  const int name_len = std::max<int>(32, static_cast<int>(ex_inquire_int(exo.id(), EX_INQ_DB_MAX_USED_NAME_LENGTH)));
+  ex_set_max_name_length(exo.id(), name_len);
+  char title[MAX_LINE_LENGTH + 1] = {};
+  int ndim = 0, nnodes = 0, nelems = 0, nblocks = 0, nnode_sets = 0, nside_sets = 0;
+  RETURN_IF_ERROR(Check(ex_get_init(exo.id(), title, &ndim, &nnodes, &nelems, &nblocks, &nnode_sets, &nside_sets),
+                        path, "read the header"));
+  if (ndim != 2 && ndim != 3) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": Exodus: ", ndim, " dimensions; expected 2 or 3"));
+  }
+  MeshFile file;
+  core::Mesh& mesh = file.mesh;
+  {
+    std::vector<double> x(nnodes), y(nnodes), z(nnodes, 0.0);
+    RETURN_IF_ERROR(Check(ex_get_coord(exo.id(), x.data(), y.data(), ndim == 3 ? z.data() : nullptr), path,
+                          "read the coordinates"));
+    mesh.coords.resize(3 * static_cast<size_t>(nnodes));
+    for (int v = 0; v < nnodes; ++v) {
+      mesh.coords[3 * v] = x[v];
+      mesh.coords[3 * v + 1] = y[v];
+      mesh.coords[3 * v + 2] = z[v];
+    }
+  }
+  std::vector<int> block_ids(nblocks);
+  if (nblocks > 0) RETURN_IF_ERROR(Check(ex_get_ids(exo.id(), EX_ELEM_BLOCK, block_ids.data()), path, "read block ids"));
+  const std::vector<std::string> block_names = GetNames(exo.id(), EX_ELEM_BLOCK, nblocks, name_len);
+  bool have_type = false;
+  for (int b = 0; b < nblocks; ++b) {
+    char type[MAX_STR_LENGTH + 1] = {};
+    int n = 0, per = 0, nedges = 0, nfaces = 0, nattr = 0;
+    RETURN_IF_ERROR(Check(ex_get_block(exo.id(), EX_ELEM_BLOCK, block_ids[b], type, &n, &per, &nedges, &nfaces, &nattr),
+                          path, absl::StrCat("read element block ", block_ids[b])));
+    if (!block_names[b].empty()) file.sets.block_names[block_ids[b]] = block_names[b];
+    if (n == 0) continue;
+    const std::string t = absl::AsciiStrToUpper(type);
+    core::CellType ct;
+    if ((absl::StartsWith(t, "QUAD") || absl::StartsWith(t, "SHELL")) && per == 4) {
+      ct = core::CellType::kQuad4;
+    } else if (absl::StartsWith(t, "HEX") && per == 8) {
+      ct = core::CellType::kHex8;
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat(path, ": element block ", block_ids[b], " holds ", n, " '", type,
+                                                     "' elements with ", per,
+                                                     " nodes; meshadapt reads QUAD4 / SHELL4 and HEX8 blocks"));
+    }
+    if (have_type && ct != mesh.cell_type) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": element block ", block_ids[b], " is ", type, " but an earlier block is ",
+                       core::CellTypeName(mesh.cell_type), "; one cell type per mesh"));
+    }
+    have_type = true;
+    mesh.cell_type = ct;
+    std::vector<int> conn(static_cast<size_t>(n) * per);
+    RETURN_IF_ERROR(Check(ex_get_conn(exo.id(), EX_ELEM_BLOCK, block_ids[b], conn.data(), nullptr, nullptr), path,
+                          absl::StrCat("read the connectivity of element block ", block_ids[b])));
+    for (size_t i = 0; i < conn.size(); ++i) {
+      if (conn[i] < 1 || conn[i] > nnodes) {
+        return absl::InvalidArgumentError(absl::StrCat(path, ": element block ", block_ids[b], " element ", i / per + 1,
+                                                       ": node ", conn[i], " out of range 1..", nnodes));
+      }
+      mesh.cell2verts.push_back(conn[i] - 1);
+    }
+    mesh.cell_blocks.insert(mesh.cell_blocks.end(), n, block_ids[b]);
+  }
+  if (mesh.ncells() == 0) return absl::InvalidArgumentError(absl::StrCat(path, ": the Exodus file has no elements"));
+  if (mesh.cell_type == core::CellType::kQuad4 && ndim == 3) {
+    file.warnings.push_back(absl::StrCat(path, ": 3D quads (shells) read as a planar quad mesh; z must be constant"));
+  }
+  const int nfacets = core::FacetsPerCell(mesh.cell_type);
+  std::array<int, 7> side2facet;
+  side2facet.fill(-1);
+  for (int lf = 0; lf < nfacets; ++lf) {
+    const int side = mesh.cell_type == core::CellType::kHex8 ? kHexFacet2ExoSide[lf] : kQuadFacet2ExoSide[lf];
+    side2facet[side] = lf;
+  }
+
+  std::vector<int> ids(nside_sets);
+  if (nside_sets > 0) RETURN_IF_ERROR(Check(ex_get_ids(exo.id(), EX_SIDE_SET, ids.data()), path, "read side set ids"));
+  std::vector<std::string> names = GetNames(exo.id(), EX_SIDE_SET, nside_sets, name_len);
+  for (int s = 0; s < nside_sets; ++s) {
+    int n = 0, ndf = 0;
+    RETURN_IF_ERROR(Check(ex_get_set_param(exo.id(), EX_SIDE_SET, ids[s], &n, &ndf), path,
+                          absl::StrCat("read side set ", ids[s])));
+    std::vector<int> elems(n), sides(n);
+    if (n > 0) {
+      RETURN_IF_ERROR(Check(ex_get_set(exo.id(), EX_SIDE_SET, ids[s], elems.data(), sides.data()), path,
+                            absl::StrCat("read side set ", ids[s])));
+    }
+    core::SideSet set;
+    set.id = ids[s];
+    set.name = names[s];
+    for (int k = 0; k < n; ++k) {
+      if (elems[k] < 1 || elems[k] > mesh.ncells() || sides[k] < 1 || sides[k] > nfacets) {
+        return absl::InvalidArgumentError(absl::StrCat(path, ": side set ", ids[s], " entry ", k + 1, ": element ",
+                                                       elems[k], " side ", sides[k], " out of range"));
+      }
+      set.cells.push_back(elems[k] - 1);
+      set.local_facets.push_back(static_cast<int8_t>(side2facet[sides[k]]));
+    }
+    file.sets.side_sets.push_back(std::move(set));
+  }
+  ids.assign(nnode_sets, 0);
+  if (nnode_sets > 0) RETURN_IF_ERROR(Check(ex_get_ids(exo.id(), EX_NODE_SET, ids.data()), path, "read node set ids"));
+  names = GetNames(exo.id(), EX_NODE_SET, nnode_sets, name_len);
+  for (int s = 0; s < nnode_sets; ++s) {
+    int n = 0, ndf = 0;
+    RETURN_IF_ERROR(Check(ex_get_set_param(exo.id(), EX_NODE_SET, ids[s], &n, &ndf), path,
+                          absl::StrCat("read node set ", ids[s])));
+    std::vector<int> nodes(n);
+    if (n > 0) {
+      RETURN_IF_ERROR(Check(ex_get_set(exo.id(), EX_NODE_SET, ids[s], nodes.data(), nullptr), path,
+                            absl::StrCat("read node set ", ids[s])));
+    }
+    core::NodeSet set;
+    set.id = ids[s];
+    set.name = names[s];
+    for (int k = 0; k < n; ++k) {
+      if (nodes[k] < 1 || nodes[k] > nnodes) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(path, ": node set ", ids[s], " entry ", k + 1, ": node ", nodes[k], " out of range"));
+      }
+      set.nodes.push_back(nodes[k] - 1);
+    }
+    file.sets.node_sets.push_back(std::move(set));
+  }
+
+  // Provenance variables, when present, at the last time step.
+  const int steps = static_cast<int>(ex_inquire_int(exo.id(), EX_INQ_TIME));
+  auto find_var = [&](ex_entity_type type, const char* want) {
+    int nvars = 0;
+    if (steps < 1 || ex_get_variable_param(exo.id(), type, &nvars) < 0 || nvars <= 0) return 0;
+    const std::vector<std::string> vars = [&] {
+      std::vector<std::vector<char>> buf(nvars, std::vector<char>(name_len + 1, '\0'));
+      std::vector<char*> ptr(nvars);
+      for (int i = 0; i < nvars; ++i) ptr[i] = buf[i].data();
+      std::vector<std::string> out(nvars);
+      if (ex_get_variable_names(exo.id(), type, nvars, ptr.data()) >= 0) {
+        for (int i = 0; i < nvars; ++i) out[i] = buf[i].data();
+      }
+      return out;
+    }();
+    for (int i = 0; i < nvars; ++i) {
+      if (vars[i] == want) return i + 1;
+    }
+    return 0;
+  };
+  if (const int var = find_var(EX_NODAL, "input_node"); var > 0) {
+    std::vector<double> vals(nnodes);
+    if (ex_get_var(exo.id(), steps, EX_NODAL, var, 1, nnodes, vals.data()) >= 0) {
+      for (double v : vals) file.input_node.push_back(static_cast<core::Id>(v));
+    }
+  }
+  if (const int var = find_var(EX_ELEM_BLOCK, "input_cell"); var > 0) {
+    for (int b = 0; b < nblocks; ++b) {
+      char type[MAX_STR_LENGTH + 1] = {};
+      int n = 0, per = 0, nedges = 0, nfaces = 0, nattr = 0;
+      if (ex_get_block(exo.id(), EX_ELEM_BLOCK, block_ids[b], type, &n, &per, &nedges, &nfaces, &nattr) < 0 || n == 0)
+        continue;
+      std::vector<double> vals(n, -1);
+      ex_get_var(exo.id(), steps, EX_ELEM_BLOCK, var, block_ids[b], n, vals.data());
+      for (double v : vals) file.input_cell.push_back(static_cast<core::Id>(v));
+    }
+    if (file.input_cell.size() != static_cast<size_t>(mesh.ncells())) file.input_cell.clear();
+  }
+  return file;
+}
+
+absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t* dropped) {
+  const core::Mesh& mesh = file.mesh;
+  core::LowerDimCells rest;
+  const core::MeshSets sets = CollectSets(file, &rest);
+  if (dropped) *dropped = rest.ncells();
+  const bool hex = mesh.cell_type == core::CellType::kHex8;
+  const int ndim = hex ? 3 : 2;
+  const int per = mesh.verts_per_cell();
+  // Blocks in order of first appearance; the file's element order groups cells by block.
+  std::vector<int32_t> blocks;
+  std::map<int32_t, std::vector<core::Id>> block_cells;
+  for (core::Id c = 0; c < mesh.ncells(); ++c) {
+    auto [it, inserted] = block_cells.try_emplace(mesh.cell_blocks[c]);
+    if (inserted) blocks.push_back(mesh.cell_blocks[c]);
+    it->second.push_back(c);
+  }
+  std::vector<int> cell2elem(mesh.ncells());
+  {
+    int e = 1;
+    for (int32_t b : blocks) {
+      for (core::Id c : block_cells[b]) cell2elem[c] = e++;
+    }
+  }
+  const bool provenance_cells = file.input_cell.size() == static_cast<size_t>(mesh.ncells()) && mesh.ncells() > 0;
+  const bool provenance_nodes = file.input_node.size() == static_cast<size_t>(mesh.nverts()) && mesh.nverts() > 0;
+
+  std::lock_guard<std::mutex> lock(ExodusMutex());
+  ex_opts(EX_DEFAULT);
+  int comp_ws = 8, io_ws = 8;
+  ExoFile exo;
+  exo.set(ex_create(path.c_str(), EX_CLOBBER, &comp_ws, &io_ws));
+  if (exo.id() < 0) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot create the Exodus file"));
+  size_t longest = 32;
+  for (const auto& [id, name] : sets.block_names) longest = std::max(longest, name.size());
+  for (const core::SideSet& s : sets.side_sets) longest = std::max(longest, s.name.size());
+  for (const core::NodeSet& s : sets.node_sets) longest = std::max(longest, s.name.size());
+  ex_set_max_name_length(exo.id(), static_cast<int>(longest));
+  RETURN_IF_ERROR(Check(ex_put_init(exo.id(), "meshadapt", ndim, mesh.nverts(), mesh.ncells(),
+                                    static_cast<int64_t>(blocks.size()), static_cast<int64_t>(sets.node_sets.size()),
+                                    static_cast<int64_t>(sets.side_sets.size())),
+                        path, "write the header"));
+  {
+    std::vector<double> x(mesh.nverts()), y(mesh.nverts()), z(mesh.nverts());
+    for (core::Id v = 0; v < mesh.nverts(); ++v) {
+      x[v] = mesh.coords[3 * static_cast<size_t>(v)];
+      y[v] = mesh.coords[3 * static_cast<size_t>(v) + 1];
+      z[v] = mesh.coords[3 * static_cast<size_t>(v) + 2];
+    }
+    RETURN_IF_ERROR(Check(ex_put_coord(exo.id(), x.data(), y.data(), hex ? z.data() : nullptr), path,
+                          "write the coordinates"));
+    char cx[] = "x", cy[] = "y", cz[] = "z";
+    char* coord_names[] = {cx, cy, cz};
+    RETURN_IF_ERROR(Check(ex_put_coord_names(exo.id(), coord_names), path, "write the coordinate names"));
+  }
+  std::vector<std::string> names;
+  for (int32_t b : blocks) {
+    const std::vector<core::Id>& cells = block_cells[b];
+    RETURN_IF_ERROR(Check(ex_put_block(exo.id(), EX_ELEM_BLOCK, b, hex ? "HEX8" : "QUAD4",
+                                       static_cast<int64_t>(cells.size()), per, 0, 0, 0),
+                          path, absl::StrCat("write element block ", b)));
+    std::vector<int> conn;
+    conn.reserve(cells.size() * per);
+    for (core::Id c : cells) {
+      for (int i = 0; i < per; ++i) conn.push_back(mesh.cell(c)[i] + 1);
+    }
+    RETURN_IF_ERROR(Check(ex_put_conn(exo.id(), EX_ELEM_BLOCK, b, conn.data(), nullptr, nullptr), path,
+                          absl::StrCat("write the connectivity of element block ", b)));
+    const auto it = sets.block_names.find(b);
+    names.push_back(it == sets.block_names.end() ? "" : it->second);
+  }
+  RETURN_IF_ERROR(PutNames(exo.id(), EX_ELEM_BLOCK, names, path));
+  names.clear();
+  for (const core::SideSet& s : sets.side_sets) {
+    RETURN_IF_ERROR(Check(ex_put_set_param(exo.id(), EX_SIDE_SET, s.id, s.size(), 0), path,
+                          absl::StrCat("write side set ", s.id)));
+    std::vector<int> elems(s.size()), sides(s.size());
+    for (core::Id k = 0; k < s.size(); ++k) {
+      elems[k] = cell2elem[s.cells[k]];
+      sides[k] = hex ? kHexFacet2ExoSide[s.local_facets[k]] : kQuadFacet2ExoSide[s.local_facets[k]];
+    }
+    if (s.size() > 0) {
+      RETURN_IF_ERROR(Check(ex_put_set(exo.id(), EX_SIDE_SET, s.id, elems.data(), sides.data()), path,
+                            absl::StrCat("write side set ", s.id)));
+    }
+    names.push_back(s.name);
+  }
+  RETURN_IF_ERROR(PutNames(exo.id(), EX_SIDE_SET, names, path));
+  names.clear();
+  for (const core::NodeSet& s : sets.node_sets) {
+    RETURN_IF_ERROR(Check(ex_put_set_param(exo.id(), EX_NODE_SET, s.id, s.size(), 0), path,
+                          absl::StrCat("write node set ", s.id)));
+    std::vector<int> nodes(s.nodes.begin(), s.nodes.end());
+    for (int& v : nodes) ++v;
+    if (s.size() > 0) {
+      RETURN_IF_ERROR(Check(ex_put_set(exo.id(), EX_NODE_SET, s.id, nodes.data(), nullptr), path,
+                            absl::StrCat("write node set ", s.id)));
+    }
+    names.push_back(s.name);
+  }
+  RETURN_IF_ERROR(PutNames(exo.id(), EX_NODE_SET, names, path));
+  if (provenance_cells || provenance_nodes) {
+    const double time = 0.0;
+    if (provenance_nodes) {
+      char name[] = "input_node";
+      char* vars[] = {name};
+      RETURN_IF_ERROR(Check(ex_put_variable_param(exo.id(), EX_NODAL, 1), path, "define nodal variables"));
+      RETURN_IF_ERROR(Check(ex_put_variable_names(exo.id(), EX_NODAL, 1, vars), path, "name nodal variables"));
+    }
+    if (provenance_cells) {
+      char name[] = "input_cell";
+      char* vars[] = {name};
+      RETURN_IF_ERROR(Check(ex_put_variable_param(exo.id(), EX_ELEM_BLOCK, 1), path, "define element variables"));
+      RETURN_IF_ERROR(Check(ex_put_variable_names(exo.id(), EX_ELEM_BLOCK, 1, vars), path, "name element variables"));
+    }
+    RETURN_IF_ERROR(Check(ex_put_time(exo.id(), 1, &time), path, "write the time step"));
+    if (provenance_nodes) {
+      std::vector<double> vals(file.input_node.begin(), file.input_node.end());
+      RETURN_IF_ERROR(Check(ex_put_var(exo.id(), 1, EX_NODAL, 1, 1, mesh.nverts(), vals.data()), path,
+                            "write input_node"));
+    }
+    if (provenance_cells) {
+      for (int32_t b : blocks) {
+        std::vector<double> vals;
+        for (core::Id c : block_cells[b]) vals.push_back(file.input_cell[c]);
+        RETURN_IF_ERROR(Check(ex_put_var(exo.id(), 1, EX_ELEM_BLOCK, 1, b, static_cast<int64_t>(vals.size()), vals.data()),
+                              path, "write input_cell"));
+      }
+    }
+  }
+  const int id = exo.Release();
+  return Check(ex_close(id), path, "close the file");
+}
+
+}  // namespace meshadapt::io

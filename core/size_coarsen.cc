@@ -1,0 +1,220 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "core/size_coarsen.h"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <numeric>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "core/mesh_sets.h"
+#include "core/quality.h"
+#include "core/status_macros.h"
+#include "core/validate.h"
+
+namespace meshadapt::core {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// One layer of dilation (grow = true: add every cell sharing a node with the set) or erosion (drop every
+// cell sharing a node with a cell outside it).
+void Morph(const Mesh& mesh, bool grow, std::vector<uint8_t>* mask) {
+  const int k = mesh.verts_per_cell();
+  std::vector<uint8_t> node(mesh.nverts(), 0);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if (((*mask)[c] != 0) != grow) continue;
+    for (int i = 0; i < k; ++i) node[mesh.cell(c)[i]] = 1;
+  }
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    bool any = false;
+    for (int i = 0; i < k && !any; ++i) any = node[mesh.cell(c)[i]] != 0;
+    if (any) (*mask)[c] = grow ? 1 : 0;
+  }
+}
+
+void AddCounts(const std::map<std::string, int64_t>& from, std::map<std::string, int64_t>* to) {
+  for (const auto& [key, n] : from) (*to)[key] += n;
+}
+
+// Folds one level's diagnostics into the run's. Each level is a one-level Coarsen, so its notes say
+// "level 1"; they are renumbered.
+void MergeLevel(const CoarsenDiagnostics& d, int level, CoarsenDiagnostics* run) {
+  run->passes_run += d.passes_run;
+  run->passes_skipped += d.passes_skipped;
+  run->chords_considered += d.chords_considered;
+  run->chords_paired += d.chords_paired;
+  run->chords_extracted += d.chords_extracted;
+  AddCounts(d.chords_rejected, &run->chords_rejected);
+  run->operations_backed_out += d.operations_backed_out;
+  AddCounts(d.backed_out, &run->backed_out);
+  run->doublets_removed += d.doublets_removed;
+  run->set_guard_backouts += d.set_guard_backouts;
+  for (const auto& [valence, n] : d.transition_valence) run->transition_valence[valence] += n;
+  const std::string prefix = absl::StrCat("level ", level + 1);
+  for (const std::string& note : d.notes) {
+    run->notes.push_back(absl::StartsWith(note, "level 1 ") ? absl::StrCat(prefix, note.substr(7))
+                                                            : absl::StrCat(prefix, ": ", note));
+  }
+  for (const StageTime& t : d.timing) {
+    auto it = std::find_if(run->timing.begin(), run->timing.end(), [&](const StageTime& s) { return s.stage == t.stage; });
+    if (it == run->timing.end()) {
+      run->timing.push_back(t);
+    } else {
+      it->ms += t.ms;
+    }
+  }
+  run->min_scaled_jacobian_after = d.min_scaled_jacobian_after;
+  run->mean_scaled_jacobian_after = d.mean_scaled_jacobian_after;
+  run->inverted_cells_after = d.inverted_cells_after;
+  run->conforming_after = d.conforming_after;
+}
+
+}  // namespace
+
+void ErodeCells(const Mesh& mesh, int layers, std::vector<uint8_t>* mask) {
+  for (int i = 0; i < layers; ++i) Morph(mesh, false, mask);
+}
+
+std::vector<uint8_t> MarkForCoarsening(const Mesh& mesh, const std::vector<double>& target,
+                                       const std::vector<double>& size, const std::vector<uint8_t>& allowed,
+                                       const MarkOptions& options) {
+  const Id n = mesh.ncells();
+  auto ok = [&](Id c) { return allowed.empty() || allowed[c] != 0; };
+  std::vector<uint8_t> mask(n, 0);
+  for (Id c = 0; c < n; ++c) mask[c] = ok(c) && target[c] >= options.ratio * size[c];
+  // Closing: gaps and pockets a pair could not coarsen around join the region.
+  for (int i = 0; i < options.closing; ++i) Morph(mesh, true, &mask);
+  for (int i = 0; i < options.closing; ++i) Morph(mesh, false, &mask);
+  for (Id c = 0; c < n; ++c) mask[c] = mask[c] && ok(c);
+  // Opening: what is left must hold at least one pair with its bridge and spacer.
+  const std::vector<uint8_t> closed = mask;
+  for (int i = 0; i < options.opening; ++i) Morph(mesh, false, &mask);
+  for (int i = 0; i < options.opening; ++i) Morph(mesh, true, &mask);
+  for (Id c = 0; c < n; ++c) mask[c] = mask[c] && closed[c];
+  return mask;
+}
+
+absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& field, const CoarsenOptions& options,
+                                            const MarkOptions& mark) {
+  const auto start = Clock::now();
+  if (options.levels < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
+  }
+  RETURN_IF_ERROR(CheckValid(mesh));
+  RETURN_IF_ERROR(CheckSizeField(mesh, field));
+  // Checked here too: a run whose first level marks nothing never reaches Coarsen.
+  RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
+  CoarsenResult result;
+  CoarsenDiagnostics& diag = result.diagnostics;
+  SizeFit fit;
+  double size_ms = 0;
+  auto lap = [](Clock::time_point since) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+  };
+
+  Mesh current = mesh;
+  MeshSets sets = options.sets;  // on `current`
+  std::vector<Id> cell2input(mesh.ncells()), input2current(mesh.nverts());
+  std::iota(cell2input.begin(), cell2input.end(), 0);
+  std::iota(input2current.begin(), input2current.end(), 0);
+  std::vector<uint8_t> allowed;    // empty: every cell may be marked
+  std::vector<uint8_t> coarsened;  // current cells made from the first level's region
+  for (int level = 0; level < options.levels; ++level) {
+    if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+    const auto mark_start = Clock::now();
+    const std::vector<double> target = TargetSizes(field, mesh, current, cell2input);
+    const std::vector<double> size = CellSizes(current);
+    const std::vector<uint8_t> mask = MarkForCoarsening(current, target, size, allowed, mark);
+    size_ms += lap(mark_start);
+    CoarsenOptions one;
+    one.region.kind = Region::Kind::kCells;
+    for (Id c = 0; c < current.ncells(); ++c) {
+      if (mask[c]) one.region.cells.push_back(c);
+    }
+    fit.level_region_cells.push_back(static_cast<int64_t>(one.region.cells.size()));
+    if (level == 0) {
+      coarsened = mask;
+      diag.region_cells_before = static_cast<Id>(one.region.cells.size());
+    }
+    if (one.region.cells.empty()) {
+      diag.notes.push_back(absl::StrCat("level ", level + 1, ": no region wide enough where the target size is at least ",
+                                        mark.ratio, " times the cell size"));
+      break;
+    }
+    one.levels = 1;
+    one.should_stop = options.should_stop;
+    one.sets = sets;
+    ASSIGN_OR_RETURN(CoarsenResult step, Coarsen(current, one));
+    if (level == 0) {
+      diag.min_scaled_jacobian_before = step.diagnostics.min_scaled_jacobian_before;
+      diag.mean_scaled_jacobian_before = step.diagnostics.mean_scaled_jacobian_before;
+    }
+    MergeLevel(step.diagnostics, level, &diag);
+    if (step.diagnostics.passes_run == 0) break;
+    ++diag.levels_run;
+    for (Id& w : input2current) {
+      if (w != kNone) w = step.old_verts2new_verts[w];
+    }
+    const Id n = step.mesh.ncells();
+    std::vector<Id> next_cell2input(n);
+    std::vector<uint8_t> next_coarsened(n), next_allowed(n);
+    for (Id c = 0; c < n; ++c) {
+      const Id old = step.new_cells2old_cells[c];
+      next_cell2input[c] = cell2input[old];
+      next_coarsened[c] = coarsened[old];
+      next_allowed[c] = mask[old];
+    }
+    // The next region stays a layer inside this one: its transition must not sit on this level's.
+    ErodeCells(step.mesh, 1, &next_allowed);
+    cell2input = std::move(next_cell2input);
+    coarsened = std::move(next_coarsened);
+    allowed = std::move(next_allowed);
+    current = std::move(step.mesh);
+    sets = std::move(step.sets);
+  }
+
+  const auto fit_start = Clock::now();
+  if (diag.levels_run == 0) {
+    // Unchanged: the Coarsen runs (if any) left the mesh as it was; report it as it is.
+    const std::vector<double> q = ScaledJacobians(current);
+    const QualitySummary s = Summarize(q);
+    diag.min_scaled_jacobian_before = diag.min_scaled_jacobian_after = s.min;
+    diag.mean_scaled_jacobian_before = diag.mean_scaled_jacobian_after = s.mean;
+    diag.inverted_cells_after = static_cast<Id>(std::count_if(q.begin(), q.end(), [](double x) { return x <= 0; }));
+    diag.conforming_after = true;
+  }
+  diag.input_cells = mesh.ncells();
+  diag.input_nodes = mesh.nverts();
+  diag.output_cells = current.ncells();
+  diag.output_nodes = current.nverts();
+  diag.region_cells_after = static_cast<Id>(std::count(coarsened.begin(), coarsened.end(), 1));
+  FillSizeFit(CellSizes(current), TargetSizes(field, mesh, current, cell2input), coarsened, &fit);
+  diag.size_fit = std::move(fit);
+  diag.timing.push_back({"size", size_ms + lap(fit_start)});
+  result.mesh = std::move(current);
+  result.old_verts2new_verts = std::move(input2current);
+  result.new_cells2old_cells = std::move(cell2input);
+  // Counts as Coarsen reports them: before on the input, after on the output.
+  const std::map<int32_t, int64_t> blocks_before = CountBlocks(mesh), blocks_after = CountBlocks(result.mesh);
+  for (const auto& [id, n] : blocks_before) {
+    const auto name = options.sets.block_names.find(id);
+    const auto out = blocks_after.find(id);
+    diag.blocks.push_back({id, name == options.sets.block_names.end() ? "" : name->second, n,
+                           out == blocks_after.end() ? 0 : out->second});
+  }
+  for (size_t s = 0; s < sets.side_sets.size(); ++s) {
+    diag.side_sets.push_back({sets.side_sets[s].id, sets.side_sets[s].name, options.sets.side_sets[s].size(),
+                              sets.side_sets[s].size()});
+  }
+  for (size_t s = 0; s < sets.node_sets.size(); ++s) {
+    diag.node_sets.push_back({sets.node_sets[s].id, sets.node_sets[s].name, options.sets.node_sets[s].size(),
+                              sets.node_sets[s].size()});
+  }
+  result.sets = std::move(sets);
+  diag.total_ms = lap(start);
+  return result;
+}
+
+}  // namespace meshadapt::core

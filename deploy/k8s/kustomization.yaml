@@ -1,0 +1,31 @@
+# SPDX-License-Identifier: Apache-2.0
+# meshadapt on Kubernetes: `kubectl apply -k deploy/k8s` (validated offline by tests/deploy/k8s_validate.sh).
+# Clients balance across the pods themselves, over the headless Service:
+#   dns:///meshadapt.meshadapt.svc.cluster.local:50051  with the round_robin policy.
+apiVersion: kustomize.config.k8s.io/v1beta1
+kind: Kustomization
+namespace: meshadapt
+resources:
+  - namespace.yaml
+  - deployment.yaml
+  - service.yaml
+  - hpa.yaml
+  - pdb.yaml
+# The ConfigMap meshadapt-flags: server flags as MESHADAPT_<FLAG> (the README's flag table), read by the
+# pods with envFrom. Its generated name carries a hash of the contents, so editing a value here and
+# re-applying rolls the pods. Sizing (deployment.yaml): 2 workers per pod (= the CPU request), 2 more requests
+# admitted while they upload or wait, and an admission budget that fits the memory limit.
+configMapGenerator:
+  - name: meshadapt-flags
+    literals:
+      - MESHADAPT_LISTEN=0.0.0.0:50051
+      - MESHADAPT_METRICS_LISTEN=0.0.0.0:9464
+      - MESHADAPT_LOG_FORMAT=json
+      - MESHADAPT_WORKERS=2
+      - MESHADAPT_QUEUE=2
+      - MESHADAPT_MAX_CELLS=4000000
+      - MESHADAPT_MAX_MEMORY=1536MiB
+      - MESHADAPT_GRACE_PERIOD=45
+images:
+  - name: meshadapt
+    newTag: 0.1.0

@@ -1,0 +1,260 @@
+// SPDX-License-Identifier: Apache-2.0
+// The client tools against in-process servers on 127.0.0.1:0: `meshadapt health`, the progress bar of
+// `meshadapt coarsen --server`, and `meshadapt-load` (report fields and counts, round-robin, saturation).
+// Every run is bounded in count and time.
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <string>
+
+#include "clients/coarsen_client.h"
+#include "core/grid.h"
+#include "core/io/mesh_file.h"
+#include "core/validate.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
+#include "tests/server/test_util.h"
+
+namespace meshadapt::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using Clock = std::chrono::steady_clock;
+using Serving = grpc::health::v1::HealthCheckResponse;
+
+struct ToolRun {
+  int code;
+  std::string output;  // stdout and stderr together
+  double seconds;
+};
+
+ToolRun Command(const std::string& command) {
+  const auto start = Clock::now();
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::string output;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output,
+          std::chrono::duration<double>(Clock::now() - start).count()};
+}
+
+ToolRun Cli(const std::string& args) { return Command(std::string(MESHADAPT_CLI) + " " + args); }
+ToolRun Load(const std::string& args) { return Command(std::string(MESHADAPT_LOAD) + " " + args); }
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+// A port nothing listens on: one a server had, after it stopped.
+std::string DeadAddress() {
+  TestServer server;
+  const std::string address = server.address();
+  server.server().Shutdown(std::chrono::milliseconds(0));
+  return address;
+}
+
+TEST(HealthTest, ServingExitsZero) {
+  TestServer server;
+  ToolRun run = Cli("health --server " + server.address());
+  EXPECT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr(server.address() + ": SERVING"));
+  run = Cli("health --server " + server.address() + " --service meshadapt.v1.MeshAdaptService --timeout 2");
+  EXPECT_EQ(run.code, 0) << run.output;
+}
+
+TEST(HealthTest, NothingListeningFailsQuickly) {
+  const ToolRun run = Cli("health --server " + DeadAddress() + " --timeout 10");
+  EXPECT_EQ(run.code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("UNAVAILABLE"));
+  EXPECT_LT(run.seconds, 5.0);  // refused at once, not the --timeout
+}
+
+TEST(HealthTest, UnknownServiceAndUsage) {
+  TestServer server;
+  ToolRun run = Cli("health --server " + server.address() + " --service no.such.Service");
+  EXPECT_EQ(run.code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("NOT_FOUND"));
+  EXPECT_EQ(Cli("health").code, 2);  // --server is required
+}
+
+TEST(HealthTest, DrainingIsNotServing) {
+  TestServer server;
+  auto stub = server.Stub();
+  const core::Mesh mesh = *core::StructuredQuadGrid(20, 20);
+  const core::Region region = Box(2, 2, 18, 18);
+  const auto requests = RequestStream(mesh, &region, 1, false, 2048);
+  OpenCall open(stub.get());  // holds the drain open
+  ASSERT_TRUE(open.Send(requests[0]));
+  ASSERT_TRUE(WaitFor([&] { return server.server().service().open_calls() == 1; }, std::chrono::seconds(5)));
+  std::future<void> drained =
+      std::async(std::launch::async, [&] { server.server().Shutdown(std::chrono::milliseconds(10000)); });
+  ASSERT_TRUE(WaitFor([&] { return Health(server.address()) == Serving::NOT_SERVING; }, std::chrono::seconds(5)));
+  const ToolRun run = Cli("health --server " + server.address());
+  EXPECT_EQ(run.code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("NOT_SERVING"));
+  open.Cancel();
+  EXPECT_EQ(drained.wait_for(std::chrono::seconds(10)), std::future_status::ready);
+}
+
+// The bar needs a terminal on stderr: script(1) gives the command one.
+TEST(ProgressTest, BarOnATerminalOnlyAndNotWithQuiet) {
+  if (Command("script -qefc true /dev/null").code != 0) GTEST_SKIP() << "no script(1) or no pseudo-terminal here";
+  TestServer server;
+  const std::string dir = TempDir("progress");
+  const std::string in = dir + "/in.msh";
+  io::MeshFile file;
+  file.mesh = *core::StructuredQuadGrid(60, 60);
+  ASSERT_TRUE(io::WriteMeshFile(in, file).ok());
+  const std::string coarsen = std::string(MESHADAPT_CLI) + " coarsen " + in + " " + dir +
+                              "/out.msh --box 10,10,50,50 --server " + server.address();
+  ToolRun run = Command("script -qefc '" + coarsen + "' /dev/null");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("meshadapt: ["));
+  EXPECT_THAT(run.output, HasSubstr("% coarsening"));
+  EXPECT_THAT(run.output, HasSubstr("% sending"));
+  EXPECT_THAT(run.output, HasSubstr("\033[K"));  // erased before the summary
+  EXPECT_THAT(run.output, HasSubstr("cells 3600 ->"));
+  run = Command("script -qefc '" + coarsen + " --quiet' /dev/null");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, Not(HasSubstr("meshadapt: [")));
+  run = Command(coarsen);  // not a terminal: no bar
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, Not(HasSubstr("\033[K")));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(GridTest, StructuredGridsAreValid) {
+  absl::StatusOr<core::Mesh> quad = core::StructuredQuadGrid(3, 2);
+  ASSERT_TRUE(quad.ok());
+  EXPECT_EQ(quad->ncells(), 6);
+  EXPECT_EQ(quad->nverts(), 12);
+  EXPECT_TRUE(core::Validate(&*quad).ok());
+  absl::StatusOr<core::Mesh> hex = core::StructuredHexGrid(2, 3, 4);
+  ASSERT_TRUE(hex.ok());
+  EXPECT_EQ(hex->ncells(), 24);
+  EXPECT_EQ(hex->nverts(), 60);
+  EXPECT_TRUE(core::Validate(&*hex).ok());
+  EXPECT_FALSE(core::StructuredQuadGrid(0, 4).ok());
+  EXPECT_FALSE(core::StructuredHexGrid(100000, 100000, 100000).ok());  // past 32-bit ids, refused
+}
+
+TEST(ChannelTargetTest, ListsBecomeOneTarget) {
+  EXPECT_EQ(*client::ChannelTarget("127.0.0.1:5000"), "127.0.0.1:5000");
+  EXPECT_EQ(*client::ChannelTarget("dns:///meshadapt:50051"), "dns:///meshadapt:50051");
+  EXPECT_EQ(*client::ChannelTarget("127.0.0.1:1,127.0.0.1:2, 127.0.0.2:3"), "ipv4:127.0.0.1:1,127.0.0.1:2,127.0.0.2:3");
+  EXPECT_EQ(*client::ChannelTarget("[::1]:1,[::1]:2"), "ipv6:[::1]:1,[::1]:2");
+  EXPECT_EQ(*client::ChannelTarget("localhost:7,127.0.0.1:8"), "ipv4:127.0.0.1:7,127.0.0.1:8");
+  EXPECT_FALSE(client::ChannelTarget("127.0.0.1:1,,127.0.0.1:2").ok());
+  EXPECT_FALSE(client::ChannelTarget("127.0.0.1:1,nohostport").ok());
+}
+
+TEST(LoadTest, ReportCarriesGhzFieldsAndCounts) {
+  TestServer server;
+  const std::string dir = TempDir("load_report");
+  const ToolRun run = Load("--server " + server.address() + " --generate quad:30x30 --box 5,5,25,25 --requests 24 " +
+                           "--concurrency 3 --timeout 10 --report " + dir + "/r.json");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("Requests/sec:"));
+  EXPECT_THAT(run.output, HasSubstr("[OK]   24 responses"));
+  const nlohmann::json r = ReadJson(dir + "/r.json");
+  EXPECT_EQ(r["count"], 24);
+  EXPECT_EQ(r["statusCodeDistribution"], nlohmann::json({{"OK", 24}}));
+  EXPECT_TRUE(r["errorDistribution"].empty());
+  EXPECT_EQ(r["endReason"], "normal");
+  const int64_t fastest = r["fastest"], slowest = r["slowest"], average = r["average"], total = r["total"];
+  EXPECT_GT(fastest, 0);
+  EXPECT_LE(fastest, average);
+  EXPECT_LE(average, slowest);
+  EXPECT_LE(slowest, total);
+  EXPECT_NEAR(r["rps"].get<double>(), 24 / (total / 1e9), 1e-6);
+  ASSERT_EQ(r["latencyDistribution"].size(), 7u);
+  int64_t previous = 0;
+  for (const auto& l : r["latencyDistribution"]) {
+    EXPECT_GE(l["latency"].get<int64_t>(), previous);
+    previous = l["latency"];
+  }
+  EXPECT_EQ(r["latencyDistribution"][2]["percentage"], 50);
+  ASSERT_EQ(r["histogram"].size(), 11u);
+  int64_t histogram_count = 0;
+  for (const auto& h : r["histogram"]) histogram_count += h["count"].get<int64_t>();
+  EXPECT_EQ(histogram_count, 24);
+  EXPECT_EQ(r["cellsPerRequest"], 900);
+  EXPECT_EQ(r["cellsIn"], 24 * 900);
+  EXPECT_NEAR(r["cellsPerSecond"].get<double>(), 24 * 900 / (total / 1e9), 1e-3);
+  EXPECT_GT(r["bytesPerSecond"].get<double>(), r["cellsPerSecond"].get<double>() * 4 * 4);  // ids alone
+  EXPECT_LT(r["cellsOut"].get<int64_t>(), 24 * 900);                                        // it did coarsen
+  EXPECT_EQ(r["options"]["concurrency"], 3);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LoadTest, CommaListIsBalancedRoundRobin) {
+  TestServer a, b;
+  const std::string dir = TempDir("load_rr");
+  const ToolRun run = Load("--server " + a.address() + "," + b.address() +
+                           " --generate hex:4x4x4 --dry-run --requests 40 --concurrency 2 --report " + dir + "/r.json");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json r = ReadJson(dir + "/r.json");
+  EXPECT_EQ(r["statusCodeDistribution"]["OK"], 40);
+  ASSERT_EQ(r["peerDistribution"].size(), 2u) << r["peerDistribution"];
+  for (const auto& [peer, n] : r["peerDistribution"].items()) EXPECT_GE(n.get<int>(), 5) << peer;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LoadTest, DurationAndRateBoundTheRun) {
+  TestServer server;
+  const std::string dir = TempDir("load_rate");
+  const ToolRun run = Load("--server " + server.address() + " --generate quad:10x10 --duration 1 --rps 40 " +
+                           "--concurrency 2 --report " + dir + "/r.json");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_LT(run.seconds, 5.0);
+  const nlohmann::json r = ReadJson(dir + "/r.json");
+  EXPECT_EQ(r["endReason"], "timeout");
+  // 40 slots in [0, 1 s), one more at 1 s exactly that may or may not start.
+  EXPECT_GE(r["count"].get<int>() + r["unfinished"].get<int>(), 38);
+  EXPECT_LE(r["count"].get<int>() + r["unfinished"].get<int>(), 41);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LoadTest, NothingListeningIsAnErrorNotAHang) {
+  const ToolRun run = Load("--server " + DeadAddress() + " --generate quad:4x4 --connect-timeout 1 --requests 5");
+  EXPECT_EQ(run.code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("no connection"));
+  EXPECT_LT(run.seconds, 5.0);
+  EXPECT_EQ(Load("--generate quad:4x4").code, 2);                      // no --server
+  EXPECT_EQ(Load("--server 127.0.0.1:1 --generate tri:4x4").code, 2);  // bad --generate
+}
+
+// One worker and no queue: with 8 calls in flight most are refused at once, and the run still ends.
+TEST(LoadTest, SaturatedServerShowsResourceExhausted) {
+  server::ServerOptions options = TestOptions();
+  options.workers = 1;
+  options.queue = 0;
+  TestServer server(options);
+  const std::string dir = TempDir("load_saturated");
+  const ToolRun run = Load("--server " + server.address() + " --generate quad:200x200 --requests 60 --concurrency 8 " +
+                           "--duration 15 --timeout 10 --report " + dir + "/r.json");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_LT(run.seconds, 20.0);
+  const nlohmann::json r = ReadJson(dir + "/r.json");
+  EXPECT_EQ(r["count"].get<int>() + r["unfinished"].get<int>(), 60);
+  EXPECT_GT(r["statusCodeDistribution"].value("RESOURCE_EXHAUSTED", 0), 0) << r["statusCodeDistribution"];
+  EXPECT_GT(r["statusCodeDistribution"].value("OK", 0), 0) << r["statusCodeDistribution"];
+  bool busy_message = false;
+  for (const auto& [error, n] : r["errorDistribution"].items())
+    busy_message |= error.find("server busy") != std::string::npos;
+  EXPECT_TRUE(busy_message) << r["errorDistribution"];
+  EXPECT_THAT(run.output, HasSubstr("[RESOURCE_EXHAUSTED]"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace meshadapt::testing
