@@ -336,23 +336,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   result.mesh = std::move(work);
   result.old_verts2new_verts = std::move(input2work);
   result.new_cells2old_cells = std::move(work2input_cell);
-  {
-    const std::map<int32_t, int64_t> before = CountBlocks(mesh), after = CountBlocks(result.mesh);
-    for (const auto& [id, n] : before) {
-      const auto it = options.sets.block_names.find(id);
-      const auto out = after.find(id);
-      diag.blocks.push_back({id, it == options.sets.block_names.end() ? "" : it->second, n,
-                             out == after.end() ? 0 : out->second});
-    }
-    for (size_t s = 0; s < sets.side_sets.size(); ++s) {
-      diag.side_sets.push_back({sets.side_sets[s].id, sets.side_sets[s].name, options.sets.side_sets[s].size(),
-                                sets.side_sets[s].size()});
-    }
-    for (size_t s = 0; s < sets.node_sets.size(); ++s) {
-      diag.node_sets.push_back({sets.node_sets[s].id, sets.node_sets[s].name, options.sets.node_sets[s].size(),
-                                sets.node_sets[s].size()});
-    }
-  }
+  ReportSetCounts(mesh, options.sets, result.mesh, sets, &diag);
   result.sets = std::move(sets);
   diag.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   return result;

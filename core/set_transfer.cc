@@ -360,4 +360,23 @@ MeshSets FinishPassSets(PassSets carried, const std::vector<Id>& full2out, const
   return sets;
 }
 
+void ReportSetCounts(const Mesh& in, const MeshSets& in_sets, const Mesh& out, const MeshSets& out_sets,
+                     CoarsenDiagnostics* diag) {
+  const std::map<int32_t, int64_t> before = CountBlocks(in), after = CountBlocks(out);
+  for (const auto& [id, n] : before) {
+    const auto name = in_sets.block_names.find(id);
+    const auto left = after.find(id);
+    diag->blocks.push_back({id, name == in_sets.block_names.end() ? "" : name->second, n,
+                            left == after.end() ? 0 : left->second});
+  }
+  for (size_t s = 0; s < out_sets.side_sets.size(); ++s) {
+    diag->side_sets.push_back({out_sets.side_sets[s].id, out_sets.side_sets[s].name, in_sets.side_sets[s].size(),
+                               out_sets.side_sets[s].size()});
+  }
+  for (size_t s = 0; s < out_sets.node_sets.size(); ++s) {
+    diag->node_sets.push_back({out_sets.node_sets[s].id, out_sets.node_sets[s].name, in_sets.node_sets[s].size(),
+                               out_sets.node_sets[s].size()});
+  }
+}
+
 }  // namespace meshadapt::core

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/coarsen.h"
 #include "core/ids.h"
 #include "core/mesh.h"
 #include "core/mesh_sets.h"
@@ -56,6 +57,11 @@ std::vector<uint8_t> SetBoundaryNodes(const Mesh& mesh, const MeshSets& sets);
 
 // The node sets in the stitched numbering (Stitch's node maps), sorted.
 MeshSets FinishPassSets(PassSets carried, const std::vector<Id>& full2out, const std::vector<Id>& result2out);
+
+// The per-block, per-side-set and per-node-set counts of a coarsening run: before on `in` and `in_sets`,
+// after on `out` and `out_sets` (the same sets, carried), block names from in_sets.
+void ReportSetCounts(const Mesh& in, const MeshSets& in_sets, const Mesh& out, const MeshSets& out_sets,
+                     CoarsenDiagnostics* diag);
 
 }  // namespace meshadapt::core
 

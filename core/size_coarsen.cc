@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/mesh_sets.h"
 #include "core/quality.h"
+#include "core/set_transfer.h"
 #include "core/status_macros.h"
 #include "core/validate.h"
 
@@ -196,22 +197,7 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   result.mesh = std::move(current);
   result.old_verts2new_verts = std::move(input2current);
   result.new_cells2old_cells = std::move(cell2input);
-  // Counts as Coarsen reports them: before on the input, after on the output.
-  const std::map<int32_t, int64_t> blocks_before = CountBlocks(mesh), blocks_after = CountBlocks(result.mesh);
-  for (const auto& [id, n] : blocks_before) {
-    const auto name = options.sets.block_names.find(id);
-    const auto out = blocks_after.find(id);
-    diag.blocks.push_back({id, name == options.sets.block_names.end() ? "" : name->second, n,
-                           out == blocks_after.end() ? 0 : out->second});
-  }
-  for (size_t s = 0; s < sets.side_sets.size(); ++s) {
-    diag.side_sets.push_back({sets.side_sets[s].id, sets.side_sets[s].name, options.sets.side_sets[s].size(),
-                              sets.side_sets[s].size()});
-  }
-  for (size_t s = 0; s < sets.node_sets.size(); ++s) {
-    diag.node_sets.push_back({sets.node_sets[s].id, sets.node_sets[s].name, options.sets.node_sets[s].size(),
-                              sets.node_sets[s].size()});
-  }
+  ReportSetCounts(mesh, options.sets, result.mesh, sets, &diag);  // as Coarsen reports them
   result.sets = std::move(sets);
   diag.total_ms = lap(start);
   return result;
