@@ -5,8 +5,8 @@ target_include_directories(meshadapt_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_client PRIVATE ${MESHADAPT_WARNINGS})
 target_link_libraries(meshadapt_client PUBLIC meshadapt_core meshadapt_wire gRPC::grpc++)
 
-# meshadapt_health_client: grpc.health.v1 Check (`meshadapt health`). Its generated stub is kept out of
-# meshadapt_client so nothing that also builds its own health stub (tests/server) links two copies.
+# meshadapt_health_client: grpc.health.v1 Check (`meshadapt health`). Its generated stub
+# (meshadapt_health_proto, also used by tests/server) is kept out of meshadapt_client: a program links one copy.
 set(MESHADAPT_HEALTH_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/protos/grpc/health/v1/health.proto)
 set(MESHADAPT_HEALTH_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(MESHADAPT_HEALTH_GEN

@@ -2,10 +2,11 @@
 # Server tests: in-process servers on 127.0.0.1:0, the meshadapt-server binary as a child process, and the
 # buf lint check of the API.
 
-# Client stubs of the standard health and reflection services (generated code: no warning flags).
+# Client stubs of server reflection (generated code: no warning flags); the health stub is the client's
+# (clients/protos, meshadapt_health_proto).
 set(SERVER_TEST_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/protos)
 set(SERVER_TEST_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
-set(SERVER_TEST_PROTOS grpc/health/v1/health meshadapt_testing/reflection)
+set(SERVER_TEST_PROTOS meshadapt_testing/reflection)
 set(SERVER_TEST_PROTO_GEN)
 foreach(proto ${SERVER_TEST_PROTOS})
   list(APPEND SERVER_TEST_PROTO_GEN
@@ -19,12 +20,12 @@ add_custom_command(
     --grpc_out=${SERVER_TEST_PROTO_OUT} --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>
     ${SERVER_TEST_PROTO_FILES}
   DEPENDS ${SERVER_TEST_PROTO_FILES} protobuf::protoc gRPC::grpc_cpp_plugin
-  COMMENT "protoc: test stubs for grpc.health.v1 and server reflection"
+  COMMENT "protoc: test stubs for server reflection"
   VERBATIM
 )
 add_library(server_test_protos STATIC ${SERVER_TEST_PROTO_GEN})
 target_include_directories(server_test_protos SYSTEM PUBLIC ${SERVER_TEST_PROTO_OUT})
-target_link_libraries(server_test_protos PUBLIC protobuf::libprotobuf gRPC::grpc++)
+target_link_libraries(server_test_protos PUBLIC meshadapt_health_proto protobuf::libprotobuf gRPC::grpc++)
 
 add_executable(server_tests
   drain_test.cc
