@@ -112,17 +112,7 @@ absl::StatusOr<std::unique_ptr<MeshAdaptServer>> MeshAdaptServer::Start(const Se
   grpc::HealthCheckServiceInterface* health = server->server_->GetHealthCheckService();
   health->SetServingStatus("", true);
   health->SetServingStatus(v1::MeshAdaptService::service_full_name(), true);
-  if (!options->port_file.empty()) {
-    const std::string tmp = options->port_file + ".tmp";
-    {
-      std::ofstream out(tmp, std::ios::trunc);
-      out << server->port_ << "\n";
-    }
-    // Renamed into place so a reader never sees a half-written file.
-    if (std::rename(tmp.c_str(), options->port_file.c_str()) != 0) {
-      return absl::InvalidArgumentError(absl::StrCat("--port-file: cannot write ", options->port_file));
-    }
-  }
+  // Logged before the port file is written: whoever waits for the file finds the line.
   LogEvent(spdlog::level::info, "listening",
            {{"address", options->listen},
             {"port", static_cast<int64_t>(server->port_)},
@@ -134,6 +124,17 @@ absl::StatusOr<std::unique_ptr<MeshAdaptServer>> MeshAdaptServer::Start(const Se
             {"max_cells", options->max_cells},
             {"max_request_bytes", options->max_request_bytes},
             {"max_memory_bytes", options->max_memory_bytes}});
+  if (!options->port_file.empty()) {
+    const std::string tmp = options->port_file + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::trunc);
+      out << server->port_ << "\n";
+    }
+    // Renamed into place so a reader never sees a half-written file.
+    if (std::rename(tmp.c_str(), options->port_file.c_str()) != 0) {
+      return absl::InvalidArgumentError(absl::StrCat("--port-file: cannot write ", options->port_file));
+    }
+  }
   return server;
 }
 

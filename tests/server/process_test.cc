@@ -56,11 +56,17 @@ TEST(ProcessTest, SigtermLetsRequestsInFlightCompleteAndExitsZero) {
   ServerProcess server(
       dir, {"--workers", "2", "--grace-period", "20", "--log-format", "json", "--metrics-listen", "127.0.0.1:0"});
   ASSERT_GT(server.port, 0) << ReadFileOrEmpty(server.log);
+  // The port can be known before the "listening" log line is written: wait for the line.
   int metrics_port = 0;
-  for (const nlohmann::json& j : JsonLines(ReadFileOrEmpty(server.log))) {
-    if (j.is_object() && j.value("event", "") == "listening") metrics_port = j.value("metrics_port", 0);
-  }
-  ASSERT_GT(metrics_port, 0);
+  WaitFor(
+      [&] {
+        for (const nlohmann::json& j : JsonLines(ReadFileOrEmpty(server.log))) {
+          if (j.is_object() && j.value("event", "") == "listening") metrics_port = j.value("metrics_port", 0);
+        }
+        return metrics_port > 0;
+      },
+      std::chrono::seconds(10));
+  ASSERT_GT(metrics_port, 0) << ReadFileOrEmpty(server.log);
   auto stub = v1::MeshAdaptService::NewStub(Channel(server.address()));
   const core::Mesh mesh = QuadGrid(40, 40);
   const core::Region region = Box(5, 5, 35, 35);
