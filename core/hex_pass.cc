@@ -650,11 +650,7 @@ PassResult HexPass::Run() {
   int accepted = 0;
   for (const auto& [k, k2] : plan.pairs) {
     const int ca = cand_of(k), cb = cand_of(k2);
-    const PairKey key = KeyOf(plan, k, k2);
-    if (banned_.count(key)) {
-      ++diag_->backed_out["left inverted cells after smoothing"];
-      continue;
-    }
+    const PairKey key = KeyOf(plan, k, k2);  // banned pairs were left out by PlanFamily
     std::vector<uint8_t> in_band_node(plan.node_size.size(), 0);
     for (int x : BandNodes(plan, k, k2)) in_band_node[x] = 1;
     std::vector<Id> band;

@@ -11,9 +11,6 @@
 #include "core/adjacency.h"
 
 namespace meshadapt::core {
-namespace {
-
-using FacetKey = std::array<Id, 4>;
 
 FacetKey SortedKey(const Id* v, int n) {
   FacetKey k = {kNone, kNone, kNone, kNone};
@@ -25,6 +22,8 @@ FacetKey SortedKey(const Id* v, int n) {
   }
   return k;
 }
+
+namespace {
 
 // Boundary facets by their sorted nodes; empty if the mesh has no valid facet adjacency.
 absl::flat_hash_map<FacetKey, Id> BoundaryFacets(const Mesh& mesh) {

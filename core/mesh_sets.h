@@ -5,6 +5,7 @@
 #ifndef MESHADAPT_CORE_MESH_SETS_H_
 #define MESHADAPT_CORE_MESH_SETS_H_
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -47,6 +48,10 @@ struct MeshSets {
 
 // INVALID_ARGUMENT naming the set and the entry: a cell or node out of range, a local facet out of range,
 // a facet that is not on the mesh boundary, an entry listed twice, arrays of different lengths.
+// A facet's nodes sorted, padded with kNone: equal for every orientation of the same facet.
+using FacetKey = std::array<Id, 4>;
+FacetKey SortedKey(const Id* v, int n);
+
 absl::Status ValidateSets(const Mesh& mesh, const MeshSets& sets);
 
 // Gmsh physical names: (dimension, physical tag) -> name.

@@ -13,19 +13,7 @@
 namespace meshadapt::core {
 namespace {
 
-using FacetKey = std::array<Id, 4>;
 using Point = std::array<double, 3>;
-
-FacetKey SortedKey(const Id* v, int n) {
-  FacetKey k = {kNone, kNone, kNone, kNone};
-  for (int i = 0; i < n; ++i) {  // insertion sort: n <= 4 (std::sort trips gcc's -Warray-bounds here)
-    Id x = v[i];
-    int j = i;
-    for (; j > 0 && k[j - 1] > x; --j) k[j] = k[j - 1];
-    k[j] = x;
-  }
-  return k;
-}
 
 Point At(const Mesh& mesh, Id v) {
   const double* p = mesh.coords.data() + 3 * static_cast<int64_t>(v);
