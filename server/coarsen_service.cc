@@ -122,6 +122,9 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       metrics->AddCells(assembler_.has_header() ? assembler_.spec().cell_count : 0, cells_out_);
     }
     Log(total_s);
+    // The admission slot frees before the call stops counting as open, so a caller that sees no open call
+    // is admitted.
+    ticket_.Release();
     service_->CallDone(control_.get());
     delete this;
   }
@@ -165,7 +168,7 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       job_active_ = true;
     }
     Progress(v1::STAGE_QUEUED, 0);
-    const bool queued = service_->pool_.TrySubmit([this] { RunJob(); });
+    const bool queued = service_->pool_.TrySubmit([this] { RunJob(); }, [this] { JobDone(); });
     // Once queued, the job may finish the call and free `this`: only the refusal path goes on here.
     if (!queued) {
       std::unique_lock<std::mutex> lock(mu_);
@@ -176,7 +179,7 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
     }
   }
 
-  // On a worker.
+  // On a worker. The call cannot finish while job_active_ holds, so `this` stays alive.
   void RunJob() {
     started_at_ = Clock::now();
     JobOutcome outcome = RunCoarsenJob(assembler_.spec(), std::move(input_), control_.get(),
@@ -187,9 +190,15 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       LogEvent(spdlog::level::err, "internal_error",
                {{"request_id", request_id_}, {"message", std::string(outcome.status.message())}});
     }
+    std::lock_guard<std::mutex> lock(mu_);
+    outcome_ = std::make_unique<JobOutcome>(std::move(outcome));
+  }
+
+  // On the same worker once the pool counts it free: from here the call may finish, and a client that sees
+  // it finished finds the worker free (pool().running(), the workers_busy gauge).
+  void JobDone() {
     std::unique_lock<std::mutex> lock(mu_);
     job_active_ = false;
-    outcome_ = std::make_unique<JobOutcome>(std::move(outcome));
     if (!outcome_->status.ok()) {
       final_status_ = ToGrpcStatus(outcome_->status);
     } else {

@@ -16,11 +16,11 @@ WorkerPool::WorkerPool(int threads, int max_queued, std::function<void()> on_cha
 
 WorkerPool::~WorkerPool() { Stop(); }
 
-bool WorkerPool::TrySubmit(std::function<void()> job) {
+bool WorkerPool::TrySubmit(std::function<void()> job, std::function<void()> then) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_ || static_cast<int>(jobs_.size()) >= max_queued_) return false;
-    jobs_.push_back(std::move(job));
+    jobs_.push_back(Job{std::move(job), std::move(then)});
   }
   cv_.notify_one();
   if (on_change_) on_change_();
@@ -53,7 +53,7 @@ int WorkerPool::running() const {
 
 void WorkerPool::Loop() {
   for (;;) {
-    std::function<void()> job;
+    Job job;
     {
       std::unique_lock<std::mutex> lock(mu_);
       cv_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
@@ -64,12 +64,13 @@ void WorkerPool::Loop() {
       ++running_;
     }
     if (on_change_) on_change_();
-    job();
+    job.run();
     {
       std::lock_guard<std::mutex> lock(mu_);
       --running_;
     }
     if (on_change_) on_change_();
+    if (job.then) job.then();
   }
 }
 

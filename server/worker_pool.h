@@ -23,8 +23,10 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  // Queues `job`; false (and `job` dropped) when the queue is full or the pool is stopping.
-  bool TrySubmit(std::function<void()> job);
+  // Queues `job`; false (and `job` dropped) when the queue is full or the pool is stopping. `then` (may be
+  // empty) runs on the same worker after `job`, once the worker counts as free again: whatever a caller may
+  // observe as "done" (a finished call) belongs there, so that it never sees a done job on a busy worker.
+  bool TrySubmit(std::function<void()> job, std::function<void()> then = {});
   // Runs what is queued, then joins the workers. Idempotent.
   void Stop();
 
@@ -39,7 +41,11 @@ class WorkerPool {
   const std::function<void()> on_change_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<std::function<void()>> jobs_;
+  struct Job {
+    std::function<void()> run;
+    std::function<void()> then;
+  };
+  std::deque<Job> jobs_;
   int running_ = 0;
   bool stopping_ = false;
   std::vector<std::thread> workers_;
