@@ -24,6 +24,8 @@ PACKAGES=(
   python3 python3-grpcio python3-protobuf python3-numpy python3-meshio grpc-proto
   # deployment tests (tests/deploy): JSON reports and metrics in the scale-out test
   jq
+  # coarsening tests on meshes as users have them: gmsh meshes curved parts in the tests
+  gmsh
 )
 # kubectl renders deploy/k8s (`kubectl kustomize`) for its offline check: Debian's kubernetes-client,
 # unless a kubectl is installed already (another package's /usr/bin/kubectl would conflict with it).
@@ -34,7 +36,6 @@ fi
 if [[ "${1:-}" == "--fuzz" ]]; then
   PACKAGES+=(clang libclang-rt-14-dev)
 fi
-# Optional, only to regenerate test and example meshes: gmsh (not installed here).
 
 missing=()
 for p in "${PACKAGES[@]}"; do
