@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <utility>
@@ -27,11 +28,22 @@ namespace {
 
 namespace v1 = ::meshadapt::v1;
 
-absl::StatusOr<std::string> ReadFile(const std::string& what, const std::string& path) {
+// A TLS file: PEM text, never empty. gRPC treats an empty root set as "use the public roots", so an empty or
+// unreadable --tls-ca would silently trust every public CA instead of pinning the server's.
+absl::StatusOr<std::string> ReadPemFile(const std::string& what, const std::string& path) {
+  if (path.empty()) return absl::InvalidArgumentError(absl::StrCat(what, ": no file given"));
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": ", path, " is a directory, not a PEM file"));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return absl::InvalidArgumentError(absl::StrCat(what, ": cannot read ", path));
   std::ostringstream content;
   content << in.rdbuf();
+  if (content.str().find("-----BEGIN ") == std::string::npos) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, ": ", path, content.str().empty() ? " is empty" : " holds no PEM block (-----BEGIN ...)"));
+  }
   return content.str();
 }
 
@@ -270,13 +282,13 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ClientOptions& 
   std::shared_ptr<grpc::ChannelCredentials> credentials;
   if (!options.tls_ca_file.empty()) {
     grpc::SslCredentialsOptions ssl;
-    absl::StatusOr<std::string> ca = ReadFile("TLS CA", options.tls_ca_file);
+    absl::StatusOr<std::string> ca = ReadPemFile("TLS CA", options.tls_ca_file);
     if (!ca.ok()) return ca.status();
     ssl.pem_root_certs = *ca;
     if (!options.tls_cert_file.empty() || !options.tls_key_file.empty()) {
-      absl::StatusOr<std::string> cert = ReadFile("TLS client certificate", options.tls_cert_file);
+      absl::StatusOr<std::string> cert = ReadPemFile("TLS client certificate", options.tls_cert_file);
       if (!cert.ok()) return cert.status();
-      absl::StatusOr<std::string> key = ReadFile("TLS client key", options.tls_key_file);
+      absl::StatusOr<std::string> key = ReadPemFile("TLS client key", options.tls_key_file);
       if (!key.ok()) return key.status();
       ssl.pem_cert_chain = *cert;
       ssl.pem_private_key = *key;

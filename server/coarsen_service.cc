@@ -122,9 +122,6 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       metrics->AddCells(assembler_.has_header() ? assembler_.spec().cell_count : 0, cells_out_);
     }
     Log(total_s);
-    // The admission slot frees before the call stops counting as open, so a caller that sees no open call
-    // is admitted.
-    ticket_.Release();
     service_->CallDone(control_.get());
     delete this;
   }
@@ -264,6 +261,9 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
     finish_called_ = true;
     const grpc::Status status = *final_status_;
     logged_status_ = status;
+    // The admission slot frees before the status leaves: a client that has its answer and sends the next
+    // request at once is admitted (gRPC calls OnDone a little after the client sees the status).
+    ticket_.Release();
     lock.unlock();
     Finish(status);  // may lead to OnDone on another thread: nothing may touch `this` after it
   }

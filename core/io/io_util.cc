@@ -18,6 +18,9 @@
 namespace meshadapt::io {
 namespace {
 
+// A pipe is read whole into memory: more than this is refused rather than exhausting it.
+constexpr size_t kMaxStreamBytes = size_t{8} << 30;
+
 bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
 
 }  // namespace
@@ -25,6 +28,15 @@ bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' ||
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) return absl::NotFoundError(absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
+  // A directory opens fine and then reads as nothing (or fails with EISDIR); a device such as /dev/zero
+  // never ends. Only regular files and pipes (a shell's <(...)) hold a mesh.
+  struct stat st;
+  if (::fstat(::fileno(f.get()), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) return absl::InvalidArgumentError(absl::StrCat(path, ": is a directory, not a file"));
+    if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode) && !S_ISSOCK(st.st_mode)) {
+      return absl::InvalidArgumentError(absl::StrCat(path, ": not a regular file or a pipe"));
+    }
+  }
   std::string bytes;
   if (std::fseek(f.get(), 0, SEEK_END) == 0) {
     const long size = std::ftell(f.get());
@@ -41,7 +53,13 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
   // Not seekable (a pipe): read in chunks.
   char buf[1 << 16];
   size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) bytes.append(buf, n);
+  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) {
+    if (bytes.size() + n > kMaxStreamBytes) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": more than ", kMaxStreamBytes >> 30, " GiB from a pipe; write it to a file first"));
+    }
+    bytes.append(buf, n);
+  }
   if (std::ferror(f.get())) return absl::InternalError(absl::StrCat(path, ": read error"));
   return bytes;
 }

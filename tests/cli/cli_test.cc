@@ -180,6 +180,17 @@ TEST_F(CliTest, GarbageFileIsAnErrorNotACrash) {
   EXPECT_THAT(run.output, HasSubstr("junk.msh:"));
 }
 
+TEST_F(CliTest, DirectoriesAndDevicesAreErrorsNotCrashes) {
+  for (const std::string& command : std::vector<std::string>{"validate " + dir_.string(), "info " + dir_.string(),
+                                     "convert " + dir_.string() + " " + Path("out.vtu"), "validate /dev/zero",
+                                     "coarsen " + dir_.string() + " " + Path("out.msh") + " --box 0,0,1,1"}) {
+    SCOPED_TRACE(command);
+    const CliRun run = Cli(command);
+    EXPECT_EQ(run.code, 1) << run.output;
+    EXPECT_THAT(run.output, ::testing::AnyOf(HasSubstr("is a directory"), HasSubstr("not a regular file")));
+  }
+}
+
 // --- coarsen ---
 
 TEST_F(CliTest, CoarsenUsageErrorsExitTwo) {

@@ -2,9 +2,13 @@
 // TLS and mutual TLS from PEM files, with a throwaway CA made by the openssl tool (skipped without it).
 #include <sys/wait.h>
 
+#include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "clients/coarsen_client.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/server/test_util.h"
 #include "tests/testing/mesh_builders.h"
@@ -74,6 +78,34 @@ TEST_F(TlsTest, MutualTlsRequiresAClientCertificate) {
   with_cert.tls_cert_file = dir_ + "/client.pem";
   with_cert.tls_key_file = dir_ + "/client.key";
   EXPECT_TRUE(Call(server.address(), with_cert).ok()) << Call(server.address(), with_cert);
+}
+
+TEST_F(TlsTest, AnEmptyOrMissingCaIsRefusedNotReplacedByThePublicRoots) {
+  server::ServerOptions options = TestOptions();
+  options.tls.cert_file = dir_ + "/server.pem";
+  options.tls.key_file = dir_ + "/server.key";
+  TestServer server(options);
+  { std::ofstream empty(dir_ + "/empty.pem"); }
+  {
+    std::ofstream junk(dir_ + "/junk.pem");
+    junk << "not a certificate\n";
+  }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {dir_ + "/empty.pem", "is empty"}, {dir_ + "/junk.pem", "holds no PEM block"}, {dir_, "is a directory"}};
+  for (const auto& [ca, message] : cases) {
+    SCOPED_TRACE(ca);
+    client::ClientOptions tls;
+    tls.tls_ca_file = ca;
+    tls.tls_server_name = "localhost";
+    const absl::Status status = Call(server.address(), tls);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+    EXPECT_THAT(std::string(status.message()), ::testing::AllOf(::testing::HasSubstr(ca), ::testing::HasSubstr(message)));
+  }
+  client::ClientOptions cert_without_key;
+  cert_without_key.tls_ca_file = dir_ + "/ca.pem";
+  cert_without_key.tls_cert_file = dir_ + "/client.pem";
+  EXPECT_THAT(std::string(Call(server.address(), cert_without_key).message()),
+              ::testing::HasSubstr("TLS client key: no file given"));
 }
 
 TEST_F(TlsTest, BadTlsFilesFailAtStart) {

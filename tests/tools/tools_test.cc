@@ -213,12 +213,13 @@ TEST(LoadTest, DurationAndRateBoundTheRun) {
   TestServer server;
   const std::string dir = TempDir("load_rate");
   const ToolRun run = Load("--server " + server.address() + " --generate quad:10x10 --duration 1 --rps 40 " +
-                           "--concurrency 2 --report " + dir + "/r.json");
+                           "--concurrency 8 --report " + dir + "/r.json");
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_LT(run.seconds, 5.0);
   const nlohmann::json r = ReadJson(dir + "/r.json");
   EXPECT_EQ(r["endReason"], "timeout");
-  // 40 slots in [0, 1 s), one more at 1 s exactly that may or may not start.
+  // 40 slots in [0, 1 s), one more at 1 s exactly that may or may not start. Eight workers keep up with the
+  // rate even on a busy machine (two fell behind when a call took over 50 ms), so only the rate bounds it.
   EXPECT_GE(r["count"].get<int>() + r["unfinished"].get<int>(), 38);
   EXPECT_LE(r["count"].get<int>() + r["unfinished"].get<int>(), 41);
   std::filesystem::remove_all(dir);
