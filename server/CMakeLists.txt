@@ -15,8 +15,8 @@ target_include_directories(meshadapt_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_server_lib PRIVATE ${MESHADAPT_WARNINGS})
 target_compile_definitions(meshadapt_server_lib PUBLIC MESHADAPT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(meshadapt_server_lib
-  PUBLIC meshadapt_core meshadapt_wire meshadapt_proto gRPC::grpc++ prometheus-cpp::core prometheus-cpp::pull
-         spdlog::spdlog
+  PUBLIC meshadapt_core meshadapt_wire meshadapt_proto meshadapt_health_proto gRPC::grpc++ prometheus-cpp::core
+         prometheus-cpp::pull spdlog::spdlog
   PRIVATE gRPC::grpc++_reflection nlohmann_json::nlohmann_json Threads::Threads)
 
 add_executable(meshadapt-server main.cc)

@@ -13,6 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "grpc/health/v1/health.pb.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "server/logging.h"
 
@@ -87,6 +88,10 @@ absl::StatusOr<std::unique_ptr<MeshAdaptServer>> MeshAdaptServer::Start(const Se
   std::call_once(global_init, [] {
     grpc::EnableDefaultHealthCheckService(true);
     grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+    // gRPC's default health service is not built from generated code, so reflection lists
+    // grpc.health.v1.Health without being able to describe it (and tools that load every listed service,
+    // such as `buf curl --list-methods`, fail). Touching the generated descriptor links it into the pool.
+    (void)grpc::health::v1::HealthCheckRequest::descriptor();
   });
 
   std::unique_ptr<MeshAdaptServer> server(new MeshAdaptServer());

@@ -3,8 +3,8 @@
 # A third-party client reaches the server: `buf curl` (npm @bufbuild/buf, in proto/.buf like proto/lint.sh)
 # against a meshadapt-server on 127.0.0.1:0 (MESHADAPT_SERVER_BIN):
 #   GetServerInfo and a dry-run Coarsen with the schema from server reflection;
-#   grpc.health.v1.Health/Check with Debian grpc-proto's health.proto as the schema (gRPC C++'s default
-#   health service is not in the reflection schema).
+#   grpc.health.v1.Health/Check with Debian grpc-proto's health.proto as the schema and with the schema from
+#   reflection; --list-methods through reflection lists every service.
 # Exit 77 (skipped) when buf is not installed and npm is not there to install it.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -85,6 +85,19 @@ for service in "" meshadapt.v1.MeshAdaptService; do
 assert docs == [{"status": "SERVING"}], docs
 ' -- --schema "$health_proto" -d "{\"service\": \"$service\"}" "$url/grpc.health.v1.Health/Check"
 done
+
+# Reflection describes every service it lists: `buf curl --list-methods` loads them all.
+rc=0
+"$buf" curl --protocol grpc --http2-prior-knowledge --connect-timeout 10 --list-methods "$url" > "$tmp/methods" 2> "$tmp/err" || rc=$?
+if [[ $rc -eq 0 ]] && grep -qx "grpc.health.v1.Health/Check" "$tmp/methods" && grep -qx "grpc.health.v1.Health/Watch" "$tmp/methods" \
+    && grep -qx "meshadapt.v1.MeshAdaptService/Coarsen" "$tmp/methods" && grep -qx "meshadapt.v1.MeshAdaptService/GetServerInfo" "$tmp/methods"; then
+  echo "ok   --list-methods through reflection lists every service"; passed=$((passed + 1))
+else
+  echo "FAIL --list-methods through reflection (exit $rc)"; cat "$tmp/methods" "$tmp/err"; failed=$((failed + 1))
+fi
+check "Health/Check with the schema from reflection" 0 '
+assert docs == [{"status": "SERVING"}], docs
+' -- -d '{"service": ""}' "$url/grpc.health.v1.Health/Check"
 
 # An unknown service: NOT_FOUND (5); buf curl exits with the code shifted left by three.
 check "Health/Check of an unknown service is NOT_FOUND" 40 '
