@@ -157,6 +157,10 @@ absl::Status CallControl::StopStatus() const {
       return absl::DeadlineExceededError("the call's deadline passed before the job finished");
     case Reason::kShutdown:
       return absl::UnavailableError("server shutting down: the job did not finish within the grace period");
+    case Reason::kIdle:
+      return absl::UnavailableError(
+          "no request message arrived within the server's --idle-timeout; the upload was abandoned and its slot "
+          "freed");
   }
   return absl::CancelledError("stopped");
 }

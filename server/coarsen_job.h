@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -24,9 +25,9 @@ namespace meshadapt::server {
 // and the worker that polls it; the first reason set wins.
 class CallControl {
  public:
-  enum class Reason : int { kNone = 0, kClient, kDeadline, kShutdown };
+  enum class Reason : int { kNone = 0, kClient, kDeadline, kShutdown, kIdle };
 
-  explicit CallControl(std::chrono::system_clock::time_point deadline) : deadline_(deadline) {}
+  explicit CallControl(std::chrono::system_clock::time_point deadline) : deadline_(deadline) { Touch(); }
 
   void Stop(Reason reason) {
     int none = 0;
@@ -38,12 +39,44 @@ class CallControl {
     return reason_.load() != 0;
   }
   Reason reason() const { return static_cast<Reason>(reason_.load()); }
-  // CANCELLED (client), DEADLINE_EXCEEDED, UNAVAILABLE (shutdown); OK if not stopped.
+  // CANCELLED (client), DEADLINE_EXCEEDED, UNAVAILABLE (shutdown, idle upload); OK if not stopped.
   absl::Status StopStatus() const;
+
+  // The idle watch (--idle-timeout): while the server waits for request messages, the reactor touches the
+  // control on every message and holds an action that ends the call; the service's watchdog runs it once a
+  // call has been silent too long. ClearIdleAction (all data in, or the call done) ends the watch.
+  void Touch() { last_message_ns_ = std::chrono::steady_clock::now().time_since_epoch().count(); }
+  std::chrono::steady_clock::time_point last_message() const {
+    return std::chrono::steady_clock::time_point(std::chrono::steady_clock::duration(last_message_ns_.load()));
+  }
+  void SetIdleAction(std::function<void()> action) {
+    std::lock_guard<std::recursive_mutex> lock(idle_mu_);
+    idle_action_ = std::move(action);
+  }
+  void ClearIdleAction() { SetIdleAction({}); }
+  bool watching_idle() {
+    std::lock_guard<std::recursive_mutex> lock(idle_mu_);
+    return static_cast<bool>(idle_action_);
+  }
+  // Runs the action at most once, if the call is still silent after `timeout`. The lock keeps the reactor
+  // alive (OnDone clears the action first) and excludes a message being handled (HoldIdleWatch); it is
+  // recursive because the action's Finish may run OnDone on this thread.
+  void FireIdle(std::chrono::steady_clock::duration timeout) {
+    std::lock_guard<std::recursive_mutex> lock(idle_mu_);
+    if (std::chrono::steady_clock::now() - last_message() < timeout) return;
+    std::function<void()> action = std::move(idle_action_);
+    idle_action_ = nullptr;
+    if (action) action();
+  }
+  // Held while a message is handled, so the watchdog never ends a call in the middle of it.
+  std::unique_lock<std::recursive_mutex> HoldIdleWatch() { return std::unique_lock<std::recursive_mutex>(idle_mu_); }
 
  private:
   const std::chrono::system_clock::time_point deadline_;
   std::atomic<int> reason_{0};
+  std::atomic<std::chrono::steady_clock::rep> last_message_ns_{0};
+  std::recursive_mutex idle_mu_;
+  std::function<void()> idle_action_;
 };
 
 // Stage and fraction for progress events (the v1::Stage numbers).

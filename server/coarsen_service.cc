@@ -53,11 +53,23 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       FinishEarly(absl::UnavailableError("server is shutting down and accepts no new work; retry on another replica"));
       return;
     }
+    if (service_->options_.idle_timeout_s > 0) {
+      control_->SetIdleAction([this] {
+        control_->Stop(CallControl::Reason::kIdle);
+        FinishEarly(control_->StopStatus());  // the read still pending completes with ok = false
+      });
+    }
     StartRead(&request_);
   }
 
   void OnReadDone(bool ok) override {
+    // Copies: the lock's mutex must outlive `this` if finishing below deletes it.
+    const std::shared_ptr<CallControl> control = control_;
+    const auto hold = control->HoldIdleWatch();
+    control->Touch();
+    if (control->reason() == CallControl::Reason::kIdle) return;  // the watchdog has finished the call
     if (!ok) {
+      control_->ClearIdleAction();
       // The client half-closed, or the call is gone.
       if (context_->IsCancelled() || control_->reason() != CallControl::Reason::kNone) {
         control_->Stop(CancelReason());
@@ -114,6 +126,7 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
   void OnCancel() override { control_->Stop(CancelReason()); }
 
   void OnDone() override {
+    control_->ClearIdleAction();  // the watchdog may not touch `this` from here on
     const double total_s = std::chrono::duration<double>(Clock::now() - start_).count();
     Metrics* metrics = service_->metrics_;
     metrics->RequestDone("Coarsen", logged_status_.error_code(), total_s);
@@ -376,9 +389,40 @@ CoarsenService::CoarsenService(const ServerOptions& options, Metrics* metrics)
       admission_(options.workers + options.queue, options.max_memory_bytes) {
   std::random_device random;
   id_prefix_ = absl::StrFormat("%08x", random());
+  if (options_.idle_timeout_s > 0) watchdog_ = std::thread([this] { WatchIdle(); });
 }
 
-CoarsenService::~CoarsenService() { pool_.Stop(); }
+CoarsenService::~CoarsenService() {
+  {
+    std::lock_guard<std::mutex> lock(calls_mu_);
+    stopping_ = true;
+  }
+  calls_cv_.notify_all();
+  if (watchdog_.joinable()) watchdog_.join();
+  pool_.Stop();
+}
+
+void CoarsenService::WatchIdle() {
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.idle_timeout_s));
+  const auto tick = std::clamp<Clock::duration>(timeout / 4, std::chrono::milliseconds(10), std::chrono::seconds(1));
+  std::unique_lock<std::mutex> lock(calls_mu_);
+  while (!stopping_) {
+    calls_cv_.wait_for(lock, tick, [this] { return stopping_; });
+    if (stopping_) break;
+    const auto now = Clock::now();
+    std::vector<std::shared_ptr<CallControl>> idle;
+    for (const auto& [key, control] : calls_) {
+      if (now - control->last_message() >= timeout && control->watching_idle()) idle.push_back(control);
+    }
+    // Outside calls_mu_: ending a call runs CallDone, which takes it.
+    lock.unlock();
+    for (const auto& control : idle) {
+      LogEvent(spdlog::level::warn, "idle_upload", {{"idle_timeout_s", options_.idle_timeout_s}});
+      control->FireIdle(timeout);
+    }
+    lock.lock();
+  }
+}
 
 grpc::ServerBidiReactor<v1::CoarsenRequest, v1::CoarsenResponse>* CoarsenService::Coarsen(
     grpc::CallbackServerContext* context) {

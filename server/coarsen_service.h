@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <unordered_map>
 
 #include "grpcpp/grpcpp.h"
@@ -57,6 +58,7 @@ class CoarsenService final : public v1::MeshAdaptService::CallbackService {
   void CallDone(const CallControl* control);
   std::string NextRequestId();
   void UpdatePoolGauges();
+  void WatchIdle();  // the watchdog thread's loop (--idle-timeout)
 
   const ServerOptions options_;
   Metrics* metrics_;
@@ -69,6 +71,8 @@ class CoarsenService final : public v1::MeshAdaptService::CallbackService {
   mutable std::mutex calls_mu_;
   std::condition_variable calls_cv_;
   std::unordered_map<const CallControl*, std::shared_ptr<CallControl>> calls_;
+  bool stopping_ = false;  // guarded by calls_mu_; ends the watchdog
+  std::thread watchdog_;
 };
 
 }  // namespace meshadapt::server

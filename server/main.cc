@@ -58,6 +58,11 @@ int main(int argc, char** argv) {
                  "Seconds a drain lets open requests finish before cancelling them")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--idle-timeout", options.idle_timeout_s,
+                 "Seconds a Coarsen request stream may send nothing before its last message; it then ends with "
+                 "UNAVAILABLE and frees its admission slot (0: wait for ever)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--port-file", options.port_file, "Write the bound gRPC port to this file once listening");
   // Every flag can also come from the environment (MESHADAPT_LISTEN, MESHADAPT_GRACE_PERIOD, ...), which is
   // how the container image and the Kubernetes ConfigMap set them; a flag given on the command line wins.

@@ -30,6 +30,7 @@ struct ServerOptions {
   TlsOptions tls;
   LogFormat log_format = LogFormat::kText;
   double grace_period_s = 30;  // how long a drain lets in-flight requests finish before cancelling them
+  double idle_timeout_s = 30;  // a request stream silent this long before its last message ends; 0: never
   std::string port_file;       // if set, the bound port is written there once listening (for scripts)
 };
 

@@ -555,6 +555,44 @@ TEST(ServiceTest, SaturatedServerRefusesAtOnceAndStaysHealthy) {
               HasSubstr(R"(meshadapt_requests_total{code="RESOURCE_EXHAUSTED",method="Coarsen"} 1)"));
 }
 
+// Slow clients: streams that send a header and then nothing end after --idle-timeout and free their slots,
+// so they cannot lock the server (workers 1 + queue 1: two such streams would hold every slot for ever).
+TEST(ServiceTest, StalledUploadsEndAfterTheIdleTimeoutAndFreeTheirSlots) {
+  server::ServerOptions options = TestOptions();
+  options.workers = 1;
+  options.queue = 1;
+  options.idle_timeout_s = 0.5;
+  TestServer server(options);
+  auto stub = server.Stub();
+  const core::Mesh mesh = QuadGrid(20, 20);
+  const core::Region region = Box(3, 3, 17, 17);
+  const auto requests = RequestStream(mesh, &region, 1, false, 2048);
+  OpenCall a(stub.get()), b(stub.get());
+  ASSERT_TRUE(a.Send(requests[0]));
+  ASSERT_TRUE(b.Send(requests[0]) && b.Send(requests[1]));
+  ASSERT_TRUE(WaitFor([&] { return server.server().service().admission().admitted() == 2; }, std::chrono::seconds(5)));
+  const CallResult refused = RunCall(stub.get(), requests);
+  EXPECT_CALL_STATUS(refused, grpc::StatusCode::RESOURCE_EXHAUSTED, "server busy");
+  const auto start = Clock::now();
+  ASSERT_TRUE(WaitFor([&] { return server.server().service().admission().admitted() == 0; }, std::chrono::seconds(5)));
+  const double freed_ms = MsSince(start);
+  std::printf("[ figures ] idle timeout 500 ms: both slots free after %.0f ms more\n", freed_ms);
+  EXPECT_LT(freed_ms, 2000);
+  const CallResult ra = a.Close(mesh.nverts());
+  const CallResult rb = b.Close(mesh.nverts());
+  EXPECT_CALL_STATUS(ra, grpc::StatusCode::UNAVAILABLE, "--idle-timeout");
+  EXPECT_CALL_STATUS(rb, grpc::StatusCode::UNAVAILABLE, "--idle-timeout");
+  // A client that keeps sending is never cut off, however long the whole upload takes.
+  OpenCall slow(stub.get());
+  for (const auto& request : requests) {
+    ASSERT_TRUE(slow.Send(request));
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  }
+  const CallResult slow_result = slow.Close(mesh.nverts());
+  EXPECT_TRUE(slow_result.status.ok()) << slow_result.status.error_message();
+  EXPECT_TRUE(RunCall(stub.get(), requests).status.ok());
+}
+
 TEST(ServiceTest, EightConcurrentRequestsEqualInProcess) {
   TestServer server;
   const core::Mesh mesh = Perturb(QuadGrid(48, 40), 0.15, 21);
