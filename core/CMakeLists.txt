@@ -14,6 +14,7 @@ add_library(meshadapt_core
   provenance.cc
   quad_dual.cc
   quad_pass.cc
+  quad_simplify.cc
   quality.cc
   region.cc
   set_transfer.cc

@@ -10,9 +10,11 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "core/adjacency.h"
 #include "core/hex_pass.h"
 #include "core/quad_pass.h"
+#include "core/quad_simplify.h"
 #include "core/quality.h"
 #include "core/region.h"
 #include "core/set_transfer.h"
@@ -27,24 +29,28 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The local engine's quality floor, and the quality a level's result needs to be acceptable (or the input's
+// worst cell, when that is lower).
+constexpr double kLocalQualityFloor = 0.3;
+
 class StageTimer {
  public:
-  explicit StageTimer(CoarsenDiagnostics* diag) : diag_(diag), last_(Clock::now()) {}
+  explicit StageTimer(std::vector<StageTime>* timing) : timing_(timing), last_(Clock::now()) {}
   void Lap(const std::string& stage) {
     const auto now = Clock::now();
     const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
     last_ = now;
-    for (StageTime& t : diag_->timing) {
+    for (StageTime& t : *timing_) {
       if (t.stage == stage) {
         t.ms += ms;
         return;
       }
     }
-    diag_->timing.push_back({stage, ms});
+    timing_->push_back({stage, ms});
   }
 
  private:
-  CoarsenDiagnostics* diag_;
+  std::vector<StageTime>* timing_;
   Clock::time_point last_;
 };
 
@@ -79,6 +85,272 @@ std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& ro
   return free;
 }
 
+
+// The mesh being coarsened and what the driver carries through every committed pass.
+struct WorkState {
+  Mesh work;
+  std::vector<CellRole> roles;
+  std::vector<uint8_t> locked;  // nodes of no cell of the user's region, and set boundary nodes
+  MeshSets sets;
+  std::vector<Id> input2work, work2input_cell;
+};
+
+// What every pass of a run shares.
+struct RunContext {
+  const Mesh& input;
+  const CoarsenOptions& options;
+  bool has_sets;
+  const std::optional<SetGeometry>& set_geometry;
+  StageTimer* timer;
+};
+
+// The region and the cells around it, with their roles and locks: every cost of a pass follows its size.
+Submesh ExtractRegion(const WorkState& s, std::vector<CellRole>* sub_roles, std::vector<uint8_t>* sub_locked) {
+  std::vector<uint8_t> seed(s.work.ncells(), 0);
+  for (Id c = 0; c < s.work.ncells(); ++c) seed[c] = s.roles[c] == CellRole::kRegion;
+  Submesh sub = ExtractNeighbourhood(s.work, seed);
+  sub_roles->resize(sub.mesh.ncells());
+  for (Id c = 0; c < sub.mesh.ncells(); ++c) (*sub_roles)[c] = s.roles[sub.sub2full_cell[c]];
+  sub_locked->resize(sub.mesh.nverts());
+  for (Id v = 0; v < sub.mesh.nverts(); ++v) (*sub_locked)[v] = s.locked[sub.sub2full_vert[v]] || sub.vert_is_cut[v];
+  return sub;
+}
+
+// Puts an accepted pass's result back into the work mesh, with provenance, roles, locks and sets.
+void CommitPass(const Submesh& sub, const PassResult& pass, std::optional<PassSets> carried, WorkState* s) {
+  std::vector<CellRole> new_roles;
+  std::vector<uint8_t> new_locked;
+  // Locked marks nodes that belong to no cell of the user's region; cut nodes were locked only for this pass.
+  std::vector<uint8_t> result_locked(pass.mesh.nverts());
+  for (Id v = 0; v < pass.mesh.nverts(); ++v) {
+    const Id o = pass.vert2input[v];
+    result_locked[v] = o == kNone ? 0 : (sub.vert_is_cut[o] ? s->locked[sub.sub2full_vert[o]] : pass.vert_locked[v]);
+  }
+  std::vector<Id> full2out, result2out;
+  Mesh stitched = Stitch(s->work, sub, pass.mesh, pass.vert2input, s->roles, pass.cell_roles, &new_roles, s->locked,
+                         result_locked, &new_locked, &full2out, &result2out);
+  // Provenance through the pass: submesh nodes go through the pass's map, the others through the stitch;
+  // cells through the submesh's cell map.
+  std::vector<Id> full2sub(s->work.nverts(), kNone);
+  for (Id v = 0; v < sub.mesh.nverts(); ++v) full2sub[sub.sub2full_vert[v]] = v;
+  for (Id& w : s->input2work) {
+    if (w == kNone) continue;
+    if (full2out[w] != kNone || full2sub[w] == kNone) {
+      w = full2out[w];
+    } else {
+      const Id r = pass.input2output[full2sub[w]];
+      w = r == kNone ? kNone : result2out[r];
+    }
+  }
+  std::vector<uint8_t> in_sub(s->work.ncells(), 0);
+  for (Id c : sub.sub2full_cell) in_sub[c] = 1;
+  std::vector<Id> next_cells;
+  next_cells.reserve(stitched.ncells());
+  for (Id c = 0; c < s->work.ncells(); ++c) {
+    if (!in_sub[c]) next_cells.push_back(s->work2input_cell[c]);
+  }
+  for (Id c : pass.cell2input) next_cells.push_back(s->work2input_cell[sub.sub2full_cell[c]]);
+  s->work2input_cell = std::move(next_cells);
+  if (carried) s->sets = FinishPassSets(std::move(*carried), full2out, result2out);
+  s->work = std::move(stitched);
+  s->roles = std::move(new_roles);
+  s->locked = std::move(new_locked);
+}
+
+// No growth: cells outside the requested region that share no node with it must stay untouched.
+absl::Status ShapeInitialRegion(WorkState* s) {
+  std::vector<CellRole> sub_roles;
+  std::vector<uint8_t> sub_locked;
+  const Submesh sub = ExtractRegion(*s, &sub_roles, &sub_locked);
+  std::vector<uint8_t> sub_mask(sub.mesh.ncells());
+  for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_mask[c] = sub_roles[c] == CellRole::kRegion;
+  ASSIGN_OR_RETURN(std::vector<Id> facet2opp, BuildFacetAdjacency(sub.mesh));
+  ShapeRegion(sub.mesh, facet2opp, 0.0, &sub_mask);
+  for (Id c = 0; c < sub.mesh.ncells(); ++c) {
+    if (sub_roles[c] == CellRole::kRegion && !sub_mask[c]) s->roles[sub.sub2full_cell[c]] = CellRole::kOutside;
+  }
+  return absl::OkStatus();
+}
+
+// One level of the dual method: one pass per chord / sheet family, each with its validity gate (pairs
+// leaving inverted cells are banned and the pass rerun). Returns whether any pass was kept.
+absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s, CoarsenDiagnostics& diag) {
+  const Mesh& mesh = ctx.input;
+  const CoarsenOptions& options = ctx.options;
+  StageTimer& timer = *ctx.timer;
+  bool any = false;
+  int family_rank = 0;  // a hex pass that changed nothing makes the next one try another family
+  const int families = mesh.cell_type == CellType::kHex8 ? 3 : 2;  // one pass per direction
+  for (int family = 0; family < families; ++family) {
+    const int runs_before = diag.passes_run;
+    if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+    std::vector<CellRole> sub_roles;
+    std::vector<uint8_t> sub_locked;
+    const Submesh sub = ExtractRegion(*s, &sub_roles, &sub_locked);
+    timer.Lap("extract");
+    std::set<PairKey> banned;
+    // HEX8: a pair must also leave no cell below this (half the input's worst cell, at most 0.2):
+    // a barely valid hex transition is worse than no coarsening.
+    const double quality_floor =
+        mesh.cell_type == CellType::kHex8 ? std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, 0.2) : 0.0;
+    // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families.
+    for (int attempt = 0, family_attempts = 0; attempt < 12; ++attempt) {
+      PassResult pass = mesh.cell_type == CellType::kHex8
+                            ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank)
+                            : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
+      timer.Lap("pass");
+      if (!pass.changed && pass.try_next_family) {
+        ++family_rank;
+        banned.clear();
+        family_attempts = 0;
+        continue;
+      }
+      if (!pass.changed) {
+        for (std::string& note : pass.notes) {
+          diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": ", note));
+        }
+        break;
+      }
+      if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+      SmoothOptions smooth;
+      smooth.should_stop = options.should_stop;
+      // HEX8: the optimiser works on cells worse than (about) the input's worst, not on every poor input
+      // cell of a poor mesh (gmsh's tet-to-hex subdivision has a mean of 0.5).
+      if (mesh.cell_type == CellType::kHex8) {
+        smooth.optimize_below = std::min(smooth.optimize_below, 0.9 * diag.min_scaled_jacobian_before);
+      }
+      Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked), smooth);
+      if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+      timer.Lap("smooth");
+      // The gate: pairs whose nodes touch a cell left inverted (or, HEX8, below the floor) are banned and
+      // the pass rerun.
+      std::vector<uint8_t> bad_node(pass.mesh.nverts(), 0);
+      bool inverted = false;
+      for (Id c = 0; c < pass.mesh.ncells(); ++c) {
+        if (ScaledJacobian(pass.mesh, c) > quality_floor) continue;
+        inverted = true;
+        for (int i = 0; i < pass.mesh.verts_per_cell(); ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
+      }
+      const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
+      const int64_t removed = static_cast<int64_t>(sub.mesh.ncells()) - pass.mesh.ncells();
+      if (!inverted && conforming && pass.other_families && 2 * removed < pass.planned_net) {
+        // Most of the family's pairs were backed out: another family may do better on this mesh.
+        ++family_rank;
+        banned.clear();
+        family_attempts = 0;
+        continue;
+      }
+      if (!inverted && conforming && pass.mesh.ncells() >= sub.mesh.ncells()) {
+        // The pillow cost more than the pairs removed: never leave more cells than were there.
+        diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": undone, it would go from ",
+                                          sub.mesh.ncells(), " to ", pass.mesh.ncells(), " cells"));
+        ++diag.passes_skipped;
+        break;
+      }
+      // The set guard: a pass that would empty a side set or node set has the pairs near it backed out.
+      std::optional<PassSets> carried;
+      if (!inverted && conforming && ctx.has_sets) {
+        carried = CarrySetsThroughPass(s->work, s->sets, sub, pass, *ctx.set_geometry);
+      }
+      const bool sets_ok = !carried || carried->emptied.empty();
+      if (!inverted && conforming && sets_ok) {
+        CommitPass(sub, pass, std::move(carried), s);
+        ++diag.passes_run;
+        any = true;
+        timer.Lap("stitch");
+        break;
+      }
+      size_t before = banned.size();
+      std::string reason = conforming ? "left inverted cells after smoothing" : "non-conforming result";
+      if (!sets_ok) {
+        reason = absl::StrCat("would empty ", carried->emptied[0]);
+        for (Id v : carried->emptied_nodes) bad_node[v] = 1;
+        ++diag.set_guard_backouts;
+        diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": pairs backed out, the pass ",
+                                          reason));
+      }
+      for (const auto& [key, nodes] : pass.pair_nodes) {
+        for (Id v : nodes) {
+          if (bad_node[v] || !conforming) {
+            banned.insert(key);
+            break;
+          }
+        }
+      }
+      if (banned.size() == before) {
+        for (const auto& [key, nodes] : pass.pair_nodes) banned.insert(key);
+      }
+      diag.operations_backed_out += static_cast<int64_t>(banned.size() - before);
+      diag.backed_out[reason] += static_cast<int64_t>(banned.size() - before);
+      timer.Lap("gate");
+      if (++family_attempts == 4) {
+        if (!pass.other_families) break;
+        ++family_rank;
+        banned.clear();
+        family_attempts = 0;
+      }
+    }
+    family_rank = diag.passes_run > runs_before ? 0 : family_rank + 1;
+  }
+  return any;
+}
+
+// One level of local quad simplification (core/quad_simplify.h): one pass, the driver's smoothing and the
+// same gate and set guard as a dual pass, but a failing gate drops the pass (its operations were each
+// checked already). Returns whether it was kept.
+absl::StatusOr<bool> RunLocalLevel(const RunContext& ctx, int level, WorkState* s, CoarsenDiagnostics& diag) {
+  const CoarsenOptions& options = ctx.options;
+  StageTimer& timer = *ctx.timer;
+  if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+  std::vector<CellRole> sub_roles;
+  std::vector<uint8_t> sub_locked;
+  const Submesh sub = ExtractRegion(*s, &sub_roles, &sub_locked);
+  timer.Lap("extract");
+  QuadSimplifyOptions simplify;
+  simplify.should_stop = options.should_stop;
+  simplify.quality_floor = kLocalQualityFloor;
+  PassResult pass = RunQuadSimplify(sub.mesh, sub_roles, sub_locked, simplify, &diag);
+  timer.Lap("local");
+  const std::string prefix = absl::StrCat("level ", level + 1, " local: ");
+  for (const std::string& note : pass.notes) diag.notes.push_back(prefix + note);
+  if (!pass.changed) return false;
+  if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+  SmoothOptions smooth;
+  smooth.should_stop = options.should_stop;
+  Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked), smooth);
+  if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+  timer.Lap("smooth");
+  bool inverted = false;
+  for (Id c = 0; c < pass.mesh.ncells() && !inverted; ++c) inverted = ScaledJacobian(pass.mesh, c) <= 0;
+  if (inverted || !BuildFacetAdjacency(pass.mesh).ok()) {
+    diag.notes.push_back(prefix + "undone, it left an invalid cell");
+    ++diag.operations_backed_out;
+    diag.backed_out["local simplification left an invalid cell"] += 1;
+    return false;
+  }
+  std::optional<PassSets> carried;
+  if (ctx.has_sets) carried = CarrySetsThroughPass(s->work, s->sets, sub, pass, *ctx.set_geometry);
+  if (carried && !carried->emptied.empty()) {
+    diag.notes.push_back(absl::StrCat(prefix, "undone, it would empty ", carried->emptied[0]));
+    ++diag.set_guard_backouts;
+    return false;
+  }
+  CommitPass(sub, pass, std::move(carried), s);
+  ++diag.passes_run;
+  timer.Lap("stitch");
+  return true;
+}
+
+int64_t CountNonOutside(const std::vector<CellRole>& roles) {
+  return std::count_if(roles.begin(), roles.end(), [](CellRole r) { return r != CellRole::kOutside; });
+}
+
+double MinQuality(const Mesh& mesh) {
+  double q = 1.0;
+  for (Id c = 0; c < mesh.ncells(); ++c) q = std::min(q, ScaledJacobian(mesh, c));
+  return q;
+}
+
 }  // namespace
 
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options) {
@@ -86,7 +358,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   const auto start = Clock::now();
   CoarsenResult result;
   CoarsenDiagnostics& diag = result.diagnostics;
-  StageTimer timer(&diag);
+  StageTimer timer(&diag.timing);
   if (options.levels < 1) {
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
   }
@@ -95,7 +367,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   ASSIGN_OR_RETURN(std::vector<uint8_t> mask, SelectRegion(mesh, options.region));
   diag.input_cells = mesh.ncells();
   diag.input_nodes = mesh.nverts();
-  std::vector<CellRole> roles(mesh.ncells(), CellRole::kOutside);
+  WorkState state;
+  std::vector<CellRole>& roles = state.roles;
+  roles.assign(mesh.ncells(), CellRole::kOutside);
   for (Id c = 0; c < mesh.ncells(); ++c) {
     if (mask[c]) roles[c] = CellRole::kRegion;
   }
@@ -107,203 +381,93 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   }
   timer.Lap("select");
 
-  Mesh work = mesh;
-  MeshSets sets = options.sets;
-  const bool has_sets = !sets.side_sets.empty() || !sets.node_sets.empty();
+  state.work = mesh;
+  state.sets = options.sets;
+  const bool has_sets = !state.sets.side_sets.empty() || !state.sets.node_sets.empty();
   const std::optional<SetGeometry> set_geometry =
-      has_sets ? std::optional<SetGeometry>(std::in_place, mesh, sets) : std::nullopt;
-  std::vector<Id> input2work(mesh.nverts()), work2input_cell(mesh.ncells());
-  std::iota(input2work.begin(), input2work.end(), 0);
-  std::iota(work2input_cell.begin(), work2input_cell.end(), 0);
+      has_sets ? std::optional<SetGeometry>(std::in_place, mesh, state.sets) : std::nullopt;
+  state.input2work.resize(mesh.nverts());
+  state.work2input_cell.resize(mesh.ncells());
+  std::iota(state.input2work.begin(), state.input2work.end(), 0);
+  std::iota(state.work2input_cell.begin(), state.work2input_cell.end(), 0);
+  const RunContext ctx{mesh, options, has_sets, set_geometry, &timer};
   if (std::count(mask.begin(), mask.end(), 1) == 0) {
     diag.notes.push_back("the region selects no cells");
   } else {
-    std::vector<uint8_t> locked(work.nverts(), 1);
-    for (Id c = 0; c < work.ncells(); ++c) {
+    state.locked.assign(mesh.nverts(), 1);
+    for (Id c = 0; c < mesh.ncells(); ++c) {
       if (mask[c]) {
-        for (int i = 0; i < work.verts_per_cell(); ++i) locked[work.cell(c)[i]] = 0;
+        for (int i = 0; i < mesh.verts_per_cell(); ++i) state.locked[mesh.cell(c)[i]] = 0;
       }
     }
     if (has_sets) {
-      const std::vector<uint8_t> ends = SetBoundaryNodes(work, sets);
-      for (Id v = 0; v < work.nverts(); ++v) locked[v] |= ends[v];
+      const std::vector<uint8_t> ends = SetBoundaryNodes(mesh, state.sets);
+      for (Id v = 0; v < mesh.nverts(); ++v) state.locked[v] |= ends[v];
     }
-    bool shaped = false;
+    RETURN_IF_ERROR(ShapeInitialRegion(&state));
+    timer.Lap("shape");
+    // Below this the local engine's output is not acceptable; the dual pass's result is judged the same way.
+    const double acceptable = std::min(kLocalQualityFloor, diag.min_scaled_jacobian_before);
     for (int level = 0; level < options.levels; ++level) {
-      bool any = false;
-      int family_rank = 0;  // a hex pass that changed nothing makes the next one try another family
-      const int families = mesh.cell_type == CellType::kHex8 ? 3 : 2;  // one pass per direction
-      for (int family = 0; family < families; ++family) {
-        const int runs_before = diag.passes_run;
-        if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
-        // Work on the region and the cells around it only: every cost below follows the region's size.
-        std::vector<uint8_t> seed(work.ncells(), 0);
-        for (Id c = 0; c < work.ncells(); ++c) seed[c] = roles[c] == CellRole::kRegion;
-        const Submesh sub = ExtractNeighbourhood(work, seed);
-        std::vector<CellRole> sub_roles(sub.mesh.ncells());
-        for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_roles[c] = roles[sub.sub2full_cell[c]];
-        std::vector<uint8_t> sub_locked(sub.mesh.nverts());
-        for (Id v = 0; v < sub.mesh.nverts(); ++v) sub_locked[v] = locked[sub.sub2full_vert[v]] || sub.vert_is_cut[v];
-        timer.Lap("extract");
-        if (!shaped) {
-          // No growth: cells outside the requested region that share no node with it must stay untouched.
-          std::vector<uint8_t> sub_mask(sub.mesh.ncells());
-          for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_mask[c] = sub_roles[c] == CellRole::kRegion;
-          ASSIGN_OR_RETURN(std::vector<Id> facet2opp, BuildFacetAdjacency(sub.mesh));
-          ShapeRegion(sub.mesh, facet2opp, 0.0, &sub_mask);
-          for (Id c = 0; c < sub.mesh.ncells(); ++c) {
-            if (sub_roles[c] == CellRole::kRegion && !sub_mask[c]) {
-              sub_roles[c] = CellRole::kOutside;
-              roles[sub.sub2full_cell[c]] = CellRole::kOutside;  // for the later passes too
-            }
-          }
-          shaped = true;
-          timer.Lap("shape");
-        }
-        std::set<PairKey> banned;
-        // HEX8: a pair must also leave no cell below this (half the input's worst cell, at most 0.2):
-        // a barely valid hex transition is worse than no coarsening.
-        const double quality_floor =
-            mesh.cell_type == CellType::kHex8 ? std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, 0.2) : 0.0;
-        // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families.
-        for (int attempt = 0, family_attempts = 0; attempt < 12; ++attempt) {
-          PassResult pass = mesh.cell_type == CellType::kHex8
-                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank)
-                                : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
-          timer.Lap("pass");
-          if (!pass.changed && pass.try_next_family) {
-            ++family_rank;
-            banned.clear();
-            family_attempts = 0;
-            continue;
-          }
-          if (!pass.changed) {
-            for (std::string& note : pass.notes) {
-              diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": ", note));
-            }
-            break;
-          }
-          if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
-          SmoothOptions smooth;
-          smooth.should_stop = options.should_stop;
-          // HEX8: the optimiser works on cells worse than (about) the input's worst, not on every poor input
-          // cell of a poor mesh (gmsh's tet-to-hex subdivision has a mean of 0.5).
-          if (mesh.cell_type == CellType::kHex8) {
-            smooth.optimize_below = std::min(smooth.optimize_below, 0.9 * diag.min_scaled_jacobian_before);
-          }
-          Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked), smooth);
-          if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
-          timer.Lap("smooth");
-          // The gate: pairs whose nodes touch a cell left inverted (or, HEX8, below the floor) are banned and
-          // the pass rerun.
-          std::vector<uint8_t> bad_node(pass.mesh.nverts(), 0);
-          bool inverted = false;
-          for (Id c = 0; c < pass.mesh.ncells(); ++c) {
-            if (ScaledJacobian(pass.mesh, c) > quality_floor) continue;
-            inverted = true;
-            for (int i = 0; i < pass.mesh.verts_per_cell(); ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
-          }
-          const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
-          const int64_t removed = static_cast<int64_t>(sub.mesh.ncells()) - pass.mesh.ncells();
-          if (!inverted && conforming && pass.other_families && 2 * removed < pass.planned_net) {
-            // Most of the family's pairs were backed out: another family may do better on this mesh.
-            ++family_rank;
-            banned.clear();
-            family_attempts = 0;
-            continue;
-          }
-          if (!inverted && conforming && pass.mesh.ncells() >= sub.mesh.ncells()) {
-            // The pillow cost more than the pairs removed: never leave more cells than were there.
-            diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": undone, it would go from ",
-                                              sub.mesh.ncells(), " to ", pass.mesh.ncells(), " cells"));
-            ++diag.passes_skipped;
-            break;
-          }
-          // The set guard: a pass that would empty a side set or node set has the pairs near it backed out.
-          std::optional<PassSets> carried;
-          if (!inverted && conforming && has_sets) carried = CarrySetsThroughPass(work, sets, sub, pass, *set_geometry);
-          const bool sets_ok = !carried || carried->emptied.empty();
-          if (!inverted && conforming && sets_ok) {
-            std::vector<CellRole> new_roles;
-            std::vector<uint8_t> new_locked;
-            // Locked marks nodes that belong to no cell of the user's region; cut nodes were locked only
-            // for this pass.
-            std::vector<uint8_t> result_locked(pass.mesh.nverts());
-            for (Id v = 0; v < pass.mesh.nverts(); ++v) {
-              const Id s = pass.vert2input[v];
-              result_locked[v] =
-                  s == kNone ? 0 : (sub.vert_is_cut[s] ? locked[sub.sub2full_vert[s]] : pass.vert_locked[v]);
-            }
-            std::vector<Id> full2out, result2out;
-            Mesh stitched = Stitch(work, sub, pass.mesh, pass.vert2input, roles, pass.cell_roles, &new_roles, locked,
-                                   result_locked, &new_locked, &full2out, &result2out);
-            // Provenance through the pass: submesh nodes go through the pass's map, the others through the
-            // stitch; cells through the submesh's cell map.
-            std::vector<Id> full2sub(work.nverts(), kNone);
-            for (Id v = 0; v < sub.mesh.nverts(); ++v) full2sub[sub.sub2full_vert[v]] = v;
-            for (Id& w : input2work) {
-              if (w == kNone) continue;
-              if (full2out[w] != kNone || full2sub[w] == kNone) {
-                w = full2out[w];
-              } else {
-                const Id r = pass.input2output[full2sub[w]];
-                w = r == kNone ? kNone : result2out[r];
-              }
-            }
-            std::vector<uint8_t> in_sub(work.ncells(), 0);
-            for (Id c : sub.sub2full_cell) in_sub[c] = 1;
-            std::vector<Id> next_cells;
-            next_cells.reserve(stitched.ncells());
-            for (Id c = 0; c < work.ncells(); ++c) {
-              if (!in_sub[c]) next_cells.push_back(work2input_cell[c]);
-            }
-            for (Id c : pass.cell2input) next_cells.push_back(work2input_cell[sub.sub2full_cell[c]]);
-            work2input_cell = std::move(next_cells);
-            if (carried) sets = FinishPassSets(std::move(*carried), full2out, result2out);
-            work = std::move(stitched);
-            roles = std::move(new_roles);
-            locked = std::move(new_locked);
-            ++diag.passes_run;
-            any = true;
-            timer.Lap("stitch");
-            break;
-          }
-          size_t before = banned.size();
-          std::string reason = conforming ? "left inverted cells after smoothing" : "non-conforming result";
-          if (!sets_ok) {
-            reason = absl::StrCat("would empty ", carried->emptied[0]);
-            for (Id v : carried->emptied_nodes) bad_node[v] = 1;
-            ++diag.set_guard_backouts;
-            diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": pairs backed out, the pass ",
-                                              reason));
-          }
-          for (const auto& [key, nodes] : pass.pair_nodes) {
-            for (Id v : nodes) {
-              if (bad_node[v] || !conforming) {
-                banned.insert(key);
-                break;
-              }
-            }
-          }
-          if (banned.size() == before) {
-            for (const auto& [key, nodes] : pass.pair_nodes) banned.insert(key);
-          }
-          diag.operations_backed_out += static_cast<int64_t>(banned.size() - before);
-          diag.backed_out[reason] += static_cast<int64_t>(banned.size() - before);
-          timer.Lap("gate");
-          if (++family_attempts == 4) {
-            if (!pass.other_families) break;
-            ++family_rank;
-            banned.clear();
-            family_attempts = 0;
-          }
-        }
-        family_rank = diag.passes_run > runs_before ? 0 : family_rank + 1;
+      if (mesh.cell_type == CellType::kHex8) {
+        ASSIGN_OR_RETURN(const bool any, RunDualLevel(ctx, level, &state, diag));
+        if (!any) break;
+        ++diag.levels_run;
+        continue;
       }
-      if (!any) break;
+      // QUAD4: both methods on the same state; keep the one with fewer cells at acceptable quality.
+      const int64_t level_cells = CountNonOutside(state.roles);
+      using Method = CoarsenOptions::QuadMethod;
+      WorkState dual_state = state, local_state = state;
+      CoarsenDiagnostics dual_diag = diag, local_diag = diag;
+      bool dual_any = false, local_any = false;
+      if (options.quad_method != Method::kLocal) {
+        ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &dual_state, dual_diag));
+      }
+      if (options.quad_method != Method::kDual) {
+        ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &local_state, local_diag));
+      }
+      const auto share = [&](const WorkState& s) {
+        return level_cells == 0 ? 0.0
+                                : static_cast<double>(state.work.ncells() - s.work.ncells()) /
+                                      static_cast<double>(level_cells);
+      };
+      const bool dual_ok = dual_any && MinQuality(dual_state.work) >= acceptable;
+      const bool local_ok = local_any && MinQuality(local_state.work) >= acceptable;
+      // The dual pass's output is more regular (grids stay grids): the local engine must remove clearly more.
+      const int64_t dual_removed = state.work.ncells() - dual_state.work.ncells();
+      const int64_t local_removed = state.work.ncells() - local_state.work.ncells();
+      const bool local_wins = options.quad_method == Method::kLocal ||
+                              (local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11));
+      std::vector<StageTime> timing = std::move(diag.timing);
+      const std::string dual_text =
+          dual_any ? absl::StrFormat("the dual pass (-%.0f%%%s)", 100 * share(dual_state), dual_ok ? "" : ", poor cells")
+                   : std::string("the dual pass (nothing)");
+      const std::string local_text = local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(local_state))
+                                               : std::string("local simplification (nothing)");
+      const bool both = options.quad_method == Method::kAuto;
+      if (local_wins) {
+        diag = std::move(local_diag);
+        state = std::move(local_state);
+      } else {
+        diag = std::move(dual_diag);
+        state = std::move(dual_state);
+      }
+      if (local_wins ? local_any : dual_any) {
+        diag.level_methods.push_back(local_wins ? "local" : "dual");
+        const std::string& kept = local_wins ? local_text : dual_text;
+        const std::string& other = local_wins ? dual_text : local_text;
+        diag.notes.push_back(absl::StrCat("level ", level + 1, ": ", kept, both ? absl::StrCat(" beat ", other) : ""));
+      }
+      diag.timing = std::move(timing);
+      if (!dual_any && !local_any) break;
       ++diag.levels_run;
     }
   }
+  Mesh& work = state.work;
+  MeshSets& sets = state.sets;
+  std::vector<Id>& input2work = state.input2work;
+  std::vector<Id>& work2input_cell = state.work2input_cell;
 
   // Post-conditions: a failure here is a bug, never a silently wrong mesh.
   const absl::Status valid = CheckValid(work);

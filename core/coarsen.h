@@ -36,6 +36,12 @@ struct SizeField;  // core/size_field.h
 struct CoarsenOptions {
   Region region;
   int levels = 1;  // number of 2:1 passes, each on the surviving region
+  // QUAD4: how each level coarsens. kAuto runs both the dual pass (pillow and chord pairs, the most
+  // regular output on grids; it also coarsens along the mesh boundary) and local simplification
+  // (core/quad_simplify.h: no pillow, any region shape, boundary nodes kept) and keeps the one that leaves
+  // clearly fewer cells at acceptable quality; kDual and kLocal run one of them only. HEX8: always dual.
+  enum class QuadMethod : uint8_t { kAuto, kDual, kLocal };
+  QuadMethod quad_method = QuadMethod::kAuto;
   // Polled between stages and pairs; returning true stops the run with CANCELLED.
   std::function<bool()> should_stop;
   // Side sets, node sets and block names of `mesh` (ValidateSets must pass), carried to the result
@@ -75,6 +81,9 @@ struct CoarsenDiagnostics {
   int levels_run = 0;
   int passes_run = 0;
   int passes_skipped = 0;  // estimated not to pay for their pillow
+  // QUAD4: per level run, the method kept: "dual" (pillow, chord pairs) or "local" (core/quad_simplify.h);
+  // both run on every level and the one leaving fewer cells at acceptable quality is kept (notes say by how much).
+  std::vector<std::string> level_methods;
   int64_t chords_considered = 0;
   int64_t chords_paired = 0;  // chords in accepted pairs
   int64_t chords_extracted = 0;

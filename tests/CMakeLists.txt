@@ -4,12 +4,13 @@ include(GoogleTest)
 
 add_library(meshadapt_testing STATIC
   testing/coarsen_checks.cc
+  testing/gmsh_meshes.cc
   testing/mesh_builders.cc
   testing/set_checks.cc
 )
 target_include_directories(meshadapt_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_testing PRIVATE ${MESHADAPT_WARNINGS})
-target_link_libraries(meshadapt_testing PUBLIC meshadapt_core GTest::gmock)
+target_link_libraries(meshadapt_testing PUBLIC meshadapt_core meshadapt_io GTest::gmock)
 
 if(MESHADAPT_BUILD_TESTS)
   add_executable(core_tests
@@ -22,6 +23,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/pillow_test.cc
     core/property_test.cc
     core/quad_dual_test.cc
+    core/quad_simplify_test.cc
     core/quality_test.cc
     core/reference_cell_test.cc
     core/region_test.cc

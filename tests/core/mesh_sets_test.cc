@@ -80,11 +80,13 @@ Fixture HexFixture() {
   return f;
 }
 
-absl::StatusOr<CoarsenResult> CoarsenWithSets(const Fixture& f, const Region& region, int levels = 1) {
+absl::StatusOr<CoarsenResult> CoarsenWithSets(const Fixture& f, const Region& region, int levels = 1,
+                                              CoarsenOptions::QuadMethod method = CoarsenOptions::QuadMethod::kAuto) {
   CoarsenOptions options;
   options.region = region;
   options.levels = levels;
   options.sets = f.sets;
+  options.quad_method = method;
   return Coarsen(f.mesh, options);
 }
 
@@ -181,8 +183,16 @@ TEST(MeshSetsTest, SetsAwayFromTheRegionAreUnchanged) {
 
 TEST(MeshSetsTest, BoundaryCoarseningMergesSetFacets) {
   const Fixture f = QuadFixture();
-  const absl::StatusOr<CoarsenResult> r = CoarsenWithSets(f, Box(6, 0, 0, 26, 14, 0), 2);
+  // The dual pass coarsens along the mesh boundary; local simplification keeps boundary nodes (and wins
+  // here by cell count, -64% against -46% in level 1, with the bottom's 32 facets kept).
+  const absl::StatusOr<CoarsenResult> r =
+      CoarsenWithSets(f, Box(6, 0, 0, 26, 14, 0), 2, CoarsenOptions::QuadMethod::kDual);
   ASSERT_OK(r);
+  EXPECT_THAT(r->diagnostics.level_methods, ::testing::Each("dual"));
+  const absl::StatusOr<CoarsenResult> chosen = CoarsenWithSets(f, Box(6, 0, 0, 26, 14, 0), 2);
+  ASSERT_OK(chosen);
+  EXPECT_LT(chosen->mesh.ncells(), r->mesh.ncells());
+  EXPECT_TRUE(MeetsSetGuarantees(f.mesh, f.sets, *chosen));
   // The bottom is coarsened: fewer, longer facets, still covering the whole edge y = 0.
   const SideSet& bottom = r->sets.side_sets[0];
   EXPECT_LT(bottom.size(), 32);

@@ -1,0 +1,511 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "core/quad_simplify.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <string>
+#include <tuple>
+
+#include "absl/strings/str_cat.h"
+#include "core/adjacency.h"
+
+namespace meshadapt::core {
+namespace {
+
+constexpr int kRounds = 8;        // queue drains, each followed by smoothing sweeps
+constexpr int kRoundSweeps = 3;   // Gauss-Seidel sweeps between rounds
+constexpr int kLocalSweeps = 2;   // smoothing of the merged node's ring inside an operation
+// No cell may grow past this times its target area: the budget of removed cells then goes to the cells
+// still below their target instead of making a few cells far too large.
+constexpr double kMaxGrowth = 1.6;
+
+// One candidate: a diagonal (k = 0: corners 0-2, k = 1: corners 1-3) of a live cell, at the cell's version.
+struct Candidate {
+  double len2;
+  Id cell;
+  int k;
+  uint32_t version;
+  bool operator>(const Candidate& o) const {
+    return std::tie(len2, cell, k) > std::tie(o.len2, o.cell, o.k);
+  }
+};
+
+class Simplifier {
+ public:
+  Simplifier(const Mesh& mesh, const std::vector<CellRole>& roles, const std::vector<uint8_t>& locked,
+             const QuadSimplifyOptions& options, CoarsenDiagnostics* diag)
+      : in_(mesh), roles_(roles), locked_(locked), options_(options), diag_(diag) {}
+
+  PassResult Run();
+
+ private:
+  using Quad = std::array<Id, 4>;
+
+  double X(Id v) const { return xy_[2 * static_cast<int64_t>(v)]; }
+  double Y(Id v) const { return xy_[2 * static_cast<int64_t>(v) + 1]; }
+  void SetPos(Id v, double x, double y) {
+    xy_[2 * static_cast<int64_t>(v)] = x;
+    xy_[2 * static_cast<int64_t>(v) + 1] = y;
+  }
+  // As quality.cc's QUAD4 scaled Jacobian (same formula, so the driver's gate agrees).
+  double Quality(Id c) const {
+    const Quad& q = quad_[c];
+    double worst = 1.0;
+    for (int i = 0; i < 4; ++i) {
+      const Id p = q[i], n = q[(i + 1) % 4], m = q[(i + 3) % 4];
+      const double ax = X(n) - X(p), ay = Y(n) - Y(p), bx = X(m) - X(p), by = Y(m) - Y(p);
+      const double len = std::sqrt((ax * ax + ay * ay) * (bx * bx + by * by));
+      worst = std::min(worst, len > 0 ? (ax * by - ay * bx) / len : 0.0);
+    }
+    return std::max(worst, -1.0);
+  }
+  // Signed area (counter-clockwise positive).
+  double Area(Id c) const {
+    const Quad& q = quad_[c];
+    return 0.5 * ((X(q[2]) - X(q[0])) * (Y(q[3]) - Y(q[1])) - (X(q[3]) - X(q[1])) * (Y(q[2]) - Y(q[0])));
+  }
+  double StarMin(Id v) const {
+    double worst = 1.0;
+    for (Id c : v2c_[v]) worst = std::min(worst, Quality(c));
+    return worst;
+  }
+  void EdgeNeighbours(Id v, std::vector<Id>* out) const {
+    out->clear();
+    for (Id c : v2c_[v]) {
+      const Quad& q = quad_[c];
+      for (int i = 0; i < 4; ++i) {
+        if (q[i] != v) continue;
+        for (Id w : {q[(i + 1) % 4], q[(i + 3) % 4]}) {
+          if (std::find(out->begin(), out->end(), w) == out->end()) out->push_back(w);
+        }
+      }
+    }
+  }
+  static bool Has(const Quad& q, Id v) { return q[0] == v || q[1] == v || q[2] == v || q[3] == v; }
+  void Detach(Id c, Id v) {
+    std::vector<Id>& row = v2c_[v];
+    row.erase(std::find(row.begin(), row.end(), c));
+  }
+
+  // The transaction log: first-touch copies of cells and nodes, restored in reverse by Undo.
+  void Begin() {
+    ++tx_;
+    cell_log_.clear();
+    node_log_.clear();
+    old_min_ = 1.0;
+  }
+  void SaveCell(Id c) {
+    if (cell_tx_[c] == tx_) return;
+    cell_tx_[c] = tx_;
+    cell_log_.push_back({c, quad_[c], cell_dead_[c], target_[c]});
+    if (!cell_dead_[c]) old_min_ = std::min(old_min_, Quality(c));
+  }
+  void SaveNode(Id v) {
+    if (node_tx_[v] == tx_) return;
+    node_tx_[v] = tx_;
+    node_log_.push_back({v, X(v), Y(v), v2c_[v], node_dead_[v], merged_into_[v]});
+  }
+  void SaveStar(Id v) {
+    for (Id c : v2c_[v]) SaveCell(c);
+  }
+  void Undo() {
+    for (auto it = cell_log_.rbegin(); it != cell_log_.rend(); ++it) {
+      quad_[it->c] = it->quad;
+      cell_dead_[it->c] = it->dead;
+      target_[it->c] = it->target;
+    }
+    for (auto it = node_log_.rbegin(); it != node_log_.rend(); ++it) {
+      SetPos(it->v, it->x, it->y);
+      v2c_[it->v] = std::move(it->cells);
+      node_dead_[it->v] = it->dead;
+      merged_into_[it->v] = it->merged;
+    }
+  }
+
+  // Moves v towards the mean of its edge neighbours when that does not lower the worst cell of its star.
+  // In a transaction, saves what it changes first.
+  bool SmoothNode(Id v, bool logged) {
+    if (!movable_[v] || node_dead_[v]) return false;
+    EdgeNeighbours(v, &scratch_);
+    if (scratch_.empty()) return false;
+    double mx = 0, my = 0;
+    for (Id w : scratch_) {
+      mx += X(w);
+      my += Y(w);
+    }
+    mx /= static_cast<double>(scratch_.size());
+    my /= static_cast<double>(scratch_.size());
+    const double x0 = X(v), y0 = Y(v);
+    const double before = StarMin(v);
+    for (double t : {1.0, 0.5}) {
+      const double x = x0 + t * (mx - x0), y = y0 + t * (my - y0);
+      if (x == x0 && y == y0) return false;
+      SetPos(v, x, y);
+      if (StarMin(v) >= before) {
+        if (logged) {
+          SetPos(v, x0, y0);
+          SaveNode(v);
+          SaveStar(v);
+          SetPos(v, x, y);
+        }
+        return true;
+      }
+    }
+    SetPos(v, x0, y0);
+    return false;
+  }
+
+  bool RemoveDoublet(Id n);
+  bool LocallyConforming(Id c) const;
+  bool Collapse(Id q, int k, std::string* reason);
+  void Push(Id c);
+
+  const Mesh& in_;
+  const std::vector<CellRole>& roles_;
+  const std::vector<uint8_t>& locked_;
+  const QuadSimplifyOptions& options_;
+  CoarsenDiagnostics* diag_;
+
+  std::vector<double> xy_;
+  std::vector<Quad> quad_;
+  std::vector<uint8_t> cell_dead_, node_dead_, movable_, boundary_;
+  std::vector<std::vector<Id>> v2c_;
+  std::vector<Id> merged_into_;  // kNone, or the node this one merged into (a removed doublet node: dead, kNone)
+  std::vector<uint32_t> version_;
+  std::vector<double> target_;  // per cell: the area it should reach (4x its area at the start)
+  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue_;
+
+  struct CellSave {
+    Id c;
+    Quad quad;
+    uint8_t dead;
+    double target;
+  };
+  struct NodeSave {
+    Id v;
+    double x, y;
+    std::vector<Id> cells;
+    uint8_t dead;
+    Id merged;
+  };
+  std::vector<CellSave> cell_log_;
+  std::vector<NodeSave> node_log_;
+  std::vector<int64_t> cell_tx_, node_tx_;
+  int64_t tx_ = 0;
+  double old_min_ = 1.0;
+  int64_t doublets_in_tx_ = 0;
+  std::vector<Id> scratch_, ring_a_, ring_c_;
+};
+
+void Simplifier::Push(Id c) {
+  if (cell_dead_[c] || roles_[c] == CellRole::kOutside) return;
+  const Quad& q = quad_[c];
+  for (int k = 0; k < 2; ++k) {
+    const Id a = q[k], b = q[k + 2];
+    if (!movable_[a] && !movable_[b]) continue;
+    const double dx = X(a) - X(b), dy = Y(a) - Y(b);
+    queue_.push({(dx * dx + dy * dy) / target_[c], c, k, version_[c]});
+  }
+}
+
+// Interior node n with two cells (n, x, w, y) and (n, y, z, x): one cell (x, w, y, z).
+bool Simplifier::RemoveDoublet(Id n) {
+  const Id q1 = v2c_[n][0], q2 = v2c_[n][1];
+  const Quad a = quad_[q1], b = quad_[q2];
+  int i = 0, j = 0;
+  while (a[i] != n) ++i;
+  while (b[j] != n) ++j;
+  const Id x = a[(i + 1) % 4], w = a[(i + 2) % 4], y = a[(i + 3) % 4];
+  if (b[(j + 1) % 4] != y || b[(j + 3) % 4] != x) return false;
+  const Id z = b[(j + 2) % 4];
+  if (z == w || z == x || z == y) return false;
+  for (Id v : {n, x, w, y, z}) SaveNode(v);
+  SaveCell(q1);
+  SaveCell(q2);
+  quad_[q1] = {x, w, y, z};
+  target_[q1] = std::max(target_[q1], target_[q2]);
+  cell_dead_[q2] = 1;
+  for (Id v : b) Detach(q2, v);
+  Detach(q1, n);
+  v2c_[z].push_back(q1);
+  node_dead_[n] = 1;
+  merged_into_[n] = kNone;
+  ++doublets_in_tx_;
+  return true;
+}
+
+// Every edge of c is shared with at most one other cell, which lists it the other way round.
+bool Simplifier::LocallyConforming(Id c) const {
+  const Quad& q = quad_[c];
+  for (int i = 0; i < 4; ++i) {
+    for (int j = i + 1; j < 4; ++j) {
+      if (q[i] == q[j]) return false;
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    const Id u = q[i], w = q[(i + 1) % 4];
+    int shared = 0;
+    for (Id o : v2c_[u]) {
+      if (o == c) continue;
+      const Quad& p = quad_[o];
+      for (int l = 0; l < 4; ++l) {
+        if (p[l] == u && p[(l + 3) % 4] == w) ++shared;
+        if (p[l] == u && p[(l + 1) % 4] == w) return false;  // same direction: folded
+      }
+    }
+    if (shared > 1) return false;
+  }
+  return true;
+}
+
+bool Simplifier::Collapse(Id q, int k, std::string* reason) {
+  // a survives, c merges into it. A node that must stay (boundary, region border, interface) can only
+  // survive, and keeps its position: nothing outside the region changes.
+  Id a = quad_[q][k], b = quad_[q][k + 1], c = quad_[q][k + 2], d = quad_[q][(k + 3) % 4];
+  if (!movable_[c]) std::swap(a, c);
+  if (!movable_[c]) {
+    *reason = "both ends of the diagonal must stay";
+    return false;
+  }
+  for (Id o : v2c_[a]) {
+    if (o != q && Has(quad_[o], c)) {
+      *reason = "another cell holds both ends of the diagonal";
+      return false;
+    }
+  }
+  EdgeNeighbours(a, &ring_a_);
+  EdgeNeighbours(c, &ring_c_);
+  for (Id w : ring_a_) {
+    if (w != b && w != d && std::find(ring_c_.begin(), ring_c_.end(), w) != ring_c_.end()) {
+      *reason = "the ends of the diagonal share a neighbour";
+      return false;
+    }
+  }
+  Begin();
+  doublets_in_tx_ = 0;
+  for (Id v : {a, b, c, d}) SaveNode(v);
+  SaveStar(a);
+  SaveStar(c);
+  const double cx = X(c), cy = Y(c), ax = X(a), ay = Y(a);
+  cell_dead_[q] = 1;
+  for (Id v : {a, b, c, d}) Detach(q, v);
+  for (Id o : v2c_[c]) {
+    for (Id& v : quad_[o]) {
+      if (v == c) v = a;
+    }
+    v2c_[a].push_back(o);
+  }
+  v2c_[c].clear();
+  node_dead_[c] = 1;
+  merged_into_[c] = a;
+  // Doublets the collapse leaves (at b, d, and at the neighbours of removed doublets).
+  std::vector<Id> work = {b, d};
+  while (!work.empty()) {
+    const Id n = work.back();
+    work.pop_back();
+    if (node_dead_[n] || boundary_[n] || v2c_[n].size() > 2) continue;
+    if (!movable_[n] || v2c_[n].size() < 2) {
+      *reason = "it leaves a doublet at a node that must stay";
+      Undo();
+      return false;
+    }
+    const Quad cell = quad_[v2c_[n][0]];
+    if (!RemoveDoublet(n)) {
+      *reason = "it leaves a doublet that cannot be removed";
+      Undo();
+      return false;
+    }
+    for (Id v : cell) {
+      if (v != n) work.push_back(v);
+    }
+  }
+  // The merged node: the best of a few positions, then a few monotone sweeps over its ring.
+  if (!node_dead_[a] && !movable_[a]) {
+    for (int sweep = 0; sweep < kLocalSweeps; ++sweep) {
+      EdgeNeighbours(a, &ring_a_);
+      for (Id w : ring_a_) SmoothNode(w, /*logged=*/true);
+    }
+  } else if (!node_dead_[a]) {
+    EdgeNeighbours(a, &scratch_);
+    double mx = 0, my = 0;
+    for (Id w : scratch_) {
+      mx += X(w);
+      my += Y(w);
+    }
+    mx /= static_cast<double>(std::max<size_t>(1, scratch_.size()));
+    my /= static_cast<double>(std::max<size_t>(1, scratch_.size()));
+    const double mid_x = 0.5 * (ax + cx), mid_y = 0.5 * (ay + cy);
+    const std::array<std::array<double, 2>, 5> tries = {
+        {{mid_x, mid_y}, {0.5 * (mid_x + mx), 0.5 * (mid_y + my)}, {mx, my}, {ax, ay}, {cx, cy}}};
+    double best = -2;
+    std::array<double, 2> at = tries[0];
+    for (const auto& p : tries) {
+      SetPos(a, p[0], p[1]);
+      const double s = StarMin(a);
+      if (s > best) {
+        best = s;
+        at = p;
+      }
+    }
+    SetPos(a, at[0], at[1]);
+    for (int sweep = 0; sweep < kLocalSweeps; ++sweep) {
+      EdgeNeighbours(a, &ring_a_);
+      for (Id w : ring_a_) SmoothNode(w, /*logged=*/true);
+      SmoothNode(a, /*logged=*/true);
+    }
+  }
+  if (!node_dead_[a]) {
+    for (Id o : v2c_[a]) {
+      if (Area(o) > kMaxGrowth * target_[o]) {
+        *reason = "a cell around it would grow past the target size";
+        Undo();
+        return false;
+      }
+    }
+  }
+  const double floor = std::min(options_.quality_floor, old_min_);
+  for (const CellSave& s : cell_log_) {
+    if (cell_dead_[s.c]) continue;
+    if (!LocallyConforming(s.c)) {
+      *reason = "the cells around it would not stay conforming";
+      Undo();
+      return false;
+    }
+    if (Quality(s.c) < floor) {
+      *reason = "a cell around it would fall below the quality floor";
+      Undo();
+      return false;
+    }
+  }
+  return true;
+}
+
+PassResult Simplifier::Run() {
+  const Id nv = in_.nverts(), nc = in_.ncells();
+  xy_.resize(2 * static_cast<size_t>(nv));
+  for (Id v = 0; v < nv; ++v) SetPos(v, in_.coords[3 * static_cast<int64_t>(v)], in_.coords[3 * static_cast<int64_t>(v) + 1]);
+  quad_.resize(nc);
+  v2c_.assign(nv, {});
+  for (Id c = 0; c < nc; ++c) {
+    for (int i = 0; i < 4; ++i) {
+      quad_[c][i] = in_.cell(c)[i];
+      v2c_[quad_[c][i]].push_back(c);
+    }
+  }
+  cell_dead_.assign(nc, 0);
+  target_.resize(nc);
+  for (Id c = 0; c < nc; ++c) target_[c] = std::max(4.0 * Area(c), 1e-300);
+  node_dead_.assign(nv, 0);
+  merged_into_.assign(nv, kNone);
+  version_.assign(nc, 0);
+  cell_tx_.assign(nc, 0);
+  node_tx_.assign(nv, 0);
+  boundary_.assign(nv, 0);
+  const absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(in_);
+  if (!adj.ok()) {
+    PassResult none = UnchangedPass(in_, roles_, locked_);
+    none.notes.push_back("local simplification: the mesh is not conforming");
+    return none;
+  }
+  for (Id f = 0; f < static_cast<Id>(adj->size()); ++f) {
+    if ((*adj)[f] != kNone) continue;
+    Id fv[2];
+    FacetVerts(in_, f, fv);
+    boundary_[fv[0]] = boundary_[fv[1]] = 1;
+  }
+  movable_.assign(nv, 0);
+  for (Id v = 0; v < nv; ++v) {
+    bool ok = !locked_[v] && !boundary_[v] && !v2c_[v].empty();
+    for (Id c : v2c_[v]) {
+      ok = ok && roles_[c] != CellRole::kOutside && in_.cell_blocks[c] == in_.cell_blocks[v2c_[v][0]];
+    }
+    movable_[v] = ok;
+  }
+  int64_t region = 0;
+  for (Id c = 0; c < nc; ++c) region += roles_[c] != CellRole::kOutside;
+  const auto target = static_cast<int64_t>(options_.remove_fraction * static_cast<double>(region));
+
+  int64_t removed = 0, collapses = 0, doublets = 0;
+  std::map<std::string, int64_t> undone;
+  std::vector<std::pair<Id, Id>> ops;  // (operation index, merged node)
+  std::string reason;
+  for (int round = 0; round < kRounds && removed < target; ++round) {
+    if (options_.should_stop && options_.should_stop()) break;
+    queue_ = {};
+    for (Id c = 0; c < nc; ++c) Push(c);
+    const int64_t removed_before = removed;
+    while (!queue_.empty() && removed < target) {
+      const Candidate top = queue_.top();
+      queue_.pop();
+      if (cell_dead_[top.cell] || version_[top.cell] != top.version) continue;
+      const Id a = movable_[quad_[top.cell][top.k + 2]] ? quad_[top.cell][top.k] : quad_[top.cell][top.k + 2];
+      if (!Collapse(top.cell, top.k, &reason)) {
+        ++undone[reason];
+        continue;
+      }
+      ++collapses;
+      doublets += doublets_in_tx_;
+      removed += 1 + doublets_in_tx_;
+      ops.push_back({static_cast<Id>(ops.size()), a});
+      for (const CellSave& s : cell_log_) {
+        ++version_[s.c];
+        Push(s.c);
+      }
+    }
+    if (removed == removed_before) break;
+    for (int sweep = 0; sweep < kRoundSweeps; ++sweep) {
+      for (Id v = 0; v < nv; ++v) SmoothNode(v, /*logged=*/false);
+    }
+    for (Id c = 0; c < nc; ++c) ++version_[c];
+  }
+  diag_->doublets_removed += doublets;
+
+  PassResult out;
+  std::vector<Id> old2new(nv, kNone);
+  for (Id v = 0; v < nv; ++v) {
+    if (node_dead_[v] || v2c_[v].empty()) continue;
+    old2new[v] = static_cast<Id>(out.vert2input.size());
+    out.vert2input.push_back(v);
+    out.vert_locked.push_back(locked_[v]);
+    out.mesh.coords.insert(out.mesh.coords.end(), {X(v), Y(v), in_.coords[3 * static_cast<int64_t>(v) + 2]});
+  }
+  out.mesh.cell_type = CellType::kQuad4;
+  for (Id c = 0; c < nc; ++c) {
+    if (cell_dead_[c]) continue;
+    for (Id v : quad_[c]) out.mesh.cell2verts.push_back(old2new[v]);
+    out.mesh.cell_blocks.push_back(in_.cell_blocks[c]);
+    out.cell_roles.push_back(roles_[c]);
+    out.cell2input.push_back(c);
+  }
+  auto follow = [&](Id v) {
+    while (merged_into_[v] != kNone) v = merged_into_[v];
+    return node_dead_[v] ? kNone : old2new[v];
+  };
+  out.input2output.resize(nv);
+  for (Id v = 0; v < nv; ++v) out.input2output[v] = follow(v);
+  for (const auto& [index, node] : ops) {
+    const Id w = follow(node);
+    out.pair_nodes.push_back({{0, index}, w == kNone ? std::vector<Id>{} : std::vector<Id>{w}});
+  }
+  out.changed = collapses > 0;
+  out.pairs = static_cast<int>(collapses);
+  std::string note = absl::StrCat("local simplification: ", collapses, " diagonal collapses, ", doublets,
+                                  " doublets removed, ", removed, " of ", region, " cells (target ", target, ")");
+  for (const auto& [why, count] : undone) absl::StrAppend(&note, "; undone ", count, "x: ", why);
+  out.notes.push_back(std::move(note));
+  return out;
+}
+
+}  // namespace
+
+PassResult RunQuadSimplify(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
+                           const std::vector<uint8_t>& vert_locked, const QuadSimplifyOptions& options,
+                           CoarsenDiagnostics* diag) {
+  Simplifier s(mesh, cell_roles, vert_locked, options, diag);
+  return s.Run();
+}
+
+}  // namespace meshadapt::core

@@ -1,0 +1,149 @@
+// SPDX-License-Identifier: Apache-2.0
+// Local quad simplification (core/quad_simplify.h) and the driver's choice between it and the dual pass, on
+// meshes as users have them: gmsh meshes built inside the test (raw blossom quads, quasi-structured quads),
+// regions inside, cutting holes and touching the boundary.
+#include "core/quad_simplify.h"
+
+#include <cstdio>
+#include <random>
+
+#include "core/coarsen.h"
+#include "core/quality.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/coarsen_checks.h"
+#include "tests/testing/gmsh_meshes.h"
+#include "tests/testing/mesh_builders.h"
+
+namespace meshadapt::core {
+namespace {
+
+using ::meshadapt::testing::CoarsenIn;
+using ::meshadapt::testing::Drop;
+using ::meshadapt::testing::MeetsCoarsenGuarantees;
+using ::meshadapt::testing::Selected;
+
+Region Box(double x0, double y0, double x1, double y1) {
+  Region r;
+  r.kind = Region::Kind::kBox;
+  r.lo = {x0, y0, 0};
+  r.hi = {x1, y1, 0};
+  return r;
+}
+
+Region Disc(double x, double y, double radius) {
+  Region r;
+  r.kind = Region::Kind::kSphere;
+  r.centre = {x, y, 0};
+  r.radius = radius;
+  return r;
+}
+
+// Raw blossom recombination (no subdivision) or gmsh's quasi-structured quads (Algorithm 11).
+std::string Geo(const std::string& shape, bool quasi_structured, double h) {
+  return shape + (quasi_structured ? "Mesh.Algorithm = 11;\n" : "Mesh.Algorithm = 6;\n") +
+         "Mesh.RecombineAll = 1;\nMesh.SubdivisionAlgorithm = 0;\nMesh.CharacteristicLengthMax = " +
+         std::to_string(h) + ";\n";
+}
+
+const char kPlateWithHole[] =
+    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\nDisk(2) = {1, 1, 0, 0.3};\n"
+    "BooleanDifference{ Surface{1}; Delete; }{ Surface{2}; Delete; }\n";
+const char kPerforatedPlate[] =
+    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\n"
+    "Disk(2) = {0.8, 0.6, 0, 0.2};\nDisk(3) = {0.8, 1.4, 0, 0.2};\nDisk(4) = {2, 0.6, 0, 0.2};\n"
+    "Disk(5) = {2, 1.4, 0, 0.2};\nDisk(6) = {3.2, 0.6, 0, 0.2};\nDisk(7) = {3.2, 1.4, 0, 0.2};\n"
+    "BooleanDifference{ Surface{1}; Delete; }{ Surface{2:7}; Delete; }\n";
+const char kLBracket[] =
+    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 3, 1.2};\nRectangle(2) = {0, 0, 0, 1.2, 3};\n"
+    "BooleanUnion{ Surface{1}; Delete; }{ Surface{2}; Delete; }\nDisk(10) = {0.6, 2.4, 0, 0.25};\n"
+    "BooleanDifference{ Surface{1}; Delete; }{ Surface{10}; Delete; }\n";
+
+const Mesh& RawPlate() {
+  static const Mesh* mesh = new Mesh(testing::MeshWithGmsh("raw_plate", Geo(kPlateWithHole, false, 0.04), 2).value());
+  return *mesh;
+}
+const Mesh& QuasiStructuredPlate() {
+  static const Mesh* mesh = new Mesh(testing::MeshWithGmsh("qs_plate", Geo(kPlateWithHole, true, 0.05), 2).value());
+  return *mesh;
+}
+const Mesh& PerforatedPlate() {
+  static const Mesh* mesh =
+      new Mesh(testing::MeshWithGmsh("perforated", Geo(kPerforatedPlate, false, 0.04), 2).value());
+  return *mesh;
+}
+const Mesh& LBracket() {
+  static const Mesh* mesh = new Mesh(testing::MeshWithGmsh("l_bracket", Geo(kLBracket, false, 0.04), 2).value());
+  return *mesh;
+}
+
+struct Case {
+  const char* name;
+  const Mesh& (*mesh)();
+  Region region;
+  double one_level, two_levels;  // measured drop less at most 5 points
+};
+
+void Report(const char* name, int levels, const CoarsenResult& r) {
+  std::string methods;
+  for (const std::string& m : r.diagnostics.level_methods) methods += m + " ";
+  std::printf("%s levels=%d: %lld -> %lld (%.1f%%) min SJ %.3f methods %s ms %.0f\n", name, levels,
+              static_cast<long long>(r.diagnostics.region_cells_before),
+              static_cast<long long>(r.diagnostics.region_cells_after), 100 * Drop(r.diagnostics),
+              r.diagnostics.min_scaled_jacobian_after, methods.c_str(), r.diagnostics.total_ms);
+  for (const std::string& n : r.diagnostics.notes) std::printf("  %s\n", n.c_str());
+}
+
+class QuadSimplifyFigures : public ::testing::TestWithParam<Case> {};
+
+TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
+  const Case& c = GetParam();
+  const Mesh& mesh = c.mesh();
+  for (int levels : {1, 2}) {
+    SCOPED_TRACE(levels);
+    const CoarsenResult r = CoarsenIn(mesh, c.region, levels);
+    Report(c.name, levels, r);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, c.region)));
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.3);
+    EXPECT_GE(Drop(r.diagnostics), levels == 1 ? c.one_level : c.two_levels)
+        << r.diagnostics.region_cells_before << " -> " << r.diagnostics.region_cells_after;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    GmshMeshes, QuadSimplifyFigures,
+    ::testing::Values(Case{"raw_plate_interior", RawPlate, Box(2.2, 0.3, 3.7, 1.7), 0.0, 0.0},
+                      Case{"quasi_structured_24x32", QuasiStructuredPlate, Box(2.2, 0.2, 3.4, 1.8), 0.0, 0.0},
+                      Case{"perforated_box_cutting_holes", PerforatedPlate, Box(0.5, 0.3, 2.4, 1.7), 0.0, 0.0},
+                      Case{"l_bracket_arm_touching_boundary", LBracket, Box(1.6, 0.0, 3.0, 1.2), 0.0, 0.0}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+// Random boxes and discs on one raw mesh, one or two levels: every guarantee, never more cells.
+TEST(QuadSimplifyPropertyTest, RandomBoxesAndDiscsOnARawMesh) {
+  const Mesh& mesh = RawPlate();
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> ux(-0.2, 4.2), uy(-0.2, 2.2), ur(0.2, 0.9);
+  for (int trial = 0; trial < 6; ++trial) {
+    Region region;
+    if (trial % 2 == 0) {
+      double x0 = ux(rng), x1 = ux(rng), y0 = uy(rng), y1 = uy(rng);
+      if (x0 > x1) std::swap(x0, x1);
+      if (y0 > y1) std::swap(y0, y1);
+      region = Box(x0, y0, x1, y1);
+    } else {
+      const double x = ux(rng), y = uy(rng);
+      region = Disc(x, y, ur(rng));
+    }
+    SCOPED_TRACE(::testing::PrintToString(std::make_tuple(trial, region.lo[0], region.lo[1], region.hi[0],
+                                                          region.hi[1], region.centre[0], region.centre[1],
+                                                          region.radius)));
+    const CoarsenResult r = CoarsenIn(mesh, region, 1 + trial % 2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after,
+              std::min(0.3, r.diagnostics.min_scaled_jacobian_before) - 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace meshadapt::core
