@@ -32,6 +32,7 @@ using Clock = std::chrono::steady_clock;
 // The local engine's quality floor, and the quality a level's result needs to be acceptable (or the input's
 // worst cell, when that is lower).
 constexpr double kLocalQualityFloor = 0.3;
+constexpr double kLocalRemoveFraction = 0.75;  // a local level's aim: edges twice as long, as a dual level
 
 class StageTimer {
  public:
@@ -309,6 +310,7 @@ absl::StatusOr<bool> RunLocalLevel(const RunContext& ctx, int level, WorkState* 
   QuadSimplifyOptions simplify;
   simplify.should_stop = options.should_stop;
   simplify.quality_floor = kLocalQualityFloor;
+  simplify.remove_fraction = kLocalRemoveFraction;
   PassResult pass = RunQuadSimplify(sub.mesh, sub_roles, sub_locked, simplify, &diag);
   timer.Lap("local");
   const std::string prefix = absl::StrCat("level ", level + 1, " local: ");
@@ -424,7 +426,13 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       if (options.quad_method != Method::kLocal) {
         ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &dual_state, dual_diag));
       }
-      if (options.quad_method != Method::kDual) {
+      // The local engine stops at kLocalRemoveFraction of the level's cells: where the dual pass already
+      // removed so much that the local one cannot beat it by the margin below, it is not run (grids).
+      const int64_t dual_removed = state.work.ncells() - dual_state.work.ncells();
+      const bool local_can_win =
+          options.quad_method == Method::kLocal ||
+          dual_removed * 11 < static_cast<int64_t>(10 * (kLocalRemoveFraction * static_cast<double>(level_cells) + 8));
+      if (options.quad_method != Method::kDual && local_can_win) {
         ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &local_state, local_diag));
       }
       const auto share = [&](const WorkState& s) {
@@ -435,7 +443,6 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       const bool dual_ok = dual_any && MinQuality(dual_state.work) >= acceptable;
       const bool local_ok = local_any && MinQuality(local_state.work) >= acceptable;
       // The dual pass's output is more regular (grids stay grids): the local engine must remove clearly more.
-      const int64_t dual_removed = state.work.ncells() - dual_state.work.ncells();
       const int64_t local_removed = state.work.ncells() - local_state.work.ncells();
       const bool local_wins = options.quad_method == Method::kLocal ||
                               (local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11));
@@ -443,8 +450,10 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       const std::string dual_text =
           dual_any ? absl::StrFormat("the dual pass (-%.0f%%%s)", 100 * share(dual_state), dual_ok ? "" : ", poor cells")
                    : std::string("the dual pass (nothing)");
-      const std::string local_text = local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(local_state))
-                                               : std::string("local simplification (nothing)");
+      const std::string local_text =
+          local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(local_state))
+                    : std::string(local_can_win ? "local simplification (nothing)"
+                                                : "local simplification (not run: it could not remove clearly more)");
       const bool both = options.quad_method == Method::kAuto;
       if (local_wins) {
         diag = std::move(local_diag);

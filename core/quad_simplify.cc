@@ -5,7 +5,6 @@
 #include <array>
 #include <cmath>
 #include <map>
-#include <queue>
 #include <string>
 #include <tuple>
 
@@ -22,15 +21,85 @@ constexpr int kLocalSweeps = 2;   // smoothing of the merged node's ring inside 
 // still below their target instead of making a few cells far too large.
 constexpr double kMaxGrowth = 1.6;
 
-// One candidate: a diagonal (k = 0: corners 0-2, k = 1: corners 1-3) of a live cell, at the cell's version.
-struct Candidate {
-  double len2;
-  Id cell;
-  int k;
-  uint32_t version;
-  bool operator>(const Candidate& o) const {
-    return std::tie(len2, cell, k) > std::tie(o.len2, o.cell, o.k);
+// The candidates: one slot per diagonal (slot 2c + k: k = 0 joins corners 0-2, k = 1 corners 1-3), keyed by
+// squared length over the cell's target area, smallest first, ties by slot. An indexed binary heap, so an
+// update replaces the slot's entry instead of leaving stale ones behind (the queue is the engine's main cost).
+class CandidateQueue {
+ public:
+  void Reset(size_t slots) {
+    heap_.clear();
+    pos_.assign(slots, -1);
+    key_.assign(slots, 0);
   }
+  bool empty() const { return heap_.empty(); }
+  int32_t Top() const { return heap_[0]; }
+  // Adds every slot given to Stage since the last Build in linear time.
+  void Stage(int32_t slot, double key) {
+    key_[slot] = key;
+    pos_[slot] = static_cast<int32_t>(heap_.size());
+    heap_.push_back(slot);
+  }
+  void Build() {
+    for (int64_t i = static_cast<int64_t>(heap_.size()) / 2; i-- > 0;) Down(static_cast<int32_t>(i));
+  }
+  void Set(int32_t slot, double key) {
+    if (pos_[slot] < 0) {
+      Stage(slot, key);
+      Up(pos_[slot]);
+      return;
+    }
+    const double old = key_[slot];
+    key_[slot] = key;
+    if (key < old) {
+      Up(pos_[slot]);
+    } else {
+      Down(pos_[slot]);
+    }
+  }
+  void Erase(int32_t slot) {
+    const int32_t i = pos_[slot];
+    if (i < 0) return;
+    const int32_t last = heap_.back();
+    heap_.pop_back();
+    pos_[slot] = -1;
+    if (last == slot) return;
+    heap_[i] = last;
+    pos_[last] = i;
+    Up(i);
+    Down(pos_[last]);
+  }
+
+ private:
+  bool Less(int32_t a, int32_t b) const { return key_[a] < key_[b] || (key_[a] == key_[b] && a < b); }
+  void Place(int32_t i, int32_t slot) {
+    heap_[i] = slot;
+    pos_[slot] = i;
+  }
+  void Up(int32_t i) {
+    const int32_t slot = heap_[i];
+    while (i > 0) {
+      const int32_t parent = (i - 1) / 2;
+      if (!Less(slot, heap_[parent])) break;
+      Place(i, heap_[parent]);
+      i = parent;
+    }
+    Place(i, slot);
+  }
+  void Down(int32_t i) {
+    const int32_t slot = heap_[i];
+    const auto n = static_cast<int32_t>(heap_.size());
+    while (true) {
+      int32_t child = 2 * i + 1;
+      if (child >= n) break;
+      if (child + 1 < n && Less(heap_[child + 1], heap_[child])) ++child;
+      if (!Less(heap_[child], slot)) break;
+      Place(i, heap_[child]);
+      i = child;
+    }
+    Place(i, slot);
+  }
+  std::vector<int32_t> heap_, pos_;
+  std::vector<double> key_;
 };
 
 class Simplifier {
@@ -174,9 +243,9 @@ class Simplifier {
   std::vector<uint8_t> cell_dead_, node_dead_, movable_, boundary_;
   std::vector<std::vector<Id>> v2c_;
   std::vector<Id> merged_into_;  // kNone, or the node this one merged into (a removed doublet node: dead, kNone)
-  std::vector<uint32_t> version_;
   std::vector<double> target_;  // per cell: the area it should reach (4x its area at the start)
-  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue_;
+  CandidateQueue queue_;
+  bool collecting_ = false;  // Push stages (a round's start) instead of updating
 
   struct CellSave {
     Id c;
@@ -201,13 +270,21 @@ class Simplifier {
 };
 
 void Simplifier::Push(Id c) {
-  if (cell_dead_[c] || roles_[c] == CellRole::kOutside) return;
   const Quad& q = quad_[c];
   for (int k = 0; k < 2; ++k) {
+    const int32_t slot = 2 * c + k;
     const Id a = q[k], b = q[k + 2];
-    if (!movable_[a] && !movable_[b]) continue;
+    if (cell_dead_[c] || roles_[c] == CellRole::kOutside || (!movable_[a] && !movable_[b])) {
+      if (!collecting_) queue_.Erase(slot);
+      continue;
+    }
     const double dx = X(a) - X(b), dy = Y(a) - Y(b);
-    queue_.push({(dx * dx + dy * dy) / target_[c], c, k, version_[c]});
+    const double key = (dx * dx + dy * dy) / target_[c];
+    if (collecting_) {
+      queue_.Stage(slot, key);
+    } else {
+      queue_.Set(slot, key);
+    }
   }
 }
 
@@ -400,7 +477,6 @@ PassResult Simplifier::Run() {
   for (Id c = 0; c < nc; ++c) target_[c] = std::max(4.0 * Area(c), 1e-300);
   node_dead_.assign(nv, 0);
   merged_into_.assign(nv, kNone);
-  version_.assign(nc, 0);
   cell_tx_.assign(nc, 0);
   node_tx_.assign(nv, 0);
   boundary_.assign(nv, 0);
@@ -429,20 +505,27 @@ PassResult Simplifier::Run() {
   const auto target = static_cast<int64_t>(options_.remove_fraction * static_cast<double>(region));
 
   int64_t removed = 0, collapses = 0, doublets = 0;
+  int rounds = 0;
   std::map<std::string, int64_t> undone;
   std::vector<std::pair<Id, Id>> ops;  // (operation index, merged node)
   std::string reason;
   for (int round = 0; round < kRounds && removed < target; ++round) {
     if (options_.should_stop && options_.should_stop()) break;
-    queue_ = {};
+    // Heapify once (linear) rather than push every cell: the queue is the engine's main cost.
+    queue_.Reset(2 * static_cast<size_t>(nc));
+    collecting_ = true;
     for (Id c = 0; c < nc; ++c) Push(c);
+    collecting_ = false;
+    queue_.Build();
+    ++rounds;
     const int64_t removed_before = removed;
     while (!queue_.empty() && removed < target) {
-      const Candidate top = queue_.top();
-      queue_.pop();
-      if (cell_dead_[top.cell] || version_[top.cell] != top.version) continue;
-      const Id a = movable_[quad_[top.cell][top.k + 2]] ? quad_[top.cell][top.k] : quad_[top.cell][top.k + 2];
-      if (!Collapse(top.cell, top.k, &reason)) {
+      const int32_t slot = queue_.Top();
+      queue_.Erase(slot);
+      const Id cell = slot / 2;
+      const int k = slot % 2;
+      const Id a = movable_[quad_[cell][k + 2]] ? quad_[cell][k] : quad_[cell][k + 2];
+      if (!Collapse(cell, k, &reason)) {
         ++undone[reason];
         continue;
       }
@@ -450,16 +533,12 @@ PassResult Simplifier::Run() {
       doublets += doublets_in_tx_;
       removed += 1 + doublets_in_tx_;
       ops.push_back({static_cast<Id>(ops.size()), a});
-      for (const CellSave& s : cell_log_) {
-        ++version_[s.c];
-        Push(s.c);
-      }
+      for (const CellSave& s : cell_log_) Push(s.c);
     }
     if (removed == removed_before) break;
     for (int sweep = 0; sweep < kRoundSweeps; ++sweep) {
       for (Id v = 0; v < nv; ++v) SmoothNode(v, /*logged=*/false);
     }
-    for (Id c = 0; c < nc; ++c) ++version_[c];
   }
   diag_->doublets_removed += doublets;
 
@@ -493,7 +572,7 @@ PassResult Simplifier::Run() {
   out.changed = collapses > 0;
   out.pairs = static_cast<int>(collapses);
   std::string note = absl::StrCat("local simplification: ", collapses, " diagonal collapses, ", doublets,
-                                  " doublets removed, ", removed, " of ", region, " cells (target ", target, ")");
+                                  " doublets removed, ", removed, " of ", region, " cells (target ", target, ") in ", rounds, " rounds");
   for (const auto& [why, count] : undone) absl::StrAppend(&note, "; undone ", count, "x: ", why);
   out.notes.push_back(std::move(note));
   return out;

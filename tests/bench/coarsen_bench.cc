@@ -29,11 +29,13 @@ void Report(benchmark::State& state, const core::CoarsenDiagnostics& d) {
   state.counters["min_sj"] = d.min_scaled_jacobian_after;
 }
 
-// Central square of side arg cells (arg^2 region cells) in the 1M grid.
+// Central square of side arg cells (arg^2 region cells) in the 1M grid; the second argument is the QUAD4
+// method (0 both, the default; 1 dual pass only; 2 local simplification only).
 void BM_CoarsenGrid1M(benchmark::State& state) {
   const double half = static_cast<double>(state.range(0)) / 2;
   core::CoarsenOptions options;
   options.region = Box(500 - half, 500 - half, 500 + half, 500 + half);
+  options.quad_method = static_cast<core::CoarsenOptions::QuadMethod>(state.range(1));
   core::CoarsenDiagnostics last;
   for (auto _ : state) {
     absl::StatusOr<core::CoarsenResult> r = core::Coarsen(Grid1M(), options);
@@ -45,7 +47,9 @@ void BM_CoarsenGrid1M(benchmark::State& state) {
   }
   Report(state, last);
 }
-BENCHMARK(BM_CoarsenGrid1M)->Arg(125)->Arg(250)->Arg(375)->Arg(500)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CoarsenGrid1M)
+    ->ArgsProduct({{125, 250, 375, 500}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond);
 
 const core::Mesh& Hex1M() {
   static const core::Mesh* mesh = new core::Mesh(testing::HexGrid(100, 100, 100));

@@ -96,6 +96,16 @@ void Report(const char* name, int levels, const CoarsenResult& r) {
 
 class QuadSimplifyFigures : public ::testing::TestWithParam<Case> {};
 
+CoarsenResult CoarsenWith(const Mesh& mesh, const Region& region, int levels, CoarsenOptions::QuadMethod method) {
+  CoarsenOptions options;
+  options.region = region;
+  options.levels = levels;
+  options.quad_method = method;
+  absl::StatusOr<CoarsenResult> r = Coarsen(mesh, options);
+  EXPECT_TRUE(r.ok()) << r.status();
+  return r.ok() ? *std::move(r) : CoarsenResult{};
+}
+
 TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
   const Case& c = GetParam();
   const Mesh& mesh = c.mesh();
@@ -107,15 +117,22 @@ TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
     EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.3);
     EXPECT_GE(Drop(r.diagnostics), levels == 1 ? c.one_level : c.two_levels)
         << r.diagnostics.region_cells_before << " -> " << r.diagnostics.region_cells_after;
+    // The choice is never worse than the dual pass alone, and local simplification wins on these meshes.
+    const CoarsenResult dual = CoarsenWith(mesh, c.region, levels, CoarsenOptions::QuadMethod::kDual);
+    Report(c.name, levels, dual);
+    EXPECT_LT(r.diagnostics.region_cells_after, dual.diagnostics.region_cells_after);
+    ASSERT_FALSE(r.diagnostics.level_methods.empty());
+    EXPECT_EQ(r.diagnostics.level_methods[0], "local");
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(
     GmshMeshes, QuadSimplifyFigures,
-    ::testing::Values(Case{"raw_plate_interior", RawPlate, Box(2.2, 0.3, 3.7, 1.7), 0.0, 0.0},
-                      Case{"quasi_structured_24x32", QuasiStructuredPlate, Box(2.2, 0.2, 3.4, 1.8), 0.0, 0.0},
-                      Case{"perforated_box_cutting_holes", PerforatedPlate, Box(0.5, 0.3, 2.4, 1.7), 0.0, 0.0},
-                      Case{"l_bracket_arm_touching_boundary", LBracket, Box(1.6, 0.0, 3.0, 1.2), 0.0, 0.0}),
+    // Measured (one level / two): 72.4% / 86.0%, 71.9% / 84.0%, 70.8% / 79.1%, 73.4% / 84.6%.
+    ::testing::Values(Case{"raw_plate_interior", RawPlate, Box(2.2, 0.3, 3.7, 1.7), 0.68, 0.82},
+                      Case{"quasi_structured_24x32", QuasiStructuredPlate, Box(2.2, 0.2, 3.4, 1.8), 0.67, 0.80},
+                      Case{"perforated_box_cutting_holes", PerforatedPlate, Box(0.5, 0.3, 2.4, 1.7), 0.66, 0.75},
+                      Case{"l_bracket_arm_touching_boundary", LBracket, Box(1.6, 0.0, 3.0, 1.2), 0.69, 0.80}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 // Random boxes and discs on one raw mesh, one or two levels: every guarantee, never more cells.
