@@ -230,6 +230,8 @@ class Simplifier {
   bool RemoveDoublet(Id n);
   bool LocallyConforming(Id c) const;
   bool Collapse(Id q, int k, std::string* reason);
+  bool RotateEdge(Id q, int i);
+  int64_t RotationSweep();
   void Push(Id c);
 
   const Mesh& in_;
@@ -460,6 +462,85 @@ bool Simplifier::Collapse(Id q, int k, std::string* reason) {
   return true;
 }
 
+// Tarini's edge rotation: the edge (u, w) between q = (u, w, a, b) and its neighbour (w, u, c, d) is replaced
+// by a-c or b-d in the hexagon (w, a, b, u, c, d), when that raises the worse of the two cells' scaled
+// Jacobians. Nodes do not move; u and w lose a cell, so interior ones must keep three.
+bool Simplifier::RotateEdge(Id q, int i) {
+  const Quad& p = quad_[q];
+  const Id u = p[i], w = p[(i + 1) % 4], a = p[(i + 2) % 4], b = p[(i + 3) % 4];
+  Id r = kNone;
+  int j = 0;
+  for (Id o : v2c_[u]) {
+    if (o == q) continue;
+    for (int l = 0; l < 4; ++l) {
+      if (quad_[o][l] == w && quad_[o][(l + 1) % 4] == u) {
+        r = o;
+        j = l;
+      }
+    }
+  }
+  if (r == kNone || cell_dead_[r] || roles_[r] == CellRole::kOutside || roles_[q] == CellRole::kOutside ||
+      in_.cell_blocks[r] != in_.cell_blocks[q]) {
+    return false;
+  }
+  const Id c = quad_[r][(j + 2) % 4], d = quad_[r][(j + 3) % 4];
+  const std::array<Id, 6> hex = {w, a, b, u, c, d};
+  for (int x = 0; x < 6; ++x) {
+    for (int y = x + 1; y < 6; ++y) {
+      if (hex[x] == hex[y]) return false;
+    }
+  }
+  for (Id v : {u, w}) {
+    if (!boundary_[v] && v2c_[v].size() <= 3) return false;
+  }
+  const double before = std::min(Quality(q), Quality(r));
+  const Quad old_q = quad_[q], old_r = quad_[r];
+  const std::array<std::array<Quad, 2>, 2> options = {{{{{a, b, u, c}, {c, d, w, a}}}, {{{b, u, c, d}, {d, w, a, b}}}}};
+  const std::array<std::array<Id, 2>, 2> new_edge = {{{a, c}, {b, d}}};
+  int best = -1;
+  double best_q = before + 1e-3;
+  for (int o = 0; o < 2; ++o) {
+    EdgeNeighbours(new_edge[o][0], &scratch_);
+    if (std::find(scratch_.begin(), scratch_.end(), new_edge[o][1]) != scratch_.end()) continue;
+    quad_[q] = options[o][0];
+    quad_[r] = options[o][1];
+    const double after = std::min(Quality(q), Quality(r));
+    if (after > best_q) {
+      best_q = after;
+      best = o;
+    }
+  }
+  quad_[q] = old_q;
+  quad_[r] = old_r;
+  if (best < 0) return false;
+  Begin();
+  for (Id v : hex) SaveNode(v);
+  SaveCell(q);
+  SaveCell(r);
+  for (Id cell : {q, r}) {
+    for (Id v : quad_[cell]) Detach(cell, v);
+  }
+  quad_[q] = options[best][0];
+  quad_[r] = options[best][1];
+  for (Id cell : {q, r}) {
+    for (Id v : quad_[cell]) v2c_[v].push_back(cell);
+  }
+  if (!LocallyConforming(q) || !LocallyConforming(r)) {
+    Undo();
+    return false;
+  }
+  return true;
+}
+
+int64_t Simplifier::RotationSweep() {
+  int64_t rotated = 0;
+  for (Id q = 0; q < static_cast<Id>(quad_.size()); ++q) {
+    if (cell_dead_[q] || roles_[q] == CellRole::kOutside) continue;
+    for (int i = 0; i < 4; ++i) rotated += RotateEdge(q, i);
+  }
+  return rotated;
+}
+
 PassResult Simplifier::Run() {
   const Id nv = in_.nverts(), nc = in_.ncells();
   xy_.resize(2 * static_cast<size_t>(nv));
@@ -506,6 +587,7 @@ PassResult Simplifier::Run() {
 
   int64_t removed = 0, collapses = 0, doublets = 0;
   int rounds = 0;
+  int64_t rotations = 0;
   std::map<std::string, int64_t> undone;
   std::vector<std::pair<Id, Id>> ops;  // (operation index, merged node)
   std::string reason;
@@ -536,6 +618,7 @@ PassResult Simplifier::Run() {
       for (const CellSave& s : cell_log_) Push(s.c);
     }
     if (removed == removed_before) break;
+    rotations += RotationSweep();
     for (int sweep = 0; sweep < kRoundSweeps; ++sweep) {
       for (Id v = 0; v < nv; ++v) SmoothNode(v, /*logged=*/false);
     }
@@ -572,7 +655,7 @@ PassResult Simplifier::Run() {
   out.changed = collapses > 0;
   out.pairs = static_cast<int>(collapses);
   std::string note = absl::StrCat("local simplification: ", collapses, " diagonal collapses, ", doublets,
-                                  " doublets removed, ", removed, " of ", region, " cells (target ", target, ") in ", rounds, " rounds");
+                                  " doublets removed, ", rotations, " edge rotations, ", removed, " of ", region, " cells (target ", target, ") in ", rounds, " rounds");
   for (const auto& [why, count] : undone) absl::StrAppend(&note, "; undone ", count, "x: ", why);
   out.notes.push_back(std::move(note));
   return out;

@@ -44,6 +44,7 @@ void AddCounts(const std::map<std::string, int64_t>& from, std::map<std::string,
 void MergeLevel(const CoarsenDiagnostics& d, int level, CoarsenDiagnostics* run) {
   run->passes_run += d.passes_run;
   run->passes_skipped += d.passes_skipped;
+  run->level_methods.insert(run->level_methods.end(), d.level_methods.begin(), d.level_methods.end());
   run->chords_considered += d.chords_considered;
   run->chords_paired += d.chords_paired;
   run->chords_extracted += d.chords_extracted;
@@ -55,8 +56,8 @@ void MergeLevel(const CoarsenDiagnostics& d, int level, CoarsenDiagnostics* run)
   for (const auto& [valence, n] : d.transition_valence) run->transition_valence[valence] += n;
   const std::string prefix = absl::StrCat("level ", level + 1);
   for (const std::string& note : d.notes) {
-    run->notes.push_back(absl::StartsWith(note, "level 1 ") ? absl::StrCat(prefix, note.substr(7))
-                                                            : absl::StrCat(prefix, ": ", note));
+    const bool numbered = absl::StartsWith(note, "level 1 ") || absl::StartsWith(note, "level 1:");
+    run->notes.push_back(numbered ? absl::StrCat(prefix, note.substr(7)) : absl::StrCat(prefix, ": ", note));
   }
   for (const StageTime& t : d.timing) {
     auto it = std::find_if(run->timing.begin(), run->timing.end(), [&](const StageTime& s) { return s.stage == t.stage; });

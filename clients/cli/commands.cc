@@ -683,6 +683,7 @@ nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
   j["levels_run"] = d.levels_run;
   j["passes_run"] = d.passes_run;
   j["passes_skipped"] = d.passes_skipped;
+  j["level_methods"] = d.level_methods;
   j["chords"] = {{"considered", d.chords_considered},
                  {"paired", d.chords_paired},
                  {"extracted", d.chords_extracted},

@@ -75,7 +75,8 @@ struct HealthOptions {
 int RunHealth(const HealthOptions& options, std::ostream& out, std::ostream& err);
 
 // The pipeline's diagnostics as the report's nested objects: input, output, region, levels_run, passes_run,
-// passes_skipped, chords, operations_backed_out, doublets_removed, transition_valence, notes, timing_ms.
+// passes_skipped, level_methods, chords, operations_backed_out, doublets_removed, transition_valence, notes,
+// timing_ms.
 // The field names are the report format (README); a server reuses them.
 nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& diagnostics);
 

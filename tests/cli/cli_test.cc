@@ -281,6 +281,7 @@ TEST_F(CliTest, CoarsenBoxWritesAValidMeshAndAFullReport) {
                           "/levels_run",
                           "/passes_run",
                           "/passes_skipped",
+                          "/level_methods",
                           "/chords/considered",
                           "/chords/paired",
                           "/chords/extracted",

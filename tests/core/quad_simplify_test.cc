@@ -9,11 +9,13 @@
 
 #include "core/coarsen.h"
 #include "core/quality.h"
+#include "core/validate.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/testing/coarsen_checks.h"
 #include "tests/testing/gmsh_meshes.h"
 #include "tests/testing/mesh_builders.h"
+#include "tests/testing/status_matchers.h"
 
 namespace meshadapt::core {
 namespace {
@@ -128,12 +130,62 @@ TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
 
 INSTANTIATE_TEST_SUITE_P(
     GmshMeshes, QuadSimplifyFigures,
-    // Measured (one level / two): 72.4% / 86.0%, 71.9% / 84.0%, 70.8% / 79.1%, 73.4% / 84.6%.
+    // Measured (one level / two): 72.8% / 86.1%, 72.6% / 83.9%, 70.9% / 80.0%, 73.3% / 84.5%.
     ::testing::Values(Case{"raw_plate_interior", RawPlate, Box(2.2, 0.3, 3.7, 1.7), 0.68, 0.82},
-                      Case{"quasi_structured_24x32", QuasiStructuredPlate, Box(2.2, 0.2, 3.4, 1.8), 0.67, 0.80},
+                      Case{"quasi_structured_24x32", QuasiStructuredPlate, Box(2.2, 0.2, 3.4, 1.8), 0.68, 0.80},
                       Case{"perforated_box_cutting_holes", PerforatedPlate, Box(0.5, 0.3, 2.4, 1.7), 0.66, 0.75},
                       Case{"l_bracket_arm_touching_boundary", LBracket, Box(1.6, 0.0, 3.0, 1.2), 0.69, 0.80}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+// The engine alone: the PassResult contract the driver relies on (maps, roles, untouched cells), the
+// removal aim and determinism, on a perturbed grid with an interior region.
+TEST(QuadSimplifyTest, PassResultContract) {
+  const Mesh mesh = testing::Perturb(testing::QuadGrid(24, 24), 0.2, 3);
+  std::vector<CellRole> roles(mesh.ncells(), CellRole::kOutside);
+  std::vector<uint8_t> locked(mesh.nverts(), 1);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const Id x = c % 24, y = c / 24;
+    if (x < 4 || x >= 20 || y < 4 || y >= 20) continue;
+    roles[c] = CellRole::kRegion;
+    for (int i = 0; i < 4; ++i) locked[mesh.cell(c)[i]] = 0;
+  }
+  // Measured: 128 and 176 of the 256 region cells removed (the aim, then short of it by the size cap).
+  for (const auto& [fraction, at_least] : {std::pair{0.5, 116}, std::pair{0.75, 163}}) {
+    SCOPED_TRACE(fraction);
+    CoarsenDiagnostics diag;
+    QuadSimplifyOptions options;
+    options.remove_fraction = fraction;
+    const PassResult r = RunQuadSimplify(mesh, roles, locked, options, &diag);
+    ASSERT_TRUE(r.changed);
+    EXPECT_OK(CheckValid(r.mesh));
+    const int64_t removed = mesh.ncells() - r.mesh.ncells();
+    EXPECT_GE(removed, at_least);
+    std::printf("remove_fraction %.2f: %lld of 256 removed\n", fraction, static_cast<long long>(removed));
+    EXPECT_LE(removed, static_cast<int64_t>(fraction * 256) + 4) << removed;
+    EXPECT_EQ(static_cast<int>(r.pair_nodes.size()), r.pairs);
+    ASSERT_EQ(r.cell_roles.size(), static_cast<size_t>(r.mesh.ncells()));
+    ASSERT_EQ(r.cell2input.size(), static_cast<size_t>(r.mesh.ncells()));
+    ASSERT_EQ(r.vert2input.size(), static_cast<size_t>(r.mesh.nverts()));
+    ASSERT_EQ(r.input2output.size(), static_cast<size_t>(mesh.nverts()));
+    // Outside cells keep their nodes (through input2output) and coordinates; locked nodes never move.
+    for (Id c = 0; c < r.mesh.ncells(); ++c) {
+      const Id in = r.cell2input[c];
+      EXPECT_EQ(r.cell_roles[c], roles[in]);
+      if (roles[in] != CellRole::kOutside) continue;
+      for (int i = 0; i < 4; ++i) EXPECT_EQ(r.input2output[mesh.cell(in)[i]], r.mesh.cell(c)[i]);
+    }
+    for (Id v = 0; v < r.mesh.nverts(); ++v) {
+      const Id in = r.vert2input[v];
+      ASSERT_NE(in, kNone);
+      EXPECT_EQ(r.input2output[in], v);
+      if (!locked[in]) continue;
+      EXPECT_TRUE(r.vert_locked[v]);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(r.mesh.coords[3 * v + k], mesh.coords[3 * in + k]);
+    }
+    const PassResult again = RunQuadSimplify(mesh, roles, locked, options, &diag);
+    EXPECT_EQ(again.mesh, r.mesh);
+  }
+}
 
 // Random boxes and discs on one raw mesh, one or two levels: every guarantee, never more cells.
 TEST(QuadSimplifyPropertyTest, RandomBoxesAndDiscsOnARawMesh) {
