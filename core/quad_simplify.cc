@@ -401,13 +401,9 @@ bool Simplifier::Collapse(Id q, int k, std::string* reason) {
       if (v != n) work.push_back(v);
     }
   }
-  // The merged node: the best of a few positions, then a few monotone sweeps over its ring.
-  if (!node_dead_[a] && !movable_[a]) {
-    for (int sweep = 0; sweep < kLocalSweeps; ++sweep) {
-      EdgeNeighbours(a, &ring_a_);
-      for (Id w : ring_a_) SmoothNode(w, /*logged=*/true);
-    }
-  } else if (!node_dead_[a]) {
+  // The merged node (unless it must stay): the best of a few positions; then the cheap size check, and a
+  // few monotone sweeps over its ring.
+  if (!node_dead_[a] && movable_[a]) {
     EdgeNeighbours(a, &scratch_);
     double mx = 0, my = 0;
     for (Id w : scratch_) {
@@ -430,11 +426,6 @@ bool Simplifier::Collapse(Id q, int k, std::string* reason) {
       }
     }
     SetPos(a, at[0], at[1]);
-    for (int sweep = 0; sweep < kLocalSweeps; ++sweep) {
-      EdgeNeighbours(a, &ring_a_);
-      for (Id w : ring_a_) SmoothNode(w, /*logged=*/true);
-      SmoothNode(a, /*logged=*/true);
-    }
   }
   if (!node_dead_[a]) {
     for (Id o : v2c_[a]) {
@@ -443,6 +434,13 @@ bool Simplifier::Collapse(Id q, int k, std::string* reason) {
         Undo();
         return false;
       }
+    }
+  }
+  if (!node_dead_[a]) {
+    for (int sweep = 0; sweep < kLocalSweeps; ++sweep) {
+      EdgeNeighbours(a, &ring_a_);
+      for (Id w : ring_a_) SmoothNode(w, /*logged=*/true);
+      SmoothNode(a, /*logged=*/true);
     }
   }
   const double floor = std::min(options_.quality_floor, old_min_);

@@ -2,9 +2,12 @@
 // Coarsening benchmarks: one level on a 1000 x 1000 quad grid with central square regions of four sizes
 // (the cost should grow linearly with the region), and the figures on the test meshes.
 // Run: build/bin/meshadapt_coarsen_bench [--benchmark_repetitions=3]
+#include <algorithm>
+
 #include "benchmark/benchmark.h"
 #include "core/coarsen.h"
 #include "core/io/mesh_file.h"
+#include "tests/testing/gmsh_meshes.h"
 #include "tests/testing/mesh_builders.h"
 
 namespace meshadapt {
@@ -27,6 +30,8 @@ void Report(benchmark::State& state, const core::CoarsenDiagnostics& d) {
   state.counters["region_after"] = static_cast<double>(d.region_cells_after);
   state.counters["drop_pct"] = 100.0 * (1.0 - static_cast<double>(d.region_cells_after) / d.region_cells_before);
   state.counters["min_sj"] = d.min_scaled_jacobian_after;
+  state.counters["local_levels"] =
+      static_cast<double>(std::count(d.level_methods.begin(), d.level_methods.end(), "local"));
 }
 
 // Central square of side arg cells (arg^2 region cells) in the 1M grid; the second argument is the QUAD4
@@ -75,10 +80,14 @@ void BM_CoarsenHex1M(benchmark::State& state) {
 }
 BENCHMARK(BM_CoarsenHex1M)->Arg(20)->Arg(30)->Arg(40)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-void Figures(benchmark::State& state, const core::Mesh& mesh, const core::Region& region, int levels) {
+// QUAD4 benchmarks take (levels, method): method 0 both (the default), 1 the dual pass only, 2 local
+// simplification only; the counter local_levels says how many levels kept the local result.
+void Figures(benchmark::State& state, const core::Mesh& mesh, const core::Region& region, int levels,
+             int method = 0) {
   core::CoarsenOptions options;
   options.region = region;
   options.levels = levels;
+  options.quad_method = static_cast<core::CoarsenOptions::QuadMethod>(method);
   core::CoarsenDiagnostics last;
   for (auto _ : state) {
     absl::StatusOr<core::CoarsenResult> r = core::Coarsen(mesh, options);
@@ -129,39 +138,85 @@ void BM_HexPlate(benchmark::State& state) {
 BENCHMARK(BM_HexPlate)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_Grid64Box32(benchmark::State& state) {
-  Figures(state, testing::QuadGrid(64, 64), Box(16, 16, 48, 48), static_cast<int>(state.range(0)));
+  Figures(state, testing::QuadGrid(64, 64), Box(16, 16, 48, 48), static_cast<int>(state.range(0)),
+          static_cast<int>(state.range(1)));
 }
-BENCHMARK(BM_Grid64Box32)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Grid64Box32)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_PlateInterior(benchmark::State& state) {
   static const core::Mesh mesh = Data("plate_hole.msh");
-  Figures(state, mesh, Box(2.2, 0.2, 3.8, 1.8), static_cast<int>(state.range(0)));
+  Figures(state, mesh, Box(2.2, 0.2, 3.8, 1.8), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
-BENCHMARK(BM_PlateInterior)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlateInterior)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_DiskInterior(benchmark::State& state) {
   static const core::Mesh mesh = Data("disk_hole.msh");
-  Figures(state, mesh, Box(-0.9, -0.9, 0.9, 0.9), static_cast<int>(state.range(0)));
+  Figures(state, mesh, Box(-0.9, -0.9, 0.9, 0.9), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
-BENCHMARK(BM_DiskInterior)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DiskInterior)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_PlateAroundHole(benchmark::State& state) {
   static const core::Mesh mesh = Data("plate_hole.msh");
-  Figures(state, mesh, Box(0.4, 0.4, 1.6, 1.6), static_cast<int>(state.range(0)));
+  Figures(state, mesh, Box(0.4, 0.4, 1.6, 1.6), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
-BENCHMARK(BM_PlateAroundHole)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlateAroundHole)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_PlateBoundaryCorner(benchmark::State& state) {
   static const core::Mesh mesh = Data("plate_hole.msh");
-  Figures(state, mesh, Box(2.5, 0.0, 4.0, 2.0), static_cast<int>(state.range(0)));
+  Figures(state, mesh, Box(2.5, 0.0, 4.0, 2.0), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
-BENCHMARK(BM_PlateBoundaryCorner)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlateBoundaryCorner)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_LBracketArm(benchmark::State& state) {
   static const core::Mesh mesh = Data("l_bracket.msh");
-  Figures(state, mesh, Box(1.3, 0.0, 3.0, 1.2), static_cast<int>(state.range(0)));
+  Figures(state, mesh, Box(1.3, 0.0, 3.0, 1.2), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
-BENCHMARK(BM_LBracketArm)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LBracketArm)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+
+// Meshes as users have them (gmsh on PATH, as in tests/core/quad_simplify_test.cc): raw blossom quads and
+// quasi-structured quads (Algorithm 11), regions inside, cutting holes and touching the boundary.
+std::string Geo(const std::string& shape, bool quasi_structured, double h) {
+  return shape + (quasi_structured ? "Mesh.Algorithm = 11;\n" : "Mesh.Algorithm = 6;\n") +
+         "Mesh.RecombineAll = 1;\nMesh.SubdivisionAlgorithm = 0;\nMesh.CharacteristicLengthMax = " +
+         std::to_string(h) + ";\n";
+}
+const char kPlateWithHole[] =
+    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\nDisk(2) = {1, 1, 0, 0.3};\n"
+    "BooleanDifference{ Surface{1}; Delete; }{ Surface{2}; Delete; }\n";
+const char kPerforatedPlate[] =
+    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\n"
+    "Disk(2) = {0.8, 0.6, 0, 0.2};\nDisk(3) = {0.8, 1.4, 0, 0.2};\nDisk(4) = {2, 0.6, 0, 0.2};\n"
+    "Disk(5) = {2, 1.4, 0, 0.2};\nDisk(6) = {3.2, 0.6, 0, 0.2};\nDisk(7) = {3.2, 1.4, 0, 0.2};\n"
+    "BooleanDifference{ Surface{1}; Delete; }{ Surface{2:7}; Delete; }\n";
+const char kLBracket[] =
+    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 3, 1.2};\nRectangle(2) = {0, 0, 0, 1.2, 3};\n"
+    "BooleanUnion{ Surface{1}; Delete; }{ Surface{2}; Delete; }\nDisk(10) = {0.6, 2.4, 0, 0.25};\n"
+    "BooleanDifference{ Surface{1}; Delete; }{ Surface{10}; Delete; }\n";
+
+void BM_GmshRawPlate(benchmark::State& state) {
+  static const core::Mesh mesh = testing::MeshWithGmsh("bench_raw_plate", Geo(kPlateWithHole, false, 0.04), 2).value();
+  Figures(state, mesh, Box(2.2, 0.3, 3.7, 1.7), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_GmshRawPlate)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+
+void BM_GmshQuasiStructured(benchmark::State& state) {
+  static const core::Mesh mesh = testing::MeshWithGmsh("bench_qs_plate", Geo(kPlateWithHole, true, 0.05), 2).value();
+  Figures(state, mesh, Box(2.2, 0.2, 3.4, 1.8), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_GmshQuasiStructured)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+
+void BM_GmshPerforated(benchmark::State& state) {
+  static const core::Mesh mesh =
+      testing::MeshWithGmsh("bench_perforated", Geo(kPerforatedPlate, false, 0.04), 2).value();
+  Figures(state, mesh, Box(0.5, 0.3, 2.4, 1.7), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_GmshPerforated)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+
+void BM_GmshLBracketArm(benchmark::State& state) {
+  static const core::Mesh mesh = testing::MeshWithGmsh("bench_l_bracket", Geo(kLBracket, false, 0.04), 2).value();
+  Figures(state, mesh, Box(1.6, 0.0, 3.0, 1.2), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_GmshLBracketArm)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace meshadapt

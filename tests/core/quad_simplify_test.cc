@@ -94,6 +94,8 @@ void Report(const char* name, int levels, const CoarsenResult& r) {
               static_cast<long long>(r.diagnostics.region_cells_after), 100 * Drop(r.diagnostics),
               r.diagnostics.min_scaled_jacobian_after, methods.c_str(), r.diagnostics.total_ms);
   for (const std::string& n : r.diagnostics.notes) std::printf("  %s\n", n.c_str());
+  for (const StageTime& t : r.diagnostics.timing) std::printf("  %s %.1f ms", t.stage.c_str(), t.ms);
+  std::printf("\n");
 }
 
 class QuadSimplifyFigures : public ::testing::TestWithParam<Case> {};
