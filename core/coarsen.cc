@@ -86,7 +86,6 @@ std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& ro
   return free;
 }
 
-
 // The mesh being coarsened and what the driver carries through every committed pass.
 struct WorkState {
   Mesh work;
@@ -267,8 +266,8 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
         reason = absl::StrCat("would empty ", carried->emptied[0]);
         for (Id v : carried->emptied_nodes) bad_node[v] = 1;
         ++diag.set_guard_backouts;
-        diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": pairs backed out, the pass ",
-                                          reason));
+        diag.notes.push_back(
+            absl::StrCat("level ", level + 1, " pass ", family + 1, ": pairs backed out, the pass ", reason));
       }
       for (const auto& [key, nodes] : pass.pair_nodes) {
         for (Id v : nodes) {
@@ -436,9 +435,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &local_state, local_diag));
       }
       const auto share = [&](const WorkState& s) {
-        return level_cells == 0 ? 0.0
-                                : static_cast<double>(state.work.ncells() - s.work.ncells()) /
-                                      static_cast<double>(level_cells);
+        return level_cells == 0
+                   ? 0.0
+                   : static_cast<double>(state.work.ncells() - s.work.ncells()) / static_cast<double>(level_cells);
       };
       const bool dual_ok = dual_any && MinQuality(dual_state.work) >= acceptable;
       const bool local_ok = local_any && MinQuality(local_state.work) >= acceptable;
@@ -447,9 +446,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       const bool local_wins = options.quad_method == Method::kLocal ||
                               (local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11));
       std::vector<StageTime> timing = std::move(diag.timing);
-      const std::string dual_text =
-          dual_any ? absl::StrFormat("the dual pass (-%.0f%%%s)", 100 * share(dual_state), dual_ok ? "" : ", poor cells")
-                   : std::string("the dual pass (nothing)");
+      const std::string dual_text = dual_any ? absl::StrFormat("the dual pass (-%.0f%%%s)", 100 * share(dual_state),
+                                                               dual_ok ? "" : ", poor cells")
+                                             : std::string("the dual pass (nothing)");
       const std::string local_text =
           local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(local_state))
                     : std::string(local_can_win ? "local simplification (nothing)"

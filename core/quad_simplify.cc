@@ -14,9 +14,9 @@
 namespace meshadapt::core {
 namespace {
 
-constexpr int kRounds = 8;        // queue drains, each followed by smoothing sweeps
-constexpr int kRoundSweeps = 3;   // Gauss-Seidel sweeps between rounds
-constexpr int kLocalSweeps = 2;   // smoothing of the merged node's ring inside an operation
+constexpr int kRounds = 8;       // queue drains, each followed by smoothing sweeps
+constexpr int kRoundSweeps = 3;  // Gauss-Seidel sweeps between rounds
+constexpr int kLocalSweeps = 2;  // smoothing of the merged node's ring inside an operation
 // No cell may grow past this times its target area: the budget of removed cells then goes to the cells
 // still below their target instead of making a few cells far too large.
 constexpr double kMaxGrowth = 1.6;
@@ -245,7 +245,7 @@ class Simplifier {
   std::vector<uint8_t> cell_dead_, node_dead_, movable_, boundary_;
   std::vector<std::vector<Id>> v2c_;
   std::vector<Id> merged_into_;  // kNone, or the node this one merged into (a removed doublet node: dead, kNone)
-  std::vector<double> target_;  // per cell: the area it should reach (4x its area at the start)
+  std::vector<double> target_;   // per cell: the area it should reach (4x its area at the start)
   CandidateQueue queue_;
   bool collecting_ = false;  // Push stages (a round's start) instead of updating
 
@@ -542,7 +542,8 @@ int64_t Simplifier::RotationSweep() {
 PassResult Simplifier::Run() {
   const Id nv = in_.nverts(), nc = in_.ncells();
   xy_.resize(2 * static_cast<size_t>(nv));
-  for (Id v = 0; v < nv; ++v) SetPos(v, in_.coords[3 * static_cast<int64_t>(v)], in_.coords[3 * static_cast<int64_t>(v) + 1]);
+  for (Id v = 0; v < nv; ++v)
+    SetPos(v, in_.coords[3 * static_cast<int64_t>(v)], in_.coords[3 * static_cast<int64_t>(v) + 1]);
   quad_.resize(nc);
   v2c_.assign(nv, {});
   for (Id c = 0; c < nc; ++c) {
@@ -653,7 +654,8 @@ PassResult Simplifier::Run() {
   out.changed = collapses > 0;
   out.pairs = static_cast<int>(collapses);
   std::string note = absl::StrCat("local simplification: ", collapses, " diagonal collapses, ", doublets,
-                                  " doublets removed, ", rotations, " edge rotations, ", removed, " of ", region, " cells (target ", target, ") in ", rounds, " rounds");
+                                  " doublets removed, ", rotations, " edge rotations, ", removed, " of ", region,
+                                  " cells (target ", target, ") in ", rounds, " rounds");
   for (const auto& [why, count] : undone) absl::StrAppend(&note, "; undone ", count, "x: ", why);
   out.notes.push_back(std::move(note));
   return out;

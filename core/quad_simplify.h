@@ -21,7 +21,7 @@ struct QuadSimplifyOptions {
   // Stop once this share of the non-outside cells is gone (0.75: edges about twice as long, as a dual
   // level gives), or earlier when no valid operation remains.
   double remove_fraction = 0.75;
-  double quality_floor = 0.3;  // scaled Jacobian an operation must keep (or what its cells had, if lower)
+  double quality_floor = 0.3;         // scaled Jacobian an operation must keep (or what its cells had, if lower)
   std::function<bool()> should_stop;  // polled between rounds
 };
 

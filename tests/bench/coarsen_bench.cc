@@ -52,9 +52,7 @@ void BM_CoarsenGrid1M(benchmark::State& state) {
   }
   Report(state, last);
 }
-BENCHMARK(BM_CoarsenGrid1M)
-    ->ArgsProduct({{125, 250, 375, 500}, {0, 1, 2}})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CoarsenGrid1M)->ArgsProduct({{125, 250, 375, 500}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 const core::Mesh& Hex1M() {
   static const core::Mesh* mesh = new core::Mesh(testing::HexGrid(100, 100, 100));
@@ -82,8 +80,7 @@ BENCHMARK(BM_CoarsenHex1M)->Arg(20)->Arg(30)->Arg(40)->Arg(50)->Unit(benchmark::
 
 // QUAD4 benchmarks take (levels, method): method 0 both (the default), 1 the dual pass only, 2 local
 // simplification only; the counter local_levels says how many levels kept the local result.
-void Figures(benchmark::State& state, const core::Mesh& mesh, const core::Region& region, int levels,
-             int method = 0) {
+void Figures(benchmark::State& state, const core::Mesh& mesh, const core::Region& region, int levels, int method = 0) {
   core::CoarsenOptions options;
   options.region = region;
   options.levels = levels;
@@ -177,8 +174,8 @@ BENCHMARK(BM_LBracketArm)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMi
 // quasi-structured quads (Algorithm 11), regions inside, cutting holes and touching the boundary.
 std::string Geo(const std::string& shape, bool quasi_structured, double h) {
   return shape + (quasi_structured ? "Mesh.Algorithm = 11;\n" : "Mesh.Algorithm = 6;\n") +
-         "Mesh.RecombineAll = 1;\nMesh.SubdivisionAlgorithm = 0;\nMesh.CharacteristicLengthMax = " +
-         std::to_string(h) + ";\n";
+         "Mesh.RecombineAll = 1;\nMesh.SubdivisionAlgorithm = 0;\nMesh.CharacteristicLengthMax = " + std::to_string(h) +
+         ";\n";
 }
 const char kPlateWithHole[] =
     "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\nDisk(2) = {1, 1, 0, 0.3};\n"

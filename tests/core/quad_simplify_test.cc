@@ -44,8 +44,8 @@ Region Disc(double x, double y, double radius) {
 // Raw blossom recombination (no subdivision) or gmsh's quasi-structured quads (Algorithm 11).
 std::string Geo(const std::string& shape, bool quasi_structured, double h) {
   return shape + (quasi_structured ? "Mesh.Algorithm = 11;\n" : "Mesh.Algorithm = 6;\n") +
-         "Mesh.RecombineAll = 1;\nMesh.SubdivisionAlgorithm = 0;\nMesh.CharacteristicLengthMax = " +
-         std::to_string(h) + ";\n";
+         "Mesh.RecombineAll = 1;\nMesh.SubdivisionAlgorithm = 0;\nMesh.CharacteristicLengthMax = " + std::to_string(h) +
+         ";\n";
 }
 
 const char kPlateWithHole[] =
@@ -205,14 +205,12 @@ TEST(QuadSimplifyPropertyTest, RandomBoxesAndDiscsOnARawMesh) {
       const double x = ux(rng), y = uy(rng);
       region = Disc(x, y, ur(rng));
     }
-    SCOPED_TRACE(::testing::PrintToString(std::make_tuple(trial, region.lo[0], region.lo[1], region.hi[0],
-                                                          region.hi[1], region.centre[0], region.centre[1],
-                                                          region.radius)));
+    SCOPED_TRACE(::testing::PrintToString(std::make_tuple(trial, region.lo[0], region.lo[1], region.hi[0], region.hi[1],
+                                                          region.centre[0], region.centre[1], region.radius)));
     const CoarsenResult r = CoarsenIn(mesh, region, 1 + trial % 2);
     EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
     EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
-    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after,
-              std::min(0.3, r.diagnostics.min_scaled_jacobian_before) - 1e-12);
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, std::min(0.3, r.diagnostics.min_scaled_jacobian_before) - 1e-12);
   }
 }
 
