@@ -156,7 +156,8 @@ class Simplifier {
   static bool Has(const Quad& q, Id v) { return q[0] == v || q[1] == v || q[2] == v || q[3] == v; }
   void Detach(Id c, Id v) {
     std::vector<Id>& row = v2c_[v];
-    row.erase(std::find(row.begin(), row.end(), c));
+    const auto it = std::find(row.begin(), row.end(), c);
+    if (it != row.end()) row.erase(it);
   }
 
   // The transaction log: first-touch copies of cells and nodes, restored in reverse by Undo.

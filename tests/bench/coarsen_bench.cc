@@ -172,45 +172,26 @@ BENCHMARK(BM_LBracketArm)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMi
 
 // Meshes as users have them (gmsh on PATH, as in tests/core/quad_simplify_test.cc): raw blossom quads and
 // quasi-structured quads (Algorithm 11), regions inside, cutting holes and touching the boundary.
-std::string Geo(const std::string& shape, bool quasi_structured, double h) {
-  return shape + (quasi_structured ? "Mesh.Algorithm = 11;\n" : "Mesh.Algorithm = 6;\n") +
-         "Mesh.RecombineAll = 1;\nMesh.SubdivisionAlgorithm = 0;\nMesh.CharacteristicLengthMax = " + std::to_string(h) +
-         ";\n";
-}
-const char kPlateWithHole[] =
-    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\nDisk(2) = {1, 1, 0, 0.3};\n"
-    "BooleanDifference{ Surface{1}; Delete; }{ Surface{2}; Delete; }\n";
-const char kPerforatedPlate[] =
-    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\n"
-    "Disk(2) = {0.8, 0.6, 0, 0.2};\nDisk(3) = {0.8, 1.4, 0, 0.2};\nDisk(4) = {2, 0.6, 0, 0.2};\n"
-    "Disk(5) = {2, 1.4, 0, 0.2};\nDisk(6) = {3.2, 0.6, 0, 0.2};\nDisk(7) = {3.2, 1.4, 0, 0.2};\n"
-    "BooleanDifference{ Surface{1}; Delete; }{ Surface{2:7}; Delete; }\n";
-const char kLBracket[] =
-    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 3, 1.2};\nRectangle(2) = {0, 0, 0, 1.2, 3};\n"
-    "BooleanUnion{ Surface{1}; Delete; }{ Surface{2}; Delete; }\nDisk(10) = {0.6, 2.4, 0, 0.25};\n"
-    "BooleanDifference{ Surface{1}; Delete; }{ Surface{10}; Delete; }\n";
-
 void BM_GmshRawPlate(benchmark::State& state) {
-  static const core::Mesh mesh = testing::MeshWithGmsh("bench_raw_plate", Geo(kPlateWithHole, false, 0.04), 2).value();
+  const core::Mesh& mesh = testing::GmshRawPlateWithHole();
   Figures(state, mesh, Box(2.2, 0.3, 3.7, 1.7), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
 BENCHMARK(BM_GmshRawPlate)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_GmshQuasiStructured(benchmark::State& state) {
-  static const core::Mesh mesh = testing::MeshWithGmsh("bench_qs_plate", Geo(kPlateWithHole, true, 0.05), 2).value();
+  const core::Mesh& mesh = testing::GmshQuasiStructuredPlate();
   Figures(state, mesh, Box(2.2, 0.2, 3.4, 1.8), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
 BENCHMARK(BM_GmshQuasiStructured)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_GmshPerforated(benchmark::State& state) {
-  static const core::Mesh mesh =
-      testing::MeshWithGmsh("bench_perforated", Geo(kPerforatedPlate, false, 0.04), 2).value();
+  const core::Mesh& mesh = testing::GmshRawPerforatedPlate();
   Figures(state, mesh, Box(0.5, 0.3, 2.4, 1.7), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
 BENCHMARK(BM_GmshPerforated)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 void BM_GmshLBracketArm(benchmark::State& state) {
-  static const core::Mesh mesh = testing::MeshWithGmsh("bench_l_bracket", Geo(kLBracket, false, 0.04), 2).value();
+  const core::Mesh& mesh = testing::GmshRawLBracket();
   Figures(state, mesh, Box(1.6, 0.0, 3.0, 1.2), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
 BENCHMARK(BM_GmshLBracketArm)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);

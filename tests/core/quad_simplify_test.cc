@@ -21,63 +21,11 @@ namespace meshadapt::core {
 namespace {
 
 using ::meshadapt::testing::CoarsenIn;
+using ::meshadapt::testing::Disc;
 using ::meshadapt::testing::Drop;
 using ::meshadapt::testing::MeetsCoarsenGuarantees;
+using ::meshadapt::testing::QuadBox;
 using ::meshadapt::testing::Selected;
-
-Region Box(double x0, double y0, double x1, double y1) {
-  Region r;
-  r.kind = Region::Kind::kBox;
-  r.lo = {x0, y0, 0};
-  r.hi = {x1, y1, 0};
-  return r;
-}
-
-Region Disc(double x, double y, double radius) {
-  Region r;
-  r.kind = Region::Kind::kSphere;
-  r.centre = {x, y, 0};
-  r.radius = radius;
-  return r;
-}
-
-// Raw blossom recombination (no subdivision) or gmsh's quasi-structured quads (Algorithm 11).
-std::string Geo(const std::string& shape, bool quasi_structured, double h) {
-  return shape + (quasi_structured ? "Mesh.Algorithm = 11;\n" : "Mesh.Algorithm = 6;\n") +
-         "Mesh.RecombineAll = 1;\nMesh.SubdivisionAlgorithm = 0;\nMesh.CharacteristicLengthMax = " + std::to_string(h) +
-         ";\n";
-}
-
-const char kPlateWithHole[] =
-    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\nDisk(2) = {1, 1, 0, 0.3};\n"
-    "BooleanDifference{ Surface{1}; Delete; }{ Surface{2}; Delete; }\n";
-const char kPerforatedPlate[] =
-    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 4, 2};\n"
-    "Disk(2) = {0.8, 0.6, 0, 0.2};\nDisk(3) = {0.8, 1.4, 0, 0.2};\nDisk(4) = {2, 0.6, 0, 0.2};\n"
-    "Disk(5) = {2, 1.4, 0, 0.2};\nDisk(6) = {3.2, 0.6, 0, 0.2};\nDisk(7) = {3.2, 1.4, 0, 0.2};\n"
-    "BooleanDifference{ Surface{1}; Delete; }{ Surface{2:7}; Delete; }\n";
-const char kLBracket[] =
-    "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 3, 1.2};\nRectangle(2) = {0, 0, 0, 1.2, 3};\n"
-    "BooleanUnion{ Surface{1}; Delete; }{ Surface{2}; Delete; }\nDisk(10) = {0.6, 2.4, 0, 0.25};\n"
-    "BooleanDifference{ Surface{1}; Delete; }{ Surface{10}; Delete; }\n";
-
-const Mesh& RawPlate() {
-  static const Mesh* mesh = new Mesh(testing::MeshWithGmsh("raw_plate", Geo(kPlateWithHole, false, 0.04), 2).value());
-  return *mesh;
-}
-const Mesh& QuasiStructuredPlate() {
-  static const Mesh* mesh = new Mesh(testing::MeshWithGmsh("qs_plate", Geo(kPlateWithHole, true, 0.05), 2).value());
-  return *mesh;
-}
-const Mesh& PerforatedPlate() {
-  static const Mesh* mesh =
-      new Mesh(testing::MeshWithGmsh("perforated", Geo(kPerforatedPlate, false, 0.04), 2).value());
-  return *mesh;
-}
-const Mesh& LBracket() {
-  static const Mesh* mesh = new Mesh(testing::MeshWithGmsh("l_bracket", Geo(kLBracket, false, 0.04), 2).value());
-  return *mesh;
-}
 
 struct Case {
   const char* name;
@@ -85,6 +33,8 @@ struct Case {
   Region region;
   double one_level, two_levels;  // measured drop less at most 5 points
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 void Report(const char* name, int levels, const CoarsenResult& r) {
   std::string methods;
@@ -100,16 +50,6 @@ void Report(const char* name, int levels, const CoarsenResult& r) {
 
 class QuadSimplifyFigures : public ::testing::TestWithParam<Case> {};
 
-CoarsenResult CoarsenWith(const Mesh& mesh, const Region& region, int levels, CoarsenOptions::QuadMethod method) {
-  CoarsenOptions options;
-  options.region = region;
-  options.levels = levels;
-  options.quad_method = method;
-  absl::StatusOr<CoarsenResult> r = Coarsen(mesh, options);
-  EXPECT_TRUE(r.ok()) << r.status();
-  return r.ok() ? *std::move(r) : CoarsenResult{};
-}
-
 TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
   const Case& c = GetParam();
   const Mesh& mesh = c.mesh();
@@ -122,7 +62,7 @@ TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
     EXPECT_GE(Drop(r.diagnostics), levels == 1 ? c.one_level : c.two_levels)
         << r.diagnostics.region_cells_before << " -> " << r.diagnostics.region_cells_after;
     // The choice is never worse than the dual pass alone, and local simplification wins on these meshes.
-    const CoarsenResult dual = CoarsenWith(mesh, c.region, levels, CoarsenOptions::QuadMethod::kDual);
+    const CoarsenResult dual = CoarsenIn(mesh, c.region, levels, CoarsenOptions::QuadMethod::kDual);
     Report(c.name, levels, dual);
     EXPECT_LT(r.diagnostics.region_cells_after, dual.diagnostics.region_cells_after);
     ASSERT_FALSE(r.diagnostics.level_methods.empty());
@@ -132,11 +72,12 @@ TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
 
 INSTANTIATE_TEST_SUITE_P(
     GmshMeshes, QuadSimplifyFigures,
-    // Measured (one level / two): 72.8% / 86.1%, 72.6% / 83.9%, 70.9% / 80.0%, 73.3% / 84.5%.
-    ::testing::Values(Case{"raw_plate_interior", RawPlate, Box(2.2, 0.3, 3.7, 1.7), 0.68, 0.82},
-                      Case{"quasi_structured_24x32", QuasiStructuredPlate, Box(2.2, 0.2, 3.4, 1.8), 0.68, 0.80},
-                      Case{"perforated_box_cutting_holes", PerforatedPlate, Box(0.5, 0.3, 2.4, 1.7), 0.66, 0.75},
-                      Case{"l_bracket_arm_touching_boundary", LBracket, Box(1.6, 0.0, 3.0, 1.2), 0.69, 0.80}),
+    // Measured (one level / two): 72.6% / 85.6%, 72.7% / 84.1%, 70.5% / 80.3%, 74.0% / 84.8%.
+    ::testing::Values(
+        Case{"raw_plate_interior", testing::GmshRawPlateWithHole, QuadBox(2.2, 0.3, 3.7, 1.7), 0.68, 0.82},
+        Case{"quasi_structured_24x32", testing::GmshQuasiStructuredPlate, QuadBox(2.2, 0.2, 3.4, 1.8), 0.68, 0.80},
+        Case{"perforated_box_cutting_holes", testing::GmshRawPerforatedPlate, QuadBox(0.5, 0.3, 2.4, 1.7), 0.66, 0.76},
+        Case{"l_bracket_arm_touching_boundary", testing::GmshRawLBracket, QuadBox(1.6, 0.0, 3.0, 1.2), 0.70, 0.80}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 // The engine alone: the PassResult contract the driver relies on (maps, roles, untouched cells), the
@@ -191,7 +132,7 @@ TEST(QuadSimplifyTest, PassResultContract) {
 
 // Random boxes and discs on one raw mesh, one or two levels: every guarantee, never more cells.
 TEST(QuadSimplifyPropertyTest, RandomBoxesAndDiscsOnARawMesh) {
-  const Mesh& mesh = RawPlate();
+  const Mesh& mesh = testing::GmshRawPlateWithHole();
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> ux(-0.2, 4.2), uy(-0.2, 2.2), ur(0.2, 0.9);
   for (int trial = 0; trial < 6; ++trial) {
@@ -200,7 +141,7 @@ TEST(QuadSimplifyPropertyTest, RandomBoxesAndDiscsOnARawMesh) {
       double x0 = ux(rng), x1 = ux(rng), y0 = uy(rng), y1 = uy(rng);
       if (x0 > x1) std::swap(x0, x1);
       if (y0 > y1) std::swap(y0, y1);
-      region = Box(x0, y0, x1, y1);
+      region = QuadBox(x0, y0, x1, y1);
     } else {
       const double x = ux(rng), y = uy(rng);
       region = Disc(x, y, ur(rng));

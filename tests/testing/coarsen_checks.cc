@@ -207,16 +207,34 @@ int64_t CellsInBox(const Mesh& mesh, double x0, double y0, double x1, double y1)
   return n;
 }
 
-core::CoarsenResult CoarsenIn(const core::Mesh& mesh, const core::Region& region, int levels) {
+core::CoarsenResult CoarsenIn(const core::Mesh& mesh, const core::Region& region, int levels,
+                              core::CoarsenOptions::QuadMethod method) {
   core::CoarsenOptions options;
   options.region = region;
   options.levels = levels;
+  options.quad_method = method;
   absl::StatusOr<core::CoarsenResult> result = core::Coarsen(mesh, options);
   EXPECT_TRUE(result.ok()) << result.status();
   if (result.ok()) return *std::move(result);
   core::CoarsenResult unchanged;
   unchanged.mesh = mesh;
   return unchanged;
+}
+
+core::Region QuadBox(double x0, double y0, double x1, double y1) {
+  core::Region r;
+  r.kind = core::Region::Kind::kBox;
+  r.lo = {x0, y0, 0};
+  r.hi = {x1, y1, 0};
+  return r;
+}
+
+core::Region Disc(double x, double y, double radius) {
+  core::Region r;
+  r.kind = core::Region::Kind::kSphere;
+  r.centre = {x, y, 0};
+  r.radius = radius;
+  return r;
 }
 
 std::vector<uint8_t> Selected(const core::Mesh& mesh, const core::Region& region) {

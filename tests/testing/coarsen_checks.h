@@ -24,8 +24,14 @@ namespace meshadapt::testing {
 // Output cells whose centroid is in [lo, hi] (x-y).
 int64_t CellsInBox(const core::Mesh& mesh, double x0, double y0, double x1, double y1);
 
-// core::Coarsen over `region` with `levels`; an error fails the test and gives the mesh back unchanged.
-core::CoarsenResult CoarsenIn(const core::Mesh& mesh, const core::Region& region, int levels = 1);
+// core::Coarsen over `region` with `levels` (and the QUAD4 method); an error fails the test and gives the
+// mesh back unchanged.
+core::CoarsenResult CoarsenIn(const core::Mesh& mesh, const core::Region& region, int levels = 1,
+                              core::CoarsenOptions::QuadMethod method = core::CoarsenOptions::QuadMethod::kAuto);
+
+// QUAD4 regions: the box [x0, x1] x [y0, y1] and the disc of `radius` around (x, y).
+core::Region QuadBox(double x0, double y0, double x1, double y1);
+core::Region Disc(double x, double y, double radius);
 
 // The input cells the region selects (SelectRegion, which must succeed).
 std::vector<uint8_t> Selected(const core::Mesh& mesh, const core::Region& region);
