@@ -4,6 +4,7 @@
 // regions inside, cutting holes and touching the boundary.
 #include "core/quad_simplify.h"
 
+#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -152,6 +153,53 @@ TEST(QuadSimplifyPropertyTest, RandomBoxesAndDiscsOnARawMesh) {
     EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
     EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
     EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, std::min(0.3, r.diagnostics.min_scaled_jacobian_before) - 1e-12);
+  }
+}
+
+double BlockArea(const Mesh& mesh, int32_t block) {
+  double area = 0;
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if (mesh.cell_blocks[c] != block) continue;
+    const Id* q = mesh.cell(c);
+    auto x = [&](int i) { return mesh.coords[3 * q[i]]; };
+    auto y = [&](int i) { return mesh.coords[3 * q[i] + 1]; };
+    area += 0.5 * ((x(2) - x(0)) * (y(3) - y(1)) - (x(3) - x(1)) * (y(2) - y(0)));
+  }
+  return area;
+}
+
+// Cell lists with gaps (random cells of random discs) and a whole block beside another: every guarantee, the
+// block interface kept (each block's area), fewer cells.
+TEST(QuadSimplifyPropertyTest, CellListsAndBlocksOnARawMesh) {
+  Mesh mesh = testing::GmshRawPlateWithHole();
+  testing::SplitBlocks(&mesh, 2.0, 1, 2);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(0.0, 4.0), uy(0.0, 2.0), ur(0.3, 0.8), keep(0.0, 1.0);
+  for (int trial = 0; trial < 4; ++trial) {
+    Region region;
+    if (trial < 3) {
+      region.kind = Region::Kind::kCells;
+      const double x = ux(rng), y = uy(rng), radius = ur(rng);
+      for (Id c = 0; c < mesh.ncells(); ++c) {
+        double cx = 0, cy = 0;
+        for (int i = 0; i < 4; ++i) {
+          cx += 0.25 * mesh.coords[3 * mesh.cell(c)[i]];
+          cy += 0.25 * mesh.coords[3 * mesh.cell(c)[i] + 1];
+        }
+        if (std::hypot(cx - x, cy - y) < radius && keep(rng) < 0.9) region.cells.push_back(c);
+      }
+    } else {
+      region.kind = Region::Kind::kBlocks;
+      region.blocks = {2};
+    }
+    SCOPED_TRACE(trial);
+    const CoarsenResult r = CoarsenIn(mesh, region, 1 + trial % 2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+    EXPECT_LT(r.mesh.ncells(), mesh.ncells());
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, std::min(0.3, r.diagnostics.min_scaled_jacobian_before) - 1e-12);
+    // The block interface is kept: each block keeps its area.
+    EXPECT_NEAR(BlockArea(r.mesh, 1), BlockArea(mesh, 1), 1e-9 * BlockArea(mesh, 1));
+    EXPECT_NEAR(BlockArea(r.mesh, 2), BlockArea(mesh, 2), 1e-9 * BlockArea(mesh, 2));
   }
 }
 
