@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: Apache-2.0
+// Local quad simplification (core/quad_simplify.h) and the driver's choice between it and the dual pass, on
+// meshes as users have them: gmsh meshes built inside the test (raw blossom quads, quasi-structured quads),
+// regions inside, cutting holes and touching the boundary.
+#include "core/quad_simplify.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "core/coarsen.h"
+#include "core/quality.h"
+#include "core/validate.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/coarsen_checks.h"
+#include "tests/testing/gmsh_meshes.h"
+#include "tests/testing/mesh_builders.h"
+#include "tests/testing/status_matchers.h"
+
+namespace meshadapt::core {
+namespace {
+
+using ::meshadapt::testing::CoarsenIn;
+using ::meshadapt::testing::Disc;
+using ::meshadapt::testing::Drop;
+using ::meshadapt::testing::MeetsCoarsenGuarantees;
+using ::meshadapt::testing::QuadBox;
+using ::meshadapt::testing::Selected;
+
+struct Case {
+  const char* name;
+  const Mesh& (*mesh)();
+  Region region;
+  double one_level, two_levels;  // measured drop less at most 5 points
+};
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
+void Report(const char* name, int levels, const CoarsenResult& r) {
+  std::string methods;
+  for (const std::string& m : r.diagnostics.level_methods) methods += m + " ";
+  std::printf("%s levels=%d: %lld -> %lld (%.1f%%) min SJ %.3f methods %s ms %.0f\n", name, levels,
+              static_cast<long long>(r.diagnostics.region_cells_before),
+              static_cast<long long>(r.diagnostics.region_cells_after), 100 * Drop(r.diagnostics),
+              r.diagnostics.min_scaled_jacobian_after, methods.c_str(), r.diagnostics.total_ms);
+  for (const std::string& n : r.diagnostics.notes) std::printf("  %s\n", n.c_str());
+  for (const StageTime& t : r.diagnostics.timing) std::printf("  %s %.1f ms", t.stage.c_str(), t.ms);
+  std::printf("\n");
+}
+
+class QuadSimplifyFigures : public ::testing::TestWithParam<Case> {};
+
+TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
+  const Case& c = GetParam();
+  const Mesh& mesh = c.mesh();
+  for (int levels : {1, 2}) {
+    SCOPED_TRACE(levels);
+    const CoarsenResult r = CoarsenIn(mesh, c.region, levels);
+    Report(c.name, levels, r);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, c.region)));
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.3);
+    EXPECT_GE(Drop(r.diagnostics), levels == 1 ? c.one_level : c.two_levels)
+        << r.diagnostics.region_cells_before << " -> " << r.diagnostics.region_cells_after;
+    // The choice is never worse than the dual pass alone, and local simplification wins on these meshes.
+    const CoarsenResult dual = CoarsenIn(mesh, c.region, levels, CoarsenOptions::QuadMethod::kDual);
+    Report(c.name, levels, dual);
+    EXPECT_LT(r.diagnostics.region_cells_after, dual.diagnostics.region_cells_after);
+    ASSERT_FALSE(r.diagnostics.level_methods.empty());
+    EXPECT_EQ(r.diagnostics.level_methods[0], "local");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    GmshMeshes, QuadSimplifyFigures,
+    // Measured (one level / two): 72.6% / 85.6%, 72.7% / 84.1%, 70.5% / 80.3%, 74.0% / 84.8%.
+    ::testing::Values(
+        Case{"raw_plate_interior", testing::GmshRawPlateWithHole, QuadBox(2.2, 0.3, 3.7, 1.7), 0.68, 0.82},
+        Case{"quasi_structured_24x32", testing::GmshQuasiStructuredPlate, QuadBox(2.2, 0.2, 3.4, 1.8), 0.68, 0.80},
+        Case{"perforated_box_cutting_holes", testing::GmshRawPerforatedPlate, QuadBox(0.5, 0.3, 2.4, 1.7), 0.66, 0.76},
+        Case{"l_bracket_arm_touching_boundary", testing::GmshRawLBracket, QuadBox(1.6, 0.0, 3.0, 1.2), 0.70, 0.80}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+// The engine alone: the PassResult contract the driver relies on (maps, roles, untouched cells), the
+// removal aim and determinism, on a perturbed grid with an interior region.
+TEST(QuadSimplifyTest, PassResultContract) {
+  const Mesh mesh = testing::Perturb(testing::QuadGrid(24, 24), 0.2, 3);
+  std::vector<CellRole> roles(mesh.ncells(), CellRole::kOutside);
+  std::vector<uint8_t> locked(mesh.nverts(), 1);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const Id x = c % 24, y = c / 24;
+    if (x < 4 || x >= 20 || y < 4 || y >= 20) continue;
+    roles[c] = CellRole::kRegion;
+    for (int i = 0; i < 4; ++i) locked[mesh.cell(c)[i]] = 0;
+  }
+  // Measured: 128 and 176 of the 256 region cells removed (the aim, then short of it by the size cap).
+  for (const auto& [fraction, at_least] : {std::pair{0.5, 116}, std::pair{0.75, 163}}) {
+    SCOPED_TRACE(fraction);
+    CoarsenDiagnostics diag;
+    QuadSimplifyOptions options;
+    options.remove_fraction = fraction;
+    const PassResult r = RunQuadSimplify(mesh, roles, locked, options, &diag);
+    ASSERT_TRUE(r.changed);
+    EXPECT_OK(CheckValid(r.mesh));
+    const int64_t removed = mesh.ncells() - r.mesh.ncells();
+    EXPECT_GE(removed, at_least);
+    std::printf("remove_fraction %.2f: %lld of 256 removed\n", fraction, static_cast<long long>(removed));
+    EXPECT_LE(removed, static_cast<int64_t>(fraction * 256) + 4) << removed;
+    EXPECT_EQ(static_cast<int>(r.pair_nodes.size()), r.pairs);
+    ASSERT_EQ(r.cell_roles.size(), static_cast<size_t>(r.mesh.ncells()));
+    ASSERT_EQ(r.cell2input.size(), static_cast<size_t>(r.mesh.ncells()));
+    ASSERT_EQ(r.vert2input.size(), static_cast<size_t>(r.mesh.nverts()));
+    ASSERT_EQ(r.input2output.size(), static_cast<size_t>(mesh.nverts()));
+    // Outside cells keep their nodes (through input2output) and coordinates; locked nodes never move.
+    for (Id c = 0; c < r.mesh.ncells(); ++c) {
+      const Id in = r.cell2input[c];
+      EXPECT_EQ(r.cell_roles[c], roles[in]);
+      if (roles[in] != CellRole::kOutside) continue;
+      for (int i = 0; i < 4; ++i) EXPECT_EQ(r.input2output[mesh.cell(in)[i]], r.mesh.cell(c)[i]);
+    }
+    for (Id v = 0; v < r.mesh.nverts(); ++v) {
+      const Id in = r.vert2input[v];
+      ASSERT_NE(in, kNone);
+      EXPECT_EQ(r.input2output[in], v);
+      if (!locked[in]) continue;
+      EXPECT_TRUE(r.vert_locked[v]);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(r.mesh.coords[3 * v + k], mesh.coords[3 * in + k]);
+    }
+    const PassResult again = RunQuadSimplify(mesh, roles, locked, options, &diag);
+    EXPECT_EQ(again.mesh, r.mesh);
+  }
+}
+
+// Random boxes and discs on one raw mesh, one or two levels: every guarantee, never more cells.
+TEST(QuadSimplifyPropertyTest, RandomBoxesAndDiscsOnARawMesh) {
+  const Mesh& mesh = testing::GmshRawPlateWithHole();
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> ux(-0.2, 4.2), uy(-0.2, 2.2), ur(0.2, 0.9);
+  for (int trial = 0; trial < 6; ++trial) {
+    Region region;
+    if (trial % 2 == 0) {
+      double x0 = ux(rng), x1 = ux(rng), y0 = uy(rng), y1 = uy(rng);
+      if (x0 > x1) std::swap(x0, x1);
+      if (y0 > y1) std::swap(y0, y1);
+      region = QuadBox(x0, y0, x1, y1);
+    } else {
+      const double x = ux(rng), y = uy(rng);
+      region = Disc(x, y, ur(rng));
+    }
+    SCOPED_TRACE(::testing::PrintToString(std::make_tuple(trial, region.lo[0], region.lo[1], region.hi[0], region.hi[1],
+                                                          region.centre[0], region.centre[1], region.radius)));
+    const CoarsenResult r = CoarsenIn(mesh, region, 1 + trial % 2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, std::min(0.3, r.diagnostics.min_scaled_jacobian_before) - 1e-12);
+  }
+}
+
+double BlockArea(const Mesh& mesh, int32_t block) {
+  double area = 0;
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if (mesh.cell_blocks[c] != block) continue;
+    const Id* q = mesh.cell(c);
+    auto x = [&](int i) { return mesh.coords[3 * q[i]]; };
+    auto y = [&](int i) { return mesh.coords[3 * q[i] + 1]; };
+    area += 0.5 * ((x(2) - x(0)) * (y(3) - y(1)) - (x(3) - x(1)) * (y(2) - y(0)));
+  }
+  return area;
+}
+
+// Cell lists with gaps (random cells of random discs) and a whole block beside another: every guarantee, the
+// block interface kept (each block's area), fewer cells.
+TEST(QuadSimplifyPropertyTest, CellListsAndBlocksOnARawMesh) {
+  Mesh mesh = testing::GmshRawPlateWithHole();
+  testing::SplitBlocks(&mesh, 2.0, 1, 2);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(0.0, 4.0), uy(0.0, 2.0), ur(0.3, 0.8), keep(0.0, 1.0);
+  for (int trial = 0; trial < 4; ++trial) {
+    Region region;
+    if (trial < 3) {
+      region.kind = Region::Kind::kCells;
+      const double x = ux(rng), y = uy(rng), radius = ur(rng);
+      for (Id c = 0; c < mesh.ncells(); ++c) {
+        double cx = 0, cy = 0;
+        for (int i = 0; i < 4; ++i) {
+          cx += 0.25 * mesh.coords[3 * mesh.cell(c)[i]];
+          cy += 0.25 * mesh.coords[3 * mesh.cell(c)[i] + 1];
+        }
+        if (std::hypot(cx - x, cy - y) < radius && keep(rng) < 0.9) region.cells.push_back(c);
+      }
+    } else {
+      region.kind = Region::Kind::kBlocks;
+      region.blocks = {2};
+    }
+    SCOPED_TRACE(trial);
+    const CoarsenResult r = CoarsenIn(mesh, region, 1 + trial % 2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+    EXPECT_LT(r.mesh.ncells(), mesh.ncells());
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, std::min(0.3, r.diagnostics.min_scaled_jacobian_before) - 1e-12);
+    // The block interface is kept: each block keeps its area.
+    EXPECT_NEAR(BlockArea(r.mesh, 1), BlockArea(mesh, 1), 1e-9 * BlockArea(mesh, 1));
+    EXPECT_NEAR(BlockArea(r.mesh, 2), BlockArea(mesh, 2), 1e-9 * BlockArea(mesh, 2));
+  }
+}
+
+}  // namespace
+}  // namespace meshadapt::core
