@@ -1,6 +1,7 @@
 # meshadapt_core: the mesh model and algorithms; pure C++20 + Abseil (no gRPC, protobuf or logging).
 add_library(meshadapt_core
   adjacency.cc
+  boundary_model.cc
   coarsen.cc
   csr.cc
   grid.cc

@@ -14,6 +14,7 @@ target_link_libraries(meshadapt_testing PUBLIC meshadapt_core GTest::gmock)
 if(MESHADAPT_BUILD_TESTS)
   add_executable(core_tests
     core/adjacency_test.cc
+    core/boundary_model_test.cc
     core/coarsen_test.cc
     core/csr_test.cc
     core/hex_coarsen_test.cc

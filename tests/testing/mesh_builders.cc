@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <random>
 
@@ -89,6 +90,88 @@ Mesh Perturb(const Mesh& mesh, double amplitude, uint64_t seed) {
       const double delta = d(rng);  // drawn for every vertex so results do not depend on the boundary
       if (!on_boundary[v]) out.coords[3 * v + k] += delta;
     }
+  }
+  return out;
+}
+
+Mesh QuadRing(int nr, int nt, double r0, double r1) {
+  Mesh m;
+  m.cell_type = core::CellType::kQuad4;
+  for (int j = 0; j < nt; ++j) {
+    const double t = 2 * std::numbers::pi * j / nt;
+    for (int i = 0; i <= nr; ++i) {
+      const double r = r0 + (r1 - r0) * i / nr;
+      m.coords.insert(m.coords.end(), {r * std::cos(t), r * std::sin(t), 0.0});
+    }
+  }
+  auto v = [nr, nt](int i, int j) { return static_cast<Id>(i + (nr + 1) * (j % nt)); };
+  for (int j = 0; j < nt; ++j) {
+    for (int i = 0; i < nr; ++i)
+      m.cell2verts.insert(m.cell2verts.end(), {v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
+  }
+  m.cell_blocks.assign(static_cast<size_t>(nr) * nt, 1);
+  return m;
+}
+
+Mesh HexRing(int nr, int nt, int nz, double r0, double r1, double dz) {
+  const Mesh ring = QuadRing(nr, nt, r0, r1);
+  Mesh m;
+  m.cell_type = core::CellType::kHex8;
+  const Id layer = ring.nverts();
+  for (int k = 0; k <= nz; ++k) {
+    for (Id v = 0; v < layer; ++v) {
+      m.coords.insert(m.coords.end(), {ring.coords[3 * v], ring.coords[3 * v + 1], k * dz});
+    }
+  }
+  for (int k = 0; k < nz; ++k) {
+    for (Id c = 0; c < ring.ncells(); ++c) {
+      const Id* q = ring.cell(c);
+      for (int s = 0; s < 2; ++s) {
+        for (int i = 0; i < 4; ++i) m.cell2verts.push_back(q[i] + (k + s) * layer);
+      }
+    }
+  }
+  m.cell_blocks.assign(m.cell2verts.size() / 8, 1);
+  return m;
+}
+
+Mesh PerturbBoundaryNormal(const Mesh& mesh, double amplitude, uint64_t seed) {
+  Mesh out = mesh;
+  std::vector<Id> facet2opp = core::BuildFacetAdjacency(mesh).value();
+  std::vector<double> normal(mesh.coords.size(), 0.0);
+  std::vector<uint8_t> on_boundary(mesh.nverts(), 0);
+  const bool is2d = mesh.cell_type == core::CellType::kQuad4;
+  auto p = [&mesh](Id v, int k) { return mesh.coords[3 * v + k]; };
+  Id fv[4];
+  for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+    if (facet2opp[f] != core::kNone) continue;
+    core::FacetVerts(mesh, f, fv);
+    double n[3] = {0, 0, 0};
+    if (is2d) {  // edge a -> b with the cell on its left: outward is (dy, -dx)
+      n[0] = p(fv[1], 1) - p(fv[0], 1);
+      n[1] = -(p(fv[1], 0) - p(fv[0], 0));
+    } else {
+      const double d1[3] = {p(fv[2], 0) - p(fv[0], 0), p(fv[2], 1) - p(fv[0], 1), p(fv[2], 2) - p(fv[0], 2)};
+      const double d2[3] = {p(fv[3], 0) - p(fv[1], 0), p(fv[3], 1) - p(fv[1], 1), p(fv[3], 2) - p(fv[1], 2)};
+      n[0] = d1[1] * d2[2] - d1[2] * d2[1];
+      n[1] = d1[2] * d2[0] - d1[0] * d2[2];
+      n[2] = d1[0] * d2[1] - d1[1] * d2[0];
+    }
+    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int i = 0; i < core::VertsPerFacet(mesh.cell_type); ++i) {
+      on_boundary[fv[i]] = 1;
+      for (int k = 0; k < 3; ++k) normal[3 * fv[i] + k] += l > 0 ? n[k] / l : 0;
+    }
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-amplitude, amplitude);
+  for (Id v = 0; v < mesh.nverts(); ++v) {
+    const double delta = d(rng);
+    if (!on_boundary[v]) continue;
+    const double* n = normal.data() + 3 * v;
+    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(l > 0)) continue;
+    for (int k = 0; k < 3; ++k) out.coords[3 * v + k] += delta * n[k] / l;
   }
   return out;
 }

@@ -27,6 +27,18 @@ core::Mesh HexFromVoxels(int nx, int ny, int nz, const std::vector<uint8_t>& mas
 // below 0.25 so cells stay valid) in each in-plane / in-space direction. Boundary vertices stay.
 core::Mesh Perturb(const core::Mesh& mesh, double amplitude, uint64_t seed);
 
+// A ring of quads: nr cells across the wall from radius r0 to r1, nt around (a polar grid, closed).
+// Vertex (i, j) is i + (nr + 1) * j (j mod nt); cell (i, j) is i + nr * j. Block 1.
+core::Mesh QuadRing(int nr, int nt, double r0, double r1);
+
+// QuadRing extruded: nz layers of height dz, right-handed. Vertex (i, j, k) is i + (nr + 1) * (j + nt * k).
+core::Mesh HexRing(int nr, int nt, int nz, double r0, double r1, double dz);
+
+// Moves every boundary vertex along its boundary normal (the sum of its boundary facets' normals) by a
+// uniform random distance of at most `amplitude` (absolute), both ways: a boundary that is straight or
+// planar only up to noise, as float32 files and scanners give.
+core::Mesh PerturbBoundaryNormal(const core::Mesh& mesh, double amplitude, uint64_t seed);
+
 // Random renumbering of vertices and cells (and a random rotation of each cell's vertex list that keeps its
 // orientation), with the same geometry.
 core::Mesh Permute(const core::Mesh& mesh, uint64_t seed);
