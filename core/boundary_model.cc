@@ -105,7 +105,40 @@ std::pair<std::vector<int32_t>, int32_t> Chains(const std::vector<std::array<Id,
   return {std::move(chain), n};
 }
 
+// Per id, whether all primitives with that id lie on one line (segments) or plane (triangles), to 1e-12
+// relative to their extent.
+std::vector<uint8_t> FlatIds(const std::vector<BoundaryModel::Prim>& prims, int32_t nids) {
+  std::vector<uint8_t> flat(nids, 1);
+  std::vector<int64_t> first(nids, -1);
+  std::vector<P3> dir(nids);
+  for (int64_t i = 0; i < static_cast<int64_t>(prims.size()); ++i) {
+    const BoundaryModel::Prim& q = prims[i];
+    if (first[q.id] < 0) {
+      first[q.id] = i;
+      const P3 d = q.segment ? Sub(q.b, q.a) : Cross(Sub(q.b, q.a), Sub(q.c, q.a));
+      const double l = Norm(d);
+      dir[q.id] = l > 0 ? Scale(1 / l, d) : d;
+    }
+  }
+  for (const BoundaryModel::Prim& q : prims) {
+    const BoundaryModel::Prim& f = prims[first[q.id]];
+    const P3& d = dir[q.id];
+    for (const P3* x : {&q.a, &q.b, &q.c}) {
+      const P3 e = Sub(*x, f.a);
+      const double off = q.segment ? Norm(Sub(e, Scale(Dot(e, d), d))) : std::abs(Dot(e, d));
+      if (off > 1e-12 * std::max(Norm(e), f.size)) flat[q.id] = 0;
+    }
+  }
+  return flat;
+}
+
 }  // namespace
+
+bool BoundaryModel::IsFlat(const BoundaryClass& c) const {
+  if (c.kind == BoundaryKind::kSmooth) return c.id >= 0 && c.id < nparts_ && part_flat_[c.id];
+  if (c.kind == BoundaryKind::kFeature) return c.id >= 0 && c.id < ncurves_ && curve_straight_[c.id];
+  return false;
+}
 
 void BoundaryModel::Index::Build(std::vector<Prim> p, int dim) {
   prims = std::move(p);
@@ -199,6 +232,15 @@ int64_t BoundaryModel::Index::Nearest(const double* p, int32_t only, std::array<
       for (int32_t y = std::max(0, c[1] - r); y <= std::min(dims[1] - 1, c[1] + r); ++y) {
         for (int32_t xx = std::max(0, c[0] - r); xx <= std::min(dims[0] - 1, c[0] + r); ++xx) {
           if (std::max({std::abs(z - c[2]), std::abs(y - c[1]), std::abs(xx - c[0])}) != r) continue;
+          // Skip grid cells farther than the best primitive so far.
+          const int32_t gc[3] = {xx, y, z};
+          double box2 = 0;
+          for (int k = 0; k < 3; ++k) {
+            const double l = lo[k] + gc[k] * cell[k], h = l + cell[k];
+            const double e = x[k] < l ? l - x[k] : (x[k] > h ? x[k] - h : 0.0);
+            box2 += e * e;
+          }
+          if (best >= 0 && box2 > best_d * best_d) continue;
           const int64_t g = xx + static_cast<int64_t>(dims[0]) * (y + static_cast<int64_t>(dims[1]) * z);
           for (Id s = off[g]; s < off[g + 1]; ++s) {
             const Id i = items[s];
@@ -393,7 +435,9 @@ absl::StatusOr<BoundaryModel> BoundaryModel::Build(const Mesh& mesh, const Bound
   }
   for (const BoundaryClass& c : model.input_class_) model.nfeature_nodes_ += c.kind == BoundaryKind::kFeature;
   model.corner_index_.Build(std::move(corner_prims), is2d ? 2 : 3);
+  model.part_flat_ = FlatIds(surface, model.nparts_);
   model.surface_.Build(std::move(surface), is2d ? 2 : 3);
+  model.curve_straight_ = FlatIds(model.curves_.prims, model.ncurves_);
   return model;
 }
 
@@ -505,6 +549,104 @@ std::vector<BoundaryClass> BoundaryModel::Classify(const Mesh& mesh, const std::
     cls[v] = part[v] >= 0 ? BoundaryClass{BoundaryKind::kSmooth, part[v]} : BoundaryClass{BoundaryKind::kCorner, -1};
   }
   return cls;
+}
+
+double MeshMeasure(const Mesh& mesh) {
+  double total = 0;
+  auto pos = [&mesh](Id v) -> P3 {
+    const double* c = mesh.coords.data() + 3 * static_cast<int64_t>(v);
+    return {c[0], c[1], c[2]};
+  };
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const Id* v = mesh.cell(c);
+    if (mesh.cell_type == CellType::kQuad4) {
+      double a = 0;
+      for (int i = 0; i < 4; ++i) {
+        const P3 p = pos(v[i]), q = pos(v[(i + 1) % 4]);
+        a += p[0] * q[1] - p[1] * q[0];
+      }
+      total += 0.5 * a;
+      continue;
+    }
+    // Divergence theorem over the six faces, each split into four triangles at its centroid.
+    static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                         {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    double vol = 0;
+    for (const auto& f : kFaces) {
+      P3 m = {0, 0, 0};
+      for (int k : f) m = Add(m, Scale(0.25, pos(v[k])));
+      for (int k = 0; k < 4; ++k) vol += Dot(m, Cross(pos(v[f[k]]), pos(v[f[(k + 1) % 4]])));
+    }
+    total += vol / 6;
+  }
+  return total;
+}
+
+double BoundaryModel::FacetDeviation(const std::array<double, 3>* pts, int n, double* max_distance) const {
+  double fmax = 0, fratio = 0, d = 0, r = 0;
+  auto measure = [&](const P3& x) {
+    const int64_t i = surface_.Nearest(x.data(), -1, nullptr, &d);
+    const double allowed = options_.hausd > 0 ? options_.hausd : (i < 0 ? 0 : kDefaultHausdFactor * surface_.prims[i].size);
+    r = allowed > 0 ? d / allowed : (d > 0 ? std::numeric_limits<double>::infinity() : 0);
+  };
+  for (int k = 0; k < n; ++k) {
+    const P3 a = pts[k], b = pts[(k + 1) % n];
+    // Corners are on the boundary (the pipeline projects them); 2D: the quarter points as well.
+    const P3 at[3] = {Scale(0.5, Add(a, b)), Add(Scale(0.75, a), Scale(0.25, b)), Add(Scale(0.25, a), Scale(0.75, b))};
+    for (int j = 0; j < (n == 2 ? 3 : 1); ++j) {
+      const P3& x = at[j];
+      measure(x);
+      fmax = std::max(fmax, d);
+      fratio = std::max(fratio, r);
+    }
+    if (n == 2) break;  // one segment
+  }
+  if (n == 4) {
+    // The centres of the two triangles of the face split along either diagonal: the better split counts
+    // (an unchanged warped face lies on the input's own split, whichever its vertex order now).
+    double best_d = std::numeric_limits<double>::infinity(), best_r = best_d;
+    for (int s = 0; s < 2; ++s) {
+      const P3 a = pts[s], b = pts[s + 1], c = pts[s + 2], e = pts[(s + 3) % 4];
+      double sd = 0, sr = 0;
+      for (const P3& x : {Scale(1.0 / 3, Add(a, Add(b, c))), Scale(1.0 / 3, Add(a, Add(c, e)))}) {
+        measure(x);
+        sd = std::max(sd, d);
+        sr = std::max(sr, r);
+      }
+      if (sr < best_r) {
+        best_r = sr;
+        best_d = sd;
+      }
+    }
+    fmax = std::max(fmax, best_d);
+    fratio = std::max(fratio, best_r);
+  }
+  if (max_distance) *max_distance = fmax;
+  return fratio;
+}
+
+Deviation BoundaryDeviation(const BoundaryModel& model, const Mesh& mesh, const std::vector<Id>& facet2opp,
+                            const std::vector<uint8_t>& facet_mask, std::vector<uint8_t>* bad_facet) {
+  Deviation dev;
+  const bool is2d = mesh.cell_type == CellType::kQuad4;
+  const int fverts = VertsPerFacet(mesh.cell_type);
+  if (bad_facet) bad_facet->assign(facet2opp.size(), 0);
+  Id fv[4];
+  P3 pts[4];
+  for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+    if (facet2opp[f] != kNone || (!facet_mask.empty() && !facet_mask[f])) continue;
+    FacetVerts(mesh, f, fv);
+    for (int k = 0; k < fverts; ++k) {
+      const double* c = mesh.coords.data() + 3 * static_cast<int64_t>(fv[k]);
+      pts[k] = {c[0], c[1], is2d ? 0.0 : c[2]};
+    }
+    double d = 0;
+    const double ratio = model.FacetDeviation(pts, fverts, &d);
+    dev.max = std::max(dev.max, d);
+    dev.max_ratio = std::max(dev.max_ratio, ratio);
+    if (bad_facet && ratio > 1) (*bad_facet)[f] = 1;
+  }
+  return dev;
 }
 
 }  // namespace meshadapt::core

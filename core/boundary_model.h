@@ -87,6 +87,16 @@ class BoundaryModel {
   // The deviation allowed at p (options().hausd, or kDefaultHausdFactor x LocalSize(p)).
   double Hausd(const double* p) const;
 
+  // A boundary facet's deviation (pts: n = 2 segment ends, QUAD4, z ignored; n = 4 quad corners, HEX8):
+  // the largest ratio of the distance to the input boundary to Hausd there, over points sampled on it (its
+  // corners, edge midpoints and quarter points, and for quads the centres of its two triangles along the
+  // better diagonal); max_distance (may be null) gets the largest distance.
+  double FacetDeviation(const std::array<double, 3>* pts, int n, double* max_distance = nullptr) const;
+
+  // The node's part is straight (2D) / planar (3D), or its feature curve straight (to 1e-12 relative): moves
+  // along it need no deviation check. False for interior nodes and corners.
+  bool IsFlat(const BoundaryClass& c) const;
+
   // Input corner nodes and feature-curve nodes (for diagnostics).
   int64_t ncorner_nodes() const { return ncorner_nodes_; }
   int64_t nfeature_nodes() const { return nfeature_nodes_; }
@@ -120,7 +130,21 @@ class BoundaryModel {
   Index curves_;                                // 3D feature edges, id = curve
   Index corner_index_;                          // corners as degenerate segments, id = corner number
   int64_t ncorner_nodes_ = 0, nfeature_nodes_ = 0;
+  std::vector<uint8_t> part_flat_, curve_straight_;
 };
+
+// The area (QUAD4) or volume (HEX8, faces split into four triangles at their centroids) of a mesh.
+double MeshMeasure(const Mesh& mesh);
+
+// The largest distance to the input boundary of points sampled on the boundary facets of `mesh`
+// (FacetDeviation), and the largest ratio of it to model.Hausd there.
+// facet_mask (may be empty): only the facets f with facet_mask[f] != 0; bad_facet (may be null): set to 1
+// where the ratio exceeds 1.
+struct Deviation {
+  double max = 0, max_ratio = 0;
+};
+Deviation BoundaryDeviation(const BoundaryModel& model, const Mesh& mesh, const std::vector<Id>& facet2opp,
+                            const std::vector<uint8_t>& facet_mask, std::vector<uint8_t>* bad_facet);
 
 }  // namespace meshadapt::core
 

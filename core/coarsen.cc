@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/adjacency.h"
+#include "core/boundary_model.h"
 #include "core/hex_pass.h"
 #include "core/quad_pass.h"
 #include "core/quality.h"
@@ -79,6 +80,44 @@ std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& ro
   return free;
 }
 
+// Puts the boundary nodes a pass moved (merged nodes at a mean, not locked) back onto the input boundary.
+void ProjectMovedBoundary(const BoundaryModel& model, const std::vector<uint8_t>& locked, Mesh* mesh) {
+  const absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(*mesh);
+  if (!facet2opp.ok()) return;
+  const std::vector<BoundaryClass> cls = model.Classify(*mesh, *facet2opp);
+  for (Id v = 0; v < mesh->nverts(); ++v) {
+    if (locked[v] || (cls[v].kind != BoundaryKind::kSmooth && cls[v].kind != BoundaryKind::kFeature)) continue;
+    double* p = mesh->coords.data() + 3 * static_cast<int64_t>(v);
+    const std::array<double, 3> q = model.Project(cls[v], p);
+    std::copy(q.begin(), q.end(), p);
+  }
+}
+
+// Nodes of boundary facets that left the input boundary by more than hausd (facets with a free node only).
+bool MarkDeviating(const BoundaryModel& model, const Mesh& mesh, const std::vector<uint8_t>& free,
+                   std::vector<uint8_t>* bad_node) {
+  const absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(mesh);
+  if (!facet2opp.ok()) return false;
+  const int fverts = VertsPerFacet(mesh.cell_type);
+  std::vector<uint8_t> mask(facet2opp->size(), 0);
+  Id fv[4];
+  for (Id f = 0; f < static_cast<Id>(facet2opp->size()); ++f) {
+    if ((*facet2opp)[f] != kNone) continue;
+    FacetVerts(mesh, f, fv);
+    for (int k = 0; k < fverts; ++k) mask[f] |= free[fv[k]];
+  }
+  std::vector<uint8_t> bad_facet;
+  BoundaryDeviation(model, mesh, *facet2opp, mask, &bad_facet);
+  bool any = false;
+  for (Id f = 0; f < static_cast<Id>(bad_facet.size()); ++f) {
+    if (!bad_facet[f]) continue;
+    any = true;
+    FacetVerts(mesh, f, fv);
+    for (int k = 0; k < fverts; ++k) (*bad_node)[fv[k]] = 1;
+  }
+  return any;
+}
+
 }  // namespace
 
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options) {
@@ -92,6 +131,8 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   }
   RETURN_IF_ERROR(CheckValid(mesh));
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
+  ASSIGN_OR_RETURN(const BoundaryModel boundary,
+                   BoundaryModel::Build(mesh, {.feature_angle_deg = options.feature_angle_deg, .hausd = options.hausd}));
   ASSIGN_OR_RETURN(std::vector<uint8_t> mask, SelectRegion(mesh, options.region));
   diag.input_cells = mesh.ncells();
   diag.input_nodes = mesh.nverts();
@@ -161,15 +202,17 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           timer.Lap("shape");
         }
         std::set<PairKey> banned;
-        // HEX8: a pair must also leave no cell below this (half the input's worst cell, at most 0.2):
-        // a barely valid hex transition is worse than no coarsening.
-        const double quality_floor =
-            mesh.cell_type == CellType::kHex8 ? std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, 0.2) : 0.0;
-        // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families.
-        for (int attempt = 0, family_attempts = 0; attempt < 12; ++attempt) {
+        // A pair must also leave no cell below this (half the input's worst cell, at most 0.2 for hexes and
+        // 0.3 for quads): a barely valid transition is worse than no coarsening. (QUAD4: where a curved
+        // boundary lets two boundary edges of one quad meet at almost 180 degrees, the cell is valid but flat.)
+        const double quality_floor = std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0,
+                                                mesh.cell_type == CellType::kHex8 ? 0.2 : 0.3);
+        // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families;
+        // tries that only left the boundary too far from the input's are not counted (up to 24 tries in all).
+        for (int attempt = 0, family_attempts = 0; attempt < 24; ++attempt) {
           PassResult pass = mesh.cell_type == CellType::kHex8
-                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank)
-                                : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
+                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank, &boundary)
+                                : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag, &boundary);
           timer.Lap("pass");
           if (!pass.changed && pass.try_next_family) {
             ++family_rank;
@@ -184,14 +227,17 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             break;
           }
           if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+          ProjectMovedBoundary(boundary, pass.vert_locked, &pass.mesh);
           SmoothOptions smooth;
           smooth.should_stop = options.should_stop;
+          smooth.boundary = &boundary;
           // HEX8: the optimiser works on cells worse than (about) the input's worst, not on every poor input
           // cell of a poor mesh (gmsh's tet-to-hex subdivision has a mean of 0.5).
           if (mesh.cell_type == CellType::kHex8) {
             smooth.optimize_below = std::min(smooth.optimize_below, 0.9 * diag.min_scaled_jacobian_before);
           }
-          Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked), smooth);
+          const std::vector<uint8_t> free_nodes = FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked);
+          Smooth(&pass.mesh, free_nodes, smooth);
           if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
           timer.Lap("smooth");
           // The gate: pairs whose nodes touch a cell left inverted (or, HEX8, below the floor) are banned and
@@ -203,6 +249,12 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             inverted = true;
             for (int i = 0; i < pass.mesh.verts_per_cell(); ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
           }
+          // Boundary facets further than hausd from the input boundary count as bad cells do. Their nodes are
+          // the free ones and those merged (not locked).
+          std::vector<uint8_t> moved(pass.mesh.nverts());
+          for (Id v = 0; v < pass.mesh.nverts(); ++v) moved[v] = free_nodes[v] || !pass.vert_locked[v];
+          const bool deviates = !inverted && MarkDeviating(boundary, pass.mesh, moved, &bad_node);
+          inverted |= deviates;
           const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
           const int64_t removed = static_cast<int64_t>(sub.mesh.ncells()) - pass.mesh.ncells();
           if (!inverted && conforming && pass.other_families && 2 * removed < pass.planned_net) {
@@ -269,7 +321,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             break;
           }
           size_t before = banned.size();
-          std::string reason = conforming ? "left inverted cells after smoothing" : "non-conforming result";
+          std::string reason = !conforming ? "non-conforming result"
+                               : deviates  ? "moved the boundary more than hausd"
+                                           : "left inverted cells after smoothing";
           if (!sets_ok) {
             reason = absl::StrCat("would empty ", carried->emptied[0]);
             for (Id v : carried->emptied_nodes) bad_node[v] = 1;
@@ -291,7 +345,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           diag.operations_backed_out += static_cast<int64_t>(banned.size() - before);
           diag.backed_out[reason] += static_cast<int64_t>(banned.size() - before);
           timer.Lap("gate");
-          if (++family_attempts == 4) {
+          // Backing out what left the boundary is cheap and exact (the facets are known): only inverted or
+          // non-conforming results use up a family's four tries.
+          if (!(deviates && conforming) && ++family_attempts == 4) {
             if (!pass.other_families) break;
             ++family_rank;
             banned.clear();
@@ -330,6 +386,31 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     const std::vector<uint8_t> changed = FreeNodes(work, roles, std::vector<uint8_t>(work.nverts(), 0));
     for (Id v = 0; v < work.nverts(); ++v) {
       if (changed[v] && !on_boundary[v]) ++diag.transition_valence[static_cast<int>(vert2cells.row(v).size())];
+    }
+  }
+  {
+    CoarsenDiagnostics::Boundary& b = diag.boundary;
+    const std::vector<Id> facet2opp = BuildFacetAdjacency(work).value();
+    const Deviation dev = BoundaryDeviation(boundary, work, facet2opp, {}, nullptr);
+    b.max_deviation = dev.max;
+    b.max_deviation_ratio = dev.max_ratio;
+    b.measure_before = MeshMeasure(mesh);
+    b.measure_after = MeshMeasure(work);
+    b.smooth_parts = boundary.nparts();
+    b.feature_curves = boundary.ncurves();
+    const std::vector<BoundaryClass> out_cls = boundary.Classify(work, facet2opp);
+    for (Id v = 0; v < mesh.nverts(); ++v) {
+      const BoundaryClass c = boundary.InputClass(v);
+      const Id w = input2work[v];
+      if (c.kind == BoundaryKind::kCorner) {
+        ++b.corners;
+        b.corners_kept += w != kNone && std::equal(mesh.coords.begin() + 3 * static_cast<int64_t>(v),
+                                                   mesh.coords.begin() + 3 * static_cast<int64_t>(v) + 3,
+                                                   work.coords.begin() + 3 * static_cast<int64_t>(w));
+      } else if (c.kind == BoundaryKind::kFeature) {
+        ++b.feature_nodes;
+        b.feature_nodes_kept += w != kNone && (out_cls[w] == c || out_cls[w].kind == BoundaryKind::kCorner);
+      }
     }
   }
   timer.Lap("report");

@@ -44,6 +44,14 @@ struct CoarsenOptions {
   // When set, `region` is ignored: each level's region comes from this target size field and `levels` is
   // the most levels run (core/size_coarsen.h).
   std::shared_ptr<const SizeField> size_field;
+  // The boundary model (core/boundary_model.h). Boundary edges (QUAD4: the turn at a node) and faces (HEX8:
+  // the dihedral angle) turning by more than feature_angle_deg are features: corners never move, feature
+  // nodes (HEX8) move only along their curve, nodes of the smooth parts between them may merge and move and
+  // are put back onto the input boundary. Default 45 degrees (MMG's -ar).
+  double feature_angle_deg = 45;
+  // The largest distance allowed from the output boundary to the input boundary; a pass step going further
+  // is backed out. > 0: absolute; 0 (default): 0.1 x the length of the nearest input boundary element.
+  double hausd = 0;
 };
 
 // How well the output fits a size field: achieved / target size per output cell (core/size_field.h).
@@ -99,6 +107,15 @@ struct CoarsenDiagnostics {
   int64_t set_guard_backouts = 0;  // pass attempts undone because they would empty a set
   double total_ms = 0;
   std::optional<SizeFit> size_fit;  // runs with a size field only
+  // The output boundary against the input's (core/boundary_model.h), measured on the final mesh.
+  struct Boundary {
+    double max_deviation = 0;        // Hausdorff distance output boundary -> input boundary (sampled)
+    double max_deviation_ratio = 0;  // the largest deviation / the hausd allowed there (<= 1)
+    double measure_before = 0, measure_after = 0;  // area (QUAD4) or volume (HEX8)
+    int64_t corners = 0, corners_kept = 0;  // input corner nodes; those still output nodes at their place
+    int64_t feature_nodes = 0, feature_nodes_kept = 0;  // HEX8 feature-curve nodes; those still on it
+    int32_t smooth_parts = 0, feature_curves = 0;
+  } boundary;
 };
 
 struct CoarsenResult {

@@ -15,6 +15,7 @@
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "core/adjacency.h"
+#include "core/boundary_model.h"
 #include "core/hex_dual.h"
 #include "core/pillow.h"
 #include "core/reference_cell.h"
@@ -45,8 +46,10 @@ bool SamePlane(const Plane& a, const Plane& b, double scale) {
   return dot > 1 - 1e-12 && std::abs(a.d - b.d) <= 1e-9 * scale;
 }
 
+// With a boundary model the plane keys are the model's: a smooth part (1 + part), a feature curve
+// (1 + nparts + curve), a corner (-1).
 HexNodeInfo ClassifyHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, const Csr& vert2cells,
-                             const std::vector<uint8_t>& movable) {
+                             const std::vector<uint8_t>& movable, const BoundaryModel* model) {
   const Id n = mesh.nverts();
   HexNodeInfo info;
   info.planes.assign(n, 0);
@@ -55,10 +58,21 @@ HexNodeInfo ClassifyHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp,
   double scale = 0;
   for (double x : mesh.coords) scale = std::max(scale, std::abs(x));
   scale = std::max(scale, 1.0);
+  if (model) {
+    const std::vector<BoundaryClass> cls = model->Classify(mesh, facet2opp);
+    for (Id v = 0; v < n; ++v) {
+      switch (cls[v].kind) {
+        case BoundaryKind::kInterior: break;
+        case BoundaryKind::kSmooth: info.planes[v] = 1 + static_cast<int64_t>(cls[v].id); break;
+        case BoundaryKind::kFeature: info.planes[v] = 1 + static_cast<int64_t>(model->nparts()) + cls[v].id; break;
+        case BoundaryKind::kCorner: info.planes[v] = -1; break;
+      }
+    }
+  }
   // Distinct boundary planes get ids; a node's plane set is folded into a key.
   std::vector<Plane> planes;
   std::vector<std::vector<int>> node_planes(n);
-  for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+  for (Id f = 0; f < static_cast<Id>(facet2opp.size()) && !model; ++f) {
     if (facet2opp[f] != kNone) continue;
     Id v[4];
     FacetVerts(mesh, f, v);
@@ -90,7 +104,7 @@ HexNodeInfo ClassifyHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp,
     }
     for (Id x : v) node_planes[x].push_back(id);
   }
-  for (Id v = 0; v < n; ++v) {
+  for (Id v = 0; v < n && !model; ++v) {
     std::vector<int>& s = node_planes[v];
     if (s.empty()) continue;
     std::sort(s.begin(), s.end());
@@ -133,6 +147,7 @@ class HexPass {
           const std::set<PairKey>& banned, CoarsenDiagnostics* diag, int family_rank)
       : in_(mesh), in_roles_(roles), in_locked_(locked), banned_(banned), diag_(diag), family_rank_(family_rank) {}
   PassResult Run();
+  void set_boundary(const BoundaryModel* boundary) { boundary_ = boundary; }
 
  private:
   void Reject(const std::string& why) { ++diag_->chords_rejected[why]; }
@@ -172,6 +187,7 @@ class HexPass {
   const std::vector<uint8_t>& in_locked_;
   const std::set<PairKey>& banned_;
   CoarsenDiagnostics* diag_;
+  const BoundaryModel* boundary_ = nullptr;
   int family_rank_;
 
   Mesh mesh_;
@@ -556,7 +572,7 @@ PassResult HexPass::Run() {
   edge2ce_ = BuildEdgeToCellEdges(mesh_, edges_);
   std::vector<uint8_t> movable(mesh_.ncells(), 0);
   for (Id c = 0; c < mesh_.ncells(); ++c) movable[c] = roles_[c] == CellRole::kRegion || is_pillow_[c];
-  info_ = ClassifyHexNodes(mesh_, facet2opp_, vert2cells_, movable);
+  info_ = ClassifyHexNodes(mesh_, facet2opp_, vert2cells_, movable, boundary_);
   for (int32_t b : mesh_.cell_blocks) ++block_cells_[b];
   if (npillow_ == 0) return RunPillowFree(std::move(none));
 
@@ -1009,8 +1025,9 @@ HexPass::FamilyPlan HexPass::PlanFamily(const std::vector<int>& family, const st
 
 PassResult RunHexPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                       const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
-                      CoarsenDiagnostics* diag, int family_rank) {
+                      CoarsenDiagnostics* diag, int family_rank, const BoundaryModel* boundary) {
   HexPass pass(mesh, cell_roles, vert_locked, banned, diag, family_rank);
+  pass.set_boundary(boundary);
   return pass.Run();
 }
 

@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/adjacency.h"
+#include "core/boundary_model.h"
 #include "core/csr.h"
 #include "core/pillow.h"
 #include "core/quad_dual.h"
@@ -43,8 +44,11 @@ bool Collinear(const double* a, const double* b, const double* c) {
   return ux * wx + uy * wy > 0 && std::abs(cross) <= 1e-12 * scale;
 }
 
+// With a boundary model, corners and runs come from it (a run is a smooth part of the input boundary, a
+// corner a model corner or a node between facets of two parts or of a cut); without one, from exact
+// collinearity.
 NodeInfo ClassifyNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, const Csr& vert2cells,
-                       const std::vector<uint8_t>& cell_is_movable) {
+                       const std::vector<uint8_t>& cell_is_movable, const BoundaryModel* model) {
   const Id n = mesh.nverts();
   NodeInfo info;
   info.boundary.assign(n, 0);
@@ -67,10 +71,27 @@ NodeInfo ClassifyNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, const
     ++nbedges[b];
   }
   auto p = [&mesh](Id v) { return mesh.coords.data() + 3 * static_cast<int64_t>(v); };
-  for (Id v = 0; v < n; ++v) {
-    if (!info.boundary[v]) continue;
-    info.corner[v] =
-        nbedges[v] != 2 || next[v] == kNone || prev[v] == kNone || !Collinear(p(prev[v]), p(v), p(next[v]));
+  if (model) {
+    std::vector<int32_t> facet_part;
+    const std::vector<BoundaryClass> cls = model->Classify(mesh, facet2opp, &facet_part);
+    for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+      if (facet2opp[f] != kNone) continue;
+      const Id* c = mesh.cell(f / 4);
+      info.run[c[f % 4]] = facet_part[f];               // the edge leaving the node
+      info.run2[c[(f % 4 + 1) % 4]] = facet_part[f];    // the edge entering it
+    }
+    for (Id v = 0; v < n; ++v) {
+      if (!info.boundary[v]) continue;
+      info.corner[v] = nbedges[v] != 2 || next[v] == kNone || prev[v] == kNone || cls[v].kind != BoundaryKind::kSmooth;
+      if (!info.corner[v]) info.run2[v] = kNone;
+    }
+    // Fall through to the block keys below.
+  } else {
+    for (Id v = 0; v < n; ++v) {
+      if (!info.boundary[v]) continue;
+      info.corner[v] =
+          nbedges[v] != 2 || next[v] == kNone || prev[v] == kNone || !Collinear(p(prev[v]), p(v), p(next[v]));
+    }
   }
   // Runs: walk from each corner along `next` until the next corner; boundary loops with no corner get one.
   Id nruns = 0;
@@ -90,10 +111,10 @@ NodeInfo ClassifyNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, const
     }
     if (info.corner[start] && info.run[start] == kNone) info.run[start] = id;
   };
-  for (Id v = 0; v < n; ++v) {
+  for (Id v = 0; v < n && !model; ++v) {
     if (info.boundary[v] && info.corner[v]) walk(v);
   }
-  for (Id v = 0; v < n; ++v) {
+  for (Id v = 0; v < n && !model; ++v) {
     if (info.boundary[v] && info.run[v] == kNone) {
       info.corner[v] = 1;  // a loop without corners: pin one node so runs have ends
       walk(v);
@@ -152,6 +173,7 @@ class Pass {
       : in_(mesh), in_roles_(roles), in_locked_(locked), banned_(banned), diag_(diag) {}
 
   PassResult Run();
+  void set_boundary(const BoundaryModel* boundary) { boundary_ = boundary; }
 
  private:
   bool Pillow();
@@ -183,6 +205,7 @@ class Pass {
   const std::vector<uint8_t>& in_locked_;
   const std::set<PairKey>& banned_;
   CoarsenDiagnostics* diag_;
+  const BoundaryModel* boundary_ = nullptr;
 
   Mesh mesh_;  // after pillowing; nodes/cells are only marked dead later
   std::vector<CellRole> roles_;
@@ -773,7 +796,7 @@ bool Pass::SetupPlain() {
   vert2cells_ = BuildVertexToCells(mesh_);
   std::vector<uint8_t> movable(mesh_.ncells(), 0);
   for (Id c = 0; c < mesh_.ncells(); ++c) movable[c] = roles_[c] == CellRole::kRegion;
-  info_ = ClassifyNodes(mesh_, facet2opp_, vert2cells_, movable);
+  info_ = ClassifyNodes(mesh_, facet2opp_, vert2cells_, movable, boundary_);
   return true;
 }
 
@@ -880,7 +903,7 @@ PassResult Pass::Run() {
     vert2cells_ = BuildVertexToCells(mesh_);
     std::vector<uint8_t> movable(mesh_.ncells(), 0);
     for (Id c = 0; c < mesh_.ncells(); ++c) movable[c] = roles_[c] == CellRole::kRegion || is_pillow_[c];
-    info_ = ClassifyNodes(mesh_, facet2opp_, vert2cells_, movable);
+    info_ = ClassifyNodes(mesh_, facet2opp_, vert2cells_, movable, boundary_);
     TracePieces();
     FindCandidates();
     owner_.assign(mesh_.ncells(), -1);
@@ -1126,8 +1149,9 @@ PassResult UnchangedPass(const Mesh& mesh, const std::vector<CellRole>& cell_rol
 
 PassResult RunQuadPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                        const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
-                       CoarsenDiagnostics* diag) {
+                       CoarsenDiagnostics* diag, const BoundaryModel* boundary) {
   Pass pass(mesh, cell_roles, vert_locked, banned, diag);
+  pass.set_boundary(boundary);
   return pass.Run();
 }
 

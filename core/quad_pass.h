@@ -49,6 +49,7 @@ struct PassResult {
 };
 
 class UndoableUnionFind;
+class BoundaryModel;  // core/boundary_model.h
 
 // What a pass hands to CompactMerged: its working mesh (input nodes and cells first, then pillow ones),
 // the merges, the deleted cells and the bookkeeping to carry.
@@ -78,9 +79,11 @@ PassResult UnchangedPass(const Mesh& mesh, const std::vector<CellRole>& cell_rol
 // the result says which nodes are still locked). `banned` pairs are not formed. Counters go to `diag` (chords
 // considered / rejected with reasons / paired / extracted, operations backed out, doublets). The mesh must be valid and
 // conforming.
+// `boundary` (may be null: exact straight runs only) is the model of the input boundary: chords may end on
+// or run along its smooth parts (core/boundary_model.h).
 PassResult RunQuadPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                        const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
-                       CoarsenDiagnostics* diag);
+                       CoarsenDiagnostics* diag, const BoundaryModel* boundary = nullptr);
 
 }  // namespace meshadapt::core
 

@@ -2,10 +2,12 @@
 #include "core/smooth.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
 #include "core/adjacency.h"
+#include "core/boundary_model.h"
 #include "core/csr.h"
 #include "core/quality.h"
 #include "core/reference_cell.h"
@@ -82,6 +84,7 @@ struct BoundaryFace {
   Id next, opp, prev;
   Vec3 n;
   bool strict = true;  // false: it started flat or folded, and only the node's own corners are checked
+  int32_t part = -1;   // with a boundary model: the face's smooth part (-1: not on the input boundary)
 };
 
 // The free nodes and the cells touching them, numbered locally so that the sweeps work on compact arrays.
@@ -99,6 +102,10 @@ struct Local {
   std::vector<BoundaryFace> bfaces;                // HEX8: the boundary faces at each node
   std::vector<Id> cell2mesh;                       // local cell -> mesh cell
   std::vector<double> sj;                          // ScaledJacobian of each local cell, kept current
+  std::vector<Vec3> plane_n;                       // HEX8 kPlane: the normal of the node's sliding plane
+  // With a boundary model: the class of each free node; slide and plane moves go back onto the input.
+  const BoundaryModel* model = nullptr;
+  std::vector<BoundaryClass> cls;
 
   Id nnodes() const { return static_cast<Id>(node2vert.size()); }
   Id ncells() const { return static_cast<Id>(cell2mesh.size()); }
@@ -203,6 +210,7 @@ void ClassifyHexBoundaryNode(const Mesh& mesh, Local* local, Id i, std::vector<s
   }
   if (nplanes == 1) {
     local->kind[i] = Kind::kPlane;
+    local->plane_n[i] = planes[0];
     return;
   }
   const Vec3 cross = Cross(planes[0], planes[1]);
@@ -217,8 +225,56 @@ void ClassifyHexBoundaryNode(const Mesh& mesh, Local* local, Id i, std::vector<s
   }
 }
 
+// HEX8 boundary rule with a boundary model: a node of a smooth part whose boundary faces fan once around it
+// slides in the plane of their mean normal (kPlane), a feature node between its two neighbours along the
+// feature (kSlide); each move then goes back onto the input boundary (OnModel). Faces that are not convex
+// (what a column collapse leaves) are checked on the node's own corners only, as in the exact rule.
+void ClassifyHexBoundaryNodeWithModel(const Mesh& mesh, Local* local, Id i, std::vector<std::pair<Id, int>>* ends) {
+  const Vec3 x = Pos3(mesh, local->node2vert[i]);
+  const BoundaryClass c = local->cls[i];
+  if (c.kind != BoundaryKind::kSmooth && c.kind != BoundaryKind::kFeature) return;
+  Vec3 mean;
+  ends->clear();
+  for (Id k = local->bface_off[i]; k < local->bface_off[i + 1]; ++k) {
+    const BoundaryFace& f = local->bfaces[k];
+    if (f.part < 0) return;
+    const Vec3 nx = Pos3(mesh, f.next), o = Pos3(mesh, f.opp), p = Pos3(mesh, f.prev);
+    if (Dot(f.n, f.n) > 0 && FaceOk(x, nx, o, p, f.n)) mean = mean + f.n;
+    ends->push_back({f.next, f.part});
+    ends->push_back({f.prev, f.part});
+  }
+  const double len = std::sqrt(Dot(mean, mean));
+  if (!(len > 0)) return;
+  mean = (1.0 / len) * mean;
+  for (Id k = local->bface_off[i]; k < local->bface_off[i + 1]; ++k) {
+    BoundaryFace& f = local->bfaces[k];
+    if (Dot(f.n, f.n) > 0 && FaceOk(x, Pos3(mesh, f.next), Pos3(mesh, f.opp), Pos3(mesh, f.prev), f.n)) continue;
+    f.n = mean;
+    f.strict = false;
+  }
+  std::sort(ends->begin(), ends->end());
+  Id feature[2];
+  int nfeatures = 0;
+  for (size_t k = 0; k < ends->size(); k += 2) {
+    if (k + 1 >= ends->size() || (*ends)[k + 1].first != (*ends)[k].first) return;
+    if (k + 2 < ends->size() && (*ends)[k + 2].first == (*ends)[k].first) return;
+    if ((*ends)[k].second == (*ends)[k + 1].second) continue;
+    if (nfeatures == 2) return;
+    feature[nfeatures++] = (*ends)[k].first;
+  }
+  if (c.kind == BoundaryKind::kSmooth && nfeatures == 0) {
+    local->kind[i] = Kind::kPlane;
+    local->plane_n[i] = mean;
+  } else if (c.kind == BoundaryKind::kFeature && nfeatures == 2) {
+    local->kind[i] = Kind::kSlide;
+    local->bprev[i] = feature[0];
+    local->bnext[i] = feature[1];
+  }
+}
+
 // HEX8: edge neighbours, boundary faces and kinds of the free nodes.
-void BuildHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, Local* local) {
+void BuildHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, const std::vector<int32_t>& facet_part,
+                   Local* local) {
   const Id nn = local->nnodes();
   local->nbr_off.assign(1, 0);
   local->nbr_off.reserve(nn + 1);
@@ -257,7 +313,8 @@ void BuildHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, Local* lo
     n = len > 0 ? Vec3{n.x / len, n.y / len, n.z / len} : Vec3{};
     for (int k = 0; k < 4; ++k) {
       if (const Id i = local->vert2node[fv[k]]; i != kNone) {
-        local->bfaces[fill[i]++] = {fv[(k + 1) % 4], fv[(k + 2) % 4], fv[(k + 3) % 4], n};
+        local->bfaces[fill[i]++] = {fv[(k + 1) % 4], fv[(k + 2) % 4], fv[(k + 3) % 4], n, true,
+                                    facet_part.empty() ? -1 : facet_part[f]};
       }
     }
   }
@@ -267,15 +324,23 @@ void BuildHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, Local* lo
     if (local->bface_off[i] == local->bface_off[i + 1]) {
       local->kind[i] = Kind::kInterior;
     } else {
-      ClassifyHexBoundaryNode(mesh, local, i, &ends);
+      if (local->model) {
+        ClassifyHexBoundaryNodeWithModel(mesh, local, i, &ends);
+      } else {
+        ClassifyHexBoundaryNode(mesh, local, i, &ends);
+      }
     }
   }
 }
 
 // The cells touching free nodes, their current quality, and each free node's kind.
-bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, Local* local) {
+bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, const BoundaryModel* model, Local* local) {
   absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(mesh);
   if (!facet2opp.ok()) return false;
+  std::vector<BoundaryClass> mesh_cls;
+  std::vector<int32_t> facet_part;
+  if (model) mesh_cls = model->Classify(mesh, *facet2opp, &facet_part);
+  local->model = model;
   const Csr vert2cells = BuildVertexToCells(mesh);
   const int nk = mesh.verts_per_cell();
   local->vert2node.assign(mesh.nverts(), kNone);
@@ -323,8 +388,13 @@ bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, Local*
   local->kind.assign(nn, Kind::kFixed);
   local->bprev.assign(nn, kNone);
   local->bnext.assign(nn, kNone);
+  local->plane_n.assign(nn, Vec3{});
+  if (model) {
+    local->cls.resize(nn);
+    for (Id i = 0; i < nn; ++i) local->cls[i] = mesh_cls[local->node2vert[i]];
+  }
   if (mesh.cell_type == CellType::kHex8) {
-    BuildHexNodes(mesh, *facet2opp, local);
+    BuildHexNodes(mesh, *facet2opp, facet_part, local);
     return true;
   }
 
@@ -346,6 +416,9 @@ bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, Local*
   for (Id i = 0; i < nn; ++i) {
     if (nin[i] == 0 && nout[i] == 0) {
       local->kind[i] = Kind::kInterior;
+    } else if (nin[i] == 1 && nout[i] == 1 && model) {
+      // On a smooth part of the input boundary: slide between the neighbours, then back onto the input.
+      if (local->cls[i].kind == BoundaryKind::kSmooth) local->kind[i] = Kind::kSlide;
     } else if (nin[i] == 1 && nout[i] == 1) {  // else a node where two boundary loops touch: it stays
       const Vec2 a = Pos(mesh, local->bprev[i]), v = Pos(mesh, local->node2vert[i]), b = Pos(mesh, local->bnext[i]);
       const Vec2 e1 = v - a, e2 = b - v;
@@ -464,7 +537,7 @@ Vec3 HexLaplacianTarget(const Mesh& mesh, const Local& local, Id i, double* scal
   switch (kind) {
     case Kind::kPlane: {
       Vec3 e1, e2;
-      PlaneBasis(local.bfaces[local.bface_off[i]].n, &e1, &e2);
+      PlaneBasis(local.plane_n[i], &e1, &e2);
       return x + InPlane(target - x, e1, e2);
     }
     case Kind::kSlide:
@@ -485,6 +558,29 @@ bool HexFacesOk(const Mesh& mesh, const Local& local, Id i) {
   return true;
 }
 
+// With a boundary model: the boundary facets at free node i stay within hausd of the input boundary.
+bool ModelFacesOk(const Mesh& mesh, const Local& local, Id i) {
+  if (!local.model || local.kind[i] == Kind::kInterior || local.kind[i] == Kind::kFixed ||
+      local.model->IsFlat(local.cls[i])) {
+    return true;
+  }
+  auto at = [&mesh](Id v) {
+    const double* p = mesh.coords.data() + 3 * static_cast<int64_t>(v);
+    return std::array<double, 3>{p[0], p[1], mesh.cell_type == CellType::kQuad4 ? 0.0 : p[2]};
+  };
+  const Id v = local.node2vert[i];
+  if (mesh.cell_type == CellType::kQuad4) {
+    const std::array<double, 3> a[2] = {at(local.bprev[i]), at(v)}, b[2] = {at(v), at(local.bnext[i])};
+    return local.model->FacetDeviation(a, 2) <= 1 && local.model->FacetDeviation(b, 2) <= 1;
+  }
+  for (Id k = local.bface_off[i]; k < local.bface_off[i + 1]; ++k) {
+    const BoundaryFace& f = local.bfaces[k];
+    const std::array<double, 3> q[4] = {at(v), at(f.next), at(f.opp), at(f.prev)};
+    if (local.model->FacetDeviation(q, 4) > 1) return false;
+  }
+  return true;
+}
+
 // What the Jacobi sweeps need of each cell type.
 struct QuadGeometry {
   using Vec = Vec2;
@@ -497,7 +593,8 @@ struct QuadGeometry {
     if (local.kind[i] != Kind::kSlide) return true;
     const Vec2 a = Pos(mesh, local.bprev[i]), b = Pos(mesh, local.bnext[i]);
     const Vec2 x = Pos(mesh, local.node2vert[i]);
-    return Dot(x - a, b - a) > 0 && Dot(b - x, b - a) > 0;  // still strictly between (they may move too)
+    // still strictly between (they may move too)
+    return Dot(x - a, b - a) > 0 && Dot(b - x, b - a) > 0 && ModelFacesOk(mesh, local, i);
   }
 };
 
@@ -515,9 +612,24 @@ struct HexGeometry {
       const Vec3 x = Pos3(mesh, local.node2vert[i]);
       if (!(Dot(x - a, b - a) > 0 && Dot(b - x, b - a) > 0)) return false;
     }
-    return HexFacesOk(mesh, local, i);
+    return HexFacesOk(mesh, local, i) && ModelFacesOk(mesh, local, i);
   }
 };
+
+// A slide or plane position of free node i put back onto the input boundary (no model: unchanged).
+Vec2 OnModel(const Mesh& mesh, const Local& local, Id i, Vec2 x) {
+  if (!local.model || local.kind[i] == Kind::kInterior) return x;
+  const double* at = mesh.coords.data() + 3 * static_cast<int64_t>(local.node2vert[i]);
+  const double p[3] = {x.x, x.y, at[2]};
+  const std::array<double, 3> q = local.model->Project(local.cls[i], p);
+  return {q[0], q[1]};
+}
+Vec3 OnModel(const Mesh&, const Local& local, Id i, Vec3 x) {
+  if (!local.model || local.kind[i] == Kind::kInterior) return x;
+  const double p[3] = {x.x, x.y, x.z};
+  const std::array<double, 3> q = local.model->Project(local.cls[i], p);
+  return {q[0], q[1], q[2]};
+}
 
 // Jacobi sweeps: every target comes from the previous sweep's positions; then the moves that would lower
 // their node's minimum scaled Jacobian are undone, all at once and again until none is left, so the result
@@ -551,7 +663,7 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
     for (Id i = 0; i < nn; ++i) {
       if (local->kind[i] == Kind::kFixed) continue;
       double scale2 = 0;
-      const Vec t = Geometry::Target(*mesh, *local, i, &scale2);
+      const Vec t = OnModel(*mesh, *local, i, Geometry::Target(*mesh, *local, i, &scale2));
       const Vec x = Geometry::Get(*mesh, local->node2vert[i]);
       if (Dot(t - x, t - x) <= kTinyMove * kTinyMove * scale2) continue;
       old_pos[i] = x;
@@ -985,7 +1097,7 @@ class HexNodeProblem {
       const BoundaryFace& f = local.bfaces[k];
       faces_.push_back({Pos3(mesh, f.next), Pos3(mesh, f.opp), Pos3(mesh, f.prev), f.n});
     }
-    if (kind_ == Kind::kPlane) PlaneBasis(local.bfaces[local.bface_off[i]].n, &e1_, &e2_);
+    if (kind_ == Kind::kPlane) PlaneBasis(local.plane_n[i], &e1_, &e2_);
     if (kind_ == Kind::kSlide) {
       seg_ = SlideSegment3(mesh, local, i);
       const double s0 = seg_.Param(x0_);
@@ -1216,8 +1328,9 @@ int RunOptimizer(Mesh* mesh, Local* local, const SmoothOptions& options, int64_t
       const Vec x0 = Problem::Get(*mesh, v);
       const double f0 = problem.Objective(x0);
       double f = f0;
-      const Vec x = problem.Optimize(x0, &f);
+      const Vec x = OnModel(*mesh, *local, i, problem.Optimize(x0, &f));
       if (!(f > f0 + kMinGain)) continue;
+      if (local->model && local->kind[i] != Kind::kInterior && !(problem.Objective(x) > f0 + kMinGain)) continue;
       // Judge the move by the library's own measure before keeping it.
       Problem::Put(mesh, v, x);
       new_sj.clear();
@@ -1226,7 +1339,7 @@ int RunOptimizer(Mesh* mesh, Local* local, const SmoothOptions& options, int64_t
         new_sj.push_back(ScaledJacobian(*mesh, local->cell2mesh[local->slot_cell[s]]));
         new_min = std::min(new_min, new_sj.back());
       }
-      if (old_min > 0 && new_min < old_min) {
+      if ((old_min > 0 && new_min < old_min) || !ModelFacesOk(*mesh, *local, i)) {
         Problem::Put(mesh, v, x0);
         continue;
       }
@@ -1254,7 +1367,7 @@ SmoothStats Smooth(Mesh* mesh, absl::Span<const uint8_t> vert_is_free, const Smo
     return stats;
   }
   Local local;
-  if (!BuildLocal(*mesh, vert_is_free, &local)) return stats;
+  if (!BuildLocal(*mesh, vert_is_free, options.boundary, &local)) return stats;
   stats.min_before = local.MinQuality();
   if (mesh->cell_type == CellType::kQuad4) {
     stats.laplacian_sweeps = RunLaplacian<QuadGeometry>(mesh, &local, options.laplacian_sweeps);

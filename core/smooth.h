@@ -15,6 +15,8 @@
 
 namespace meshadapt::core {
 
+class BoundaryModel;  // core/boundary_model.h
+
 struct SmoothOptions {
   int laplacian_sweeps = 10;  // Jacobi sweeps over the free nodes
   int optimize_sweeps = 20;   // max-min passes (stop early when nothing improves)
@@ -23,6 +25,12 @@ struct SmoothOptions {
   double optimize_below = 0.5;
   // Polled before every optimiser sweep; true stops smoothing early (the caller then abandons the result).
   std::function<bool()> should_stop;
+  // When set (the model of the mesh's original boundary): the rules below for boundary nodes are replaced by
+  // the model's classes. QUAD4: a free node of a smooth part slides between its boundary neighbours; HEX8: a
+  // node of a smooth part moves in the plane of its faces' mean normal, a feature node between its two
+  // neighbours along the feature; every such move is then projected onto the input boundary (its part or
+  // curve). Corners, and nodes next to facets off the input boundary, stay.
+  const BoundaryModel* boundary = nullptr;
 };
 
 struct SmoothStats {

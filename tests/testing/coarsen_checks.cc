@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/adjacency.h"
+#include "core/boundary_model.h"
 #include "core/region.h"
 #include "core/validate.h"
 #include "tests/testing/mesh_builders.h"
@@ -31,102 +32,68 @@ std::vector<double> CellKey(const Mesh& mesh, Id c) {
   return key;
 }
 
-// Every boundary node of `out` on a boundary face of `in` (planar faces: in the plane, within the face's
-// bounding box), and every node of `in` where three or more boundary planes meet still a node of `out`.
-::testing::AssertionResult HexBoundaryKept(const Mesh& in, const Mesh& out, double tol) {
-  auto faces = [](const Mesh& m) {
-    std::vector<std::array<Id, 4>> f;
-    const std::vector<Id> facet2opp = core::BuildFacetAdjacency(m).value();
-    for (Id i = 0; i < static_cast<Id>(facet2opp.size()); ++i) {
-      if (facet2opp[i] != core::kNone) continue;
-      std::array<Id, 4> v;
-      core::FacetVerts(m, i, v.data());
-      f.push_back(v);
-    }
-    return f;
+// The boundary under the model of `in` (default feature angle and hausd): every output boundary facet
+// within hausd of the input boundary, and on it to `tol` where its nearest input part is straight / planar;
+// every input corner still a node at its place; the area / volume unchanged to 1e-9 when every part is
+// straight / planar, else within the hausd band around the curved parts.
+::testing::AssertionResult BoundaryWithinModel(const Mesh& in, const Mesh& out, double tol) {
+  const core::BoundaryModel model = core::BoundaryModel::Build(in).value();
+  const bool is2d = in.cell_type == core::CellType::kQuad4;
+  const int nfv = core::VertsPerFacet(in.cell_type);
+  auto pt = [is2d](const Mesh& m, Id v) {
+    const double* c = &m.coords[3 * static_cast<int64_t>(v)];
+    return std::array<double, 3>{c[0], c[1], is2d ? 0.0 : c[2]};
   };
-  auto p = [](const Mesh& m, Id v) { return &m.coords[3 * static_cast<int64_t>(v)]; };
-  const auto in_faces = faces(in);
-  std::vector<std::array<double, 10>> planes;  // normal, d, bbox
-  for (const auto& f : in_faces) {
-    const double* a = p(in, f[0]);
-    const double* b = p(in, f[1]);
-    const double* c = p(in, f[2]);
-    double n[3] = {(b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]),
-                   (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]),
-                   (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])};
-    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    std::array<double, 10> pl = {n[0] / len, n[1] / len, n[2] / len, 0, 1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
-    pl[3] = pl[0] * a[0] + pl[1] * a[1] + pl[2] * a[2];
-    for (Id v : f) {
-      for (int d = 0; d < 3; ++d) {
-        pl[4 + d] = std::min(pl[4 + d], p(in, v)[d]);
-        pl[7 + d] = std::max(pl[7 + d], p(in, v)[d]);
+  const std::vector<Id> out_adj = core::BuildFacetAdjacency(out).value();
+  Id fv[4];
+  std::array<double, 3> pts[4];
+  for (Id f = 0; f < static_cast<Id>(out_adj.size()); ++f) {
+    if (out_adj[f] != core::kNone) continue;
+    core::FacetVerts(out, f, fv);
+    for (int k = 0; k < nfv; ++k) pts[k] = pt(out, fv[k]);
+    for (int k = 0; k < nfv; ++k) {
+      const int32_t part = model.NearestPart(pts[k].data());
+      const double d = model.Distance(pts[k].data());
+      const bool flat = model.IsFlat({core::BoundaryKind::kSmooth, part});
+      if (d > (flat ? tol : model.Hausd(pts[k].data()) * (1 + 1e-9))) {
+        return ::testing::AssertionFailure() << "boundary node (" << pts[k][0] << ", " << pts[k][1] << ", " << pts[k][2]
+                                             << ") left the boundary by " << d << (flat ? " (a straight part)" : "");
       }
     }
-    planes.push_back(pl);
+    if (model.FacetDeviation(pts, nfv) > 1 + 1e-9) {
+      return ::testing::AssertionFailure() << "a boundary facet at (" << pts[0][0] << ", " << pts[0][1] << ", "
+                                           << pts[0][2] << ") is further than hausd from the input boundary";
+    }
   }
-  for (const auto& f : faces(out)) {
-    for (Id v : f) {
-      const double* x = p(out, v);
-      bool on = false;
-      for (const auto& pl : planes) {
-        if (std::abs(pl[0] * x[0] + pl[1] * x[1] + pl[2] * x[2] - pl[3]) > tol) continue;
-        bool inside = true;
-        for (int d = 0; d < 3; ++d) inside &= x[d] >= pl[4 + d] - tol && x[d] <= pl[7 + d] + tol;
-        if (inside) {
-          on = true;
-          break;
-        }
-      }
-      if (!on) {
-        return ::testing::AssertionFailure()
-               << "boundary node (" << x[0] << ", " << x[1] << ", " << x[2] << ") left the boundary";
-      }
+  std::set<std::array<double, 3>> out_nodes;
+  for (Id v = 0; v < out.nverts(); ++v) out_nodes.insert(pt(out, v));
+  for (Id v = 0; v < in.nverts(); ++v) {
+    if (model.InputClass(v).kind != core::BoundaryKind::kCorner) continue;
+    if (!out_nodes.count(pt(in, v))) {
+      const auto p = pt(in, v);
+      return ::testing::AssertionFailure() << "boundary corner (" << p[0] << ", " << p[1] << ", " << p[2] << ") lost";
     }
+  }
+  // The band: sum over curved input facets of size x hausd.
+  double band = 0;
+  const std::vector<Id> in_adj = core::BuildFacetAdjacency(in).value();
+  for (Id f = 0; f < static_cast<Id>(in_adj.size()); ++f) {
+    if (in_adj[f] != core::kNone) continue;
+    core::FacetVerts(in, f, fv);
+    std::array<double, 3> c = {0, 0, 0};
+    for (int k = 0; k < nfv; ++k) {
+      for (int d = 0; d < 3; ++d) c[d] += pt(in, fv[k])[d] / nfv;
+    }
+    if (model.IsFlat({core::BoundaryKind::kSmooth, model.NearestPart(c.data())})) continue;
+    const double size = model.LocalSize(c.data());
+    band += (is2d ? size : size * size) * model.Hausd(c.data());
+  }
+  const double m_in = Measure(in), m_out = Measure(out);
+  if (std::abs(m_in - m_out) > 1e-9 * std::abs(m_in) + band) {
+    return ::testing::AssertionFailure() << (is2d ? "area" : "volume") << " changed: " << m_in << " -> " << m_out
+                                         << " (allowed " << band << ")";
   }
   return ::testing::AssertionSuccess();
-}
-
-struct Boundary {
-  std::vector<std::array<double, 4>> segments;
-  std::vector<std::array<double, 2>> nodes;
-  std::vector<std::array<double, 2>> corners;
-};
-
-Boundary BoundaryOf(const Mesh& mesh) {
-  Boundary b;
-  const std::vector<Id> facet2opp = core::BuildFacetAdjacency(mesh).value();
-  std::vector<Id> next(mesh.nverts(), core::kNone), prev(mesh.nverts(), core::kNone);
-  for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
-    if (facet2opp[f] != core::kNone) continue;
-    Id fv[2];
-    core::FacetVerts(mesh, f, fv);
-    next[fv[0]] = fv[1];
-    prev[fv[1]] = fv[0];
-    const double* p = &mesh.coords[3 * static_cast<int64_t>(fv[0])];
-    const double* q = &mesh.coords[3 * static_cast<int64_t>(fv[1])];
-    b.segments.push_back({p[0], p[1], q[0], q[1]});
-  }
-  for (Id v = 0; v < mesh.nverts(); ++v) {
-    if (next[v] == core::kNone) continue;
-    const double* p = &mesh.coords[3 * static_cast<int64_t>(v)];
-    b.nodes.push_back({p[0], p[1]});
-    const double* a = &mesh.coords[3 * static_cast<int64_t>(prev[v])];
-    const double* c = &mesh.coords[3 * static_cast<int64_t>(next[v])];
-    const double cross = (p[0] - a[0]) * (c[1] - p[1]) - (p[1] - a[1]) * (c[0] - p[0]);
-    const double scale = std::hypot(p[0] - a[0], p[1] - a[1]) * std::hypot(c[0] - p[0], c[1] - p[1]);
-    if (std::abs(cross) > 1e-9 * scale) b.corners.push_back({p[0], p[1]});
-  }
-  return b;
-}
-
-double DistanceToSegment(const std::array<double, 2>& p, const std::array<double, 4>& s) {
-  const double dx = s[2] - s[0], dy = s[3] - s[1];
-  const double len2 = dx * dx + dy * dy;
-  double t = len2 > 0 ? ((p[0] - s[0]) * dx + (p[1] - s[1]) * dy) / len2 : 0;
-  t = std::clamp(t, 0.0, 1.0);
-  return std::hypot(p[0] - s[0] - t * dx, p[1] - s[1] - t * dy);
 }
 
 }  // namespace
@@ -161,32 +128,12 @@ double DistanceToSegment(const std::array<double, 2>& p, const std::array<double
     }
   }
   const double tol = 1e-9 * std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  if (auto kept = BoundaryWithinModel(in, out, tol); !kept) return kept;
   if (in.cell_type == core::CellType::kHex8) {
-    if (auto kept = HexBoundaryKept(in, out, tol); !kept) return kept;
-    const double v_in = Measure(in), v_out = Measure(out);
-    if (std::abs(v_in - v_out) > 1e-9 * std::abs(v_in)) {
-      return ::testing::AssertionFailure() << "volume changed: " << v_in << " -> " << v_out;
-    }
     std::set<int32_t> b_in(in.cell_blocks.begin(), in.cell_blocks.end()),
         b_out(out.cell_blocks.begin(), out.cell_blocks.end());
     if (b_in != b_out) return ::testing::AssertionFailure() << "a block lost all its cells";
     return ::testing::AssertionSuccess();
-  }
-  const Boundary bin = BoundaryOf(in), bout = BoundaryOf(out);
-  for (const auto& p : bout.nodes) {
-    double d = 1e300;
-    for (const auto& s : bin.segments) d = std::min(d, DistanceToSegment(p, s));
-    if (d > tol)
-      return ::testing::AssertionFailure() << "boundary node (" << p[0] << ", " << p[1] << ") left the boundary";
-  }
-  std::set<std::array<double, 2>> out_nodes(bout.nodes.begin(), bout.nodes.end());
-  for (const auto& c : bin.corners) {
-    if (!out_nodes.count(c))
-      return ::testing::AssertionFailure() << "boundary corner (" << c[0] << ", " << c[1] << ") lost";
-  }
-  const double a_in = Measure(in), a_out = Measure(out);
-  if (std::abs(a_in - a_out) > 1e-9 * std::abs(a_in)) {
-    return ::testing::AssertionFailure() << "area changed: " << a_in << " -> " << a_out;
   }
   std::set<int32_t> bl_in(in.cell_blocks.begin(), in.cell_blocks.end()),
       bl_out(out.cell_blocks.begin(), out.cell_blocks.end());

@@ -15,8 +15,12 @@ namespace meshadapt::testing {
 // `in_region`: the input cells that were in the region. Checks on `out`:
 //   valid (distinct nodes, conforming with opposite orientations, every corner's scaled Jacobian > 0);
 //   every input cell sharing no node with a region cell is in `out` with the same node coordinates;
-//   every output boundary node lies on the input boundary polyline, every input boundary corner is still
-//   a boundary node, and the total area is unchanged (relative 1e-9);
+//   the boundary under core::BoundaryModel of `in` (feature angle 45 degrees, default hausd): every output
+//   boundary node on the input boundary (1e-9 of the size) where its nearest input part is straight /
+//   planar, else within hausd, and every output boundary facet within hausd; every input corner (turning by
+//   more than 45 degrees, or where the boundary meets a block change) still a node at its place; the total
+//   area / volume unchanged (relative 1e-9) when every part is straight / planar, else changed by at most
+//   the hausd band (sum of curved input facet size x hausd);
 //   the set of block ids is unchanged.
 ::testing::AssertionResult MeetsCoarsenGuarantees(const core::Mesh& in, const core::Mesh& out,
                                                   const std::vector<uint8_t>& in_region);
