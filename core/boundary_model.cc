@@ -134,6 +134,13 @@ std::vector<uint8_t> FlatIds(const std::vector<BoundaryModel::Prim>& prims, int3
 
 }  // namespace
 
+double BoundaryModel::OnTolerance(double size) const {
+  // Nodes a pass merged or a pillow placed are off the input until projected, by about the noise or the
+  // sagitta; hausd bounds both, and stays below the distance (about a cell) of the next layer of nodes.
+  const double h = options_.hausd > 0 ? options_.hausd : kDefaultHausdFactor * size;
+  return std::min(h, 0.25 * size);
+}
+
 bool BoundaryModel::IsFlat(const BoundaryClass& c) const {
   if (c.kind == BoundaryKind::kSmooth) return c.id >= 0 && c.id < nparts_ && part_flat_[c.id];
   if (c.kind == BoundaryKind::kFeature) return c.id >= 0 && c.id < ncurves_ && curve_straight_[c.id];
@@ -499,7 +506,7 @@ std::vector<BoundaryClass> BoundaryModel::Classify(const Mesh& mesh, const std::
     if (on[v] < 0) {
       double d = 0;
       const int64_t i = surface_.Nearest(Flat(at(v), is2d).data(), -1, nullptr, &d);
-      on[v] = i >= 0 && d <= 1e-6 * surface_.prims[i].size;
+      on[v] = i >= 0 && d <= OnTolerance(surface_.prims[i].size);
     }
     return on[v] == 1;
   };
@@ -541,7 +548,7 @@ std::vector<BoundaryClass> BoundaryModel::Classify(const Mesh& mesh, const std::
     if (!is2d) {
       double df = std::numeric_limits<double>::infinity();
       const int64_t e = curves_.Nearest(x.data(), -1, nullptr, &df);
-      if (e >= 0 && df <= tol) {
+      if (e >= 0 && df <= OnTolerance(curves_.prims[e].size)) {
         cls[v] = {BoundaryKind::kFeature, curves_.prims[e].id};
         continue;
       }

@@ -67,10 +67,12 @@ class BoundaryModel {
 
   // Classes of the nodes of a mesh derived from the input (a pass's result or a submesh: its boundary lies
   // on or within hausd of the input's, plus, for a submesh, cut facets far from it). facet2opp from
-  // BuildFacetAdjacency(mesh). A boundary facet is on the input boundary when its nodes are within a small
-  // tolerance of it and its centroid within 0.3 local edge lengths; it then belongs to the part of the
-  // nearest input element (facet_part, -1 for a cut facet). Nodes: at an input corner, or on facets of
-  // several parts or of a cut -> kCorner; 3D, on an input feature curve -> kFeature; else kSmooth(part).
+  // BuildFacetAdjacency(mesh). A boundary facet is on the input boundary when its nodes are within
+  // min(hausd, 0.25 x the local edge length) of it (merged nodes are off it until projected) and its
+  // centroid within 0.3 local edge lengths; it then belongs to the part of the nearest input element
+  // (facet_part, -1 for a cut facet). Nodes: at an input corner (1e-6 of the local edge length) or on
+  // facets of several parts or of a cut -> kCorner; 3D, within that tolerance of an input feature curve ->
+  // kFeature; else kSmooth(part).
   // facet_part may be null.
   std::vector<BoundaryClass> Classify(const Mesh& mesh, const std::vector<Id>& facet2opp,
                                       std::vector<int32_t>* facet_part = nullptr) const;
@@ -131,6 +133,7 @@ class BoundaryModel {
   Index corner_index_;                          // corners as degenerate segments, id = corner number
   int64_t ncorner_nodes_ = 0, nfeature_nodes_ = 0;
   std::vector<uint8_t> part_flat_, curve_straight_;
+  double OnTolerance(double size) const;
 };
 
 // The area (QUAD4) or volume (HEX8, faces split into four triangles at their centroids) of a mesh.

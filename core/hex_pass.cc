@@ -547,7 +547,7 @@ PassResult HexPass::Run() {
   std::vector<uint8_t> in_region(in_.ncells(), 0);
   for (Id c = 0; c < in_.ncells(); ++c) in_region[c] = in_roles_[c] == CellRole::kRegion;
   const std::vector<Id> in_facet2opp = BuildFacetAdjacency(in_).value();
-  Pillowed p = PillowCells(in_, in_facet2opp, in_region);
+  Pillowed p = PillowCells(in_, in_facet2opp, in_region, boundary_);
   npillow_ = static_cast<Id>(p.pillow2facet.size());
   if (npillow_ == 0 && std::find(in_region.begin(), in_region.end(), 1) == in_region.end()) {
     none.notes.push_back("the region has no cells");

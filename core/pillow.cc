@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/adjacency.h"
+#include "core/boundary_model.h"
 #include "core/csr.h"
 #include "core/reference_cell.h"
 
@@ -16,7 +17,8 @@ constexpr double kPillowDepth = 0.3;
 
 }  // namespace
 
-Pillowed PillowCells(const Mesh& mesh, const std::vector<Id>& facet2opp, const std::vector<uint8_t>& cell_in_set) {
+Pillowed PillowCells(const Mesh& mesh, const std::vector<Id>& facet2opp, const std::vector<uint8_t>& cell_in_set,
+                     const BoundaryModel* boundary) {
   const int nk = mesh.verts_per_cell();
   const int nf = FacetsPerCell(mesh.cell_type);
   const int nfv = VertsPerFacet(mesh.cell_type);
@@ -32,6 +34,8 @@ Pillowed PillowCells(const Mesh& mesh, const std::vector<Id>& facet2opp, const s
   if (out.pillow2facet.empty()) return out;
   const Csr vert2cells = BuildVertexToCells(mesh);
   std::vector<Id> copy(mesh.nverts(), kNone);
+  std::vector<BoundaryClass> cls;
+  if (boundary) cls = boundary->Classify(mesh, facet2opp);
   auto at = [&mesh](Id v, int k) { return mesh.coords[3 * static_cast<int64_t>(v) + k]; };
   Id fv[4];
   for (Id f : out.pillow2facet) {
@@ -96,6 +100,28 @@ Pillowed PillowCells(const Mesh& mesh, const std::vector<Id>& facet2opp, const s
       }
       double target[3];
       for (int k = 0; k < 3; ++k) target[k] = centroid[k] / std::max(ncells, 1);
+      const bool on_model = boundary && kind == 0 && normals[1].empty() &&
+                            (cls[v].kind == BoundaryKind::kSmooth || cls[v].kind == BoundaryKind::kFeature);
+      if (on_model) {
+        // A smooth or feature node: toward the mean of its neighbours of the same part / curve (or on its
+        // border), then back onto the input boundary.
+        double sum[3] = {0, 0, 0};
+        int count = 0;
+        for (Id q : neighbours) {
+          const BoundaryClass& c = cls[q];
+          const bool along = c == cls[v] || c.kind == BoundaryKind::kCorner ||
+                             (cls[v].kind == BoundaryKind::kSmooth && c.kind == BoundaryKind::kFeature);
+          if (!along) continue;
+          for (int k = 0; k < 3; ++k) sum[k] += at(q, k);
+          ++count;
+        }
+        double p[3];
+        for (int k = 0; k < 3; ++k) p[k] = count > 0 ? at(v, k) + kPillowDepth * (sum[k] / count - at(v, k)) : at(v, k);
+        const std::array<double, 3> q = count > 0 ? boundary->Project(cls[v], p) : std::array<double, 3>{p[0], p[1], p[2]};
+        out.mesh.coords.insert(out.mesh.coords.end(), q.begin(), q.end());
+        if (mesh.cell_type == CellType::kQuad4) out.mesh.coords.back() = at(v, 2);
+        continue;
+      }
       if (!normals[kind].empty()) {
         double sum[3] = {0, 0, 0};
         int count = 0;

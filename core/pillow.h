@@ -11,6 +11,8 @@
 
 namespace meshadapt::core {
 
+class BoundaryModel;  // core/boundary_model.h
+
 struct Pillowed {
   // Input nodes first, then one copy per node of the set's inner boundary; input cells first (the set's
   // cells now use the copies), then one pillow cell per facet of that boundary, in facet order.
@@ -29,8 +31,12 @@ struct Pillowed {
 // boundary, or on a block interface inside the set, moves along that feature instead (toward the mean of
 // the set's feature facets at it), so copies stay on their boundary or interface. Pillow cells take the
 // block of the set cell they stand on. facet2opp from BuildFacetAdjacency(mesh). The result is conforming
-// if the set's cells form one fan around every node (ShapeRegion).
-Pillowed PillowCells(const Mesh& mesh, const std::vector<Id>& facet2opp, const std::vector<uint8_t>& cell_in_set);
+// if the set's cells form one fan around every node (ShapeRegion). With `boundary` (the model of the input
+// boundary, core/boundary_model.h), a copy of a node of a smooth part or feature curve moves toward its
+// neighbours on the same part / curve and is then projected onto the input boundary (curved and noisy
+// boundaries); block interfaces keep the exact rule.
+Pillowed PillowCells(const Mesh& mesh, const std::vector<Id>& facet2opp, const std::vector<uint8_t>& cell_in_set,
+                     const BoundaryModel* boundary = nullptr);
 
 }  // namespace meshadapt::core
 

@@ -233,7 +233,7 @@ class Pass {
 bool Pass::Pillow() {
   std::vector<uint8_t> in_region(in_.ncells(), 0);
   for (Id c = 0; c < in_.ncells(); ++c) in_region[c] = in_roles_[c] == CellRole::kRegion;
-  Pillowed p = PillowCells(in_, BuildFacetAdjacency(in_).value(), in_region);
+  Pillowed p = PillowCells(in_, BuildFacetAdjacency(in_).value(), in_region, boundary_);
   roles_ = in_roles_;
   locked_ = in_locked_;
   npillow_ = static_cast<Id>(p.pillow2facet.size());
