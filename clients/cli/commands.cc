@@ -689,6 +689,16 @@ nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
                  {"rejected", CountsToJson(d.chords_rejected)}};
   j["operations_backed_out"] = {{"total", d.operations_backed_out}, {"by_reason", CountsToJson(d.backed_out)}};
   j["doublets_removed"] = d.doublets_removed;
+  j["boundary"] = {{"max_deviation", d.boundary.max_deviation},
+                   {"max_deviation_ratio", d.boundary.max_deviation_ratio},
+                   {"measure_before", d.boundary.measure_before},
+                   {"measure_after", d.boundary.measure_after},
+                   {"corners", d.boundary.corners},
+                   {"corners_kept", d.boundary.corners_kept},
+                   {"feature_nodes", d.boundary.feature_nodes},
+                   {"feature_nodes_kept", d.boundary.feature_nodes_kept},
+                   {"smooth_parts", d.boundary.smooth_parts},
+                   {"feature_curves", d.boundary.feature_curves}};
   j["transition_valence"] = CountsToJson(d.transition_valence);
   auto counts = [](const std::vector<core::CoarsenDiagnostics::Count>& v, const char* unit) {
     nlohmann::ordered_json a = nlohmann::ordered_json::array();
@@ -772,6 +782,8 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   }
   coarsen.region = arg->region;
   coarsen.levels = options.levels;
+  coarsen.feature_angle_deg = options.feature_angle_deg;
+  coarsen.hausd = options.hausd;
   coarsen.size_field = arg->size;
   ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
   const auto coarsen_start = Clock::now();

@@ -45,6 +45,8 @@ struct CoarsenCommandOptions {
   std::string region_option;
   std::string region_value;
   int levels = 1;
+  double feature_angle_deg = 45;  // core::CoarsenOptions::feature_angle_deg
+  double hausd = 0;               // core::CoarsenOptions::hausd (0: 0.1 x the local boundary edge length)
   std::string report;  // JSON report path; empty for none
   bool provenance = false;  // write cell data input_cell and point data input_node into `out`
   io::WriteOptions write;

@@ -83,6 +83,13 @@ int main(int argc, char** argv) {
   CLI::Option* levels_opt =
       coarsen_cmd->add_option("--levels", coarsen.levels, "Number of 2:1 coarsening passes (default 1; size fields: at most, default 8)")
           ->check(CLI::Range(1, 64));
+  coarsen_cmd->add_option("--feature-angle", coarsen.feature_angle_deg,
+                          "DEG: boundary edges/faces turning by more than this are features kept exactly (default 45)")
+      ->check(CLI::Range(0.0, 180.0));
+  coarsen_cmd->add_option("--hausd", coarsen.hausd,
+                          "H: largest distance of the output boundary to the input's (default 0: 0.1 x the local "
+                          "boundary edge length)")
+      ->check(CLI::NonNegativeNumber);
   coarsen_cmd->add_option("--report", coarsen.report, "Write the diagnostics to this JSON file");
   coarsen_cmd->add_flag("--provenance", coarsen.provenance,
                         "Write cell data input_cell and point data input_node (an input cell / node per output one)");

@@ -204,6 +204,8 @@ TEST_F(CliTest, CoarsenUsageErrorsExitTwo) {
            "--box 1,1,2,2 --ascii --binary",   // exclusive encodings
            "--box 1,1,2,2 --base64",           // .vtu only
            "--box 1,1,2,2 --msh-version 3.0",  // unknown Gmsh version
+           "--box 1,1,2,2 --feature-angle 200",  // beyond 180 degrees
+           "--box 1,1,2,2 --hausd -1",           // negative distance
        }) {
     const CliRun run = Cli("coarsen " + in + " " + out + " " + args);
     EXPECT_EQ(run.code, 2) << args << ": " << run.output;
@@ -291,7 +293,15 @@ TEST_F(CliTest, CoarsenBoxWritesAValidMeshAndAFullReport) {
                           "/transition_valence",
                           "/notes",
                           "/timing_ms/total",
-                          "/timing_ms/stages"}) {
+                          "/timing_ms/stages",
+                          "/boundary/max_deviation",
+                          "/boundary/max_deviation_ratio",
+                          "/boundary/measure_before",
+                          "/boundary/measure_after",
+                          "/boundary/corners",
+                          "/boundary/corners_kept",
+                          "/boundary/feature_nodes",
+                          "/boundary/feature_nodes_kept"}) {
     EXPECT_TRUE(j.contains(nlohmann::json::json_pointer(key))) << key;
   }
   EXPECT_EQ(j["input"]["cells"], 64);
@@ -313,6 +323,29 @@ TEST_F(CliTest, CoarsenBoxWritesAValidMeshAndAFullReport) {
     EXPECT_TRUE(stage["ms"].is_number());
   }
   EXPECT_GE(j["timing_ms"]["total"].get<double>(), 0);
+  EXPECT_EQ(j["boundary"]["corners"], 4);
+  EXPECT_EQ(j["boundary"]["corners_kept"], 4);
+  EXPECT_EQ(j["boundary"]["max_deviation"], 0.0);
+}
+
+// A ring: --hausd bounds the boundary deviation (a tight one coarsens less), --feature-angle is passed on.
+TEST_F(CliTest, CoarsenCurvedBoundaryWithHausdAndFeatureAngle) {
+  const std::string in = Write("ring.vtu", testing::QuadRing(16, 128, 1.0, 2.0));
+  CliRun run = Cli("coarsen " + in + " " + Path("a.vtu") + " --box 0.3,-0.6,2.2,0.6 --report " + Path("a.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json a = ReadJson("a.json");
+  EXPECT_LT(a["region"]["cells_after"].get<int>(), a["region"]["cells_before"].get<int>());
+  EXPECT_GT(a["boundary"]["max_deviation"].get<double>(), 1e-5);
+  EXPECT_LE(a["boundary"]["max_deviation_ratio"].get<double>(), 1.0);
+  EXPECT_EQ(a["boundary"]["smooth_parts"], 2);
+  run = Cli("coarsen " + in + " " + Path("b.vtu") + " --box 0.3,-0.6,2.2,0.6 --hausd 1e-5 --report " + Path("b.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_LE(ReadJson("b.json")["boundary"]["max_deviation"].get<double>(), 1e-5);
+  // 2 degrees: every node of a 128-gon turns by 2.8, so each one is a corner.
+  run = Cli("coarsen " + in + " " + Path("c.vtu") + " --box 0.3,-0.6,2.2,0.6 --feature-angle 2 --report " +
+            Path("c.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_EQ(ReadJson("c.json")["boundary"]["corners"], 2 * 128);
 }
 
 TEST_F(CliTest, CoarsenCellsFromAListAndFromAFile) {
