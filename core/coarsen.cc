@@ -120,6 +120,35 @@ bool MarkDeviating(const BoundaryModel& model, const Mesh& mesh, const std::vect
 
 }  // namespace
 
+void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
+                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag) {
+  CoarsenDiagnostics::Boundary& b = diag->boundary;
+  b = {};
+  const absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(output);
+  if (!facet2opp.ok()) return;
+  const Deviation dev = BoundaryDeviation(model, output, *facet2opp, {}, nullptr);
+  b.max_deviation = dev.max;
+  b.max_deviation_ratio = dev.max_ratio;
+  b.measure_before = MeshMeasure(input);
+  b.measure_after = MeshMeasure(output);
+  b.smooth_parts = model.nparts();
+  b.feature_curves = model.ncurves();
+  const std::vector<BoundaryClass> out_cls = model.Classify(output, *facet2opp);
+  for (Id v = 0; v < input.nverts(); ++v) {
+    const BoundaryClass c = model.InputClass(v);
+    const Id w = input2output[v];
+    if (c.kind == BoundaryKind::kCorner) {
+      ++b.corners;
+      b.corners_kept += w != kNone && std::equal(input.coords.begin() + 3 * static_cast<int64_t>(v),
+                                                 input.coords.begin() + 3 * static_cast<int64_t>(v) + 3,
+                                                 output.coords.begin() + 3 * static_cast<int64_t>(w));
+    } else if (c.kind == BoundaryKind::kFeature) {
+      ++b.feature_nodes;
+      b.feature_nodes_kept += w != kNone && (out_cls[w] == c || out_cls[w].kind == BoundaryKind::kCorner);
+    }
+  }
+}
+
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options) {
   if (options.size_field) return CoarsenToSize(mesh, *options.size_field, options);
   const auto start = Clock::now();
@@ -131,8 +160,12 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   }
   RETURN_IF_ERROR(CheckValid(mesh));
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
-  ASSIGN_OR_RETURN(const BoundaryModel boundary,
-                   BoundaryModel::Build(mesh, {.feature_angle_deg = options.feature_angle_deg, .hausd = options.hausd}));
+  std::optional<BoundaryModel> own_model;
+  if (!options.boundary_model) {
+    ASSIGN_OR_RETURN(own_model, BoundaryModel::Build(mesh, {.feature_angle_deg = options.feature_angle_deg,
+                                                            .hausd = options.hausd}));
+  }
+  const BoundaryModel& boundary = options.boundary_model ? *options.boundary_model : *own_model;
   ASSIGN_OR_RETURN(std::vector<uint8_t> mask, SelectRegion(mesh, options.region));
   diag.input_cells = mesh.ncells();
   diag.input_nodes = mesh.nverts();
@@ -388,31 +421,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       if (changed[v] && !on_boundary[v]) ++diag.transition_valence[static_cast<int>(vert2cells.row(v).size())];
     }
   }
-  {
-    CoarsenDiagnostics::Boundary& b = diag.boundary;
-    const std::vector<Id> facet2opp = BuildFacetAdjacency(work).value();
-    const Deviation dev = BoundaryDeviation(boundary, work, facet2opp, {}, nullptr);
-    b.max_deviation = dev.max;
-    b.max_deviation_ratio = dev.max_ratio;
-    b.measure_before = MeshMeasure(mesh);
-    b.measure_after = MeshMeasure(work);
-    b.smooth_parts = boundary.nparts();
-    b.feature_curves = boundary.ncurves();
-    const std::vector<BoundaryClass> out_cls = boundary.Classify(work, facet2opp);
-    for (Id v = 0; v < mesh.nverts(); ++v) {
-      const BoundaryClass c = boundary.InputClass(v);
-      const Id w = input2work[v];
-      if (c.kind == BoundaryKind::kCorner) {
-        ++b.corners;
-        b.corners_kept += w != kNone && std::equal(mesh.coords.begin() + 3 * static_cast<int64_t>(v),
-                                                   mesh.coords.begin() + 3 * static_cast<int64_t>(v) + 3,
-                                                   work.coords.begin() + 3 * static_cast<int64_t>(w));
-      } else if (c.kind == BoundaryKind::kFeature) {
-        ++b.feature_nodes;
-        b.feature_nodes_kept += w != kNone && (out_cls[w] == c || out_cls[w].kind == BoundaryKind::kCorner);
-      }
-    }
-  }
+  ReportBoundary(boundary, mesh, work, input2work, &diag);
   timer.Lap("report");
   result.mesh = std::move(work);
   result.old_verts2new_verts = std::move(input2work);

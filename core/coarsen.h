@@ -31,7 +31,8 @@ struct Region {
   std::vector<int32_t> blocks;  // kBlocks
 };
 
-struct SizeField;  // core/size_field.h
+struct SizeField;      // core/size_field.h
+class BoundaryModel;   // core/boundary_model.h
 
 struct CoarsenOptions {
   Region region;
@@ -52,6 +53,9 @@ struct CoarsenOptions {
   // The largest distance allowed from the output boundary to the input boundary; a pass step going further
   // is backed out. > 0: absolute; 0 (default): 0.1 x the length of the nearest input boundary element.
   double hausd = 0;
+  // The boundary model to use instead of building one from `mesh` (built with the two options above): a
+  // run of several Coarsen calls (CoarsenToSize) keeps the first input's boundary.
+  std::shared_ptr<const BoundaryModel> boundary_model;
 };
 
 // How well the output fits a size field: achieved / target size per output cell (core/size_field.h).
@@ -139,6 +143,11 @@ struct CoarsenResult {
 // INTERNAL if a post-condition fails (a bug). With options.size_field set, runs CoarsenToSize
 // (core/size_coarsen.h) instead.
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options);
+
+// Fills diag->boundary for `output` against `model` (the model of `input`); input2output: the output node
+// each input node became (kNone: removed).
+void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
+                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag);
 
 }  // namespace meshadapt::core
 

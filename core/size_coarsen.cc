@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <memory>
 #include <numeric>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/boundary_model.h"
 #include "core/mesh_sets.h"
 #include "core/quality.h"
 #include "core/set_transfer.h"
@@ -107,6 +109,11 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   RETURN_IF_ERROR(CheckSizeField(mesh, field));
   // Checked here too: a run whose first level marks nothing never reaches Coarsen.
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
+  // One boundary model for every level: each level's boundary stays within hausd of the input's, not of
+  // the level before.
+  ASSIGN_OR_RETURN(BoundaryModel model, BoundaryModel::Build(mesh, {.feature_angle_deg = options.feature_angle_deg,
+                                                                   .hausd = options.hausd}));
+  const auto shared_model = std::make_shared<const BoundaryModel>(std::move(model));
   CoarsenResult result;
   CoarsenDiagnostics& diag = result.diagnostics;
   SizeFit fit;
@@ -146,6 +153,9 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
     }
     one.levels = 1;
     one.should_stop = options.should_stop;
+    one.feature_angle_deg = options.feature_angle_deg;
+    one.hausd = options.hausd;
+    one.boundary_model = shared_model;
     one.sets = sets;
     ASSIGN_OR_RETURN(CoarsenResult step, Coarsen(current, one));
     if (level == 0) {
@@ -198,6 +208,7 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   result.old_verts2new_verts = std::move(input2current);
   result.new_cells2old_cells = std::move(cell2input);
   ReportSetCounts(mesh, options.sets, result.mesh, sets, &diag);  // as Coarsen reports them
+  ReportBoundary(*shared_model, mesh, result.mesh, result.old_verts2new_verts, &diag);
   result.sets = std::move(sets);
   diag.total_ms = lap(start);
   return result;
