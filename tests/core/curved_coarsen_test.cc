@@ -109,6 +109,26 @@ TEST(CurvedCoarsenTest, HexRingBoxesOnTheCurvedWalls) {
   EXPECT_GE(Drop(b.diagnostics), 0.15);
 }
 
+// The same ring, regions along the polar grid (no staircase): a sector through the wall (both cylinders
+// and the bottom annulus) and the outer half of a sector (one curved wall). Measured -63.0% and -67.4%.
+TEST(CurvedCoarsenTest, HexRingSectors) {
+  const int nr = 12, nt = 96, nz = 8;
+  const Mesh mesh = testing::HexRing(nr, nt, nz, 1.0, 2.0, 0.1);
+  for (const int i0 : {0, 6}) {
+    Region r;
+    r.kind = Region::Kind::kCells;
+    for (int k = 0; k < 4; ++k) {
+      for (int j = 0; j < 24; ++j) {
+        for (int i = i0; i < nr; ++i) r.cells.push_back(i + nr * (j + nt * k));
+      }
+    }
+    SCOPED_TRACE(i0);
+    const CoarsenResult res = CoarsenIn(mesh, r);
+    ExpectCurvedGuarantees(mesh, r, res);
+    EXPECT_GE(Drop(res.diagnostics), i0 == 0 ? 0.58 : 0.62);
+  }
+}
+
 TEST(CurvedCoarsenTest, Deterministic) {
   const Mesh mesh = testing::PerturbBoundaryNormal(testing::QuadRing(16, 128, 1.0, 2.0), 1e-6, 5);
   const Region box = Box(0.3, -0.6, -1, 2.2, 0.6, 1);
