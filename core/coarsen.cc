@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/adjacency.h"
+#include "core/boundary_model.h"
 #include "core/hex_pass.h"
 #include "core/quad_pass.h"
 #include "core/quad_simplify.h"
@@ -86,6 +87,44 @@ std::vector<uint8_t> FreeNodes(const Mesh& mesh, const std::vector<CellRole>& ro
   return free;
 }
 
+// Puts the boundary nodes a pass moved (merged nodes at a mean, not locked) back onto the input boundary.
+void ProjectMovedBoundary(const BoundaryModel& model, const std::vector<uint8_t>& locked, Mesh* mesh) {
+  const absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(*mesh);
+  if (!facet2opp.ok()) return;
+  const std::vector<BoundaryClass> cls = model.Classify(*mesh, *facet2opp);
+  for (Id v = 0; v < mesh->nverts(); ++v) {
+    if (locked[v] || (cls[v].kind != BoundaryKind::kSmooth && cls[v].kind != BoundaryKind::kFeature)) continue;
+    double* p = mesh->coords.data() + 3 * static_cast<int64_t>(v);
+    const std::array<double, 3> q = model.Project(cls[v], p);
+    std::copy(q.begin(), q.end(), p);
+  }
+}
+
+// Nodes of boundary facets that left the input boundary by more than hausd (facets with a free node only).
+bool MarkDeviating(const BoundaryModel& model, const Mesh& mesh, const std::vector<uint8_t>& free,
+                   std::vector<uint8_t>* bad_node) {
+  const absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(mesh);
+  if (!facet2opp.ok()) return false;
+  const int fverts = VertsPerFacet(mesh.cell_type);
+  std::vector<uint8_t> mask(facet2opp->size(), 0);
+  Id fv[4];
+  for (Id f = 0; f < static_cast<Id>(facet2opp->size()); ++f) {
+    if ((*facet2opp)[f] != kNone) continue;
+    FacetVerts(mesh, f, fv);
+    for (int k = 0; k < fverts; ++k) mask[f] |= free[fv[k]];
+  }
+  std::vector<uint8_t> bad_facet;
+  BoundaryDeviation(model, mesh, *facet2opp, mask, &bad_facet);
+  bool any = false;
+  for (Id f = 0; f < static_cast<Id>(bad_facet.size()); ++f) {
+    if (!bad_facet[f]) continue;
+    any = true;
+    FacetVerts(mesh, f, fv);
+    for (int k = 0; k < fverts; ++k) (*bad_node)[fv[k]] = 1;
+  }
+  return any;
+}
+
 // The mesh being coarsened and what the driver carries through every committed pass.
 struct WorkState {
   Mesh work;
@@ -102,6 +141,7 @@ struct RunContext {
   bool has_sets;
   const std::optional<SetGeometry>& set_geometry;
   StageTimer* timer;
+  const BoundaryModel& boundary;  // the input's boundary: dual passes may move boundary nodes within it
 };
 
 // The region and the cells around it, with their roles and locks: every cost of a pass follows its size.
@@ -189,15 +229,18 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
     const Submesh sub = ExtractRegion(*s, &sub_roles, &sub_locked);
     timer.Lap("extract");
     std::set<PairKey> banned;
-    // HEX8: a pair must also leave no cell below this (half the input's worst cell, at most 0.2):
-    // a barely valid hex transition is worse than no coarsening.
+    const BoundaryModel& boundary = ctx.boundary;
+    // A pair must also leave no cell below this (half the input's worst cell, at most 0.2 for hexes and
+    // 0.3 for quads): a barely valid transition is worse than no coarsening. (QUAD4: where a curved
+    // boundary lets two boundary edges of one quad meet at almost 180 degrees, the cell is valid but flat.)
     const double quality_floor =
-        mesh.cell_type == CellType::kHex8 ? std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, 0.2) : 0.0;
-    // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families.
-    for (int attempt = 0, family_attempts = 0; attempt < 12; ++attempt) {
+        std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, mesh.cell_type == CellType::kHex8 ? 0.2 : 0.3);
+    // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families;
+    // tries that only left the boundary too far from the input's are not counted (up to 24 tries in all).
+    for (int attempt = 0, family_attempts = 0; attempt < 24; ++attempt) {
       PassResult pass = mesh.cell_type == CellType::kHex8
-                            ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank)
-                            : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
+                            ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank, &boundary)
+                            : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag, &boundary);
       timer.Lap("pass");
       if (!pass.changed && pass.try_next_family) {
         ++family_rank;
@@ -212,14 +255,17 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
         break;
       }
       if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
+      ProjectMovedBoundary(boundary, pass.vert_locked, &pass.mesh);
       SmoothOptions smooth;
       smooth.should_stop = options.should_stop;
+      smooth.boundary = &boundary;
       // HEX8: the optimiser works on cells worse than (about) the input's worst, not on every poor input
       // cell of a poor mesh (gmsh's tet-to-hex subdivision has a mean of 0.5).
       if (mesh.cell_type == CellType::kHex8) {
         smooth.optimize_below = std::min(smooth.optimize_below, 0.9 * diag.min_scaled_jacobian_before);
       }
-      Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked), smooth);
+      const std::vector<uint8_t> free_nodes = FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked);
+      Smooth(&pass.mesh, free_nodes, smooth);
       if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
       timer.Lap("smooth");
       // The gate: pairs whose nodes touch a cell left inverted (or, HEX8, below the floor) are banned and
@@ -231,6 +277,12 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
         inverted = true;
         for (int i = 0; i < pass.mesh.verts_per_cell(); ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
       }
+      // Boundary facets further than hausd from the input boundary count as bad cells do. Their nodes are
+      // the free ones and those merged (not locked).
+      std::vector<uint8_t> moved(pass.mesh.nverts());
+      for (Id v = 0; v < pass.mesh.nverts(); ++v) moved[v] = free_nodes[v] || !pass.vert_locked[v];
+      const bool deviates = !inverted && MarkDeviating(boundary, pass.mesh, moved, &bad_node);
+      inverted |= deviates;
       const bool conforming = BuildFacetAdjacency(pass.mesh).ok();
       const int64_t removed = static_cast<int64_t>(sub.mesh.ncells()) - pass.mesh.ncells();
       if (!inverted && conforming && pass.other_families && 2 * removed < pass.planned_net) {
@@ -261,7 +313,9 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
         break;
       }
       size_t before = banned.size();
-      std::string reason = conforming ? "left inverted cells after smoothing" : "non-conforming result";
+      std::string reason = !conforming ? "non-conforming result"
+                           : deviates  ? "moved the boundary more than hausd"
+                                       : "left inverted cells after smoothing";
       if (!sets_ok) {
         reason = absl::StrCat("would empty ", carried->emptied[0]);
         for (Id v : carried->emptied_nodes) bad_node[v] = 1;
@@ -283,7 +337,9 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       diag.operations_backed_out += static_cast<int64_t>(banned.size() - before);
       diag.backed_out[reason] += static_cast<int64_t>(banned.size() - before);
       timer.Lap("gate");
-      if (++family_attempts == 4) {
+      // Backing out what left the boundary is cheap and exact (the facets are known): only inverted or
+      // non-conforming results use up a family's four tries.
+      if (!(deviates && conforming) && ++family_attempts == 4) {
         if (!pass.other_families) break;
         ++family_rank;
         banned.clear();
@@ -354,6 +410,35 @@ double MinQuality(const Mesh& mesh) {
 
 }  // namespace
 
+void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
+                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag) {
+  CoarsenDiagnostics::Boundary& b = diag->boundary;
+  b = {};
+  const absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(output);
+  if (!facet2opp.ok()) return;
+  const Deviation dev = BoundaryDeviation(model, output, *facet2opp, {}, nullptr);
+  b.max_deviation = dev.max;
+  b.max_deviation_ratio = dev.max_ratio;
+  b.measure_before = MeshMeasure(input);
+  b.measure_after = MeshMeasure(output);
+  b.smooth_parts = model.nparts();
+  b.feature_curves = model.ncurves();
+  const std::vector<BoundaryClass> out_cls = model.Classify(output, *facet2opp);
+  for (Id v = 0; v < input.nverts(); ++v) {
+    const BoundaryClass c = model.InputClass(v);
+    const Id w = input2output[v];
+    if (c.kind == BoundaryKind::kCorner) {
+      ++b.corners;
+      b.corners_kept += w != kNone && std::equal(input.coords.begin() + 3 * static_cast<int64_t>(v),
+                                                 input.coords.begin() + 3 * static_cast<int64_t>(v) + 3,
+                                                 output.coords.begin() + 3 * static_cast<int64_t>(w));
+    } else if (c.kind == BoundaryKind::kFeature) {
+      ++b.feature_nodes;
+      b.feature_nodes_kept += w != kNone && (out_cls[w] == c || out_cls[w].kind == BoundaryKind::kCorner);
+    }
+  }
+}
+
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options) {
   if (options.size_field) return CoarsenToSize(mesh, *options.size_field, options);
   const auto start = Clock::now();
@@ -365,6 +450,12 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   }
   RETURN_IF_ERROR(CheckValid(mesh));
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
+  std::optional<BoundaryModel> own_model;
+  if (!options.boundary_model) {
+    ASSIGN_OR_RETURN(own_model, BoundaryModel::Build(mesh, {.feature_angle_deg = options.feature_angle_deg,
+                                                            .hausd = options.hausd}));
+  }
+  const BoundaryModel& boundary = options.boundary_model ? *options.boundary_model : *own_model;
   ASSIGN_OR_RETURN(std::vector<uint8_t> mask, SelectRegion(mesh, options.region));
   diag.input_cells = mesh.ncells();
   diag.input_nodes = mesh.nverts();
@@ -391,7 +482,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   state.work2input_cell.resize(mesh.ncells());
   std::iota(state.input2work.begin(), state.input2work.end(), 0);
   std::iota(state.work2input_cell.begin(), state.work2input_cell.end(), 0);
-  const RunContext ctx{mesh, options, has_sets, set_geometry, &timer};
+  const RunContext ctx{mesh, options, has_sets, set_geometry, &timer, boundary};
   if (std::count(mask.begin(), mask.end(), 1) == 0) {
     diag.notes.push_back("the region selects no cells");
   } else {
@@ -417,57 +508,73 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         continue;
       }
       // QUAD4: both methods on the same state; keep the one with fewer cells at acceptable quality.
-      const int64_t level_cells = CountNonOutside(state.roles);
       using Method = CoarsenOptions::QuadMethod;
-      WorkState dual_state = state, local_state = state;
-      CoarsenDiagnostics dual_diag = diag, local_diag = diag;
-      bool dual_any = false, local_any = false;
-      if (options.quad_method != Method::kLocal) {
-        ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &dual_state, dual_diag));
-      }
-      // The local engine stops at kLocalRemoveFraction of the level's cells: where the dual pass already
-      // removed so much that the local one cannot beat it by the margin below, it is not run (grids).
-      const int64_t dual_removed = state.work.ncells() - dual_state.work.ncells();
-      const bool local_can_win =
-          options.quad_method == Method::kLocal ||
-          dual_removed * 11 < static_cast<int64_t>(10 * (kLocalRemoveFraction * static_cast<double>(level_cells) + 8));
-      if (options.quad_method != Method::kDual && local_can_win) {
-        ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &local_state, local_diag));
-      }
-      const auto share = [&](const WorkState& s) {
-        return level_cells == 0
-                   ? 0.0
-                   : static_cast<double>(state.work.ncells() - s.work.ncells()) / static_cast<double>(level_cells);
+      const int64_t level_cells = CountNonOutside(state.roles);
+      const Id cells_before = state.work.ncells();
+      const auto share = [&](Id cells_after) {
+        return level_cells == 0 ? 0.0
+                                : static_cast<double>(cells_before - cells_after) / static_cast<double>(level_cells);
       };
-      const bool dual_ok = dual_any && MinQuality(dual_state.work) >= acceptable;
-      const bool local_ok = local_any && MinQuality(local_state.work) >= acceptable;
-      // The dual pass's output is more regular (grids stay grids): the local engine must remove clearly more.
-      const int64_t local_removed = state.work.ncells() - local_state.work.ncells();
-      const bool local_wins = options.quad_method == Method::kLocal ||
-                              (local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11));
-      std::vector<StageTime> timing = std::move(diag.timing);
-      const std::string dual_text = dual_any ? absl::StrFormat("the dual pass (-%.0f%%%s)", 100 * share(dual_state),
-                                                               dual_ok ? "" : ", poor cells")
-                                             : std::string("the dual pass (nothing)");
-      const std::string local_text =
-          local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(local_state))
-                    : std::string(local_can_win ? "local simplification (nothing)"
-                                                : "local simplification (not run: it could not remove clearly more)");
-      const bool both = options.quad_method == Method::kAuto;
-      if (local_wins) {
-        diag = std::move(local_diag);
-        state = std::move(local_state);
+      bool dual_any = false, local_any = false;
+      if (options.quad_method == Method::kDual) {
+        ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &state, diag));
+        if (dual_any) {
+          diag.level_methods.push_back("dual");
+          diag.notes.push_back(
+              absl::StrFormat("level %d: the dual pass (-%.0f%%)", level + 1, 100 * share(state.work.ncells())));
+        }
+      } else if (options.quad_method == Method::kLocal) {
+        ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &state, diag));
+        if (local_any) {
+          diag.level_methods.push_back("local");
+          diag.notes.push_back(
+              absl::StrFormat("level %d: local simplification (-%.0f%%)", level + 1, 100 * share(state.work.ncells())));
+        }
       } else {
-        diag = std::move(dual_diag);
-        state = std::move(dual_state);
+        // The dual pass on a copy; the local engine (when it may win) on the state itself.
+        WorkState dual_state = state;
+        CoarsenDiagnostics dual_diag = diag;
+        ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &dual_state, dual_diag));
+        // The local engine stops at kLocalRemoveFraction of the level's cells: where the dual pass already
+        // removed so much that it cannot beat it by the margin below, it is not run (large boxes in grids).
+        const int64_t dual_removed = cells_before - dual_state.work.ncells();
+        const bool local_can_win =
+            dual_removed * 11 <
+            static_cast<int64_t>(10 * (kLocalRemoveFraction * static_cast<double>(level_cells) + 8));
+        bool local_wins = false;
+        std::string dual_text = dual_any
+                                    ? absl::StrFormat("the dual pass (-%.0f%%)", 100 * share(dual_state.work.ncells()))
+                                    : std::string("the dual pass (nothing)");
+        std::string local_text = "local simplification (not run: it could not remove clearly more)";
+        if (local_can_win) {
+          CoarsenDiagnostics local_diag = diag;
+          ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &state, local_diag));
+          local_text = local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(state.work.ncells()))
+                                 : std::string("local simplification (nothing)");
+          // The dual pass's output is more regular (grids stay grids): the local engine must remove clearly more.
+          const bool dual_ok = dual_any && MinQuality(dual_state.work) >= acceptable;
+          if (dual_any && !dual_ok) dual_text += " (poor cells)";
+          const bool local_ok = local_any && MinQuality(state.work) >= acceptable;
+          const int64_t local_removed = cells_before - state.work.ncells();
+          local_wins = local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11);
+          std::vector<StageTime> timing = std::move(diag.timing);
+          diag = std::move(local_wins ? local_diag : dual_diag);
+          diag.timing = std::move(timing);
+          // A dual level that changed nothing left its copy as the state was.
+          if (!local_wins) state = std::move(dual_state);
+          if (!local_wins && !dual_any) local_any = false;  // nothing kept
+        } else {
+          std::vector<StageTime> timing = std::move(diag.timing);
+          diag = std::move(dual_diag);
+          diag.timing = std::move(timing);
+          state = std::move(dual_state);
+        }
+        if (local_wins || dual_any) {
+          diag.level_methods.push_back(local_wins ? "local" : "dual");
+          diag.notes.push_back(absl::StrCat("level ", level + 1, ": ", local_wins ? local_text : dual_text, " beat ",
+                                            local_wins ? dual_text : local_text));
+        }
       }
-      if (local_wins ? local_any : dual_any) {
-        diag.level_methods.push_back(local_wins ? "local" : "dual");
-        const std::string& kept = local_wins ? local_text : dual_text;
-        const std::string& other = local_wins ? dual_text : local_text;
-        diag.notes.push_back(absl::StrCat("level ", level + 1, ": ", kept, both ? absl::StrCat(" beat ", other) : ""));
-      }
-      diag.timing = std::move(timing);
       if (!dual_any && !local_any) break;
       ++diag.levels_run;
     }
@@ -504,6 +611,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       if (changed[v] && !on_boundary[v]) ++diag.transition_valence[static_cast<int>(vert2cells.row(v).size())];
     }
   }
+  ReportBoundary(boundary, mesh, work, input2work, &diag);
   timer.Lap("report");
   result.mesh = std::move(work);
   result.old_verts2new_verts = std::move(input2work);

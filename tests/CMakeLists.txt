@@ -15,7 +15,9 @@ target_link_libraries(meshadapt_testing PUBLIC meshadapt_core meshadapt_io GTest
 if(MESHADAPT_BUILD_TESTS)
   add_executable(core_tests
     core/adjacency_test.cc
+    core/boundary_model_test.cc
     core/coarsen_test.cc
+    core/curved_coarsen_test.cc
     core/csr_test.cc
     core/hex_coarsen_test.cc
     core/hex_dual_test.cc
