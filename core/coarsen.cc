@@ -417,57 +417,73 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         continue;
       }
       // QUAD4: both methods on the same state; keep the one with fewer cells at acceptable quality.
-      const int64_t level_cells = CountNonOutside(state.roles);
       using Method = CoarsenOptions::QuadMethod;
-      WorkState dual_state = state, local_state = state;
-      CoarsenDiagnostics dual_diag = diag, local_diag = diag;
-      bool dual_any = false, local_any = false;
-      if (options.quad_method != Method::kLocal) {
-        ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &dual_state, dual_diag));
-      }
-      // The local engine stops at kLocalRemoveFraction of the level's cells: where the dual pass already
-      // removed so much that the local one cannot beat it by the margin below, it is not run (grids).
-      const int64_t dual_removed = state.work.ncells() - dual_state.work.ncells();
-      const bool local_can_win =
-          options.quad_method == Method::kLocal ||
-          dual_removed * 11 < static_cast<int64_t>(10 * (kLocalRemoveFraction * static_cast<double>(level_cells) + 8));
-      if (options.quad_method != Method::kDual && local_can_win) {
-        ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &local_state, local_diag));
-      }
-      const auto share = [&](const WorkState& s) {
-        return level_cells == 0
-                   ? 0.0
-                   : static_cast<double>(state.work.ncells() - s.work.ncells()) / static_cast<double>(level_cells);
+      const int64_t level_cells = CountNonOutside(state.roles);
+      const Id cells_before = state.work.ncells();
+      const auto share = [&](Id cells_after) {
+        return level_cells == 0 ? 0.0
+                                : static_cast<double>(cells_before - cells_after) / static_cast<double>(level_cells);
       };
-      const bool dual_ok = dual_any && MinQuality(dual_state.work) >= acceptable;
-      const bool local_ok = local_any && MinQuality(local_state.work) >= acceptable;
-      // The dual pass's output is more regular (grids stay grids): the local engine must remove clearly more.
-      const int64_t local_removed = state.work.ncells() - local_state.work.ncells();
-      const bool local_wins = options.quad_method == Method::kLocal ||
-                              (local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11));
-      std::vector<StageTime> timing = std::move(diag.timing);
-      const std::string dual_text = dual_any ? absl::StrFormat("the dual pass (-%.0f%%%s)", 100 * share(dual_state),
-                                                               dual_ok ? "" : ", poor cells")
-                                             : std::string("the dual pass (nothing)");
-      const std::string local_text =
-          local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(local_state))
-                    : std::string(local_can_win ? "local simplification (nothing)"
-                                                : "local simplification (not run: it could not remove clearly more)");
-      const bool both = options.quad_method == Method::kAuto;
-      if (local_wins) {
-        diag = std::move(local_diag);
-        state = std::move(local_state);
+      bool dual_any = false, local_any = false;
+      if (options.quad_method == Method::kDual) {
+        ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &state, diag));
+        if (dual_any) {
+          diag.level_methods.push_back("dual");
+          diag.notes.push_back(
+              absl::StrFormat("level %d: the dual pass (-%.0f%%)", level + 1, 100 * share(state.work.ncells())));
+        }
+      } else if (options.quad_method == Method::kLocal) {
+        ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &state, diag));
+        if (local_any) {
+          diag.level_methods.push_back("local");
+          diag.notes.push_back(
+              absl::StrFormat("level %d: local simplification (-%.0f%%)", level + 1, 100 * share(state.work.ncells())));
+        }
       } else {
-        diag = std::move(dual_diag);
-        state = std::move(dual_state);
+        // The dual pass on a copy; the local engine (when it may win) on the state itself.
+        WorkState dual_state = state;
+        CoarsenDiagnostics dual_diag = diag;
+        ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &dual_state, dual_diag));
+        // The local engine stops at kLocalRemoveFraction of the level's cells: where the dual pass already
+        // removed so much that it cannot beat it by the margin below, it is not run (large boxes in grids).
+        const int64_t dual_removed = cells_before - dual_state.work.ncells();
+        const bool local_can_win =
+            dual_removed * 11 <
+            static_cast<int64_t>(10 * (kLocalRemoveFraction * static_cast<double>(level_cells) + 8));
+        bool local_wins = false;
+        std::string dual_text = dual_any
+                                    ? absl::StrFormat("the dual pass (-%.0f%%)", 100 * share(dual_state.work.ncells()))
+                                    : std::string("the dual pass (nothing)");
+        std::string local_text = "local simplification (not run: it could not remove clearly more)";
+        if (local_can_win) {
+          CoarsenDiagnostics local_diag = diag;
+          ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &state, local_diag));
+          local_text = local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(state.work.ncells()))
+                                 : std::string("local simplification (nothing)");
+          // The dual pass's output is more regular (grids stay grids): the local engine must remove clearly more.
+          const bool dual_ok = dual_any && MinQuality(dual_state.work) >= acceptable;
+          if (dual_any && !dual_ok) dual_text += " (poor cells)";
+          const bool local_ok = local_any && MinQuality(state.work) >= acceptable;
+          const int64_t local_removed = cells_before - state.work.ncells();
+          local_wins = local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11);
+          std::vector<StageTime> timing = std::move(diag.timing);
+          diag = std::move(local_wins ? local_diag : dual_diag);
+          diag.timing = std::move(timing);
+          // A dual level that changed nothing left its copy as the state was.
+          if (!local_wins) state = std::move(dual_state);
+          if (!local_wins && !dual_any) local_any = false;  // nothing kept
+        } else {
+          std::vector<StageTime> timing = std::move(diag.timing);
+          diag = std::move(dual_diag);
+          diag.timing = std::move(timing);
+          state = std::move(dual_state);
+        }
+        if (local_wins || dual_any) {
+          diag.level_methods.push_back(local_wins ? "local" : "dual");
+          diag.notes.push_back(absl::StrCat("level ", level + 1, ": ", local_wins ? local_text : dual_text, " beat ",
+                                            local_wins ? dual_text : local_text));
+        }
       }
-      if (local_wins ? local_any : dual_any) {
-        diag.level_methods.push_back(local_wins ? "local" : "dual");
-        const std::string& kept = local_wins ? local_text : dual_text;
-        const std::string& other = local_wins ? dual_text : local_text;
-        diag.notes.push_back(absl::StrCat("level ", level + 1, ": ", kept, both ? absl::StrCat(" beat ", other) : ""));
-      }
-      diag.timing = std::move(timing);
       if (!dual_any && !local_any) break;
       ++diag.levels_run;
     }
