@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Local coarsening of a QUAD4 mesh without a pillow, in the spirit of Tarini et al., "Practical quad mesh
-// simplification" (2010): diagonal collapses from a priority queue (shortest diagonal first), doublet
-// removal and smoothing that never lowers the worst cell of a node's star. Every operation is a checked
-// transaction: it is undone if a cell around it degenerates, the mesh stops being conforming there, or the
-// worst scaled Jacobian around it falls below the floor (or below what it was, when that is lower).
+// simplification" (2010): diagonal collapses from a priority queue (shortest diagonal relative to the cell's
+// target size first), doublet removal, edge rotations and smoothing that never lowers the worst cell of a
+// node's star. Every operation is a checked transaction: it is undone if a cell around it degenerates, the
+// mesh stops being conforming there, a cell grows past its target size, or the worst scaled Jacobian around
+// it falls below the floor (or below what it was, when that is lower).
 #ifndef MESHADAPT_CORE_QUAD_SIMPLIFY_H_
 #define MESHADAPT_CORE_QUAD_SIMPLIFY_H_
 
@@ -25,11 +26,14 @@ struct QuadSimplifyOptions {
   std::function<bool()> should_stop;  // polled between rounds
 };
 
-// One local level on `mesh` (valid, conforming). Only movable nodes change: interior nodes that are not
-// locked, not on a block interface, and all of whose cells are non-outside; so every cell with no movable
-// node keeps its nodes and coordinates. Boundary nodes stay fixed. The result follows PassResult's contract
-// (quad_pass.h): maps to the input nodes and cells, roles carried, one pair_nodes entry per operation.
-// Counters (collapses, doublets, operations undone by reason) go to `diag`.
+// One local level on `mesh` (valid, conforming). Only movable nodes move or go: interior nodes that are not
+// locked, not on a block interface, and all of whose cells are non-outside. A node that must stay (on the
+// boundary, the region's border, an interface) can absorb a movable one across a diagonal, at its own
+// place; so every cell with no movable node keeps its nodes and coordinates, and the boundary and the
+// interfaces are unchanged. Each level's cell targets are four times the cells' areas at its start. The
+// result follows PassResult's contract (quad_pass.h): maps to the input nodes and cells, roles carried, one
+// pair_nodes entry per collapse; a note gives the counts (collapses, doublets, rotations, undone by reason)
+// and doublets go to diag->doublets_removed.
 PassResult RunQuadSimplify(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                            const std::vector<uint8_t>& vert_locked, const QuadSimplifyOptions& options,
                            CoarsenDiagnostics* diag);
