@@ -61,10 +61,14 @@ TEST(CurvedCoarsenTest, HausdIsAnUpperBound) {
   CoarsenOptions options;
   options.region = Box(0.3, -0.6, -1, 2.2, 0.6, 1);
   options.hausd = 1e-4;
+  // The dual pass merges boundary nodes (local simplification keeps them, so hausd never binds it).
+  options.quad_method = CoarsenOptions::QuadMethod::kDual;
   const CoarsenResult r = Coarsen(mesh, options).value();
   EXPECT_LE(r.diagnostics.boundary.max_deviation, 1e-4);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, options.region)));
-  const CoarsenResult loose = CoarsenIn(mesh, options.region);
+  CoarsenOptions loose_options = options;
+  loose_options.hausd = 0;
+  const CoarsenResult loose = Coarsen(mesh, loose_options).value();
   EXPECT_GT(loose.diagnostics.boundary.max_deviation, 1e-4);
   EXPECT_LT(Drop(r.diagnostics), Drop(loose.diagnostics));
   options.feature_angle_deg = 200;
