@@ -109,6 +109,8 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
     wire::RegionToProto(options.region, header->mutable_region());
   }
   header->mutable_options()->set_levels(options.levels);
+  header->mutable_options()->set_feature_angle_deg(options.feature_angle_deg);
+  header->mutable_options()->set_hausd(options.hausd);
   header->mutable_options()->set_dry_run(call.dry_run);
   header->mutable_options()->set_max_chunk_bytes(static_cast<uint32_t>(impl_->options.chunk_bytes));
   header->set_request_id(call.request_id);

@@ -150,6 +150,21 @@ bool FaceOk(Vec3 x, Vec3 nx, Vec3 o, Vec3 p, Vec3 n) {
   return FaceCornersOk(x, nx, o, p, n) && Dot(Cross(p - o, nx - o), n) > 0;
 }
 
+// ends: (neighbour, plane or part) for the two boundary edges of each face at a node. True when the faces
+// close one fan (every boundary edge at the node on exactly two of them); the neighbours whose two faces
+// differ (the feature edges, at most two) go to feature[0..*nfeatures).
+bool FanFeatures(std::vector<std::pair<Id, int>>* ends, Id feature[2], int* nfeatures) {
+  std::sort(ends->begin(), ends->end());
+  for (size_t k = 0; k < ends->size(); k += 2) {
+    if (k + 1 >= ends->size() || (*ends)[k + 1].first != (*ends)[k].first) return false;
+    if (k + 2 < ends->size() && (*ends)[k + 2].first == (*ends)[k].first) return false;
+    if ((*ends)[k].second == (*ends)[k + 1].second) continue;
+    if (*nfeatures == 2) return false;
+    feature[(*nfeatures)++] = (*ends)[k].first;
+  }
+  return true;
+}
+
 // HEX8 boundary rule, from the boundary faces at free node i: all coplanar with one outward normal and
 // convex, fanning around the node once -> kPlane; two such planes whose shared edges at the node run to two
 // neighbours collinear with it -> kSlide along that feature line; anything else (corners, curved or folded
@@ -198,16 +213,9 @@ void ClassifyHexBoundaryNode(const Mesh& mesh, Local* local, Id i, std::vector<s
     }
   }
   // A closed fan: every boundary edge at the node is shared by exactly two of its faces.
-  std::sort(ends->begin(), ends->end());
   Id feature[2];
   int nfeatures = 0;
-  for (size_t k = 0; k < ends->size(); k += 2) {
-    if (k + 1 >= ends->size() || (*ends)[k + 1].first != (*ends)[k].first) return;
-    if (k + 2 < ends->size() && (*ends)[k + 2].first == (*ends)[k].first) return;
-    if ((*ends)[k].second == (*ends)[k + 1].second) continue;
-    if (nfeatures == 2) return;
-    feature[nfeatures++] = (*ends)[k].first;
-  }
+  if (!FanFeatures(ends, feature, &nfeatures)) return;
   if (nplanes == 1) {
     local->kind[i] = Kind::kPlane;
     local->plane_n[i] = planes[0];
@@ -252,16 +260,9 @@ void ClassifyHexBoundaryNodeWithModel(const Mesh& mesh, Local* local, Id i, std:
     f.n = mean;
     f.strict = false;
   }
-  std::sort(ends->begin(), ends->end());
   Id feature[2];
   int nfeatures = 0;
-  for (size_t k = 0; k < ends->size(); k += 2) {
-    if (k + 1 >= ends->size() || (*ends)[k + 1].first != (*ends)[k].first) return;
-    if (k + 2 < ends->size() && (*ends)[k + 2].first == (*ends)[k].first) return;
-    if ((*ends)[k].second == (*ends)[k + 1].second) continue;
-    if (nfeatures == 2) return;
-    feature[nfeatures++] = (*ends)[k].first;
-  }
+  if (!FanFeatures(ends, feature, &nfeatures)) return;
   if (c.kind == BoundaryKind::kSmooth && nfeatures == 0) {
     local->kind[i] = Kind::kPlane;
     local->plane_n[i] = mean;

@@ -112,6 +112,8 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     if (spec.region.has_value()) options.region = *spec.region;
     options.size_field = size_field;
     options.levels = spec.levels;
+    options.feature_angle_deg = spec.feature_angle_deg;
+    options.hausd = spec.hausd;
     options.sets = spec.sets;
     int polls = 0;
     // The core polls once per pass: one per sheet direction, so two per level for quads, three for hexes.

@@ -2,6 +2,7 @@
 #include "server/proto_convert.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -30,6 +31,16 @@ absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size
   if (spec.levels < 1 || spec.levels > kMaxLevels) {
     return absl::InvalidArgumentError(
         absl::StrCat("header.options.levels is ", options.levels(), "; it must be 1 to ", kMaxLevels));
+  }
+  spec.feature_angle_deg = options.has_feature_angle_deg() ? options.feature_angle_deg() : 45.0;
+  if (!(spec.feature_angle_deg >= 0 && spec.feature_angle_deg <= 180)) {
+    return absl::InvalidArgumentError(absl::StrCat("header.options.feature_angle_deg is ", options.feature_angle_deg(),
+                                                   "; it must be 0 to 180"));
+  }
+  spec.hausd = options.hausd();
+  if (!(spec.hausd >= 0) || !std::isfinite(spec.hausd)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("header.options.hausd is ", options.hausd(), "; it must be a finite distance >= 0"));
   }
   if (options.has_smoothing() && !options.smoothing()) {
     return absl::UnimplementedError("header.options.smoothing: the core always smooths; it cannot be switched off");

@@ -29,6 +29,8 @@ struct CoarsenSpec {
   uint64_t cell_count = 0;
   bool dry_run = false;
   int levels = 1;
+  double feature_angle_deg = 45;  // header.options.feature_angle_deg (unset: 45)
+  double hausd = 0;               // header.options.hausd
   std::optional<core::Region> region;  // set unless dry_run or size_field (checked if given with dry_run)
   // header.size_field: node / cell values are filled in by RequestAssembler::Finish; a side-set threshold
   // has side_set_id set (naming one of `sets`) and its facets resolved by the job.

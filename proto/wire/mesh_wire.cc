@@ -677,6 +677,20 @@ void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostic
   counts(d.side_sets, out->mutable_side_sets());
   counts(d.node_sets, out->mutable_node_sets());
   out->set_set_guard_backouts(d.set_guard_backouts);
+  {
+    const core::CoarsenDiagnostics::Boundary& b = d.boundary;
+    v1::BoundaryDiagnostics* p = out->mutable_boundary();
+    p->set_max_deviation(b.max_deviation);
+    p->set_max_deviation_ratio(b.max_deviation_ratio);
+    p->set_measure_before(b.measure_before);
+    p->set_measure_after(b.measure_after);
+    p->set_corners(b.corners);
+    p->set_corners_kept(b.corners_kept);
+    p->set_feature_nodes(b.feature_nodes);
+    p->set_feature_nodes_kept(b.feature_nodes_kept);
+    p->set_smooth_parts(b.smooth_parts);
+    p->set_feature_curves(b.feature_curves);
+  }
   if (d.size_fit) {
     const core::SizeFit& f = *d.size_fit;
     v1::SizeFit* p = out->mutable_size_fit();
@@ -780,6 +794,12 @@ core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& p) {
   counts(p.side_sets(), &d.side_sets);
   counts(p.node_sets(), &d.node_sets);
   d.set_guard_backouts = p.set_guard_backouts();
+  {
+    const v1::BoundaryDiagnostics& q = p.boundary();
+    d.boundary = {q.max_deviation(), q.max_deviation_ratio(), q.measure_before(), q.measure_after(),
+                  q.corners(),       q.corners_kept(),        q.feature_nodes(),  q.feature_nodes_kept(),
+                  q.smooth_parts(),  q.feature_curves()};
+  }
   if (p.has_size_fit()) {
     const v1::SizeFit& q = p.size_fit();
     core::SizeFit& f = d.size_fit.emplace();

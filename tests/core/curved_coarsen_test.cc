@@ -18,13 +18,7 @@ using testing::Drop;
 using testing::MeetsCoarsenGuarantees;
 using testing::Selected;
 
-Region Box(double x0, double y0, double z0, double x1, double y1, double z1) {
-  Region r;
-  r.kind = Region::Kind::kBox;
-  r.lo = {x0, y0, z0};
-  r.hi = {x1, y1, z1};
-  return r;
-}
+constexpr auto Box = testing::BoxRegion;
 
 // The guarantees plus what the issue asks of every curved result: the deviation within hausd, the corners
 // kept, and quality (0.3 for quads / 0.2 for hexes, or half the input's minimum).

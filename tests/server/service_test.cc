@@ -375,6 +375,20 @@ TEST(ServiceTest, EveryBadRequestIsRefusedNamingTheProblem) {
          return r;
        },
        grpc::StatusCode::INVALID_ARGUMENT, "levels is 65"},
+      {"feature angle out of range",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_options()->set_feature_angle_deg(200);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "feature_angle_deg is 200"},
+      {"negative hausd",
+       [&] {
+         auto r = Good(mesh, &region);
+         r[0].mutable_header()->mutable_options()->set_hausd(-1);
+         return r;
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "hausd is -1"},
       {"inverted cell",
        [&] {
          core::Mesh bad = mesh;

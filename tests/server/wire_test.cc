@@ -180,6 +180,7 @@ TEST(MeshWireTest, DiagnosticsRoundTrip) {
   d.min_scaled_jacobian_after = 0.25;
   d.conforming_after = true;
   d.total_ms = 9;
+  d.boundary = {0.01, 0.5, 9.4, 9.3, 4, 4, 12, 11, 2, 1};
   v1::CoarsenDiagnostics proto;
   DiagnosticsToProto(d, &proto);
   const core::CoarsenDiagnostics back = DiagnosticsFromProto(proto);
@@ -194,6 +195,12 @@ TEST(MeshWireTest, DiagnosticsRoundTrip) {
   EXPECT_EQ(back.min_scaled_jacobian_after, 0.25);
   EXPECT_TRUE(back.conforming_after);
   EXPECT_EQ(back.total_ms, 9);
+  EXPECT_EQ(back.boundary.max_deviation, 0.01);
+  EXPECT_EQ(back.boundary.max_deviation_ratio, 0.5);
+  EXPECT_EQ(back.boundary.measure_after, 9.3);
+  EXPECT_EQ(back.boundary.corners_kept, 4);
+  EXPECT_EQ(back.boundary.feature_nodes_kept, 11);
+  EXPECT_EQ(back.boundary.feature_curves, 1);
 }
 
 }  // namespace

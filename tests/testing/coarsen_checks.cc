@@ -141,6 +141,14 @@ std::vector<double> CellKey(const Mesh& mesh, Id c) {
   return ::testing::AssertionSuccess();
 }
 
+core::Region BoxRegion(double x0, double y0, double z0, double x1, double y1, double z1) {
+  core::Region r;
+  r.kind = core::Region::Kind::kBox;
+  r.lo = {x0, y0, z0};
+  r.hi = {x1, y1, z1};
+  return r;
+}
+
 int64_t CellsInBox(const Mesh& mesh, double x0, double y0, double x1, double y1) {
   int64_t n = 0;
   for (Id c = 0; c < mesh.ncells(); ++c) {

@@ -25,6 +25,9 @@ namespace meshadapt::testing {
 ::testing::AssertionResult MeetsCoarsenGuarantees(const core::Mesh& in, const core::Mesh& out,
                                                   const std::vector<uint8_t>& in_region);
 
+// A kBox region [x0, x1] x [y0, y1] x [z0, z1].
+core::Region BoxRegion(double x0, double y0, double z0, double x1, double y1, double z1);
+
 // Output cells whose centroid is in [lo, hi] (x-y).
 int64_t CellsInBox(const core::Mesh& mesh, double x0, double y0, double x1, double y1);
 
