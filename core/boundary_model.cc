@@ -9,7 +9,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/adjacency.h"
-#include "core/csr.h"
 
 namespace meshadapt::core {
 namespace {
@@ -149,6 +148,8 @@ bool BoundaryModel::IsFlat(const BoundaryClass& c) const {
 
 void BoundaryModel::Index::Build(std::vector<Prim> p, int dim) {
   prims = std::move(p);
+  max_size = 0;
+  for (const Prim& q : prims) max_size = std::max(max_size, q.size);
   lo = {0, 0, 0};
   dims = {1, 1, 1};
   cell = {1, 1, 1};
@@ -218,7 +219,8 @@ void BoundaryModel::Index::Build(std::vector<Prim> p, int dim) {
   }
 }
 
-int64_t BoundaryModel::Index::Nearest(const double* p, int32_t only, std::array<double, 3>* at, double* dist) const {
+int64_t BoundaryModel::Index::Nearest(const double* p, int32_t only, std::array<double, 3>* at, double* dist,
+                                      double max_dist) const {
   const P3 x = {p[0], p[1], p[2]};
   int64_t best = -1;
   double best_d = std::numeric_limits<double>::infinity();
@@ -235,6 +237,7 @@ int64_t BoundaryModel::Index::Nearest(const double* p, int32_t only, std::array<
   const double step = std::min({cell[0], cell[1], cell[2]});
   const int32_t rmax = std::max({dims[0], dims[1], dims[2]});
   for (int32_t r = 0; r <= rmax; ++r) {
+    if (r > 0 && (r - 1) * step > max_dist) break;  // every cell of this ring is further than the bound
     for (int32_t z = std::max(0, c[2] - r); z <= std::min(dims[2] - 1, c[2] + r); ++z) {
       for (int32_t y = std::max(0, c[1] - r); y <= std::min(dims[1] - 1, c[1] + r); ++y) {
         for (int32_t xx = std::max(0, c[0] - r); xx <= std::min(dims[0] - 1, c[0] + r); ++xx) {
@@ -247,13 +250,14 @@ int64_t BoundaryModel::Index::Nearest(const double* p, int32_t only, std::array<
             const double e = x[k] < l ? l - x[k] : (x[k] > h ? x[k] - h : 0.0);
             box2 += e * e;
           }
-          if (best >= 0 && box2 > best_d * best_d) continue;
+          if ((best >= 0 && box2 > best_d * best_d) || box2 > max_dist * max_dist) continue;
           const int64_t g = xx + static_cast<int64_t>(dims[0]) * (y + static_cast<int64_t>(dims[1]) * z);
           for (Id s = off[g]; s < off[g + 1]; ++s) {
             const Id i = items[s];
             if (only >= 0 && prims[i].id != only) continue;
             const P3 q = Closest(prims[i], x);
             const double d = Norm(Sub(q, x));
+            if (d > max_dist) continue;
             if (d < best_d || (d == best_d && i < best)) {
               best_d = d;
               best = i;
@@ -293,18 +297,19 @@ absl::StatusOr<BoundaryModel> BoundaryModel::Build(const Mesh& mesh, const Bound
     return {c[0], c[1], is2d ? 0.0 : c[2]};
   };
   model.input_class_.assign(n, BoundaryClass{});
-  // Boundary nodes touching several blocks: where an interface reaches the boundary.
-  const Csr vert2cells = BuildVertexToCells(mesh);
-  auto multi_block = [&](Id v) {
-    const auto row = vert2cells.row(v);
-    for (Id c : row) {
-      if (mesh.cell_blocks[c] != mesh.cell_blocks[row[0]]) return true;
-    }
-    return false;
-  };
   std::vector<uint8_t> corner(n, 0);
   std::vector<Prim> surface;
   const int nf = FacetsPerCell(mesh.cell_type);
+  // Nodes of facets between two blocks: where such a facet reaches the boundary, an interface meets it.
+  std::vector<uint8_t> interface(n, 0);
+  for (Id f = 0; is2d && f < static_cast<Id>(facet2opp.size()); ++f) {
+    const Id g = facet2opp[f];
+    if (g == kNone || mesh.cell_blocks[f / nf] == mesh.cell_blocks[g / nf]) continue;
+    Id fv[4];
+    FacetVerts(mesh, f, fv);
+    for (int k = 0; k < VertsPerFacet(mesh.cell_type); ++k) interface[fv[k]] = 1;
+  }
+  auto multi_block = [&](Id v) { return interface[v] != 0; };
 
   if (is2d) {
     std::vector<std::array<Id, 2>> edges;
@@ -502,10 +507,11 @@ std::vector<BoundaryClass> BoundaryModel::Classify(const Mesh& mesh, const std::
   // (-2: none yet, -1: a cut facet or several parts).
   std::vector<int8_t> on(n, -1);
   std::vector<int32_t> part(n, -2);
+  const double near = 0.25 * surface_.max_size;  // no tolerance below is larger
   auto node_on = [&](Id v) {
     if (on[v] < 0) {
       double d = 0;
-      const int64_t i = surface_.Nearest(Flat(at(v), is2d).data(), -1, nullptr, &d);
+      const int64_t i = surface_.Nearest(Flat(at(v), is2d).data(), -1, nullptr, &d, near);
       on[v] = i >= 0 && d <= OnTolerance(surface_.prims[i].size);
     }
     return on[v] == 1;
@@ -524,7 +530,7 @@ std::vector<BoundaryClass> BoundaryModel::Classify(const Mesh& mesh, const std::
     int32_t p = -1;
     if (all_on) {
       double d = 0;
-      const int64_t i = surface_.Nearest(c.data(), -1, nullptr, &d);
+      const int64_t i = surface_.Nearest(c.data(), -1, nullptr, &d, 0.3 * surface_.max_size);
       if (i >= 0 && d <= 0.3 * surface_.prims[i].size) p = surface_.prims[i].id;
     }
     if (facet_part) (*facet_part)[f] = p;
@@ -537,17 +543,17 @@ std::vector<BoundaryClass> BoundaryModel::Classify(const Mesh& mesh, const std::
     if (part[v] == -2) continue;  // interior
     const P3 x = Flat(at(v), is2d);
     double d = 0;
-    const int64_t s = surface_.Nearest(x.data(), -1, nullptr, &d);
+    const int64_t s = surface_.Nearest(x.data(), -1, nullptr, &d, near);
     const double tol = s >= 0 ? 1e-6 * surface_.prims[s].size : 0;
     double dc = std::numeric_limits<double>::infinity();
-    corner_index_.Nearest(x.data(), -1, nullptr, &dc);
+    corner_index_.Nearest(x.data(), -1, nullptr, &dc, tol);
     if (dc <= tol) {
       cls[v] = {BoundaryKind::kCorner, -1};
       continue;
     }
     if (!is2d) {
       double df = std::numeric_limits<double>::infinity();
-      const int64_t e = curves_.Nearest(x.data(), -1, nullptr, &df);
+      const int64_t e = curves_.Nearest(x.data(), -1, nullptr, &df, 0.25 * curves_.max_size);
       if (e >= 0 && df <= OnTolerance(curves_.prims[e].size)) {
         cls[v] = {BoundaryKind::kFeature, curves_.prims[e].id};
         continue;

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -118,8 +119,11 @@ class BoundaryModel {
     std::vector<Id> off, items;  // CSR: grid cell -> primitives
     std::vector<Prim> prims;
     void Build(std::vector<Prim> p, int dim);
-    // Closest primitive to p with id == only (only < 0: any); its index (or -1) and the closest point.
-    int64_t Nearest(const double* p, int32_t only, std::array<double, 3>* at, double* dist) const;
+    double max_size = 0;  // the largest primitive size
+    // Closest primitive to p with id == only (only < 0: any) within max_dist; its index (or -1: none that
+    // near) and the closest point. The bound keeps queries far from the boundary (cut facets) cheap.
+    int64_t Nearest(const double* p, int32_t only, std::array<double, 3>* at, double* dist,
+                    double max_dist = std::numeric_limits<double>::infinity()) const;
   };
 
  private:

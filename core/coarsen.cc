@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <numeric>
 #include <optional>
 #include <set>
@@ -121,30 +122,46 @@ bool MarkDeviating(const BoundaryModel& model, const Mesh& mesh, const std::vect
 }  // namespace
 
 void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
-                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag) {
+                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag,
+                    const std::vector<Id>* output_facet2opp, const std::vector<uint8_t>* changed_cells) {
   CoarsenDiagnostics::Boundary& b = diag->boundary;
   b = {};
-  const absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(output);
+  const absl::StatusOr<std::vector<Id>> facet2opp =
+      output_facet2opp ? absl::StatusOr<std::vector<Id>>(*output_facet2opp) : BuildFacetAdjacency(output);
   if (!facet2opp.ok()) return;
-  const Deviation dev = BoundaryDeviation(model, output, *facet2opp, {}, nullptr);
+  std::vector<uint8_t> mask;  // empty: every boundary facet
+  if (changed_cells) {
+    const int nf = FacetsPerCell(output.cell_type);
+    mask.resize(facet2opp->size());
+    for (Id f = 0; f < static_cast<Id>(mask.size()); ++f) mask[f] = (*changed_cells)[f / nf];
+  }
+  const Deviation dev = BoundaryDeviation(model, output, *facet2opp, mask, nullptr);
   b.max_deviation = dev.max;
   b.max_deviation_ratio = dev.max_ratio;
   b.measure_before = MeshMeasure(input);
   b.measure_after = MeshMeasure(output);
   b.smooth_parts = model.nparts();
   b.feature_curves = model.ncurves();
-  const std::vector<BoundaryClass> out_cls = model.Classify(output, *facet2opp);
   for (Id v = 0; v < input.nverts(); ++v) {
     const BoundaryClass c = model.InputClass(v);
     const Id w = input2output[v];
+    if (c.kind != BoundaryKind::kCorner && c.kind != BoundaryKind::kFeature) continue;
+    const double* p = input.coords.data() + 3 * static_cast<int64_t>(v);
+    const double* q = w == kNone ? nullptr : output.coords.data() + 3 * static_cast<int64_t>(w);
+    const bool same = q && std::equal(p, p + 3, q);
     if (c.kind == BoundaryKind::kCorner) {
       ++b.corners;
-      b.corners_kept += w != kNone && std::equal(input.coords.begin() + 3 * static_cast<int64_t>(v),
-                                                 input.coords.begin() + 3 * static_cast<int64_t>(v) + 3,
-                                                 output.coords.begin() + 3 * static_cast<int64_t>(w));
-    } else if (c.kind == BoundaryKind::kFeature) {
+      b.corners_kept += same;
+    } else {
+      // Still on its curve (it may have slid along it).
       ++b.feature_nodes;
-      b.feature_nodes_kept += w != kNone && (out_cls[w] == c || out_cls[w].kind == BoundaryKind::kCorner);
+      if (same) {
+        ++b.feature_nodes_kept;
+      } else if (q) {
+        const std::array<double, 3> on = model.Project(c, q);
+        const double d = std::hypot(on[0] - q[0], on[1] - q[1], on[2] - q[2]);
+        b.feature_nodes_kept += d <= 1e-9 * std::max(1.0, model.LocalSize(q));
+      }
     }
   }
 }
@@ -406,10 +423,10 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   diag.output_cells = work.ncells();
   diag.output_nodes = work.nverts();
   diag.region_cells_after = CountRegionCells(work, options.region, roles);
+  const std::vector<Id> facet2opp = BuildFacetAdjacency(work).value();
   {
     const Csr vert2cells = BuildVertexToCells(work);
     std::vector<uint8_t> on_boundary(work.nverts(), 0);
-    const std::vector<Id> facet2opp = BuildFacetAdjacency(work).value();
     for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
       if (facet2opp[f] != kNone) continue;
       Id fv[4];
@@ -421,7 +438,11 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       if (changed[v] && !on_boundary[v]) ++diag.transition_valence[static_cast<int>(vert2cells.row(v).size())];
     }
   }
-  ReportBoundary(boundary, mesh, work, input2work, &diag);
+  {
+    std::vector<uint8_t> changed(work.ncells());
+    for (Id c = 0; c < work.ncells(); ++c) changed[c] = roles[c] != CellRole::kOutside;
+    ReportBoundary(boundary, mesh, work, input2work, &diag, &facet2opp, &changed);
+  }
   timer.Lap("report");
   result.mesh = std::move(work);
   result.old_verts2new_verts = std::move(input2work);

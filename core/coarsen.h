@@ -145,9 +145,13 @@ struct CoarsenResult {
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options);
 
 // Fills diag->boundary for `output` against `model` (the model of `input`); input2output: the output node
-// each input node became (kNone: removed).
+// each input node became (kNone: removed); output_facet2opp: BuildFacetAdjacency(output) if the caller has
+// it (else built here); changed_cells (may be null: all): the output cells that may differ from the input
+// (the deviation is measured on their boundary facets only).
 void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
-                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag);
+                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag,
+                    const std::vector<Id>* output_facet2opp = nullptr,
+                    const std::vector<uint8_t>* changed_cells = nullptr);
 
 }  // namespace meshadapt::core
 
