@@ -656,6 +656,7 @@ void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostic
   out->set_inverted_cells_after(static_cast<uint64_t>(d.inverted_cells_after));
   out->set_conforming_after(d.conforming_after);
   for (const auto& [valence, n] : d.transition_valence) (*out->mutable_transition_valence())[valence] = n;
+  for (const std::string& m : d.level_methods) out->add_level_methods(m);
   for (const std::string& note : d.notes) out->add_notes(note);
   for (const core::StageTime& t : d.timing) {
     v1::StageTiming* timing = out->add_timing();
@@ -783,6 +784,7 @@ core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& p) {
   d.inverted_cells_after = static_cast<core::Id>(p.inverted_cells_after());
   d.conforming_after = p.conforming_after();
   d.transition_valence.insert(p.transition_valence().begin(), p.transition_valence().end());
+  d.level_methods.assign(p.level_methods().begin(), p.level_methods().end());
   d.notes.assign(p.notes().begin(), p.notes().end());
   for (const v1::StageTiming& t : p.timing()) d.timing.push_back({t.stage(), t.ms()});
   d.total_ms = p.total_ms();
