@@ -366,6 +366,7 @@ absl::StatusOr<bool> RunLocalLevel(const RunContext& ctx, int level, WorkState* 
   simplify.should_stop = options.should_stop;
   simplify.quality_floor = kLocalQualityFloor;
   simplify.remove_fraction = kLocalRemoveFraction;
+  simplify.boundary = &ctx.boundary;
   PassResult pass = RunQuadSimplify(sub.mesh, sub_roles, sub_locked, simplify, &diag);
   timer.Lap("local");
   const std::string prefix = absl::StrCat("level ", level + 1, " local: ");
@@ -374,9 +375,21 @@ absl::StatusOr<bool> RunLocalLevel(const RunContext& ctx, int level, WorkState* 
   if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
   SmoothOptions smooth;
   smooth.should_stop = options.should_stop;
-  Smooth(&pass.mesh, FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked), smooth);
+  smooth.boundary = &ctx.boundary;
+  const std::vector<uint8_t> free_nodes = FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked);
+  Smooth(&pass.mesh, free_nodes, smooth);
   if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
   timer.Lap("smooth");
+  // The same hausd gate as a dual pass (each operation kept its boundary edges within hausd; smoothing may
+  // not have): the pass is dropped if a boundary facet with a moved node left the band.
+  std::vector<uint8_t> moved(pass.mesh.nverts()), bad_node(pass.mesh.nverts(), 0);
+  for (Id v = 0; v < pass.mesh.nverts(); ++v) moved[v] = free_nodes[v] || !pass.vert_locked[v];
+  if (MarkDeviating(ctx.boundary, pass.mesh, moved, &bad_node)) {
+    diag.notes.push_back(prefix + "undone, it moved the boundary more than hausd");
+    ++diag.operations_backed_out;
+    diag.backed_out["local simplification moved the boundary more than hausd"] += 1;
+    return false;
+  }
   bool inverted = false;
   for (Id c = 0; c < pass.mesh.ncells() && !inverted; ++c) inverted = ScaledJacobian(pass.mesh, c) <= 0;
   if (inverted || !BuildFacetAdjacency(pass.mesh).ok()) {

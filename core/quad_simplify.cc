@@ -106,7 +106,7 @@ class Simplifier {
  public:
   Simplifier(const Mesh& mesh, const std::vector<CellRole>& roles, const std::vector<uint8_t>& locked,
              const QuadSimplifyOptions& options, CoarsenDiagnostics* diag)
-      : in_(mesh), roles_(roles), locked_(locked), options_(options), diag_(diag) {}
+      : in_(mesh), roles_(roles), locked_(locked), options_(options), model_(options.boundary), diag_(diag) {}
 
   PassResult Run();
 
@@ -152,6 +152,39 @@ class Simplifier {
         }
       }
     }
+  }
+  // The nodes joined to v by boundary edges (edges of one cell): those met once among v's cell edges.
+  void BoundaryNeighbours(Id v, std::vector<Id>* out) const {
+    out->clear();
+    std::vector<Id>& seen = scratch_b_;
+    seen.clear();
+    for (Id c : v2c_[v]) {
+      const Quad& q = quad_[c];
+      for (int i = 0; i < 4; ++i) {
+        if (q[i] != v) continue;
+        seen.push_back(q[(i + 1) % 4]);
+        seen.push_back(q[(i + 3) % 4]);
+      }
+    }
+    for (Id w : seen) {
+      if (std::count(seen.begin(), seen.end(), w) == 1) out->push_back(w);
+    }
+  }
+  // The boundary edges at v stay within hausd of the input boundary (true without a model).
+  bool BoundaryWithinHausd(Id v) const {
+    if (model_ == nullptr || !boundary_[v] || node_dead_[v]) return true;
+    BoundaryNeighbours(v, &scratch_n_);
+    for (Id w : scratch_n_) {
+      const std::array<std::array<double, 3>, 2> pts = {{{X(v), Y(v), 0}, {X(w), Y(w), 0}}};
+      if (model_->FacetDeviation(pts.data(), 2) > 1) return false;
+    }
+    return true;
+  }
+  // (x, y) put onto v's smooth part of the input boundary.
+  std::array<double, 2> OntoBoundary(Id v, double x, double y) const {
+    const double p[3] = {x, y, 0};
+    const std::array<double, 3> q = model_->Project(cls_[v], p);
+    return {q[0], q[1]};
   }
   static bool Has(const Quad& q, Id v) { return q[0] == v || q[1] == v || q[2] == v || q[3] == v; }
   void Detach(Id c, Id v) {
@@ -199,7 +232,13 @@ class Simplifier {
   // In a transaction, saves what it changes first.
   bool SmoothNode(Id v, bool logged) {
     if (!movable_[v] || node_dead_[v]) return false;
-    EdgeNeighbours(v, &scratch_);
+    if (boundary_[v]) {
+      // Along the boundary: towards the middle of its two boundary neighbours, projected.
+      BoundaryNeighbours(v, &scratch_);
+      if (scratch_.size() != 2) return false;
+    } else {
+      EdgeNeighbours(v, &scratch_);
+    }
     if (scratch_.empty()) return false;
     double mx = 0, my = 0;
     for (Id w : scratch_) {
@@ -211,10 +250,15 @@ class Simplifier {
     const double x0 = X(v), y0 = Y(v);
     const double before = StarMin(v);
     for (double t : {1.0, 0.5}) {
-      const double x = x0 + t * (mx - x0), y = y0 + t * (my - y0);
+      double x = x0 + t * (mx - x0), y = y0 + t * (my - y0);
+      if (boundary_[v]) {
+        const std::array<double, 2> on = OntoBoundary(v, x, y);
+        x = on[0];
+        y = on[1];
+      }
       if (x == x0 && y == y0) return false;
       SetPos(v, x, y);
-      if (StarMin(v) >= before) {
+      if (StarMin(v) >= before && BoundaryWithinHausd(v)) {
         if (logged) {
           SetPos(v, x0, y0);
           SaveNode(v);
@@ -230,7 +274,11 @@ class Simplifier {
 
   bool RemoveDoublet(Id n);
   bool LocallyConforming(Id c) const;
-  bool Collapse(Id q, int k, std::string* reason);
+  bool Collapse(Id q, int k, Id* survivor, std::string* reason);
+  bool PickEnds(Id q, Id e1, Id e2, Id* a, Id* c, Id* s, std::string* reason) const;
+  bool EndsCanMerge(Id q, Id a, Id c, Id b, Id d, std::string* reason);
+  void MergeAcross(Id q, Id a, Id c, Id s);
+  void PlaceMerged(Id a, double ax, double ay, double cx, double cy, bool along_boundary);
   bool RotateEdge(Id q, int i);
   int64_t RotationSweep();
   void Push(Id c);
@@ -239,7 +287,9 @@ class Simplifier {
   const std::vector<CellRole>& roles_;
   const std::vector<uint8_t>& locked_;
   const QuadSimplifyOptions& options_;
+  const BoundaryModel* model_;  // null: boundary nodes stay
   CoarsenDiagnostics* diag_;
+  std::vector<BoundaryClass> cls_;  // per node, with a model
 
   std::vector<double> xy_;
   std::vector<Quad> quad_;
@@ -269,7 +319,10 @@ class Simplifier {
   int64_t tx_ = 0;
   double old_min_ = 1.0;
   int64_t doublets_in_tx_ = 0;
+  int64_t along_boundary_in_tx_ = 0;  // cells with two boundary edges collapsed after the diagonal's
+  bool main_along_boundary_ = false;  // the diagonal's own cell had two boundary edges
   std::vector<Id> scratch_, ring_a_, ring_c_;
+  mutable std::vector<Id> scratch_b_, scratch_n_;
 };
 
 void Simplifier::Push(Id c) {
@@ -341,15 +394,52 @@ bool Simplifier::LocallyConforming(Id c) const {
   return true;
 }
 
-bool Simplifier::Collapse(Id q, int k, std::string* reason) {
-  // a survives, c merges into it. A node that must stay (boundary, region border, interface) can only
-  // survive, and keeps its position: nothing outside the region changes.
-  Id a = quad_[q][k], b = quad_[q][k + 1], c = quad_[q][k + 2], d = quad_[q][(k + 3) % 4];
-  if (!movable_[c]) std::swap(a, c);
-  if (!movable_[c]) {
+// Which end of q's diagonal (e1, e2) survives (a) and which merges into it (c); s: kNone, or (both ends
+// on the boundary) the cell's middle boundary node, in no other cell, that goes with it.
+bool Simplifier::PickEnds(Id q, Id e1, Id e2, Id* a, Id* c, Id* s, std::string* reason) const {
+  *s = kNone;
+  *a = e1;
+  *c = e2;
+  if (boundary_[e1] && boundary_[e2]) {
+    // Only a cell with two boundary edges (e1, s, e2) of one smooth part collapses along the boundary.
+    int middles = 0;
+    for (Id side : quad_[q]) {
+      if (side != e1 && side != e2 && boundary_[side] && v2c_[side].size() == 1) {
+        *s = side;
+        ++middles;
+      }
+    }
+    if (middles == 2) {
+      *reason = "the cell is alone between two boundary runs";
+      return false;
+    }
+    if (*s == kNone) {
+      *reason = "both ends of the diagonal are on the boundary";
+      return false;
+    }
+    if (!movable_[*s]) {
+      *reason = "the boundary node between the ends must stay";
+      return false;
+    }
+    const auto mergeable = [&](Id v) { return movable_[v] && cls_[v].id == cls_[*s].id; };
+    if (!mergeable(*c)) std::swap(*a, *c);
+    if (!mergeable(*c)) {
+      *reason = "both ends of the diagonal must stay";
+      return false;
+    }
+    return true;
+  }
+  // A boundary end survives (an interior node never pulls the boundary in); else a movable end merges.
+  if (boundary_[*c] || !movable_[*c]) std::swap(*a, *c);
+  if (!movable_[*c] || boundary_[*c]) {
     *reason = "both ends of the diagonal must stay";
     return false;
   }
+  return true;
+}
+
+// No other cell holds both ends, and they share no neighbour but the cell's sides b and d.
+bool Simplifier::EndsCanMerge(Id q, Id a, Id c, Id b, Id d, std::string* reason) {
   for (Id o : v2c_[a]) {
     if (o != q && Has(quad_[o], c)) {
       *reason = "another cell holds both ends of the diagonal";
@@ -364,14 +454,14 @@ bool Simplifier::Collapse(Id q, int k, std::string* reason) {
       return false;
     }
   }
-  Begin();
-  doublets_in_tx_ = 0;
-  for (Id v : {a, b, c, d}) SaveNode(v);
-  SaveStar(a);
-  SaveStar(c);
-  const double cx = X(c), cy = Y(c), ax = X(a), ay = Y(a);
+  return true;
+}
+
+// Removes q and merges c into a (and drops s, a boundary node of q only, when not kNone). Logged already.
+void Simplifier::MergeAcross(Id q, Id a, Id c, Id s) {
   cell_dead_[q] = 1;
-  for (Id v : {a, b, c, d}) Detach(q, v);
+  const Quad cell = quad_[q];
+  for (Id v : cell) Detach(q, v);
   for (Id o : v2c_[c]) {
     for (Id& v : quad_[o]) {
       if (v == c) v = a;
@@ -381,12 +471,99 @@ bool Simplifier::Collapse(Id q, int k, std::string* reason) {
   v2c_[c].clear();
   node_dead_[c] = 1;
   merged_into_[c] = a;
-  // Doublets the collapse leaves (at b, d, and at the neighbours of removed doublets).
+  if (s != kNone) {
+    node_dead_[s] = 1;
+    merged_into_[s] = a;
+  }
+}
+
+// The merged node (unless it must stay): the best of a few positions. On the boundary: where it was, or,
+// when both ends were on it, the projected midpoint or where c was.
+void Simplifier::PlaceMerged(Id a, double ax, double ay, double cx, double cy, bool along_boundary) {
+  if (node_dead_[a] || !movable_[a]) return;
+  const double mid_x = 0.5 * (ax + cx), mid_y = 0.5 * (ay + cy);
+  std::vector<std::array<double, 2>> tries;
+  if (boundary_[a]) {
+    tries.push_back({ax, ay});
+    if (along_boundary) {
+      tries.push_back(OntoBoundary(a, mid_x, mid_y));
+      tries.push_back({cx, cy});
+    }
+  } else {
+    EdgeNeighbours(a, &scratch_);
+    double mx = 0, my = 0;
+    for (Id w : scratch_) {
+      mx += X(w);
+      my += Y(w);
+    }
+    mx /= static_cast<double>(std::max<size_t>(1, scratch_.size()));
+    my /= static_cast<double>(std::max<size_t>(1, scratch_.size()));
+    tries = {{mid_x, mid_y}, {0.5 * (mid_x + mx), 0.5 * (mid_y + my)}, {mx, my}, {ax, ay}, {cx, cy}};
+  }
+  double best = -2;
+  std::array<double, 2> at = tries[0];
+  for (const auto& p : tries) {
+    SetPos(a, p[0], p[1]);
+    const double s = StarMin(a);
+    if (s > best) {
+      best = s;
+      at = p;
+    }
+  }
+  SetPos(a, at[0], at[1]);
+}
+
+bool Simplifier::Collapse(Id q, int k, Id* survivor, std::string* reason) {
+  // a survives, c merges into it. A node that must stay (boundary, region border, interface) can only
+  // survive, and keeps its position: nothing outside the region changes.
+  const Id b = quad_[q][k + 1], d = quad_[q][(k + 3) % 4];
+  Id a, c, s;
+  if (!PickEnds(q, quad_[q][k], quad_[q][k + 2], &a, &c, &s, reason)) return false;
+  if (!EndsCanMerge(q, a, c, b, d, reason)) return false;
+  *survivor = a;
+  Begin();
+  doublets_in_tx_ = 0;
+  along_boundary_in_tx_ = 0;
+  main_along_boundary_ = s != kNone;
+  for (Id v : {a, b, c, d}) SaveNode(v);
+  SaveStar(a);
+  SaveStar(c);
+  const double cx = X(c), cy = Y(c), ax = X(a), ay = Y(a);
+  MergeAcross(q, a, c, s);
+  PlaceMerged(a, ax, ay, cx, cy, s != kNone);
+  std::vector<Id> merged = {a};
+  // Doublets the collapse leaves (at b, d, and at the neighbours of removed doublets), and cells left with
+  // two boundary edges of one smooth part, collapsed along the boundary.
   std::vector<Id> work = {b, d};
   while (!work.empty()) {
     const Id n = work.back();
     work.pop_back();
-    if (node_dead_[n] || boundary_[n] || v2c_[n].size() > 2) continue;
+    if (node_dead_[n]) continue;
+    if (boundary_[n]) {
+      if (model_ == nullptr || v2c_[n].size() != 1 || !movable_[n]) continue;
+      const Id p = v2c_[n][0];
+      int i = 0;
+      while (quad_[p][i] != n) ++i;
+      const Id e1 = quad_[p][(i + 1) % 4], opp = quad_[p][(i + 2) % 4], e2 = quad_[p][(i + 3) % 4];
+      Id pa, pc, ps;
+      if (!PickEnds(p, e1, e2, &pa, &pc, &ps, reason) || !EndsCanMerge(p, pa, pc, n, opp, reason)) {
+        *reason = "it leaves a cell with two boundary edges that cannot be collapsed";
+        Undo();
+        return false;
+      }
+      for (Id v : {pa, pc, n, opp}) SaveNode(v);
+      SaveStar(pa);
+      SaveStar(pc);
+      const double pcx = X(pc), pcy = Y(pc), pax = X(pa), pay = Y(pa);
+      MergeAcross(p, pa, pc, ps);
+      PlaceMerged(pa, pax, pay, pcx, pcy, /*along_boundary=*/true);
+      merged.push_back(pa);
+      ++along_boundary_in_tx_;
+      work.push_back(opp);
+      work.push_back(pa);
+      continue;
+    }
+    if (v2c_[n].size() > 2) continue;
     if (!movable_[n] || v2c_[n].size() < 2) {
       *reason = "it leaves a doublet at a node that must stay";
       Undo();
@@ -402,34 +579,10 @@ bool Simplifier::Collapse(Id q, int k, std::string* reason) {
       if (v != n) work.push_back(v);
     }
   }
-  // The merged node (unless it must stay): the best of a few positions; then the cheap size check, and a
-  // few monotone sweeps over its ring.
-  if (!node_dead_[a] && movable_[a]) {
-    EdgeNeighbours(a, &scratch_);
-    double mx = 0, my = 0;
-    for (Id w : scratch_) {
-      mx += X(w);
-      my += Y(w);
-    }
-    mx /= static_cast<double>(std::max<size_t>(1, scratch_.size()));
-    my /= static_cast<double>(std::max<size_t>(1, scratch_.size()));
-    const double mid_x = 0.5 * (ax + cx), mid_y = 0.5 * (ay + cy);
-    const std::array<std::array<double, 2>, 5> tries = {
-        {{mid_x, mid_y}, {0.5 * (mid_x + mx), 0.5 * (mid_y + my)}, {mx, my}, {ax, ay}, {cx, cy}}};
-    double best = -2;
-    std::array<double, 2> at = tries[0];
-    for (const auto& p : tries) {
-      SetPos(a, p[0], p[1]);
-      const double s = StarMin(a);
-      if (s > best) {
-        best = s;
-        at = p;
-      }
-    }
-    SetPos(a, at[0], at[1]);
-  }
-  if (!node_dead_[a]) {
-    for (Id o : v2c_[a]) {
+  // The cheap size check, then a few monotone sweeps over the merged nodes' rings.
+  for (Id m : merged) {
+    if (node_dead_[m]) continue;
+    for (Id o : v2c_[m]) {
       if (Area(o) > kMaxGrowth * target_[o]) {
         *reason = "a cell around it would grow past the target size";
         Undo();
@@ -437,23 +590,31 @@ bool Simplifier::Collapse(Id q, int k, std::string* reason) {
       }
     }
   }
-  if (!node_dead_[a]) {
+  for (Id m : merged) {
+    if (node_dead_[m]) continue;
     for (int sweep = 0; sweep < kLocalSweeps; ++sweep) {
-      EdgeNeighbours(a, &ring_a_);
+      EdgeNeighbours(m, &ring_a_);
       for (Id w : ring_a_) SmoothNode(w, /*logged=*/true);
-      SmoothNode(a, /*logged=*/true);
+      SmoothNode(m, /*logged=*/true);
     }
   }
   const double floor = std::min(options_.quality_floor, old_min_);
-  for (const CellSave& s : cell_log_) {
-    if (cell_dead_[s.c]) continue;
-    if (!LocallyConforming(s.c)) {
+  for (const CellSave& cs : cell_log_) {
+    if (cell_dead_[cs.c]) continue;
+    if (!LocallyConforming(cs.c)) {
       *reason = "the cells around it would not stay conforming";
       Undo();
       return false;
     }
-    if (Quality(s.c) < floor) {
+    if (Quality(cs.c) < floor) {
       *reason = "a cell around it would fall below the quality floor";
+      Undo();
+      return false;
+    }
+  }
+  for (const NodeSave& ns : node_log_) {
+    if (!BoundaryWithinHausd(ns.v)) {
+      *reason = "a boundary edge would leave the input boundary by more than hausd";
       Undo();
       return false;
     }
@@ -573,9 +734,12 @@ PassResult Simplifier::Run() {
     FacetVerts(in_, f, fv);
     boundary_[fv[0]] = boundary_[fv[1]] = 1;
   }
+  if (model_ != nullptr) cls_ = model_->Classify(in_, *adj);
   movable_.assign(nv, 0);
   for (Id v = 0; v < nv; ++v) {
-    bool ok = !locked_[v] && !boundary_[v] && !v2c_[v].empty();
+    // Boundary nodes move only on a smooth part of the model's boundary.
+    const bool place_ok = !boundary_[v] || (model_ != nullptr && cls_[v].kind == BoundaryKind::kSmooth);
+    bool ok = !locked_[v] && place_ok && !v2c_[v].empty();
     for (Id c : v2c_[v]) {
       ok = ok && roles_[c] != CellRole::kOutside && in_.cell_blocks[c] == in_.cell_blocks[v2c_[v][0]];
     }
@@ -585,7 +749,7 @@ PassResult Simplifier::Run() {
   for (Id c = 0; c < nc; ++c) region += roles_[c] != CellRole::kOutside;
   const auto target = static_cast<int64_t>(options_.remove_fraction * static_cast<double>(region));
 
-  int64_t removed = 0, collapses = 0, doublets = 0;
+  int64_t removed = 0, collapses = 0, doublets = 0, along_boundary = 0;
   int rounds = 0;
   int64_t rotations = 0;
   std::map<std::string, int64_t> undone;
@@ -606,14 +770,15 @@ PassResult Simplifier::Run() {
       queue_.Erase(slot);
       const Id cell = slot / 2;
       const int k = slot % 2;
-      const Id a = movable_[quad_[cell][k + 2]] ? quad_[cell][k] : quad_[cell][k + 2];
-      if (!Collapse(cell, k, &reason)) {
+      Id a = kNone;
+      if (!Collapse(cell, k, &a, &reason)) {
         ++undone[reason];
         continue;
       }
       ++collapses;
       doublets += doublets_in_tx_;
-      removed += 1 + doublets_in_tx_;
+      along_boundary += along_boundary_in_tx_ + (main_along_boundary_ ? 1 : 0);
+      removed += 1 + doublets_in_tx_ + along_boundary_in_tx_;
       ops.push_back({static_cast<Id>(ops.size()), a});
       for (const CellSave& s : cell_log_) Push(s.c);
     }
@@ -655,7 +820,7 @@ PassResult Simplifier::Run() {
   out.changed = collapses > 0;
   out.pairs = static_cast<int>(collapses);
   std::string note = absl::StrCat("local simplification: ", collapses, " diagonal collapses, ", doublets,
-                                  " doublets removed, ", rotations, " edge rotations, ", removed, " of ", region,
+                                  " doublets removed, ", along_boundary, " collapses along the boundary, ", rotations, " edge rotations, ", removed, " of ", region,
                                   " cells (target ", target, ") in ", rounds, " rounds");
   for (const auto& [why, count] : undone) absl::StrAppend(&note, "; undone ", count, "x: ", why);
   out.notes.push_back(std::move(note));

@@ -12,6 +12,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/boundary_model.h"
 #include "core/coarsen.h"
 #include "core/mesh.h"
 #include "core/quad_pass.h"
@@ -24,6 +25,9 @@ struct QuadSimplifyOptions {
   double remove_fraction = 0.75;
   double quality_floor = 0.3;         // scaled Jacobian an operation must keep (or what its cells had, if lower)
   std::function<bool()> should_stop;  // polled between rounds
+  // The input's boundary (nullptr: every boundary node stays). With it, boundary nodes of smooth parts
+  // move and merge too (see RunQuadSimplify).
+  const BoundaryModel* boundary = nullptr;
 };
 
 // One local level on `mesh` (valid, conforming). Only movable nodes move or go: interior nodes that are not
@@ -34,6 +38,13 @@ struct QuadSimplifyOptions {
 // result follows PassResult's contract (quad_pass.h): maps to the input nodes and cells, roles carried, one
 // pair_nodes entry per collapse; a note gives the counts (collapses, doublets, rotations, undone by reason)
 // and doublets go to diag->doublets_removed.
+// With options.boundary, a boundary node of a smooth part (BoundaryModel::Classify: kSmooth) that is not
+// locked and all of whose cells are non-outside cells of one block is movable too: it may absorb an
+// interior node (and then slide), and a cell left with two boundary edges on one smooth part (its middle
+// node in no other cell) is collapsed along the boundary: the middle node goes, its two neighbours merge
+// (at the projected midpoint, or at the one that must stay). Boundary nodes that move are projected back
+// onto the input boundary (their part), and an operation is undone if a boundary edge it changed ends
+// further than hausd from the input boundary (FacetDeviation > 1). Corners never move.
 PassResult RunQuadSimplify(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                            const std::vector<uint8_t>& vert_locked, const QuadSimplifyOptions& options,
                            CoarsenDiagnostics* diag);

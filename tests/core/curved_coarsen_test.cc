@@ -3,7 +3,11 @@
 // and run along smooth boundary parts, moved nodes go back onto the input boundary, and every result stays
 // within hausd of it. Figures are the measured ones less at most 5 points.
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
 
+#include "core/adjacency.h"
 #include "core/coarsen.h"
 #include "core/quality.h"
 #include "gtest/gtest.h"
@@ -39,36 +43,64 @@ void ExpectCurvedGuarantees(const Mesh& mesh, const Region& region, const Coarse
 }
 
 // A structured ring (polar grid 32 x 256, radii 1 and 2): a box through the wall (both circles), and one
-// touching the outer circle only. Measured: -53.7% and -56.2% (both 0% before the model).
+// touching the outer circle only. Measured: -74.9% and -73.2%, local simplification merging wall nodes
+// along the circles (78 -> 38 wall nodes in the first box); -53.7% and -56.2% while it kept boundary nodes
+// (the dual pass won), 0% before the model.
 TEST(CurvedCoarsenTest, QuadRingBoxThroughTheWallAndOnOneWall) {
   const Mesh mesh = testing::QuadRing(32, 256, 1.0, 2.0);
   const Region wall = Box(0.3, -0.6, -1, 2.2, 0.6, 1);
   const CoarsenResult a = CoarsenIn(mesh, wall);
   ExpectCurvedGuarantees(mesh, wall, a);
-  EXPECT_GE(Drop(a.diagnostics), 0.49);
+  EXPECT_GE(Drop(a.diagnostics), 0.70);
+  {
+    // The wall nodes in the box: local simplification merges them along the circles too.
+    int64_t before = 0, after = 0;
+    for (const auto& [m, count] : {std::pair{&mesh, &before}, std::pair{&a.mesh, &after}}) {
+      const std::vector<Id> facet2opp = BuildFacetAdjacency(*m).value();
+      std::vector<uint8_t> on(m->nverts(), 0);
+      for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+        if (facet2opp[f] != kNone) continue;
+        Id fv[2];
+        FacetVerts(*m, f, fv);
+        for (Id v : fv) {
+          const double x = m->coords[3 * static_cast<int64_t>(v)], y = m->coords[3 * static_cast<int64_t>(v) + 1];
+          on[v] = x >= 0.3 && x <= 2.2 && y >= -0.6 && y <= 0.6;
+        }
+      }
+      *count = std::count(on.begin(), on.end(), 1);
+    }
+    std::string methods;
+    for (const std::string& s : a.diagnostics.level_methods) methods += s + " ";
+    std::printf("ring wall box: -%.1f%%, methods %s, wall nodes in the box %lld -> %lld, deviation %.3g of hausd\n",
+                100 * Drop(a.diagnostics), methods.c_str(), static_cast<long long>(before),
+                static_cast<long long>(after), a.diagnostics.boundary.max_deviation_ratio);
+    for (const std::string& n : a.diagnostics.notes) std::printf("  %s\n", n.c_str());
+  }
   const Region outer = Box(1.3, -0.6, -1, 2.2, 0.6, 1);
   const CoarsenResult b = CoarsenIn(mesh, outer);
   ExpectCurvedGuarantees(mesh, outer, b);
-  EXPECT_GE(Drop(b.diagnostics), 0.51);
+  std::printf("ring outer box: -%.1f%%\n", 100 * Drop(b.diagnostics));
+  EXPECT_GE(Drop(b.diagnostics), 0.69);
   // The area changes only by what the chords cut off the circles (well inside the hausd band).
   EXPECT_NEAR(a.diagnostics.boundary.measure_after, a.diagnostics.boundary.measure_before,
               1e-3 * a.diagnostics.boundary.measure_before);
 }
 
-// A tighter hausd backs out what the default accepts; a huge feature angle changes nothing on a ring.
+// A tighter hausd backs out what the default accepts (local simplification wins both: measured -72.9% at
+// 1e-4, deviation 6.9e-5, against -74.9%, deviation 8.9e-4); a feature angle over 180 is refused.
 TEST(CurvedCoarsenTest, HausdIsAnUpperBound) {
   const Mesh mesh = testing::QuadRing(32, 256, 1.0, 2.0);
   CoarsenOptions options;
   options.region = Box(0.3, -0.6, -1, 2.2, 0.6, 1);
   options.hausd = 1e-4;
-  // The dual pass merges boundary nodes (local simplification keeps them, so hausd never binds it).
-  options.quad_method = CoarsenOptions::QuadMethod::kDual;
   const CoarsenResult r = Coarsen(mesh, options).value();
   EXPECT_LE(r.diagnostics.boundary.max_deviation, 1e-4);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, options.region)));
   CoarsenOptions loose_options = options;
   loose_options.hausd = 0;
   const CoarsenResult loose = Coarsen(mesh, loose_options).value();
+  std::printf("hausd 1e-4: -%.1f%% (deviation %.3g), default: -%.1f%% (deviation %.3g)\n", 100 * Drop(r.diagnostics),
+              r.diagnostics.boundary.max_deviation, 100 * Drop(loose.diagnostics), loose.diagnostics.boundary.max_deviation);
   EXPECT_GT(loose.diagnostics.boundary.max_deviation, 1e-4);
   EXPECT_LT(Drop(r.diagnostics), Drop(loose.diagnostics));
   options.feature_angle_deg = 200;
@@ -76,7 +108,8 @@ TEST(CurvedCoarsenTest, HausdIsAnUpperBound) {
 }
 
 // Grids whose boundary nodes sit 1e-6 of the size off their line / plane coarsen like the exact grids
-// (within 5 points). Measured: quads -65.5% (exact -65.5%), hex corner box -79.3% (exact -77.5%).
+// (within 5 points). Measured: quads -74.4% (exact -74.8%; -65.5% both while local simplification kept
+// boundary nodes), hex corner box -79.3% (exact -77.5%).
 TEST(CurvedCoarsenTest, NoisyGridsCoarsenLikeExactOnes) {
   {
     const Mesh exact = testing::QuadGrid(64, 64);
@@ -84,7 +117,8 @@ TEST(CurvedCoarsenTest, NoisyGridsCoarsenLikeExactOnes) {
     const Region box = Box(-1, 16, -1, 32, 48, 1);
     const CoarsenResult e = CoarsenIn(exact, box), n = CoarsenIn(noisy, box);
     ExpectCurvedGuarantees(noisy, box, n);
-    EXPECT_GE(Drop(n.diagnostics), 0.61);
+    std::printf("noisy quad grid: -%.1f%% (exact -%.1f%%)\n", 100 * Drop(n.diagnostics), 100 * Drop(e.diagnostics));
+    EXPECT_GE(Drop(n.diagnostics), 0.70);
     EXPECT_NEAR(Drop(n.diagnostics), Drop(e.diagnostics), 0.05);
   }
   {

@@ -4,10 +4,14 @@
 // regions inside, cutting holes and touching the boundary.
 #include "core/quad_simplify.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <utility>
 #include <cstdio>
 #include <random>
 
+#include "core/adjacency.h"
 #include "core/coarsen.h"
 #include "core/quality.h"
 #include "core/validate.h"
@@ -80,6 +84,53 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"perforated_box_cutting_holes", testing::GmshRawPerforatedPlate, QuadBox(0.5, 0.3, 2.4, 1.7), 0.66, 0.76},
         Case{"l_bracket_arm_touching_boundary", testing::GmshRawLBracket, QuadBox(1.6, 0.0, 3.0, 1.2), 0.70, 0.80}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+
+// Boundary nodes of `mesh` (nodes of facets without a neighbour) with f(x, y), and the number of
+// boundary edges both of whose nodes pass f.
+std::pair<int64_t, int64_t> BoundaryIn(const Mesh& mesh, const std::function<bool(double, double)>& f) {
+  const std::vector<Id> facet2opp = BuildFacetAdjacency(mesh).value();
+  std::vector<uint8_t> on(mesh.nverts(), 0);
+  int64_t edges = 0;
+  for (Id e = 0; e < static_cast<Id>(facet2opp.size()); ++e) {
+    if (facet2opp[e] != kNone) continue;
+    Id fv[2];
+    FacetVerts(mesh, e, fv);
+    bool both = true;
+    for (Id v : fv) {
+      const bool in = f(mesh.coords[3 * static_cast<int64_t>(v)], mesh.coords[3 * static_cast<int64_t>(v) + 1]);
+      on[v] |= in;
+      both = both && in;
+    }
+    edges += both;
+  }
+  return {std::count(on.begin(), on.end(), 1), edges};
+}
+
+// With the boundary model, local simplification merges boundary nodes of smooth parts too: a box along
+// the bottom of a grid coarsens its bottom edges (all 16 were kept before), within the guarantees; every
+// bottom node stays on y = 0 (MeetsCoarsenGuarantees: on the straight input part to 1e-9).
+TEST(QuadSimplifyBoundaryTest, BoxAlongTheBottomOfAGrid) {
+  const Mesh mesh = testing::QuadGrid(32, 32);
+  const Region box = QuadBox(8, -1, 24, 8);
+  const auto bottom = [](double x, double y) { return y == 0 && x >= 8 && x <= 24; };
+  for (int levels : {1, 2}) {
+    SCOPED_TRACE(levels);
+    const CoarsenResult r = CoarsenIn(mesh, box, levels, CoarsenOptions::QuadMethod::kLocal);
+    Report("grid_bottom_box", levels, r);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, box)));
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.3);
+    const auto [nodes_before, edges_before] = BoundaryIn(mesh, bottom);
+    const auto [nodes_after, edges_after] = BoundaryIn(r.mesh, bottom);
+    std::printf("bottom edges in the box: %lld -> %lld (nodes %lld -> %lld)\n", static_cast<long long>(edges_before),
+                static_cast<long long>(edges_after), static_cast<long long>(nodes_before),
+                static_cast<long long>(nodes_after));
+    // Measured: 16 -> 8 and 16 -> 6 bottom edges, -64.8% and -71.1% of the region's cells.
+    EXPECT_EQ(edges_before, 16);
+    EXPECT_LE(edges_after, levels == 1 ? 8 : 6);
+    EXPECT_GE(Drop(r.diagnostics), levels == 1 ? 0.60 : 0.67);
+  }
+}
 
 // The engine alone: the PassResult contract the driver relies on (maps, roles, untouched cells), the
 // removal aim and determinism, on a perturbed grid with an interior region.
@@ -168,8 +219,24 @@ double BlockArea(const Mesh& mesh, int32_t block) {
   return area;
 }
 
+// The total length of the edges between cells of different blocks.
+double InterfaceLength(const Mesh& mesh) {
+  const std::vector<Id> facet2opp = BuildFacetAdjacency(mesh).value();
+  double length = 0;
+  for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
+    const Id o = facet2opp[f];
+    if (o == kNone || o < f || mesh.cell_blocks[f / 4] == mesh.cell_blocks[o / 4]) continue;
+    Id fv[2];
+    FacetVerts(mesh, f, fv);
+    const double* a = &mesh.coords[3 * static_cast<int64_t>(fv[0])];
+    const double* b = &mesh.coords[3 * static_cast<int64_t>(fv[1])];
+    length += std::hypot(b[0] - a[0], b[1] - a[1]);
+  }
+  return length;
+}
+
 // Cell lists with gaps (random cells of random discs) and a whole block beside another: every guarantee, the
-// block interface kept (each block's area), fewer cells.
+// block interface kept (its length; each block's area within the hausd band), fewer cells.
 TEST(QuadSimplifyPropertyTest, CellListsAndBlocksOnARawMesh) {
   Mesh mesh = testing::GmshRawPlateWithHole();
   testing::SplitBlocks(&mesh, 2.0, 1, 2);
@@ -197,9 +264,11 @@ TEST(QuadSimplifyPropertyTest, CellListsAndBlocksOnARawMesh) {
     EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
     EXPECT_LT(r.mesh.ncells(), mesh.ncells());
     EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, std::min(0.3, r.diagnostics.min_scaled_jacobian_before) - 1e-12);
-    // The block interface is kept: each block keeps its area.
-    EXPECT_NEAR(BlockArea(r.mesh, 1), BlockArea(mesh, 1), 1e-9 * BlockArea(mesh, 1));
-    EXPECT_NEAR(BlockArea(r.mesh, 2), BlockArea(mesh, 2), 1e-9 * BlockArea(mesh, 2));
+    // The block interface is kept (its length exactly), and each block keeps its area but for what its
+    // curved boundary (the hole) moved within hausd.
+    EXPECT_NEAR(InterfaceLength(r.mesh), InterfaceLength(mesh), 1e-9 * InterfaceLength(mesh));
+    EXPECT_NEAR(BlockArea(r.mesh, 1), BlockArea(mesh, 1), 1e-3 * BlockArea(mesh, 1));
+    EXPECT_NEAR(BlockArea(r.mesh, 2), BlockArea(mesh, 2), 1e-3 * BlockArea(mesh, 2));
   }
 }
 
