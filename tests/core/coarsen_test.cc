@@ -39,7 +39,7 @@ TEST(CoarsenTest, Grid64CentralBoxOneLevel) {
   const Region region = Box(16, 16, 48, 48);
   const CoarsenResult r = CoarsenIn(mesh, region);
   EXPECT_EQ(r.diagnostics.region_cells_before, 32 * 32);
-  // Measured -72.6%: local simplification beats the dual pass's -64% here (a small box: the dual pass's
+  // Measured -73.0%: local simplification beats the dual pass's -64% here (a small box: the dual pass's
   // transition ring is a large share of it); on the 1000 x 1000 grid's bigger boxes the dual pass is kept.
   EXPECT_GE(Drop(r.diagnostics), 0.68) << r.diagnostics.region_cells_after;
   EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.3);
@@ -52,7 +52,7 @@ TEST(CoarsenTest, Grid64CentralBoxTwoLevels) {
   const Mesh mesh = testing::QuadGrid(64, 64);
   const Region region = Box(16, 16, 48, 48);
   const CoarsenResult r = CoarsenIn(mesh, region, 2);
-  EXPECT_GE(Drop(r.diagnostics), 0.79) << r.diagnostics.region_cells_after;  // measured -83.8%
+  EXPECT_GE(Drop(r.diagnostics), 0.79) << r.diagnostics.region_cells_after;  // measured -83.6%
   EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.3);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
 }
@@ -174,8 +174,8 @@ TEST(CoarsenTest, PlateWithHoleInteriorRegion) {
   const Region region = Box(2.2, 0.2, 3.8, 1.8);
   const CoarsenResult one = CoarsenIn(mesh, region, 1);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, one.mesh, Selected(mesh, region)));
-  // Measured -71.8% and -83.7% (local simplification; the dual pass alone: -59% and -74%).
-  EXPECT_GE(Drop(one.diagnostics), 0.67) << one.diagnostics.region_cells_before << " -> "
+  // Measured -72.8% and -83.4% (local simplification; the dual pass alone: -59% and -74%).
+  EXPECT_GE(Drop(one.diagnostics), 0.68) << one.diagnostics.region_cells_before << " -> "
                                          << one.diagnostics.region_cells_after;
   const CoarsenResult two = CoarsenIn(mesh, region, 2);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, two.mesh, Selected(mesh, region)));
@@ -190,7 +190,7 @@ TEST(CoarsenTest, UnstructuredDiskInteriorRegion) {
   for (int levels : {1, 2}) {
     const CoarsenResult r = CoarsenIn(mesh, region, levels);
     EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-    // Measured -72.3% / -84.8% (local simplification; the dual pass alone: -53% / -68%).
+    // Measured -72.6% / -84.2% (local simplification; the dual pass alone: -53% / -68%).
     EXPECT_GE(Drop(r.diagnostics), levels == 1 ? 0.68 : 0.80)
         << r.diagnostics.region_cells_before << " -> " << r.diagnostics.region_cells_after;
     EXPECT_GT(r.diagnostics.min_scaled_jacobian_after, 0.3);

@@ -71,15 +71,21 @@ TEST(CurvedCoarsenTest, QuadRingBoxThroughTheWallAndOnOneWall) {
     }
     std::string methods;
     for (const std::string& s : a.diagnostics.level_methods) methods += s + " ";
-    std::printf("ring wall box: -%.1f%%, methods %s, wall nodes in the box %lld -> %lld, deviation %.3g of hausd\n",
-                100 * Drop(a.diagnostics), methods.c_str(), static_cast<long long>(before),
-                static_cast<long long>(after), a.diagnostics.boundary.max_deviation_ratio);
+    std::printf(
+        "ring wall box: %lld -> %lld (-%.1f%%), methods %s, wall nodes in the box %lld -> %lld, deviation %.3g of "
+        "hausd, min SJ %.2f\n",
+        static_cast<long long>(a.diagnostics.region_cells_before), static_cast<long long>(a.diagnostics.region_cells_after),
+        100 * Drop(a.diagnostics), methods.c_str(), static_cast<long long>(before), static_cast<long long>(after),
+        a.diagnostics.boundary.max_deviation_ratio, a.diagnostics.min_scaled_jacobian_after);
     for (const std::string& n : a.diagnostics.notes) std::printf("  %s\n", n.c_str());
   }
   const Region outer = Box(1.3, -0.6, -1, 2.2, 0.6, 1);
   const CoarsenResult b = CoarsenIn(mesh, outer);
   ExpectCurvedGuarantees(mesh, outer, b);
-  std::printf("ring outer box: -%.1f%%\n", 100 * Drop(b.diagnostics));
+  std::printf("ring outer box: %lld -> %lld (-%.1f%%), deviation %.3g of hausd, min SJ %.2f\n",
+              static_cast<long long>(b.diagnostics.region_cells_before),
+              static_cast<long long>(b.diagnostics.region_cells_after), 100 * Drop(b.diagnostics),
+              b.diagnostics.boundary.max_deviation_ratio, b.diagnostics.min_scaled_jacobian_after);
   EXPECT_GE(Drop(b.diagnostics), 0.69);
   // The area changes only by what the chords cut off the circles (well inside the hausd band).
   EXPECT_NEAR(a.diagnostics.boundary.measure_after, a.diagnostics.boundary.measure_before,
@@ -117,7 +123,9 @@ TEST(CurvedCoarsenTest, NoisyGridsCoarsenLikeExactOnes) {
     const Region box = Box(-1, 16, -1, 32, 48, 1);
     const CoarsenResult e = CoarsenIn(exact, box), n = CoarsenIn(noisy, box);
     ExpectCurvedGuarantees(noisy, box, n);
-    std::printf("noisy quad grid: -%.1f%% (exact -%.1f%%)\n", 100 * Drop(n.diagnostics), 100 * Drop(e.diagnostics));
+    std::printf("noisy quad grid: -%.1f%% (exact -%.1f%%), deviation %.3g of hausd, min SJ %.2f\n",
+                100 * Drop(n.diagnostics), 100 * Drop(e.diagnostics), n.diagnostics.boundary.max_deviation_ratio,
+                n.diagnostics.min_scaled_jacobian_after);
     EXPECT_GE(Drop(n.diagnostics), 0.70);
     EXPECT_NEAR(Drop(n.diagnostics), Drop(e.diagnostics), 0.05);
   }

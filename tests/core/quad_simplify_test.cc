@@ -77,12 +77,13 @@ TEST_P(QuadSimplifyFigures, OneAndTwoLevels) {
 
 INSTANTIATE_TEST_SUITE_P(
     GmshMeshes, QuadSimplifyFigures,
-    // Measured (one level / two): 72.6% / 85.6%, 72.7% / 84.1%, 70.5% / 80.3%, 74.0% / 84.8%.
+    // Measured (one level / two): 73.5% / 86.4%, 72.0% / 84.6%, 71.7% / 83.0%, 74.9% / 92.1% (boundary
+    // nodes of smooth parts merging; 72.6% / 85.6%, 72.7% / 84.1%, 70.5% / 80.3%, 74.0% / 84.8% before).
     ::testing::Values(
         Case{"raw_plate_interior", testing::GmshRawPlateWithHole, QuadBox(2.2, 0.3, 3.7, 1.7), 0.68, 0.82},
         Case{"quasi_structured_24x32", testing::GmshQuasiStructuredPlate, QuadBox(2.2, 0.2, 3.4, 1.8), 0.68, 0.80},
-        Case{"perforated_box_cutting_holes", testing::GmshRawPerforatedPlate, QuadBox(0.5, 0.3, 2.4, 1.7), 0.66, 0.76},
-        Case{"l_bracket_arm_touching_boundary", testing::GmshRawLBracket, QuadBox(1.6, 0.0, 3.0, 1.2), 0.70, 0.80}),
+        Case{"perforated_box_cutting_holes", testing::GmshRawPerforatedPlate, QuadBox(0.5, 0.3, 2.4, 1.7), 0.66, 0.78},
+        Case{"l_bracket_arm_touching_boundary", testing::GmshRawLBracket, QuadBox(1.6, 0.0, 3.0, 1.2), 0.70, 0.87}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 
