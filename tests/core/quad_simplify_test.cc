@@ -133,6 +133,44 @@ TEST(QuadSimplifyBoundaryTest, BoxAlongTheBottomOfAGrid) {
   }
 }
 
+// The engine alone on the same box: without a model every boundary node stays; with one, bottom nodes merge
+// and every surviving bottom node stays on y = 0.
+TEST(QuadSimplifyBoundaryTest, EngineKeepsBoundaryNodesWithoutAModel) {
+  const Mesh mesh = testing::QuadGrid(32, 32);
+  std::vector<CellRole> roles(mesh.ncells(), CellRole::kOutside);
+  std::vector<uint8_t> locked(mesh.nverts(), 1);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const Id x = c % 32, y = c / 32;
+    if (x < 8 || x >= 24 || y >= 8) continue;
+    roles[c] = CellRole::kRegion;
+    for (int i = 0; i < 4; ++i) locked[mesh.cell(c)[i]] = 0;
+  }
+  const BoundaryModel model = BoundaryModel::Build(mesh).value();
+  const auto bottom = [](double, double y) { return y == 0; };
+  for (const BoundaryModel* m : {static_cast<const BoundaryModel*>(nullptr), &model}) {
+    SCOPED_TRACE(m != nullptr);
+    CoarsenDiagnostics diag;
+    QuadSimplifyOptions options;
+    options.boundary = m;
+    const PassResult r = RunQuadSimplify(mesh, roles, locked, options, &diag);
+    ASSERT_TRUE(r.changed);
+    EXPECT_OK(CheckValid(r.mesh));
+    const int64_t edges = BoundaryIn(r.mesh, bottom).second;
+    std::printf("engine, model %d: bottom edges 32 -> %lld\n", m != nullptr, static_cast<long long>(edges));
+    if (m == nullptr) {
+      EXPECT_EQ(edges, 32);
+    } else {
+      EXPECT_LE(edges, 24);  // measured 24
+    }
+    // Every output node that came from a bottom node is still on y = 0.
+    for (Id v = 0; v < r.mesh.nverts(); ++v) {
+      if (mesh.coords[3 * static_cast<int64_t>(r.vert2input[v]) + 1] == 0) {
+        EXPECT_EQ(r.mesh.coords[3 * v + 1], 0);
+      }
+    }
+  }
+}
+
 // The engine alone: the PassResult contract the driver relies on (maps, roles, untouched cells), the
 // removal aim and determinism, on a perturbed grid with an interior region.
 TEST(QuadSimplifyTest, PassResultContract) {
