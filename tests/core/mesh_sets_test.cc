@@ -189,6 +189,14 @@ TEST(MeshSetsTest, BoundaryCoarseningMergesSetFacets) {
   ASSERT_OK(r);
   EXPECT_TRUE(MeetsSetGuarantees(f.mesh, f.sets, *r));
   EXPECT_THAT(r->diagnostics.level_methods, ::testing::Each("local"));
+  const absl::StatusOr<CoarsenResult> dual =
+      CoarsenWithSets(f, Box(6, 0, 0, 26, 14, 0), 2, CoarsenOptions::QuadMethod::kDual);
+  ASSERT_OK(dual);
+  EXPECT_LT(r->mesh.ncells(), dual->mesh.ncells());
+  EXPECT_LT(r->sets.side_sets[0].size(), dual->sets.side_sets[0].size());
+  std::cout << "bottom facets 32 -> " << r->sets.side_sets[0].size() << " (dual pass alone "
+            << dual->sets.side_sets[0].size() << "), cells " << r->mesh.ncells() << " (dual pass alone "
+            << dual->mesh.ncells() << ")\n";
   // The bottom is coarsened: fewer, longer facets, still covering the whole edge y = 0.
   const SideSet& bottom = r->sets.side_sets[0];
   EXPECT_LT(bottom.size(), 32);
