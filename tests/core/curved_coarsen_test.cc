@@ -78,6 +78,8 @@ TEST(CurvedCoarsenTest, QuadRingBoxThroughTheWallAndOnOneWall) {
         100 * Drop(a.diagnostics), methods.c_str(), static_cast<long long>(before), static_cast<long long>(after),
         a.diagnostics.boundary.max_deviation_ratio, a.diagnostics.min_scaled_jacobian_after);
     for (const std::string& n : a.diagnostics.notes) std::printf("  %s\n", n.c_str());
+    EXPECT_EQ(before, 78);
+    EXPECT_LE(after, 42);  // measured 38
   }
   const Region outer = Box(1.3, -0.6, -1, 2.2, 0.6, 1);
   const CoarsenResult b = CoarsenIn(mesh, outer);
