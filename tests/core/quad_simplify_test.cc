@@ -133,28 +133,44 @@ TEST(QuadSimplifyBoundaryTest, BoxAlongTheBottomOfAGrid) {
   }
 }
 
+// Region cells x in [x0, x1), y in [y0, y1) of an n x n grid, and the locks the driver gives: nodes of
+// no region cell.
+void GridBoxRoles(const Mesh& mesh, Id n, Id x0, Id x1, Id y0, Id y1, std::vector<CellRole>* roles,
+                  std::vector<uint8_t>* locked) {
+  roles->assign(mesh.ncells(), CellRole::kOutside);
+  locked->assign(mesh.nverts(), 1);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    const Id x = c % n, y = c / n;
+    if (x < x0 || x >= x1 || y < y0 || y >= y1) continue;
+    (*roles)[c] = CellRole::kRegion;
+    for (int i = 0; i < 4; ++i) (*locked)[mesh.cell(c)[i]] = 0;
+  }
+}
+
+// One engine run; it must change the mesh and leave it valid.
+PassResult SimplifyChecked(const Mesh& mesh, const std::vector<CellRole>& roles, const std::vector<uint8_t>& locked,
+                           const QuadSimplifyOptions& options) {
+  CoarsenDiagnostics diag;
+  PassResult r = RunQuadSimplify(mesh, roles, locked, options, &diag);
+  EXPECT_TRUE(r.changed);
+  EXPECT_OK(CheckValid(r.mesh));
+  return r;
+}
+
 // The engine alone on the same box: without a model every boundary node stays; with one, bottom nodes merge
 // and every surviving bottom node stays on y = 0.
 TEST(QuadSimplifyBoundaryTest, EngineKeepsBoundaryNodesWithoutAModel) {
   const Mesh mesh = testing::QuadGrid(32, 32);
-  std::vector<CellRole> roles(mesh.ncells(), CellRole::kOutside);
-  std::vector<uint8_t> locked(mesh.nverts(), 1);
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    const Id x = c % 32, y = c / 32;
-    if (x < 8 || x >= 24 || y >= 8) continue;
-    roles[c] = CellRole::kRegion;
-    for (int i = 0; i < 4; ++i) locked[mesh.cell(c)[i]] = 0;
-  }
+  std::vector<CellRole> roles;
+  std::vector<uint8_t> locked;
+  GridBoxRoles(mesh, 32, 8, 24, 0, 8, &roles, &locked);
   const BoundaryModel model = BoundaryModel::Build(mesh).value();
   const auto bottom = [](double, double y) { return y == 0; };
   for (const BoundaryModel* m : {static_cast<const BoundaryModel*>(nullptr), &model}) {
     SCOPED_TRACE(m != nullptr);
-    CoarsenDiagnostics diag;
     QuadSimplifyOptions options;
     options.boundary = m;
-    const PassResult r = RunQuadSimplify(mesh, roles, locked, options, &diag);
-    ASSERT_TRUE(r.changed);
-    EXPECT_OK(CheckValid(r.mesh));
+    const PassResult r = SimplifyChecked(mesh, roles, locked, options);
     const int64_t edges = BoundaryIn(r.mesh, bottom).second;
     std::printf("engine, model %d: bottom edges 32 -> %lld\n", m != nullptr, static_cast<long long>(edges));
     if (m == nullptr) {
@@ -175,23 +191,16 @@ TEST(QuadSimplifyBoundaryTest, EngineKeepsBoundaryNodesWithoutAModel) {
 // removal aim and determinism, on a perturbed grid with an interior region.
 TEST(QuadSimplifyTest, PassResultContract) {
   const Mesh mesh = testing::Perturb(testing::QuadGrid(24, 24), 0.2, 3);
-  std::vector<CellRole> roles(mesh.ncells(), CellRole::kOutside);
-  std::vector<uint8_t> locked(mesh.nverts(), 1);
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    const Id x = c % 24, y = c / 24;
-    if (x < 4 || x >= 20 || y < 4 || y >= 20) continue;
-    roles[c] = CellRole::kRegion;
-    for (int i = 0; i < 4; ++i) locked[mesh.cell(c)[i]] = 0;
-  }
+  std::vector<CellRole> roles;
+  std::vector<uint8_t> locked;
+  GridBoxRoles(mesh, 24, 4, 20, 4, 20, &roles, &locked);
   // Measured: 128 and 176 of the 256 region cells removed (the aim, then short of it by the size cap).
   for (const auto& [fraction, at_least] : {std::pair{0.5, 116}, std::pair{0.75, 163}}) {
     SCOPED_TRACE(fraction);
-    CoarsenDiagnostics diag;
     QuadSimplifyOptions options;
     options.remove_fraction = fraction;
-    const PassResult r = RunQuadSimplify(mesh, roles, locked, options, &diag);
+    const PassResult r = SimplifyChecked(mesh, roles, locked, options);
     ASSERT_TRUE(r.changed);
-    EXPECT_OK(CheckValid(r.mesh));
     const int64_t removed = mesh.ncells() - r.mesh.ncells();
     EXPECT_GE(removed, at_least);
     std::printf("remove_fraction %.2f: %lld of 256 removed\n", fraction, static_cast<long long>(removed));
@@ -216,6 +225,7 @@ TEST(QuadSimplifyTest, PassResultContract) {
       EXPECT_TRUE(r.vert_locked[v]);
       for (int k = 0; k < 3; ++k) EXPECT_EQ(r.mesh.coords[3 * v + k], mesh.coords[3 * in + k]);
     }
+    CoarsenDiagnostics diag;
     const PassResult again = RunQuadSimplify(mesh, roles, locked, options, &diag);
     EXPECT_EQ(again.mesh, r.mesh);
   }
