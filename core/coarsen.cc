@@ -27,6 +27,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// HEX8: how many times one pass may trim staircase steps out of its region and plan again.
+constexpr int kMaxStepTrims = 6;
+
 class StageTimer {
  public:
   explicit StageTimer(CoarsenDiagnostics* diag) : diag_(diag), last_(Clock::now()) {}
@@ -49,11 +52,14 @@ class StageTimer {
 };
 
 // Output cells "in the region": the selection rule for boxes, spheres and blocks (the same code as the
-// input's), and the coarsened cells (survivors and transition) for explicit cell lists.
-Id CountRegionCells(const Mesh& mesh, const Region& region, const std::vector<CellRole>& roles) {
+// input's), and for explicit cell lists the coarsened cells (survivors and transition) plus the listed
+// cells left as they were (dropped by shaping or trimmed from a pass: `listed`, by input cell).
+Id CountRegionCells(const Mesh& mesh, const Region& region, const std::vector<CellRole>& roles,
+                    const std::vector<uint8_t>& listed, const std::vector<Id>& cell2input) {
   if (region.kind == Region::Kind::kCells) {
-    return static_cast<Id>(
-        std::count_if(roles.begin(), roles.end(), [](CellRole r) { return r != CellRole::kOutside; }));
+    Id n = 0;
+    for (Id c = 0; c < mesh.ncells(); ++c) n += roles[c] != CellRole::kOutside || listed[cell2input[c]];
+    return n;
   }
   const absl::StatusOr<std::vector<uint8_t>> mask = SelectRegion(mesh, region);
   return mask.ok() ? static_cast<Id>(std::count(mask->begin(), mask->end(), 1)) : 0;
@@ -99,7 +105,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   for (Id c = 0; c < mesh.ncells(); ++c) {
     if (mask[c]) roles[c] = CellRole::kRegion;
   }
-  diag.region_cells_before = CountRegionCells(mesh, options.region, roles);
+  std::vector<Id> identity(mesh.ncells());
+  std::iota(identity.begin(), identity.end(), 0);
+  diag.region_cells_before = CountRegionCells(mesh, options.region, roles, mask, identity);
   {
     const QualitySummary q = Summarize(ScaledJacobians(mesh));
     diag.min_scaled_jacobian_before = q.min;
@@ -165,15 +173,55 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         // a barely valid hex transition is worse than no coarsening.
         const double quality_floor =
             mesh.cell_type == CellType::kHex8 ? std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, 0.2) : 0.0;
+        // HEX8: a family whose bands cross staircase steps (a round region) is passed over for the next
+        // one; when no family is free of steps, the first such family runs on the region less the cells under
+        // its steps (planned again until none is left). Trimmed cells stay out of the later passes.
+        std::vector<Id> first_steps;
+        int first_steps_rank = 0, trims = 0;
+        bool trimming = false;
+        auto trim_steps = [&](const std::vector<Id>& cells) {
+          for (Id c : cells) sub_roles[c] = CellRole::kOutside;
+          ++trims;
+          trimming = true;
+          banned.clear();
+        };
+        // Out of families: go back to the first one with steps, trimmed. False when there is none.
+        auto fall_back_to_trim = [&]() {
+          if (trimming || first_steps.empty()) return false;
+          trim_steps(first_steps);
+          family_rank = first_steps_rank;
+          return true;
+        };
         // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families.
         for (int attempt = 0, family_attempts = 0; attempt < 12; ++attempt) {
           PassResult pass = mesh.cell_type == CellType::kHex8
-                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank)
+                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank,
+                                             trims < kMaxStepTrims)
                                 : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
           timer.Lap("pass");
+          if (!pass.changed && !pass.step_cells.empty()) {
+            // Neither counts as an attempt: no smoothing ran.
+            --attempt;
+            if (trimming) {
+              trim_steps(pass.step_cells);
+            } else {
+              if (first_steps.empty()) {
+                first_steps = std::move(pass.step_cells);
+                first_steps_rank = family_rank;
+              }
+              ++family_rank;
+              banned.clear();
+              family_attempts = 0;
+            }
+            continue;
+          }
           if (!pass.changed && pass.try_next_family) {
             ++family_rank;
             banned.clear();
+            family_attempts = 0;
+            continue;
+          }
+          if (!pass.changed && fall_back_to_trim()) {
             family_attempts = 0;
             continue;
           }
@@ -292,6 +340,10 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           diag.backed_out[reason] += static_cast<int64_t>(banned.size() - before);
           timer.Lap("gate");
           if (++family_attempts == 4) {
+            if (!pass.other_families && fall_back_to_trim()) {
+              family_attempts = 0;
+              continue;
+            }
             if (!pass.other_families) break;
             ++family_rank;
             banned.clear();
@@ -316,7 +368,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   diag.inverted_cells_after = static_cast<Id>(std::count_if(q.begin(), q.end(), [](double x) { return x <= 0; }));
   diag.output_cells = work.ncells();
   diag.output_nodes = work.nverts();
-  diag.region_cells_after = CountRegionCells(work, options.region, roles);
+  diag.region_cells_after = CountRegionCells(work, options.region, roles, mask, work2input_cell);
   {
     const Csr vert2cells = BuildVertexToCells(work);
     std::vector<uint8_t> on_boundary(work.nverts(), 0);

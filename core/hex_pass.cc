@@ -9,6 +9,7 @@
 #include <cmath>
 #include <deque>
 #include <iterator>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -130,8 +131,14 @@ struct Candidate {
 class HexPass {
  public:
   HexPass(const Mesh& mesh, const std::vector<CellRole>& roles, const std::vector<uint8_t>& locked,
-          const std::set<PairKey>& banned, CoarsenDiagnostics* diag, int family_rank)
-      : in_(mesh), in_roles_(roles), in_locked_(locked), banned_(banned), diag_(diag), family_rank_(family_rank) {}
+          const std::set<PairKey>& banned, CoarsenDiagnostics* diag, int family_rank, bool report_steps)
+      : in_(mesh),
+        in_roles_(roles),
+        in_locked_(locked),
+        banned_(banned),
+        diag_(diag),
+        family_rank_(family_rank),
+        report_steps_(report_steps) {}
   PassResult Run();
 
  private:
@@ -154,6 +161,12 @@ class HexPass {
     std::vector<std::pair<int, int>> pairs;  // slot pairs to collapse and extract
     int64_t gain = 0;                        // cells the pairs remove
     int64_t off_path = 0;                    // family rings not on the path
+    // Components off the path (between two rings the path links directly or through another component:
+    // the step pieces of a staircase pillow), by the path positions of the rings around them.
+    struct Side {
+      int lo, hi, node;
+    };
+    std::vector<Side> side;  // sorted by lo
   };
   // Graph nodes a pair over slots k < k2 collapses: the path between its two slots and a cap at either end.
   std::vector<int> BandNodes(const FamilyPlan& plan, int k, int k2) const;
@@ -173,6 +186,7 @@ class HexPass {
   const std::set<PairKey>& banned_;
   CoarsenDiagnostics* diag_;
   int family_rank_;
+  bool report_steps_;
 
   Mesh mesh_;
   std::vector<CellRole> roles_;
@@ -191,6 +205,9 @@ class HexPass {
   absl::flat_hash_map<int32_t, int64_t> block_cells_;  // live cells per block
   std::vector<std::pair<PairKey, std::vector<Id>>> pair_touched_;
 };
+
+// Choosing a phase with report_steps: each cell under a step in a band costs this many cells of gain.
+constexpr int64_t kStepWeight = 2;
 
 int8_t FaceParityBit(int8_t f) { return f == 3 || f == 5 ? 1 : 2; }
 
@@ -642,6 +659,24 @@ PassResult HexPass::Run() {
   }
   const int m = static_cast<int>(plan.family.size());
   const Id first_pillow_cell = mesh_.ncells() - npillow_;
+  if (report_steps_) {
+    // A band holding pillow pieces other than its rings and caps (a staircase region's steps) leaves
+    // U-turns no smoothing makes valid: report the region cells under them instead of trying.
+    std::vector<uint8_t> step_node(plan.node_size.size(), 0);
+    for (const auto& [k, k2] : plan.pairs) {
+      const int cap_a = plan.path[plan.slots[k]], cap_b = plan.path[plan.slots[k2]];
+      for (int x : BandNodes(plan, k, k2)) step_node[x] = x >= m && x != cap_a && x != cap_b;
+    }
+    for (Id h = first_pillow_cell; h < mesh_.ncells(); ++h) {
+      if (owner[h] < 0 && step_node[m + plan.comp[h]]) none.step_cells.push_back(pillow2facet_[h - first_pillow_cell] / 6);
+    }
+    if (!none.step_cells.empty()) {
+      std::sort(none.step_cells.begin(), none.step_cells.end());
+      none.step_cells.erase(std::unique(none.step_cells.begin(), none.step_cells.end()), none.step_cells.end());
+      none.notes.push_back("the region is a staircase across the family's bands");
+      return none;
+    }
+  }
   dead_.assign(mesh_.ncells(), 0);
   uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
   toward_.assign(mesh_.ncells(), -1);
@@ -706,6 +741,14 @@ std::vector<int> HexPass::BandNodes(const FamilyPlan& plan, int k, int k2) const
   for (int i = plan.slots[k] + 1; i < plan.slots[k2]; ++i) out.push_back(plan.path[i]);
   for (int e : {k, k2}) {
     if (plan.path[plan.slots[e]] >= m) out.push_back(plan.path[plan.slots[e]]);
+  }
+  // Side components whose rings all lie between the pair's (not only against one of its two rings, whose
+  // side would be unknown) go with the band.
+  const int p0 = plan.slots[k], p1 = plan.slots[k2];
+  const auto first = std::lower_bound(plan.side.begin(), plan.side.end(), p0,
+                                      [](const FamilyPlan::Side& s, int p) { return s.lo < p; });
+  for (auto it = first; it != plan.side.end() && it->lo <= p1; ++it) {
+    if (it->hi <= p1 && !(it->lo == it->hi && (it->lo == p0 || it->lo == p1))) out.push_back(it->node);
   }
   return out;
 }
@@ -953,6 +996,22 @@ HexPass::FamilyPlan HexPass::PlanFamily(const std::vector<int>& family, const st
     if (path[i] < m) ring_pos.push_back(i);
   }
   plan.off_path = static_cast<int64_t>(m) - static_cast<int64_t>(ring_pos.size());
+  {
+    std::vector<int> pos(graph.size(), -1);
+    for (int i = 0; i < static_cast<int>(path.size()); ++i) pos[path[i]] = i;
+    for (int x = m; x < static_cast<int>(graph.size()); ++x) {
+      if (pos[x] >= 0 || graph[x].empty()) continue;
+      FamilyPlan::Side s{static_cast<int>(path.size()), -1, x};
+      for (int y : graph[x]) {
+        s.lo = pos[y] < 0 ? -1 : std::min(s.lo, pos[y]);
+        s.hi = std::max(s.hi, pos[y]);
+        if (pos[y] < 0) break;  // next to a ring off the path: left alone
+      }
+      if (s.lo >= 0) plan.side.push_back(s);
+    }
+    std::sort(plan.side.begin(), plan.side.end(),
+              [](const FamilyPlan::Side& a, const FamilyPlan::Side& b) { return a.lo != b.lo ? a.lo < b.lo : a.node < b.node; });
+  }
   std::vector<int>& slots = plan.slots;
   if (!path.empty() && path.front() >= m) slots.push_back(0);
   for (int pos : ring_pos) slots.push_back(pos);
@@ -985,6 +1044,7 @@ HexPass::FamilyPlan HexPass::PlanFamily(const std::vector<int>& family, const st
     }
     return g;
   };
+  int64_t best_score = std::numeric_limits<int64_t>::min();
   for (int phase = 0; phase < 4; ++phase) {
     std::vector<std::pair<int, int>> pairs;
     int64_t gain = 0;
@@ -996,8 +1056,18 @@ HexPass::FamilyPlan HexPass::PlanFamily(const std::vector<int>& family, const st
     if (k + 1 == ns - 1 && k > 0 && is_cap(ns - 1) && !is_cap(k)) pairs.push_back({k, k + 1});
     // A pair the gate banned (it left inverted cells) is not tried again: another phase may do better.
     std::erase_if(pairs, [&](const std::pair<int, int>& ab) { return banned_.count(KeyOf(plan, ab.first, ab.second)) > 0; });
-    for (const auto& [a, b] : pairs) gain += pair_gain(a, b);
-    if (gain > plan.gain) {
+    // Cells under staircase steps in the bands (report_steps_: they would be trimmed, so a phase that
+    // puts the steps in its spacers is worth more).
+    int64_t steps = 0;
+    for (const auto& [a, b] : pairs) {
+      gain += pair_gain(a, b);
+      if (!report_steps_) continue;
+      for (int x : BandNodes(plan, a, b)) {
+        if (x >= m && x != path[slots[a]] && x != path[slots[b]]) steps += plan.node_size[x];
+      }
+    }
+    if (gain > 0 && gain - kStepWeight * steps > best_score) {
+      best_score = gain - kStepWeight * steps;
       plan.gain = gain;
       plan.pairs = std::move(pairs);
     }
@@ -1009,8 +1079,8 @@ HexPass::FamilyPlan HexPass::PlanFamily(const std::vector<int>& family, const st
 
 PassResult RunHexPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                       const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
-                      CoarsenDiagnostics* diag, int family_rank) {
-  HexPass pass(mesh, cell_roles, vert_locked, banned, diag, family_rank);
+                      CoarsenDiagnostics* diag, int family_rank, bool report_steps) {
+  HexPass pass(mesh, cell_roles, vert_locked, banned, diag, family_rank, report_steps);
   return pass.Run();
 }
 

@@ -15,10 +15,12 @@ namespace meshadapt::core {
 
 // Same contract as RunQuadPass, for HEX8 meshes. The pass picks one sheet family (direction) from a
 // ranking (families that pay for their pillow first, then more sheets, then more cells removed);
-// family_rank > 0 takes a lower one, for a retry after the first choice changed nothing.
+// family_rank > 0 takes a lower one, for a retry after the first choice changed nothing. With
+// report_steps, a family whose bands hold staircase steps changes nothing and lists the region cells under
+// them in step_cells.
 PassResult RunHexPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                       const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
-                      CoarsenDiagnostics* diag, int family_rank = 0);
+                      CoarsenDiagnostics* diag, int family_rank = 0, bool report_steps = false);
 
 }  // namespace meshadapt::core
 

@@ -43,6 +43,9 @@ struct PassResult {
   int64_t planned_net = 0;
   bool other_families = false;
   int pairs = 0;
+  // HEX8, unchanged: region cells under the steps of a staircase pillow inside the chosen family's bands
+  // (core/region_shape.h); the driver may drop them from the region and rerun the pass.
+  std::vector<Id> step_cells;
   // For each accepted pair, its key and the output node ids its merges produced (for the validity gate).
   std::vector<std::pair<PairKey, std::vector<Id>>> pair_nodes;
   std::vector<std::string> notes;

@@ -18,6 +18,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/csr_test.cc
     core/hex_coarsen_test.cc
     core/hex_dual_test.cc
+    core/hex_region_test.cc
     core/mesh_sets_test.cc
     core/pillow_test.cc
     core/property_test.cc

@@ -752,9 +752,11 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     err << "meshadapt: " << options.in << " is a HEX8 mesh: give --" << options.region_option << " with z\n";
     return kExitUsage;
   }
-  if (input.cell_type == core::CellType::kHex8 && (arg->numbers == 4 || arg->numbers == 3)) {
+  // The x-y forms (--box with 4 numbers, --sphere with 3) are ambiguous on a HEX8 mesh.
+  const bool is_box = arg->region.kind == core::Region::Kind::kBox;
+  if (input.cell_type == core::CellType::kHex8 && arg->numbers == (is_box ? 4 : 3)) {
     err << "meshadapt: " << options.in << " is a HEX8 mesh: give --" << options.region_option << " with z ("
-        << (arg->numbers == 4 ? "X0,Y0,Z0,X1,Y1,Z1" : "CX,CY,CZ,R") << ")\n";
+        << (is_box ? "X0,Y0,Z0,X1,Y1,Z1" : "CX,CY,CZ,R") << ")\n";
     return kExitUsage;
   }
   core::CoarsenOptions coarsen;

@@ -357,6 +357,22 @@ TEST_F(CliTest, CoarsenBlocksAndSpheres) {
   }
 }
 
+// --sphere CX,CY,CZ,R on a HEX8 mesh (once refused as if it were the x-y box form): a round region that
+// coarsens (tests/core/hex_region_test.cc has the figures).
+TEST_F(CliTest, CoarsenSphereOnHexes) {
+  const std::string in = Write("hexes.msh", testing::HexGrid(16, 16, 16));
+  const CliRun run =
+      Cli("coarsen " + in + " " + Path("out.msh") + " --sphere 8,8,8,6 --report " + Path("r.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  const auto report = ReadJson("r.json");
+  EXPECT_EQ(report["region"]["kind"], "sphere");
+  EXPECT_GT(report["region"]["cells_before"], 0);
+  EXPECT_LT(report["region"]["cells_after"], report["region"]["cells_before"]);
+  ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.msh")));
+  EXPECT_OK(core::CheckValid(back.mesh));
+  EXPECT_NEAR(testing::Measure(back.mesh), 4096.0, 1e-6);
+}
+
 TEST_F(CliTest, CoarsenWritesEveryEncoding) {
   const std::string in = Write("grid.msh", testing::QuadGrid(6, 6));
   for (const char* step : {"a.vtu --ascii", "b.vtu --base64", "c.vtu --compress", "d.vtk --ascii", "e.vtk",

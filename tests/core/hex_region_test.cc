@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: Apache-2.0
+// HEX8 coarsening of round regions (spheres and round cell lists in grids): their pillow is a staircase,
+// and a family whose pair bands cross its steps runs on the region less the cells under those steps.
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/coarsen.h"
+#include "core/region.h"
+#include "gtest/gtest.h"
+#include "tests/testing/coarsen_checks.h"
+#include "tests/testing/mesh_builders.h"
+
+namespace meshadapt::core {
+namespace {
+
+using ::meshadapt::testing::CoarsenIn;
+using ::meshadapt::testing::Drop;
+using ::meshadapt::testing::MeetsCoarsenGuarantees;
+using ::meshadapt::testing::Selected;
+
+Region Sphere(double cx, double cy, double cz, double r) {
+  Region region;
+  region.kind = Region::Kind::kSphere;
+  region.centre = {cx, cy, cz};
+  region.radius = r;
+  return region;
+}
+
+// The same cells as a cell list.
+Region AsCells(const Mesh& mesh, const Region& region) {
+  const std::vector<uint8_t> mask = Selected(mesh, region);
+  Region cells;
+  cells.kind = Region::Kind::kCells;
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if (mask[c]) cells.cells.push_back(c);
+  }
+  return cells;
+}
+
+// The issue's case: r = 0.3 in a 40^3 unit grid, 7208 cells. Before: 0% (every pair backed out, "a ring
+// does not face its partner"). Measured -44.7%, min scaled Jacobian 0.24, three passes: each trims the
+// cells under the staircase steps inside its bands (its phase chosen to put few steps there) and coarsens
+// the rest; trimmed cells stay as they were and count. The issue's 60% is not reached.
+TEST(HexRegionTest, SphereIn40Grid) {
+  const Mesh mesh = testing::HexGrid(40, 40, 40, 1.0 / 40);
+  const Region region = Sphere(0.5, 0.5, 0.5, 0.3);
+  const CoarsenResult r = CoarsenIn(mesh, region);
+  EXPECT_EQ(r.diagnostics.region_cells_before, 7208);
+  EXPECT_GE(Drop(r.diagnostics), 0.40) << r.diagnostics.region_cells_after;
+  EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+}
+
+// The same radius in a 32^3 grid, as a sphere and as a cell list (region cells after: the coarsened cells,
+// transition included, plus the listed cells left unchanged). Measured -36.1% and -38.4%, min scaled
+// Jacobian 0.21.
+TEST(HexRegionTest, SphereAndCellListIn32Grid) {
+  const Mesh mesh = testing::HexGrid(32, 32, 32, 1.0 / 32);
+  const Region sphere = Sphere(0.5, 0.5, 0.5, 0.3);
+  const Region cells = AsCells(mesh, sphere);
+  for (const auto& [region, drop] : {std::pair{sphere, 0.31}, std::pair{cells, 0.33}}) {
+    SCOPED_TRACE(static_cast<int>(region.kind));
+    const CoarsenResult r = CoarsenIn(mesh, region);
+    EXPECT_EQ(r.diagnostics.region_cells_before, 3648);
+    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  }
+}
+
+// A staircase cylinder (the cell list of hex_coarsen_test's StaircaseRegionFallsBackToAnotherFamily): the
+// axis family first, then the stepped families trimmed. Before: -63.5% (counting the cells shaping dropped
+// as gone); measured -66.8% (1664 -> 552) counting them.
+TEST(HexRegionTest, StaircaseCylinder) {
+  const Mesh mesh = testing::HexGrid(24, 24, 14);
+  Region region;
+  region.kind = Region::Kind::kCells;
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    double x[3] = {0, 0, 0};
+    for (int i = 0; i < 8; ++i) {
+      for (int k = 0; k < 3; ++k) x[k] += mesh.coords[3 * mesh.cell(c)[i] + k] / 8;
+    }
+    if ((x[0] - 12) * (x[0] - 12) + (x[1] - 12) * (x[1] - 12) < 64 && x[2] > 3 && x[2] < 11) region.cells.push_back(c);
+  }
+  const CoarsenResult r = CoarsenIn(mesh, region);
+  EXPECT_GE(Drop(r.diagnostics), 0.62) << r.diagnostics.region_cells_after;
+  EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+}
+
+// Random spheres and boxes on a perturbed grid: every guarantee, never more cells. Measured drops (region
+// cells by centroid, transition included): -14%, -1% (a box: 211 -> 213), -7%, -70%, -15%, -53%.
+TEST(HexRegionPropertyTest, RandomSpheresAndBoxes) {
+  const Mesh mesh = testing::Perturb(testing::HexGrid(16, 16, 16), 0.1, 5);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> centre(5, 11), radius(3, 6.5), lo(1, 7), size(4, 9);
+  for (int i = 0; i < 6; ++i) {
+    Region region;
+    if (i % 2 == 0) {
+      region = Sphere(centre(rng), centre(rng), centre(rng), radius(rng));
+    } else {
+      region.lo = {lo(rng), lo(rng), lo(rng)};
+      for (int k = 0; k < 3; ++k) region.hi[k] = region.lo[k] + size(rng);
+    }
+    SCOPED_TRACE(::testing::PrintToString(region.centre) + " " + std::to_string(region.radius) + " " +
+                 ::testing::PrintToString(region.lo));
+    const CoarsenResult r = CoarsenIn(mesh, region);
+    EXPECT_LE(r.mesh.ncells(), mesh.ncells());
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  }
+}
+
+}  // namespace
+}  // namespace meshadapt::core
