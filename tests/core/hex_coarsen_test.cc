@@ -152,8 +152,10 @@ TEST(HexCoarsenTest, WholeUnstructuredMeshes) {
   }
 }
 
-// A staircase region (a cylinder of grid cells): the in-plane families back out (their rings turn around
-// the steps and do not face their partners), the pass then tries the layer family, which works.
+// A staircase region (a cylinder of grid cells): the in-plane families' bands cross the steps, so the
+// pass takes the layer family first; the third pass runs a stepped family on the region less the cells
+// under its steps (tests/core/hex_region_test.cc). Before: -63.5% (cells shaping dropped counted as gone);
+// measured -66.8% (1664 -> 552), min scaled Jacobian 0.21.
 TEST(HexCoarsenTest, StaircaseRegionFallsBackToAnotherFamily) {
   const Mesh mesh = testing::HexGrid(24, 24, 14);
   Region region;
@@ -168,6 +170,8 @@ TEST(HexCoarsenTest, StaircaseRegionFallsBackToAnotherFamily) {
   const CoarsenResult r = CoarsenIn(mesh, region);
   EXPECT_GE(r.diagnostics.passes_run, 1);
   EXPECT_LT(r.mesh.ncells(), mesh.ncells());
+  EXPECT_GE(Drop(r.diagnostics), 0.62) << r.diagnostics.region_cells_after;
+  EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
 }
 

@@ -70,26 +70,6 @@ TEST(HexRegionTest, SphereAndCellListIn32Grid) {
   }
 }
 
-// A staircase cylinder (the cell list of hex_coarsen_test's StaircaseRegionFallsBackToAnotherFamily): the
-// axis family first, then the stepped families trimmed. Before: -63.5% (counting the cells shaping dropped
-// as gone); measured -66.8% (1664 -> 552) counting them.
-TEST(HexRegionTest, StaircaseCylinder) {
-  const Mesh mesh = testing::HexGrid(24, 24, 14);
-  Region region;
-  region.kind = Region::Kind::kCells;
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    double x[3] = {0, 0, 0};
-    for (int i = 0; i < 8; ++i) {
-      for (int k = 0; k < 3; ++k) x[k] += mesh.coords[3 * mesh.cell(c)[i] + k] / 8;
-    }
-    if ((x[0] - 12) * (x[0] - 12) + (x[1] - 12) * (x[1] - 12) < 64 && x[2] > 3 && x[2] < 11) region.cells.push_back(c);
-  }
-  const CoarsenResult r = CoarsenIn(mesh, region);
-  EXPECT_GE(Drop(r.diagnostics), 0.62) << r.diagnostics.region_cells_after;
-  EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
-  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-}
-
 // Random spheres and boxes on a perturbed grid: every guarantee, never more cells. Measured drops (region
 // cells by centroid, transition included): -14%, -1% (a box: 211 -> 213), -7%, -70%, -15%, -53%.
 TEST(HexRegionPropertyTest, RandomSpheresAndBoxes) {
