@@ -27,8 +27,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// HEX8: how many times one pass may trim staircase steps out of its region and plan again.
-constexpr int kMaxStepTrims = 6;
+// HEX8: how many times one pass may trim staircase steps out of its region and plan again. Once is best
+// (sphere r = 0.3 in a 40^3 grid, kStepWeight 2: 1 -> -61%, 3 -> -53%, 6 -> -45%): the pairs whose bands
+// still hold steps are left to the gate, and most of them smooth valid; each further round trims as many
+// cells again.
+constexpr int kMaxStepTrims = 1;
 
 class StageTimer {
  public:
@@ -175,7 +178,8 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             mesh.cell_type == CellType::kHex8 ? std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, 0.2) : 0.0;
         // HEX8: a family whose bands cross staircase steps (a round region) is passed over for the next
         // one; when no family is free of steps, the first such family runs on the region less the cells under
-        // its steps (planned again until none is left). Trimmed cells stay out of the later passes.
+        // its steps (kMaxStepTrims rounds), and the gate backs out the pairs still left invalid. Trimmed cells
+        // stay out of the later passes.
         std::vector<Id> first_steps;
         int first_steps_rank = 0, trims = 0;
         bool trimming = false;
@@ -194,10 +198,10 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         };
         // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families.
         for (int attempt = 0, family_attempts = 0; attempt < 12; ++attempt) {
-          PassResult pass = mesh.cell_type == CellType::kHex8
-                                ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank,
-                                             trims < kMaxStepTrims)
-                                : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
+          PassResult pass =
+              mesh.cell_type == CellType::kHex8
+                  ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank, trims < kMaxStepTrims)
+                  : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag);
           timer.Lap("pass");
           if (!pass.changed && !pass.step_cells.empty()) {
             // Neither counts as an attempt: no smoothing ran.

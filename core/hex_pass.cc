@@ -206,8 +206,10 @@ class HexPass {
   std::vector<std::pair<PairKey, std::vector<Id>>> pair_touched_;
 };
 
-// Choosing a phase with report_steps: each cell under a step in a band costs this many cells of gain.
-constexpr int64_t kStepWeight = 2;
+// Choosing a phase with report_steps: each cell under a step in a band costs this many cells of gain
+// (measured on spheres in grids: 1 and 2 give the same -61% in 40^3; 2 loses 18 points on an off-centre
+// sphere, 1 about 5 points on a 32^3 sphere).
+constexpr int64_t kStepWeight = 1;
 
 int8_t FaceParityBit(int8_t f) { return f == 3 || f == 5 ? 1 : 2; }
 
@@ -661,14 +663,16 @@ PassResult HexPass::Run() {
   const Id first_pillow_cell = mesh_.ncells() - npillow_;
   if (report_steps_) {
     // A band holding pillow pieces other than its rings and caps (a staircase region's steps) leaves
-    // U-turns no smoothing makes valid: report the region cells under them instead of trying.
+    // U-turns that smoothing often cannot make valid: report the region cells under them instead.
     std::vector<uint8_t> step_node(plan.node_size.size(), 0);
     for (const auto& [k, k2] : plan.pairs) {
       const int cap_a = plan.path[plan.slots[k]], cap_b = plan.path[plan.slots[k2]];
       for (int x : BandNodes(plan, k, k2)) step_node[x] = x >= m && x != cap_a && x != cap_b;
     }
     for (Id h = first_pillow_cell; h < mesh_.ncells(); ++h) {
-      if (owner[h] < 0 && step_node[m + plan.comp[h]]) none.step_cells.push_back(pillow2facet_[h - first_pillow_cell] / 6);
+      if (owner[h] < 0 && step_node[m + plan.comp[h]]) {
+        none.step_cells.push_back(pillow2facet_[h - first_pillow_cell] / 6);
+      }
     }
     if (!none.step_cells.empty()) {
       std::sort(none.step_cells.begin(), none.step_cells.end());
@@ -1009,8 +1013,9 @@ HexPass::FamilyPlan HexPass::PlanFamily(const std::vector<int>& family, const st
       }
       if (s.lo >= 0) plan.side.push_back(s);
     }
-    std::sort(plan.side.begin(), plan.side.end(),
-              [](const FamilyPlan::Side& a, const FamilyPlan::Side& b) { return a.lo != b.lo ? a.lo < b.lo : a.node < b.node; });
+    std::sort(plan.side.begin(), plan.side.end(), [](const FamilyPlan::Side& a, const FamilyPlan::Side& b) {
+      return a.lo != b.lo ? a.lo < b.lo : a.node < b.node;
+    });
   }
   std::vector<int>& slots = plan.slots;
   if (!path.empty() && path.front() >= m) slots.push_back(0);

@@ -361,8 +361,7 @@ TEST_F(CliTest, CoarsenBlocksAndSpheres) {
 // coarsens (tests/core/hex_region_test.cc has the figures).
 TEST_F(CliTest, CoarsenSphereOnHexes) {
   const std::string in = Write("hexes.msh", testing::HexGrid(16, 16, 16));
-  const CliRun run =
-      Cli("coarsen " + in + " " + Path("out.msh") + " --sphere 8,8,8,6 --report " + Path("r.json"));
+  const CliRun run = Cli("coarsen " + in + " " + Path("out.msh") + " --sphere 8,8,8,6 --report " + Path("r.json"));
   ASSERT_EQ(run.code, 0) << run.output;
   const auto report = ReadJson("r.json");
   EXPECT_EQ(report["region"]["kind"], "sphere");

@@ -39,28 +39,30 @@ Region AsCells(const Mesh& mesh, const Region& region) {
   return cells;
 }
 
-// The issue's case: r = 0.3 in a 40^3 unit grid, 7208 cells. Before: 0% (every pair backed out, "a ring
-// does not face its partner"). Measured -44.7%, min scaled Jacobian 0.24, three passes: each trims the
-// cells under the staircase steps inside its bands (its phase chosen to put few steps there) and coarsens
-// the rest; trimmed cells stay as they were and count. The issue's 60% is not reached.
+// The issue's case: r = 0.3 in a 40^3 unit grid, 7208 cells, as a cell list and as a sphere. Before: 0%
+// (every pair backed out, "a ring does not face its partner"). Measured -61.8% / -60.6%, min scaled
+// Jacobian 0.23, three passes: in each, the family's bands take the step pieces of the staircase pillow,
+// the cells under them are trimmed once and the gate backs out the pairs still left below the floor.
 TEST(HexRegionTest, SphereIn40Grid) {
   const Mesh mesh = testing::HexGrid(40, 40, 40, 1.0 / 40);
-  const Region region = Sphere(0.5, 0.5, 0.5, 0.3);
-  const CoarsenResult r = CoarsenIn(mesh, region);
-  EXPECT_EQ(r.diagnostics.region_cells_before, 7208);
-  EXPECT_GE(Drop(r.diagnostics), 0.40) << r.diagnostics.region_cells_after;
-  EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
-  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  const Region sphere = Sphere(0.5, 0.5, 0.5, 0.3);
+  for (const auto& [region, drop] : {std::pair{AsCells(mesh, sphere), 0.57}, std::pair{sphere, 0.56}}) {
+    SCOPED_TRACE(static_cast<int>(region.kind));
+    const CoarsenResult r = CoarsenIn(mesh, region);
+    EXPECT_EQ(r.diagnostics.region_cells_before, 7208);
+    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  }
 }
 
-// The same radius in a 32^3 grid, as a sphere and as a cell list (region cells after: the coarsened cells,
-// transition included, plus the listed cells left unchanged). Measured -36.1% and -38.4%, min scaled
-// Jacobian 0.21.
+// The same radius in a 32^3 grid (3648 cells): measured -50.7% as a sphere, -52.9% as a cell list (region
+// cells after: the coarsened cells, transition included, plus the listed cells left unchanged), min scaled
+// Jacobian 0.25.
 TEST(HexRegionTest, SphereAndCellListIn32Grid) {
   const Mesh mesh = testing::HexGrid(32, 32, 32, 1.0 / 32);
   const Region sphere = Sphere(0.5, 0.5, 0.5, 0.3);
-  const Region cells = AsCells(mesh, sphere);
-  for (const auto& [region, drop] : {std::pair{sphere, 0.31}, std::pair{cells, 0.33}}) {
+  for (const auto& [region, drop] : {std::pair{sphere, 0.46}, std::pair{AsCells(mesh, sphere), 0.48}}) {
     SCOPED_TRACE(static_cast<int>(region.kind));
     const CoarsenResult r = CoarsenIn(mesh, region);
     EXPECT_EQ(r.diagnostics.region_cells_before, 3648);
@@ -71,7 +73,8 @@ TEST(HexRegionTest, SphereAndCellListIn32Grid) {
 }
 
 // Random spheres and boxes on a perturbed grid: every guarantee, never more cells. Measured drops (region
-// cells by centroid, transition included): -14%, -1% (a box: 211 -> 213), -7%, -70%, -15%, -53%.
+// cells by centroid, transition included; before: 0% on all but the fourth and sixth): -26%, 0% (a box
+// whose pairs are all backed out), -26%, -70%, -34%, -53%.
 TEST(HexRegionPropertyTest, RandomSpheresAndBoxes) {
   const Mesh mesh = testing::Perturb(testing::HexGrid(16, 16, 16), 0.1, 5);
   std::mt19937 rng(13);
