@@ -101,6 +101,16 @@ void BM_Hex40Box20(benchmark::State& state) {
 }
 BENCHMARK(BM_Hex40Box20)->Unit(benchmark::kMillisecond);
 
+// The round region: sphere r = 0.3 in a 40^3 unit grid (7208 cells), one level.
+void BM_Hex40Sphere(benchmark::State& state) {
+  core::Region r;
+  r.kind = core::Region::Kind::kSphere;
+  r.centre = {0.5, 0.5, 0.5};
+  r.radius = 0.3;
+  Figures(state, testing::HexGrid(40, 40, 40, 1.0 / 40), r, 1);
+}
+BENCHMARK(BM_Hex40Sphere)->Unit(benchmark::kMillisecond);
+
 void BM_Hex64Box40(benchmark::State& state) {
   static const core::Mesh mesh = testing::HexGrid(64, 64, 64);
   core::Region r;
