@@ -8,6 +8,7 @@
 
 #include "core/coarsen.h"
 #include "core/region.h"
+#include "core/validate.h"
 #include "gtest/gtest.h"
 #include "tests/testing/coarsen_checks.h"
 #include "tests/testing/mesh_builders.h"
@@ -91,6 +92,36 @@ TEST(HexRegionPropertyTest, RandomSpheresAndBoxes) {
                  ::testing::PrintToString(region.lo));
     const CoarsenResult r = CoarsenIn(mesh, region);
     EXPECT_LE(r.mesh.ncells(), mesh.ncells());
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  }
+}
+
+Region Box3(double x0, double y0, double z0, double x1, double y1, double z1) {
+  Region r;
+  r.lo = {x0, y0, z0};
+  r.hi = {x1, y1, z1};
+  return r;
+}
+
+// A quadtree-like mesh with a conforming 2:1 transition template, extruded (6336 hexes): interior boxes
+// across the transition row, in the coarse part, in the fine part and around the transition. Measured
+// -71.9%, -77.5%, -75.3%, -66.8% (min scaled Jacobian 0.22-0.25), the same before this file's changes: the
+// template's U-turning sheets stay in the transition row and the coarse sheets run through it. Octree meshes
+// with 3D templates (transitions in every direction, corners) are not built here.
+TEST(HexRegionTest, QuadtreeTemplateMesh) {
+  const Mesh mesh = testing::ExtrudedQuadtreeHex(6, 6, 12, 16);
+  ASSERT_TRUE(CheckValid(mesh).ok());
+  EXPECT_EQ(mesh.ncells(), 396 * 16);
+  EXPECT_NEAR(testing::Measure(mesh), 24.0 * 26 * 16, 1e-9);
+  const std::vector<std::pair<Region, double>> cases = {{Box3(4, 6, 4, 20, 22, 12), 0.66},
+                                                        {Box3(4, 2, 4, 20, 11, 12), 0.72},
+                                                        {Box3(4, 15, 4, 20, 24, 12), 0.70},
+                                                        {Box3(4, 9, 4, 20, 17, 12), 0.61}};
+  for (const auto& [region, drop] : cases) {
+    SCOPED_TRACE(::testing::PrintToString(region.lo));
+    const CoarsenResult r = CoarsenIn(mesh, region);
+    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
     EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
   }
 }

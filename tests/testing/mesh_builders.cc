@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <random>
+#include <utility>
 
 #include "core/adjacency.h"
 #include "core/reference_cell.h"
@@ -33,6 +35,61 @@ Mesh QuadGrid(int nx, int ny, double h) {
 Mesh HexGrid(int nx, int ny, int nz, double h) {
   Mesh m = HexFromVoxels(nx, ny, nz, std::vector<uint8_t>(static_cast<size_t>(nx) * ny * nz, 1));
   for (double& x : m.coords) x *= h;
+  return m;
+}
+
+Mesh ExtrudedQuadtreeHex(int periods, int coarse_rows, int fine_rows, int layers) {
+  // The x-y quads first, nodes keyed by twice their coordinates (every node sits on a half-integer grid).
+  std::map<std::pair<int, int>, Id> key2node;
+  std::vector<std::array<double, 2>> xy;
+  auto node = [&](double x, double y) {
+    const std::pair<int, int> key{static_cast<int>(std::lround(2 * x)), static_cast<int>(std::lround(2 * y))};
+    const auto [it, inserted] = key2node.try_emplace(key, static_cast<Id>(xy.size()));
+    if (inserted) xy.push_back({x, y});
+    return it->second;
+  };
+  std::vector<std::array<Id, 4>> quads;  // counter-clockwise
+  auto quad = [&](std::array<double, 8> p) {
+    quads.push_back({node(p[0], p[1]), node(p[2], p[3]), node(p[4], p[5]), node(p[6], p[7])});
+  };
+  const int width = 4 * periods;
+  for (int j = 0; j < coarse_rows; ++j) {
+    for (int i = 0; i < width; i += 2) {
+      const double x = i, y = 2.0 * j;
+      quad({x, y, x + 2, y, x + 2, y + 2, x, y + 2});
+    }
+  }
+  const double y0 = 2.0 * coarse_rows, y1 = y0 + 1, y2 = y0 + 2;
+  for (int p = 0; p < periods; ++p) {
+    const double x = 4.0 * p;
+    // Bottom nodes x, x + 2, x + 4; inner nodes P, M, Q at mid height; top nodes x .. x + 4.
+    quad({x, y0, x + 2, y0, x + 2, y1, x + 1, y1});          // bottom left
+    quad({x + 2, y0, x + 4, y0, x + 3, y1, x + 2, y1});      // bottom right
+    quad({x, y0, x + 1, y1, x + 1, y2, x, y2});              // left
+    quad({x + 1, y1, x + 2, y1, x + 2, y2, x + 1, y2});      // top, second column
+    quad({x + 2, y1, x + 3, y1, x + 3, y2, x + 2, y2});      // top, third column
+    quad({x + 3, y1, x + 4, y0, x + 4, y2, x + 3, y2});      // right
+  }
+  for (int j = 0; j < fine_rows; ++j) {
+    for (int i = 0; i < width; ++i) {
+      const double x = i, y = y2 + j;
+      quad({x, y, x + 1, y, x + 1, y + 1, x, y + 1});
+    }
+  }
+  Mesh m;
+  m.cell_type = core::CellType::kHex8;
+  const Id n2 = static_cast<Id>(xy.size());
+  for (int k = 0; k <= layers; ++k) {
+    for (const auto& p : xy) m.coords.insert(m.coords.end(), {p[0], p[1], static_cast<double>(k)});
+  }
+  for (int k = 0; k < layers; ++k) {
+    for (const auto& q : quads) {
+      for (int top = 0; top < 2; ++top) {
+        for (Id v : q) m.cell2verts.push_back(v + (k + top) * n2);
+      }
+    }
+  }
+  m.cell_blocks.assign(m.cell2verts.size() / 8, 1);
   return m;
 }
 

@@ -19,6 +19,13 @@ core::Mesh QuadGrid(int nx, int ny, double h = 1.0);
 // Vertex (i, j, k) is i + (nx + 1) * (j + (ny + 1) * k); cell (i, j, k) is i + nx * (j + ny * k).
 core::Mesh HexGrid(int nx, int ny, int nz, double h = 1.0);
 
+// A quadtree-like hex mesh with a conforming 2:1 transition template, extruded: on [0, 4 * periods] in x,
+// `coarse_rows` rows of 2 x 2 quads (y from 0), one transition row of height 2 (per 4 fine columns, six
+// quads around three inner nodes at mid height: the two coarse edges below become four fine edges above),
+// then `fine_rows` rows of unit quads; extruded into `layers` unit layers in z. All block 1. The transition
+// ends U-turning chords (sheets) of the fine side and carries the coarse ones through, as octree templates do.
+core::Mesh ExtrudedQuadtreeHex(int periods, int coarse_rows, int fine_rows, int layers);
+
 // Hexes at the voxels whose mask entry is 1 (mask index i + nx * (j + ny * k)), sharing vertices; unused
 // grid vertices are dropped. Gives holes and non-convex shapes.
 core::Mesh HexFromVoxels(int nx, int ny, int nz, const std::vector<uint8_t>& mask);
