@@ -156,18 +156,25 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         std::vector<uint8_t> sub_locked(sub.mesh.nverts());
         for (Id v = 0; v < sub.mesh.nverts(); ++v) sub_locked[v] = locked[sub.sub2full_vert[v]] || sub.vert_is_cut[v];
         timer.Lap("extract");
-        if (!shaped) {
-          // No growth: cells outside the requested region that share no node with it must stay untouched.
+        std::vector<Id> sub_facet2opp;  // for shaping (first pass and HEX8 trims)
+        if (!shaped || mesh.cell_type == CellType::kHex8) {
+          ASSIGN_OR_RETURN(sub_facet2opp, BuildFacetAdjacency(sub.mesh));
+        }
+        // No growth: cells outside the requested region that share no node with it must stay untouched.
+        // `global`: the cells dropped leave the region of the later passes too.
+        auto shape = [&](bool global) {
           std::vector<uint8_t> sub_mask(sub.mesh.ncells());
           for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_mask[c] = sub_roles[c] == CellRole::kRegion;
-          ASSIGN_OR_RETURN(std::vector<Id> facet2opp, BuildFacetAdjacency(sub.mesh));
-          ShapeRegion(sub.mesh, facet2opp, 0.0, &sub_mask);
+          ShapeRegion(sub.mesh, sub_facet2opp, 0.0, &sub_mask);
           for (Id c = 0; c < sub.mesh.ncells(); ++c) {
             if (sub_roles[c] == CellRole::kRegion && !sub_mask[c]) {
               sub_roles[c] = CellRole::kOutside;
-              roles[sub.sub2full_cell[c]] = CellRole::kOutside;  // for the later passes too
+              if (global) roles[sub.sub2full_cell[c]] = CellRole::kOutside;
             }
           }
+        };
+        if (!shaped) {
+          shape(true);
           shaped = true;
           timer.Lap("shape");
         }
@@ -185,6 +192,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         bool trimming = false;
         auto trim_steps = [&](const std::vector<Id>& cells) {
           for (Id c : cells) sub_roles[c] = CellRole::kOutside;
+          shape(false);  // trimming can leave the region touching itself along an edge
           ++trims;
           trimming = true;
           banned.clear();
