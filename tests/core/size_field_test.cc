@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 #include <random>
+#include <utility>
 
 #include "core/adjacency.h"
 #include "core/size_coarsen.h"
@@ -303,8 +304,7 @@ TEST(SizeCoarsenTest, QuadGridThresholdToAPoint) {
   ExpectFits(mesh, run, 1);
 }
 
-// The hex pipeline coarsens box-like regions (a rounded contour gives a staircase whose sheets leave and
-// re-enter the region, and the pass is undone), so the hex fields' contour at sqrt(2) is the box's.
+// Box-like contours on hexes: the fields' contour at sqrt(2) is the box's (round ones: below).
 TEST(SizeCoarsenTest, HexGridBoxField) {
   const Mesh mesh = testing::HexGrid(20, 20, 20);
   const SizeRun run = RunToSize(mesh, BoxField({4, 4, 4}, {16, 16, 16}, 2, 1, 2));
@@ -319,6 +319,26 @@ TEST(SizeCoarsenTest, HexGridThresholdToABox) {
   f.threshold.hi = {16, 16, 16};
   const SizeRun run = RunToSize(mesh, f);
   ExpectFits(mesh, run, 1);
+}
+
+// Round contours on hexes (a Ball, a Threshold to a point): a staircase region, coarsened since the hex
+// pass trims the steps in its bands (before: unchanged, the pass undone). Measured 13824 -> 12800 and
+// -> 13068 cells (first regions 2032 and 1736 cells), min SJ 0.26 / 0.40; the caps are those less 5% of
+// the first region.
+TEST(SizeCoarsenTest, HexGridBallAndPointThreshold) {
+  const Mesh mesh = testing::HexGrid(24, 24, 24);
+  SizeField ball;
+  ball.kind = SizeField::Kind::kBall;
+  ball.centre = {12, 12, 12};
+  ball.radius = 7;
+  ball.v_in = 2;
+  ball.v_out = 1;
+  ball.thickness = 2;
+  for (const auto& [f, cap] : {std::pair{ball, 12900}, std::pair{PointThreshold({12, 12, 12}, 6, 9, 2, 1), 13155}}) {
+    const SizeRun run = RunToSize(mesh, f);
+    ExpectFits(mesh, run, 1);
+    EXPECT_LE(run.result.diagnostics.output_cells, cap);
+  }
 }
 
 TEST(SizeCoarsenTest, NothingTwiceTooFineLeavesTheMeshWithANote) {
