@@ -156,7 +156,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         std::vector<uint8_t> sub_locked(sub.mesh.nverts());
         for (Id v = 0; v < sub.mesh.nverts(); ++v) sub_locked[v] = locked[sub.sub2full_vert[v]] || sub.vert_is_cut[v];
         timer.Lap("extract");
-        std::vector<Id> sub_facet2opp;  // for shaping (first pass and HEX8 trims)
+        std::vector<Id> sub_facet2opp;  // for shaping (the first pass; every HEX8 pass and trim)
         if (!shaped || mesh.cell_type == CellType::kHex8) {
           ASSIGN_OR_RETURN(sub_facet2opp, BuildFacetAdjacency(sub.mesh));
         }
@@ -173,7 +173,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
             }
           }
         };
-        if (!shaped) {
+        // HEX8: every pass, as a pass's survivors can touch themselves along an irregular edge too (seen on
+        // octree transition templates); their pillow would be non-manifold.
+        if (!shaped || mesh.cell_type == CellType::kHex8) {
           shape(true);
           shaped = true;
           timer.Lap("shape");

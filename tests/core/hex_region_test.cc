@@ -126,5 +126,32 @@ TEST(HexRegionTest, QuadtreeTemplateMesh) {
   }
 }
 
+// An octree-like mesh refined 2:1 across a plane through two template layers (2880 hexes: 2 x 2 x 2 below,
+// unit cubes above). Before this branch the box across the templates got 0% ("pass skipped: it would
+// remove about 388 cells but its pillow adds 636", as the issue measured on third-party octree meshes):
+// the templates' U-turning sheets leave side pieces in the pillow between a family's rings. Measured now
+// (one level): across both template layers and into both parts -42.6% (before 0%); the templates and a
+// layer either side -2.8% (before 0%: two passes run, removing 15 cells net; the third would remove about
+// 208 cells for a pillow of 256); the coarse part and the first template -28.3% (unchanged); the fine part
+// -72.0% (unchanged). Min scaled Jacobian 0.24-0.49.
+TEST(HexRegionTest, OctreeTransitionMesh) {
+  const Mesh mesh = testing::OctreeTransitionHex(4, 4, 4, 8);
+  ASSERT_TRUE(CheckValid(mesh).ok());
+  EXPECT_EQ(mesh.ncells(), 2880);
+  EXPECT_NEAR(testing::Measure(mesh), 16.0 * 16 * 20, 1e-9 * 16 * 16 * 20);
+  const std::vector<std::pair<Region, double>> cases = {{Box3(2, 2, 3, 14, 14, 17), 0.37},
+                                                        {Box3(2, 2, 5, 14, 14, 13), 0.0},
+                                                        {Box3(2, 2, 0.5, 14, 14, 9), 0.23},
+                                                        {Box3(2, 2, 11, 14, 14, 19), 0.67}};
+  for (const auto& [region, drop] : cases) {
+    SCOPED_TRACE(::testing::PrintToString(region.lo));
+    const CoarsenResult r = CoarsenIn(mesh, region);
+    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  }
+}
+
 }  // namespace
 }  // namespace meshadapt::core

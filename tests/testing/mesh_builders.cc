@@ -93,6 +93,74 @@ Mesh ExtrudedQuadtreeHex(int periods, int coarse_rows, int fine_rows, int layers
   return m;
 }
 
+Mesh OctreeTransitionHex(int px, int py, int coarse_layers, int fine_layers) {
+  Mesh m;
+  m.cell_type = core::CellType::kHex8;
+  std::map<std::array<int, 3>, Id> key2node;  // twice the coordinates
+  auto node = [&](const std::array<double, 3>& x) {
+    const std::array<int, 3> key = {static_cast<int>(std::lround(2 * x[0])), static_cast<int>(std::lround(2 * x[1])),
+                                    static_cast<int>(std::lround(2 * x[2]))};
+    const auto [it, inserted] = key2node.try_emplace(key, static_cast<Id>(m.coords.size() / 3));
+    if (inserted) m.coords.insert(m.coords.end(), x.begin(), x.end());
+    return it->second;
+  };
+  // A hex from its eight corners, bottom and top swapped if it came out left-handed.
+  auto hex = [&](std::array<std::array<double, 3>, 8> p) {
+    double a[3], b[3], c[3];
+    for (int k = 0; k < 3; ++k) {
+      a[k] = p[1][k] - p[0][k];
+      b[k] = p[3][k] - p[0][k];
+      c[k] = p[4][k] - p[0][k];
+    }
+    const double vol = (a[1] * b[2] - a[2] * b[1]) * c[0] + (a[2] * b[0] - a[0] * b[2]) * c[1] +
+                       (a[0] * b[1] - a[1] * b[0]) * c[2];
+    if (vol < 0) {
+      for (int i = 0; i < 4; ++i) std::swap(p[i], p[i + 4]);
+    }
+    for (const auto& x : p) m.cell2verts.push_back(node(x));
+  };
+  auto box = [&](double x0, double y0, double z0, double dx, double dy, double dz) {
+    hex({{{x0, y0, z0}, {x0 + dx, y0, z0}, {x0 + dx, y0 + dy, z0}, {x0, y0 + dy, z0}, {x0, y0, z0 + dz},
+          {x0 + dx, y0, z0 + dz}, {x0 + dx, y0 + dy, z0 + dz}, {x0, y0 + dy, z0 + dz}}});
+  };
+  // The 2D template on [0, 4] x [0, 2] (u along the refined axis, w up): two edges below, four above.
+  static constexpr double kTemplate[6][8] = {{0, 0, 2, 0, 2, 1, 1, 1}, {2, 0, 4, 0, 3, 1, 2, 1},
+                                             {0, 0, 1, 1, 1, 2, 0, 2}, {1, 1, 2, 1, 2, 2, 1, 2},
+                                             {2, 1, 3, 1, 3, 2, 2, 2}, {3, 1, 4, 0, 4, 2, 3, 2}};
+  const double wx = 4.0 * px, wy = 4.0 * py;
+  for (int k = 0; k < coarse_layers; ++k) {
+    for (double y = 0; y < wy; y += 2) {
+      for (double x = 0; x < wx; x += 2) box(x, y, 2.0 * k, 2, 2, 2);
+    }
+  }
+  const double za = 2.0 * coarse_layers, zb = za + 2, zf = zb + 2;
+  // Refining x: the template in x-z, over y cells of 2; then y: in y-z, over x cells of 1.
+  for (int refine_y = 0; refine_y < 2; ++refine_y) {
+    const double z0 = refine_y ? zb : za, along = refine_y ? wy : wx, across = refine_y ? wx : wy;
+    const double step = refine_y ? 1 : 2;
+    for (double t = 0; t < across; t += step) {
+      for (double u0 = 0; u0 < along; u0 += 4) {
+        for (const auto& q : kTemplate) {
+          std::array<std::array<double, 3>, 8> p;
+          for (int i = 0; i < 4; ++i) {
+            const double u = u0 + q[2 * i], w = z0 + q[2 * i + 1];
+            p[i] = refine_y ? std::array<double, 3>{t, u, w} : std::array<double, 3>{u, t, w};
+            p[i + 4] = refine_y ? std::array<double, 3>{t + step, u, w} : std::array<double, 3>{u, t + step, w};
+          }
+          hex(p);
+        }
+      }
+    }
+  }
+  for (int k = 0; k < fine_layers; ++k) {
+    for (double y = 0; y < wy; ++y) {
+      for (double x = 0; x < wx; ++x) box(x, y, zf + k, 1, 1, 1);
+    }
+  }
+  m.cell_blocks.assign(m.cell2verts.size() / 8, 1);
+  return m;
+}
+
 Mesh HexFromVoxels(int nx, int ny, int nz, const std::vector<uint8_t>& mask) {
   Mesh m;
   m.cell_type = core::CellType::kHex8;

@@ -26,6 +26,13 @@ core::Mesh HexGrid(int nx, int ny, int nz, double h = 1.0);
 // ends U-turning chords (sheets) of the fine side and carries the coarse ones through, as octree templates do.
 core::Mesh ExtrudedQuadtreeHex(int periods, int coarse_rows, int fine_rows, int layers);
 
+// An octree-like hex mesh refined 2:1 across a plane, conforming through two template layers: on
+// [0, 4 * px] x [0, 4 * py], `coarse_layers` layers of 2 x 2 x 2 hexes (z from 0), a layer of height 2 that
+// refines x (the ExtrudedQuadtreeHex template in x-z, extruded over y cells of 2), a layer of height 2 that
+// refines y (the template in y-z, extruded over x cells of 1), then `fine_layers` layers of unit cubes.
+// All block 1.
+core::Mesh OctreeTransitionHex(int px, int py, int coarse_layers, int fine_layers);
+
 // Hexes at the voxels whose mask entry is 1 (mask index i + nx * (j + ny * k)), sharing vertices; unused
 // grid vertices are dropped. Gives holes and non-convex shapes.
 core::Mesh HexFromVoxels(int nx, int ny, int nz, const std::vector<uint8_t>& mask);
