@@ -40,6 +40,21 @@ Region AsCells(const Mesh& mesh, const Region& region) {
   return cells;
 }
 
+// One level on each region: the figure and the guarantees; `before` region cells in each (0: any).
+void ExpectDrops(const Mesh& mesh, const std::vector<std::pair<Region, double>>& cases, Id before = 0) {
+  for (const auto& [region, drop] : cases) {
+    SCOPED_TRACE(::testing::PrintToString(static_cast<int>(region.kind)) + " " + ::testing::PrintToString(region.lo));
+    const CoarsenResult r = CoarsenIn(mesh, region);
+    if (before > 0) {
+      EXPECT_EQ(r.diagnostics.region_cells_before, before);
+    }
+    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
+    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+  }
+}
+
 // The case: r = 0.3 in a 40^3 unit grid, 7208 cells, as a cell list and as a sphere. Before: 0%
 // (every pair backed out, "a ring does not face its partner"). Measured -61.8% / -60.6%, min scaled
 // Jacobian 0.23, three passes: in each, the family's bands take the step pieces of the staircase pillow,
@@ -47,14 +62,7 @@ Region AsCells(const Mesh& mesh, const Region& region) {
 TEST(HexRegionTest, SphereIn40Grid) {
   const Mesh mesh = testing::HexGrid(40, 40, 40, 1.0 / 40);
   const Region sphere = Sphere(0.5, 0.5, 0.5, 0.3);
-  for (const auto& [region, drop] : {std::pair{AsCells(mesh, sphere), 0.57}, std::pair{sphere, 0.56}}) {
-    SCOPED_TRACE(static_cast<int>(region.kind));
-    const CoarsenResult r = CoarsenIn(mesh, region);
-    EXPECT_EQ(r.diagnostics.region_cells_before, 7208);
-    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
-    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
-    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-  }
+  ExpectDrops(mesh, {{AsCells(mesh, sphere), 0.57}, {sphere, 0.56}}, 7208);
 }
 
 // The same radius in a 32^3 grid (3648 cells): measured -50.7% as a sphere, -52.9% as a cell list (region
@@ -63,14 +71,7 @@ TEST(HexRegionTest, SphereIn40Grid) {
 TEST(HexRegionTest, SphereAndCellListIn32Grid) {
   const Mesh mesh = testing::HexGrid(32, 32, 32, 1.0 / 32);
   const Region sphere = Sphere(0.5, 0.5, 0.5, 0.3);
-  for (const auto& [region, drop] : {std::pair{sphere, 0.46}, std::pair{AsCells(mesh, sphere), 0.48}}) {
-    SCOPED_TRACE(static_cast<int>(region.kind));
-    const CoarsenResult r = CoarsenIn(mesh, region);
-    EXPECT_EQ(r.diagnostics.region_cells_before, 3648);
-    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
-    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
-    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-  }
+  ExpectDrops(mesh, {{sphere, 0.46}, {AsCells(mesh, sphere), 0.48}}, 3648);
 }
 
 // Random spheres and boxes on a perturbed grid: every guarantee, never more cells. Measured drops (region
@@ -113,17 +114,10 @@ TEST(HexRegionTest, QuadtreeTemplateMesh) {
   ASSERT_TRUE(CheckValid(mesh).ok());
   EXPECT_EQ(mesh.ncells(), 396 * 16);
   EXPECT_NEAR(testing::Measure(mesh), 24.0 * 26 * 16, 1e-9);
-  const std::vector<std::pair<Region, double>> cases = {{Box3(4, 6, 4, 20, 22, 12), 0.66},
-                                                        {Box3(4, 2, 4, 20, 11, 12), 0.72},
-                                                        {Box3(4, 15, 4, 20, 24, 12), 0.70},
-                                                        {Box3(4, 9, 4, 20, 17, 12), 0.61}};
-  for (const auto& [region, drop] : cases) {
-    SCOPED_TRACE(::testing::PrintToString(region.lo));
-    const CoarsenResult r = CoarsenIn(mesh, region);
-    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
-    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
-    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-  }
+  ExpectDrops(mesh, {{Box3(4, 6, 4, 20, 22, 12), 0.66},
+                     {Box3(4, 2, 4, 20, 11, 12), 0.72},
+                     {Box3(4, 15, 4, 20, 24, 12), 0.70},
+                     {Box3(4, 9, 4, 20, 17, 12), 0.61}});
 }
 
 // An octree-like mesh refined 2:1 across a plane through two template layers (2880 hexes: 2 x 2 x 2 below,
@@ -139,18 +133,10 @@ TEST(HexRegionTest, OctreeTransitionMesh) {
   ASSERT_TRUE(CheckValid(mesh).ok());
   EXPECT_EQ(mesh.ncells(), 2880);
   EXPECT_NEAR(testing::Measure(mesh), 16.0 * 16 * 20, 1e-9 * 16 * 16 * 20);
-  const std::vector<std::pair<Region, double>> cases = {{Box3(2, 2, 3, 14, 14, 17), 0.37},
-                                                        {Box3(2, 2, 5, 14, 14, 13), 0.0},
-                                                        {Box3(2, 2, 0.5, 14, 14, 9), 0.23},
-                                                        {Box3(2, 2, 11, 14, 14, 19), 0.67}};
-  for (const auto& [region, drop] : cases) {
-    SCOPED_TRACE(::testing::PrintToString(region.lo));
-    const CoarsenResult r = CoarsenIn(mesh, region);
-    EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
-    EXPECT_GE(Drop(r.diagnostics), drop) << r.diagnostics.region_cells_after;
-    EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.2);
-    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
-  }
+  ExpectDrops(mesh, {{Box3(2, 2, 3, 14, 14, 17), 0.37},
+                     {Box3(2, 2, 5, 14, 14, 13), 0.0},
+                     {Box3(2, 2, 0.5, 14, 14, 9), 0.23},
+                     {Box3(2, 2, 11, 14, 14, 19), 0.67}});
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // level, and coarsening a quad and a hex grid to a Box and a Threshold field end to end.
 #include "core/size_field.h"
 
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -28,6 +29,17 @@ SizeField BoxField(std::array<double, 3> lo, std::array<double, 3> hi, double v_
   f.kind = SizeField::Kind::kBox;
   f.lo = lo;
   f.hi = hi;
+  f.v_in = v_in;
+  f.v_out = v_out;
+  f.thickness = thickness;
+  return f;
+}
+
+SizeField BallField(std::array<double, 3> centre, double radius, double v_in, double v_out, double thickness) {
+  SizeField f;
+  f.kind = SizeField::Kind::kBall;
+  f.centre = centre;
+  f.radius = radius;
   f.v_in = v_in;
   f.v_out = v_out;
   f.thickness = thickness;
@@ -68,13 +80,7 @@ TEST(SizeFieldTest, BoxValuesAsGmsh) {
 }
 
 TEST(SizeFieldTest, BallValuesAsGmsh) {
-  SizeField f;
-  f.kind = SizeField::Kind::kBall;
-  f.centre = {1, 1, 1};
-  f.radius = 1;
-  f.v_in = 1;
-  f.v_out = 3;
-  f.thickness = 2;
+  const SizeField f = BallField({1, 1, 1}, 1, 1, 3, 2);
   EXPECT_DOUBLE_EQ(EvaluateSizeField(f, {1.5, 1, 1}, 3), 1);
   EXPECT_DOUBLE_EQ(EvaluateSizeField(f, {2, 1, 1}, 3), 1);  // on the sphere: d = 0 into the layer
   EXPECT_DOUBLE_EQ(EvaluateSizeField(f, {3, 1, 1}, 3), 2);  // d = 1: 1 + (1 / 2) * 2
@@ -327,14 +333,7 @@ TEST(SizeCoarsenTest, HexGridThresholdToABox) {
 // the first region.
 TEST(SizeCoarsenTest, HexGridBallAndPointThreshold) {
   const Mesh mesh = testing::HexGrid(24, 24, 24);
-  SizeField ball;
-  ball.kind = SizeField::Kind::kBall;
-  ball.centre = {12, 12, 12};
-  ball.radius = 7;
-  ball.v_in = 2;
-  ball.v_out = 1;
-  ball.thickness = 2;
-  for (const auto& [f, cap] : {std::pair{ball, 12900}, std::pair{PointThreshold({12, 12, 12}, 6, 9, 2, 1), 13155}}) {
+  for (const auto& [f, cap] : {std::pair{BallField({12, 12, 12}, 7, 2, 1, 2), 12900}, std::pair{PointThreshold({12, 12, 12}, 6, 9, 2, 1), 13155}}) {
     const SizeRun run = RunToSize(mesh, f);
     ExpectFits(mesh, run, 1);
     EXPECT_LE(run.result.diagnostics.output_cells, cap);
