@@ -71,7 +71,8 @@ struct CoarsenDiagnostics {
   Id input_cells = 0, input_nodes = 0;
   Id output_cells = 0, output_nodes = 0;
   Id region_cells_before = 0;  // input cells whose centroid is in the region
-  Id region_cells_after = 0;   // output cells whose centroid is in the region (transition included)
+  Id region_cells_after = 0;   // output cells whose centroid is in the region (transition included); kCells:
+                               // the coarsened cells and the listed cells left unchanged
   int levels_run = 0;
   int passes_run = 0;
   int passes_skipped = 0;  // estimated not to pay for their pillow
