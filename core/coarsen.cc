@@ -31,6 +31,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// HEX8: how many times one pass may trim staircase steps out of its region and plan again. Once is best
+// (sphere r = 0.3 in a 40^3 grid, kStepWeight 2: 1 -> -61%, 3 -> -53%, 6 -> -45%): the pairs whose bands
+// still hold steps are left to the gate, and most of them smooth valid; each further round trims as many
+// cells again.
+constexpr int kMaxStepTrims = 1;
+
 // The local engine's quality floor, and the quality a level's result needs to be acceptable (or the input's
 // worst cell, when that is lower).
 constexpr double kLocalQualityFloor = 0.3;
@@ -58,11 +64,14 @@ class StageTimer {
 };
 
 // Output cells "in the region": the selection rule for boxes, spheres and blocks (the same code as the
-// input's), and the coarsened cells (survivors and transition) for explicit cell lists.
-Id CountRegionCells(const Mesh& mesh, const Region& region, const std::vector<CellRole>& roles) {
+// input's), and for explicit cell lists the coarsened cells (survivors and transition) plus the listed
+// cells left as they were (dropped by shaping or trimmed from a pass: `listed`, by input cell).
+Id CountRegionCells(const Mesh& mesh, const Region& region, const std::vector<CellRole>& roles,
+                    const std::vector<uint8_t>& listed, const std::vector<Id>& cell2input) {
   if (region.kind == Region::Kind::kCells) {
-    return static_cast<Id>(
-        std::count_if(roles.begin(), roles.end(), [](CellRole r) { return r != CellRole::kOutside; }));
+    Id n = 0;
+    for (Id c = 0; c < mesh.ncells(); ++c) n += roles[c] != CellRole::kOutside || listed[cell2input[c]];
+    return n;
   }
   const absl::StatusOr<std::vector<uint8_t>> mask = SelectRegion(mesh, region);
   return mask.ok() ? static_cast<Id>(std::count(mask->begin(), mask->end(), 1)) : 0;
@@ -229,6 +238,27 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
     std::vector<uint8_t> sub_locked;
     const Submesh sub = ExtractRegion(*s, &sub_roles, &sub_locked);
     timer.Lap("extract");
+    // No growth: cells outside the requested region that share no node with it must stay untouched.
+    // `global`: the cells dropped leave the region of the later passes too.
+    std::vector<Id> sub_facet2opp;
+    auto shape = [&](bool global) {
+      std::vector<uint8_t> sub_mask(sub.mesh.ncells());
+      for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_mask[c] = sub_roles[c] == CellRole::kRegion;
+      ShapeRegion(sub.mesh, sub_facet2opp, 0.0, &sub_mask);
+      for (Id c = 0; c < sub.mesh.ncells(); ++c) {
+        if (sub_roles[c] == CellRole::kRegion && !sub_mask[c]) {
+          sub_roles[c] = CellRole::kOutside;
+          if (global) s->roles[sub.sub2full_cell[c]] = CellRole::kOutside;
+        }
+      }
+    };
+    // HEX8: every pass, as a pass's survivors can touch themselves along an irregular edge too (seen on
+    // octree transition templates); their pillow would be non-manifold.
+    if (mesh.cell_type == CellType::kHex8) {
+      ASSIGN_OR_RETURN(sub_facet2opp, BuildFacetAdjacency(sub.mesh));
+      shape(true);
+      timer.Lap("shape");
+    }
     std::set<PairKey> banned;
     const BoundaryModel& boundary = ctx.boundary;
     // A pair must also leave no cell below this (half the input's worst cell, at most 0.2 for hexes and
@@ -236,16 +266,58 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
     // boundary lets two boundary edges of one quad meet at almost 180 degrees, the cell is valid but flat.)
     const double quality_floor =
         std::clamp(0.5 * diag.min_scaled_jacobian_before, 0.0, mesh.cell_type == CellType::kHex8 ? 0.2 : 0.3);
+    // HEX8: a family whose bands cross staircase steps (a round region) is passed over for the next
+    // one; when no family is free of steps, the first such family runs on the region less the cells under
+    // its steps (kMaxStepTrims rounds), and the gate backs out the pairs still left invalid. Trimmed cells
+    // stay out of the later passes.
+    std::vector<Id> first_steps;
+    int first_steps_rank = 0, trims = 0;
+    bool trimming = false;
+    auto trim_steps = [&](const std::vector<Id>& cells) {
+      for (Id c : cells) sub_roles[c] = CellRole::kOutside;
+      shape(false);  // trimming can leave the region touching itself along an edge
+      ++trims;
+      trimming = true;
+      banned.clear();
+    };
+    // Out of families: go back to the first one with steps, trimmed. False when there is none.
+    auto fall_back_to_trim = [&]() {
+      if (trimming || first_steps.empty()) return false;
+      trim_steps(first_steps);
+      family_rank = first_steps_rank;
+      return true;
+    };
     // Up to four tries per sheet family (each bans the pairs that left inverted cells), three families;
     // tries that only left the boundary too far from the input's are not counted (up to 24 tries in all).
     for (int attempt = 0, family_attempts = 0; attempt < 24; ++attempt) {
       PassResult pass = mesh.cell_type == CellType::kHex8
-                            ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank, &boundary)
+                            ? RunHexPass(sub.mesh, sub_roles, sub_locked, banned, &diag, family_rank, &boundary,
+                                         trims < kMaxStepTrims)
                             : RunQuadPass(sub.mesh, sub_roles, sub_locked, banned, &diag, &boundary);
       timer.Lap("pass");
+      if (!pass.changed && !pass.step_cells.empty()) {
+        // Neither counts as an attempt: no smoothing ran.
+        --attempt;
+        if (trimming) {
+          trim_steps(pass.step_cells);
+        } else {
+          if (first_steps.empty()) {
+            first_steps = std::move(pass.step_cells);
+            first_steps_rank = family_rank;
+          }
+          ++family_rank;
+          banned.clear();
+          family_attempts = 0;
+        }
+        continue;
+      }
       if (!pass.changed && pass.try_next_family) {
         ++family_rank;
         banned.clear();
+        family_attempts = 0;
+        continue;
+      }
+      if (!pass.changed && fall_back_to_trim()) {
         family_attempts = 0;
         continue;
       }
@@ -341,6 +413,10 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       // Backing out what left the boundary is cheap and exact (the facets are known): only inverted or
       // non-conforming results use up a family's four tries.
       if (!(deviates && conforming) && ++family_attempts == 4) {
+        if (!pass.other_families && fall_back_to_trim()) {
+          family_attempts = 0;
+          continue;
+        }
         if (!pass.other_families) break;
         ++family_rank;
         banned.clear();
@@ -495,7 +571,11 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   for (Id c = 0; c < mesh.ncells(); ++c) {
     if (mask[c]) roles[c] = CellRole::kRegion;
   }
-  diag.region_cells_before = CountRegionCells(mesh, options.region, roles);
+  {
+    std::vector<Id> identity(mesh.ncells());
+    std::iota(identity.begin(), identity.end(), 0);
+    diag.region_cells_before = CountRegionCells(mesh, options.region, roles, mask, identity);
+  }
   {
     const QualitySummary q = Summarize(ScaledJacobians(mesh));
     diag.min_scaled_jacobian_before = q.min;
@@ -625,7 +705,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   diag.inverted_cells_after = static_cast<Id>(std::count_if(q.begin(), q.end(), [](double x) { return x <= 0; }));
   diag.output_cells = work.ncells();
   diag.output_nodes = work.nverts();
-  diag.region_cells_after = CountRegionCells(work, options.region, roles);
+  diag.region_cells_after = CountRegionCells(work, options.region, roles, mask, work2input_cell);
   const std::vector<Id> facet2opp = BuildFacetAdjacency(work).value();
   {
     const Csr vert2cells = BuildVertexToCells(work);

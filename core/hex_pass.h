@@ -17,10 +17,13 @@ namespace meshadapt::core {
 // ranking (families that pay for their pillow first, then more sheets, then more cells removed);
 // family_rank > 0 takes a lower one, for a retry after the first choice changed nothing. `boundary` (may be
 // null: exact planes only) is the model of the input boundary (core/boundary_model.h): sheets may end on or
-// run along its smooth parts, feature nodes merge only along their curve, corners never.
+// run along its smooth parts, feature nodes merge only along their curve, corners never. With
+// report_steps, a family whose bands hold staircase steps changes nothing and lists the region cells under
+// them in step_cells.
 PassResult RunHexPass(const Mesh& mesh, const std::vector<CellRole>& cell_roles,
                       const std::vector<uint8_t>& vert_locked, const std::set<PairKey>& banned,
-                      CoarsenDiagnostics* diag, int family_rank = 0, const BoundaryModel* boundary = nullptr);
+                      CoarsenDiagnostics* diag, int family_rank = 0, const BoundaryModel* boundary = nullptr,
+                      bool report_steps = false);
 
 }  // namespace meshadapt::core
 

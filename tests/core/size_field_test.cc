@@ -3,10 +3,12 @@
 // level, and coarsening a quad and a hex grid to a Box and a Threshold field end to end.
 #include "core/size_field.h"
 
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <memory>
 #include <random>
+#include <utility>
 
 #include "core/adjacency.h"
 #include "core/size_coarsen.h"
@@ -27,6 +29,17 @@ SizeField BoxField(std::array<double, 3> lo, std::array<double, 3> hi, double v_
   f.kind = SizeField::Kind::kBox;
   f.lo = lo;
   f.hi = hi;
+  f.v_in = v_in;
+  f.v_out = v_out;
+  f.thickness = thickness;
+  return f;
+}
+
+SizeField BallField(std::array<double, 3> centre, double radius, double v_in, double v_out, double thickness) {
+  SizeField f;
+  f.kind = SizeField::Kind::kBall;
+  f.centre = centre;
+  f.radius = radius;
   f.v_in = v_in;
   f.v_out = v_out;
   f.thickness = thickness;
@@ -67,13 +80,7 @@ TEST(SizeFieldTest, BoxValuesAsGmsh) {
 }
 
 TEST(SizeFieldTest, BallValuesAsGmsh) {
-  SizeField f;
-  f.kind = SizeField::Kind::kBall;
-  f.centre = {1, 1, 1};
-  f.radius = 1;
-  f.v_in = 1;
-  f.v_out = 3;
-  f.thickness = 2;
+  const SizeField f = BallField({1, 1, 1}, 1, 1, 3, 2);
   EXPECT_DOUBLE_EQ(EvaluateSizeField(f, {1.5, 1, 1}, 3), 1);
   EXPECT_DOUBLE_EQ(EvaluateSizeField(f, {2, 1, 1}, 3), 1);  // on the sphere: d = 0 into the layer
   EXPECT_DOUBLE_EQ(EvaluateSizeField(f, {3, 1, 1}, 3), 2);  // d = 1: 1 + (1 / 2) * 2
@@ -303,8 +310,7 @@ TEST(SizeCoarsenTest, QuadGridThresholdToAPoint) {
   ExpectFits(mesh, run, 1);
 }
 
-// The hex pipeline coarsens box-like regions (a rounded contour gives a staircase whose sheets leave and
-// re-enter the region, and the pass is undone), so the hex fields' contour at sqrt(2) is the box's.
+// Box-like contours on hexes: the fields' contour at sqrt(2) is the box's (round ones: below).
 TEST(SizeCoarsenTest, HexGridBoxField) {
   const Mesh mesh = testing::HexGrid(20, 20, 20);
   const SizeRun run = RunToSize(mesh, BoxField({4, 4, 4}, {16, 16, 16}, 2, 1, 2));
@@ -319,6 +325,19 @@ TEST(SizeCoarsenTest, HexGridThresholdToABox) {
   f.threshold.hi = {16, 16, 16};
   const SizeRun run = RunToSize(mesh, f);
   ExpectFits(mesh, run, 1);
+}
+
+// Round contours on hexes (a Ball, a Threshold to a point): a staircase region, coarsened since the hex
+// pass trims the steps in its bands (before: unchanged, the pass undone). Measured 13824 -> 12800 and
+// -> 13068 cells (first regions 2032 and 1736 cells), min SJ 0.26 / 0.40; the caps are those less 5% of
+// the first region.
+TEST(SizeCoarsenTest, HexGridBallAndPointThreshold) {
+  const Mesh mesh = testing::HexGrid(24, 24, 24);
+  for (const auto& [f, cap] : {std::pair{BallField({12, 12, 12}, 7, 2, 1, 2), 12900}, std::pair{PointThreshold({12, 12, 12}, 6, 9, 2, 1), 13155}}) {
+    const SizeRun run = RunToSize(mesh, f);
+    ExpectFits(mesh, run, 1);
+    EXPECT_LE(run.result.diagnostics.output_cells, cap);
+  }
 }
 
 TEST(SizeCoarsenTest, NothingTwiceTooFineLeavesTheMeshWithANote) {
