@@ -137,18 +137,19 @@ TEST(CurvedCoarsenTest, NoisyGridsCoarsenLikeExactOnes) {
 }
 
 // An extruded ring (12 x 96 x 8 hexes): boxes through the wall (lower half) and on the outer wall. Measured
-// -25.1% and -19.5% (0% before): the circles at the ends are feature curves, sheets run along the
-// cylinders; most pairs back out as rings that do not face their partners (issue 12 asks for 50%).
+// -50.9% and -37.0% (0% before the boundary model; -25.1% / -19.5% before the staircase steps a box cuts
+// out of the polar grid were trimmed, see hex_region_test.cc): the circles at the ends are feature curves,
+// sheets run along the cylinders.
 TEST(CurvedCoarsenTest, HexRingBoxesOnTheCurvedWalls) {
   const Mesh mesh = testing::HexRing(12, 96, 8, 1.0, 2.0, 0.1);
   const Region wall = Box(0.3, -0.6, -1, 2.2, 0.6, 0.45);
   const CoarsenResult a = CoarsenIn(mesh, wall);
   ExpectCurvedGuarantees(mesh, wall, a);
-  EXPECT_GE(Drop(a.diagnostics), 0.20);
+  EXPECT_GE(Drop(a.diagnostics), 0.46);
   const Region outer = Box(1.3, -0.6, 0.15, 2.2, 0.6, 0.65);
   const CoarsenResult b = CoarsenIn(mesh, outer);
   ExpectCurvedGuarantees(mesh, outer, b);
-  EXPECT_GE(Drop(b.diagnostics), 0.15);
+  EXPECT_GE(Drop(b.diagnostics), 0.33);
 }
 
 // The same ring, regions along the polar grid (no staircase): a sector through the wall (both cylinders
