@@ -12,6 +12,7 @@
 #include "core/quality.h"
 #include "gtest/gtest.h"
 #include "tests/testing/coarsen_checks.h"
+#include "tests/testing/gmsh_meshes.h"
 #include "tests/testing/mesh_builders.h"
 
 namespace meshadapt::core {
@@ -176,6 +177,74 @@ TEST(CurvedCoarsenTest, Deterministic) {
   const Mesh mesh = testing::PerturbBoundaryNormal(testing::QuadRing(16, 128, 1.0, 2.0), 1e-6, 5);
   const Region box = Box(0.3, -0.6, -1, 2.2, 0.6, 1);
   EXPECT_EQ(CoarsenIn(mesh, box).mesh, CoarsenIn(mesh, box).mesh);
+}
+
+// gmsh parts with curved walls, meshed in the test: a 5-block O-grid ("butterfly") pipe, radius 1, 12672 hexes
+// extruded in 24 layers; and a flange with its hub (an L-shaped profile, r 1..2) revolved about z, 18432
+// hexes. Boxes touching the curved walls. Measured (one level): pipe -49.2% (1056 -> 536) and -43.1%
+// (392 -> 223); flange -41.4% (1046 -> 613) and -48.6% (494 -> 254). Also with `meshadapt coarsen --box`.
+const char kOGridPipe[] =
+    "R = 1; a = 0.4; n = 12; m = 8; L = 3;\n"
+    "Point(1) = {0, 0, 0};\n"
+    "Point(2) = {a, a, 0}; Point(3) = {-a, a, 0}; Point(4) = {-a, -a, 0}; Point(5) = {a, -a, 0};\n"
+    "c = R / Sqrt(2);\n"
+    "Point(6) = {c, c, 0}; Point(7) = {-c, c, 0}; Point(8) = {-c, -c, 0}; Point(9) = {c, -c, 0};\n"
+    "Line(1) = {2, 3}; Line(2) = {3, 4}; Line(3) = {4, 5}; Line(4) = {5, 2};\n"
+    "Circle(5) = {6, 1, 7}; Circle(6) = {7, 1, 8}; Circle(7) = {8, 1, 9}; Circle(8) = {9, 1, 6};\n"
+    "Line(9) = {2, 6}; Line(10) = {3, 7}; Line(11) = {4, 8}; Line(12) = {5, 9};\n"
+    "Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};\n"
+    "Curve Loop(2) = {9, 5, -10, -1}; Plane Surface(2) = {2};\n"
+    "Curve Loop(3) = {10, 6, -11, -2}; Plane Surface(3) = {3};\n"
+    "Curve Loop(4) = {11, 7, -12, -3}; Plane Surface(4) = {4};\n"
+    "Curve Loop(5) = {12, 8, -9, -4}; Plane Surface(5) = {5};\n"
+    "Transfinite Curve{1:8} = n + 1; Transfinite Curve{9:12} = m + 1;\n"
+    "Transfinite Surface{1:5}; Recombine Surface{1:5};\n"
+    "out[] = Extrude {0, 0, L} { Surface{1:5}; Layers{24}; Recombine; };\n"
+    "Physical Volume(1) = {1:5};\n";
+const char kRevolvedFlange[] =
+    "Point(1) = {1, 0, 0}; Point(2) = {2, 0, 0}; Point(3) = {2, 0, 0.4}; Point(4) = {1.4, 0, 0.4};\n"
+    "Point(5) = {1.4, 0, 1.4}; Point(6) = {1, 0, 1.4}; Point(7) = {1, 0, 0.4};\n"
+    "Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 7}; Line(5) = {7, 1};\n"
+    "Line(6) = {4, 5}; Line(7) = {5, 6}; Line(8) = {6, 7};\n"
+    "Curve Loop(1) = {1, 2, 3, 4, 5}; Plane Surface(1) = {1};\n"
+    "Curve Loop(2) = {-4, 6, 7, 8}; Plane Surface(2) = {2};\n"
+    "Transfinite Curve{1} = 17; Transfinite Curve{3} = 11; Transfinite Curve{4, 7} = 7;\n"
+    "Transfinite Curve{2, 5} = 7; Transfinite Curve{6, 8} = 17;\n"
+    "Transfinite Surface{1} = {1, 2, 3, 7}; Transfinite Surface{2};\n"
+    "Recombine Surface{1, 2};\n"
+    "s[] = {1, 2};\n"
+    "For q In {0:3}\n"
+    "  out[] = Extrude {{0, 0, 1}, {0, 0, 0}, Pi / 2} { Surface{s[]}; Layers{24}; Recombine; };\n"
+    "  s[] = {out[0], out[7]};\n"
+    "EndFor\n"
+    "Physical Volume(1) = {1:8};\n";
+
+TEST(CurvedCoarsenTest, GmshOGridPipeAndRevolvedFlange) {
+  struct Case {
+    const char* name;
+    const char* geo;
+    Region box;
+    double drop;
+  };
+  const Case cases[] = {
+      {"ogrid_pipe", kOGridPipe, Box(0.45, -0.45, 0.5, 1.1, 0.45, 2.5), 0.44},
+      {"ogrid_pipe", kOGridPipe, Box(0.6, -0.3, 0.6, 1.1, 0.3, 2.4), 0.38},
+      {"revolved_flange", kRevolvedFlange, Box(1.0, -0.5, 0, 2.1, 0.5, 0.45), 0.36},
+      {"revolved_flange", kRevolvedFlange, Box(1.3, -0.4, 0, 2.1, 0.4, 0.45), 0.43},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const absl::StatusOr<Mesh> mesh = testing::MeshWithGmsh(c.name, c.geo, 3);
+    ASSERT_TRUE(mesh.ok()) << mesh.status();
+    const CoarsenResult r = CoarsenIn(*mesh, c.box);
+    ExpectCurvedGuarantees(*mesh, c.box, r);
+    EXPECT_GT(r.diagnostics.boundary.smooth_parts, 0);
+    std::printf("[ figures ] %s: region %lld -> %lld (-%.1f%%), deviation / hausd %.2f, min SJ %.2f\n", c.name,
+                static_cast<long long>(r.diagnostics.region_cells_before),
+                static_cast<long long>(r.diagnostics.region_cells_after), 100 * Drop(r.diagnostics),
+                r.diagnostics.boundary.max_deviation_ratio, r.diagnostics.min_scaled_jacobian_after);
+    EXPECT_GE(Drop(r.diagnostics), c.drop);
+  }
 }
 
 }  // namespace
