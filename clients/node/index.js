@@ -289,7 +289,12 @@ class Client {
     const mesh = meshArrays(cells, coords, options.blockIds, options.cellType);
     const header = {
       mesh: { cell_type: `CELL_TYPE_${mesh.cellType}`, node_count: mesh.coords.length / 3, cell_count: mesh.blockIds.length },
-      options: { levels: options.levels || 1, dry_run: !!options.dryRun, max_chunk_bytes: this.chunkBytes },
+      options: {
+        levels: options.levels || 1, dry_run: !!options.dryRun, max_chunk_bytes: this.chunkBytes,
+        // --feature-angle / --hausd (README "Curved boundaries"); unset: the server's 45 degrees, 0.1 x edge.
+        ...(options.featureAngleDeg !== undefined ? { feature_angle_deg: options.featureAngleDeg } : {}),
+        hausd: options.hausd || 0,
+      },
       request_id: options.requestId || '',
     };
     const regionGiven = ['box', 'sphere', 'cellIds', 'blocks'].some((k) => options[k] !== undefined);

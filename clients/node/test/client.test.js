@@ -134,6 +134,28 @@ describe('function API', () => {
     assert.ok(stages.includes('coarsening'));
   });
 
+  test('curved boundary options reach the server', async () => {
+    // A polar grid (8 x 64, radii 1 and 2), a box through the wall.
+    const nr = 8, nt = 64;
+    const coords = [];
+    for (let i = 0; i <= nr; i++) {
+      for (let j = 0; j < nt; j++) {
+        const r = 1 + i / nr, t = (2 * Math.PI * j) / nt;
+        coords.push([r * Math.cos(t), r * Math.sin(t)]);
+      }
+    }
+    const node = (a, b) => a * nt + (b % nt);
+    const cells = [];
+    for (let a = 0; a < nr; a++) for (let b = 0; b < nt; b++) cells.push([node(a, b), node(a + 1, b), node(a + 1, b + 1), node(a, b + 1)]);
+    const box = [0.3, -0.8, 2.2, 0.8];
+    const result = await ma.coarsen(cells, coords, { box, featureAngleDeg: 30, hausd: 0.05, server: address });
+    assert.ok(result.blockIds.length < cells.length);
+    assert.ok(result.diagnostics.boundary.smooth_parts > 0);
+    assert.ok(result.diagnostics.boundary.max_deviation <= 0.05);
+    await assert.rejects(ma.coarsen(cells, coords, { box, featureAngleDeg: 200, server: address }),
+      (e) => e.code === 'INVALID_ARGUMENT' && e.details.includes('feature_angle_deg'));
+  });
+
   test('dry run returns the mesh unchanged', async () => {
     const { cells, coords } = grid(4, 3);
     const result = await ma.coarsen(cells, coords, { dryRun: true, server: address });

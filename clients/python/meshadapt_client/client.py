@@ -332,10 +332,14 @@ class Client:
         dry_run: bool = False,
         request_id: str = "",
         on_progress: Optional[Callable[[str, float], None]] = None,
+        feature_angle_deg: Optional[float] = None,
+        hausd: float = 0.0,
     ) -> CoarsenResult:
         """Coarsens the mesh inside the region (exactly one of box, sphere, cell_ids, blocks; see
         `meshadapt coarsen`). cells: (ncells, 4) QUAD4 or (ncells, 8) HEX8 node ids in Gmsh/VTK order;
         coords: (nnodes, 3), or (nnodes, 2) for a quad mesh; block_ids: one per cell (default all 0).
+        feature_angle_deg (default the server's, 45) and hausd (default 0: 0.1 x the local boundary edge
+        length) are `--feature-angle` and `--hausd` (README "Curved boundaries").
         Raises MeshAdaptError with the server's status code, ValueError for bad arguments."""
         cell_type, cells, coords, block_array = _mesh_arrays(cells, coords, block_ids)
         header = pb2.CoarsenHeader(request_id=request_id)
@@ -347,6 +351,9 @@ class Client:
         header.options.levels = int(levels)
         header.options.dry_run = dry_run
         header.options.max_chunk_bytes = self.chunk_bytes
+        if feature_angle_deg is not None:
+            header.options.feature_angle_deg = float(feature_angle_deg)
+        header.options.hausd = float(hausd)
 
         def requests():
             yield pb2.CoarsenRequest(header=header)

@@ -172,6 +172,27 @@ class FunctionApiTest(ServerTest):
         self.assertEqual(stages[-1], "sending")
         self.assertIn("coarsening", stages)
 
+    def test_curved_boundary_options(self):
+        # A polar grid (8 x 64, radii 1 and 2): a box through the wall coarsens, the output boundary stays
+        # within hausd of the input's, and a feature angle out of range is refused naming the field.
+        nr, nt = 8, 64
+        i, j = np.meshgrid(np.arange(nr + 1), np.arange(nt), indexing="ij")
+        r, t = 1 + i.ravel() / nr, 2 * np.pi * j.ravel() / nt
+        coords = np.stack([r * np.cos(t), r * np.sin(t)], axis=1)
+        node = lambda a, b: a * nt + b % nt
+        cells = np.array([[node(a, b), node(a + 1, b), node(a + 1, b + 1), node(a, b + 1)]
+                          for a in range(nr) for b in range(nt)])
+        result = ma.coarsen(cells, coords, box=(0.3, -0.8, 2.2, 0.8), feature_angle_deg=30, hausd=0.05,
+                            server=self.address)
+        self.assertLess(result.cells.shape[0], cells.shape[0])
+        boundary = result.diagnostics["boundary"]
+        self.assertGreater(boundary["smooth_parts"], 0)
+        self.assertLessEqual(boundary["max_deviation"], 0.05)
+        with self.assertRaises(ma.MeshAdaptError) as bad:
+            ma.coarsen(cells, coords, box=(0.3, -0.8, 2.2, 0.8), feature_angle_deg=200, server=self.address)
+        self.assertEqual(bad.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("feature_angle_deg", bad.exception.message)
+
     def test_dry_run_returns_the_mesh(self):
         cells, coords = grid(4, 3)
         result = ma.coarsen(cells, coords, dry_run=True, server=self.address)
