@@ -22,13 +22,7 @@ using ::meshadapt::testing::MeetsCoarsenGuarantees;
 using ::meshadapt::testing::Selected;
 using ::meshadapt::testing::StatusIs;
 
-Region Box(double x0, double y0, double x1, double y1) {
-  Region r;
-  r.kind = Region::Kind::kBox;
-  r.lo = {x0, y0, 0};
-  r.hi = {x1, y1, 0};
-  return r;
-}
+constexpr auto Box = ::meshadapt::testing::QuadBox;
 
 Mesh ReadData(const std::string& name) {
   return io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/" + name).value().mesh;

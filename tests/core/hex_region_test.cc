@@ -16,18 +16,12 @@
 namespace meshadapt::core {
 namespace {
 
+using ::meshadapt::testing::BoxRegion;
 using ::meshadapt::testing::CoarsenIn;
 using ::meshadapt::testing::Drop;
 using ::meshadapt::testing::MeetsCoarsenGuarantees;
 using ::meshadapt::testing::Selected;
-
-Region Sphere(double cx, double cy, double cz, double r) {
-  Region region;
-  region.kind = Region::Kind::kSphere;
-  region.centre = {cx, cy, cz};
-  region.radius = r;
-  return region;
-}
+using ::meshadapt::testing::SphereRegion;
 
 // The same cells as a cell list.
 Region AsCells(const Mesh& mesh, const Region& region) {
@@ -61,7 +55,7 @@ void ExpectDrops(const Mesh& mesh, const std::vector<std::pair<Region, double>>&
 // the cells under them are trimmed once and the gate backs out the pairs still left below the floor.
 TEST(HexRegionTest, SphereIn40Grid) {
   const Mesh mesh = testing::HexGrid(40, 40, 40, 1.0 / 40);
-  const Region sphere = Sphere(0.5, 0.5, 0.5, 0.3);
+  const Region sphere = SphereRegion(0.5, 0.5, 0.5, 0.3);
   ExpectDrops(mesh, {{AsCells(mesh, sphere), 0.57}, {sphere, 0.56}}, 7208);
 }
 
@@ -70,7 +64,7 @@ TEST(HexRegionTest, SphereIn40Grid) {
 // Jacobian 0.25.
 TEST(HexRegionTest, SphereAndCellListIn32Grid) {
   const Mesh mesh = testing::HexGrid(32, 32, 32, 1.0 / 32);
-  const Region sphere = Sphere(0.5, 0.5, 0.5, 0.3);
+  const Region sphere = SphereRegion(0.5, 0.5, 0.5, 0.3);
   ExpectDrops(mesh, {{sphere, 0.46}, {AsCells(mesh, sphere), 0.48}}, 3648);
 }
 
@@ -84,7 +78,7 @@ TEST(HexRegionPropertyTest, RandomSpheresAndBoxes) {
   for (int i = 0; i < 6; ++i) {
     Region region;
     if (i % 2 == 0) {
-      region = Sphere(centre(rng), centre(rng), centre(rng), radius(rng));
+      region = SphereRegion(centre(rng), centre(rng), centre(rng), radius(rng));
     } else {
       region.lo = {lo(rng), lo(rng), lo(rng)};
       for (int k = 0; k < 3; ++k) region.hi[k] = region.lo[k] + size(rng);
@@ -97,13 +91,6 @@ TEST(HexRegionPropertyTest, RandomSpheresAndBoxes) {
   }
 }
 
-Region Box3(double x0, double y0, double z0, double x1, double y1, double z1) {
-  Region r;
-  r.lo = {x0, y0, z0};
-  r.hi = {x1, y1, z1};
-  return r;
-}
-
 // A quadtree-like mesh with a conforming 2:1 transition template, extruded (6336 hexes): interior boxes
 // across the transition row, in the coarse part, in the fine part and around the transition. Measured
 // -71.9%, -77.5%, -75.3%, -66.8% (min scaled Jacobian 0.22-0.25), the same before this file's changes: the
@@ -114,10 +101,10 @@ TEST(HexRegionTest, QuadtreeTemplateMesh) {
   ASSERT_TRUE(CheckValid(mesh).ok());
   EXPECT_EQ(mesh.ncells(), 396 * 16);
   EXPECT_NEAR(testing::Measure(mesh), 24.0 * 26 * 16, 1e-9);
-  ExpectDrops(mesh, {{Box3(4, 6, 4, 20, 22, 12), 0.66},
-                     {Box3(4, 2, 4, 20, 11, 12), 0.72},
-                     {Box3(4, 15, 4, 20, 24, 12), 0.70},
-                     {Box3(4, 9, 4, 20, 17, 12), 0.61}});
+  ExpectDrops(mesh, {{BoxRegion(4, 6, 4, 20, 22, 12), 0.66},
+                     {BoxRegion(4, 2, 4, 20, 11, 12), 0.72},
+                     {BoxRegion(4, 15, 4, 20, 24, 12), 0.70},
+                     {BoxRegion(4, 9, 4, 20, 17, 12), 0.61}});
 }
 
 // An octree-like mesh refined 2:1 across a plane through two template layers (2880 hexes: 2 x 2 x 2 below,
@@ -133,10 +120,10 @@ TEST(HexRegionTest, OctreeTransitionMesh) {
   ASSERT_TRUE(CheckValid(mesh).ok());
   EXPECT_EQ(mesh.ncells(), 2880);
   EXPECT_NEAR(testing::Measure(mesh), 16.0 * 16 * 20, 1e-9 * 16 * 16 * 20);
-  ExpectDrops(mesh, {{Box3(2, 2, 3, 14, 14, 17), 0.37},
-                     {Box3(2, 2, 5, 14, 14, 13), 0.0},
-                     {Box3(2, 2, 0.5, 14, 14, 9), 0.23},
-                     {Box3(2, 2, 11, 14, 14, 19), 0.67}});
+  ExpectDrops(mesh, {{BoxRegion(2, 2, 3, 14, 14, 17), 0.37},
+                     {BoxRegion(2, 2, 5, 14, 14, 13), 0.0},
+                     {BoxRegion(2, 2, 0.5, 14, 14, 9), 0.23},
+                     {BoxRegion(2, 2, 11, 14, 14, 19), 0.67}});
 }
 
 }  // namespace

@@ -176,21 +176,17 @@ core::CoarsenResult CoarsenIn(const core::Mesh& mesh, const core::Region& region
   return unchanged;
 }
 
-core::Region QuadBox(double x0, double y0, double x1, double y1) {
-  core::Region r;
-  r.kind = core::Region::Kind::kBox;
-  r.lo = {x0, y0, 0};
-  r.hi = {x1, y1, 0};
-  return r;
-}
+core::Region QuadBox(double x0, double y0, double x1, double y1) { return BoxRegion(x0, y0, 0, x1, y1, 0); }
 
-core::Region Disc(double x, double y, double radius) {
+core::Region SphereRegion(double cx, double cy, double cz, double radius) {
   core::Region r;
   r.kind = core::Region::Kind::kSphere;
-  r.centre = {x, y, 0};
+  r.centre = {cx, cy, cz};
   r.radius = radius;
   return r;
 }
+
+core::Region Disc(double x, double y, double radius) { return SphereRegion(x, y, 0, radius); }
 
 std::vector<uint8_t> Selected(const core::Mesh& mesh, const core::Region& region) {
   return core::SelectRegion(mesh, region).value();

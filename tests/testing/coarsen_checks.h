@@ -39,6 +39,8 @@ core::CoarsenResult CoarsenIn(const core::Mesh& mesh, const core::Region& region
 // QUAD4 regions: the box [x0, x1] x [y0, y1] and the disc of `radius` around (x, y).
 core::Region QuadBox(double x0, double y0, double x1, double y1);
 core::Region Disc(double x, double y, double radius);
+// The ball of `radius` around (cx, cy, cz) (HEX8).
+core::Region SphereRegion(double cx, double cy, double cz, double radius);
 
 // The input cells the region selects (SelectRegion, which must succeed).
 std::vector<uint8_t> Selected(const core::Mesh& mesh, const core::Region& region);
