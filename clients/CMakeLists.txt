@@ -40,7 +40,8 @@ target_link_libraries(meshadapt PRIVATE meshadapt_io meshadapt_client meshadapt_
                       nlohmann_json::nlohmann_json)
 
 # Load generator `meshadapt-load` (ghz-style report; README "Load testing").
-add_executable(meshadapt-load load/load_main.cc load/load_runner.cc load/load_report.cc)
+add_executable(meshadapt-load load/load_main.cc load/load_runner.cc load/load_report.cc load/load_html.cc
+               load/go_duration.cc)
 target_compile_options(meshadapt-load PRIVATE ${MESHADAPT_WARNINGS})
 target_include_directories(meshadapt-load PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshadapt-load PRIVATE meshadapt_io meshadapt_client CLI11::CLI11 nlohmann_json::nlohmann_json

@@ -70,7 +70,7 @@ if(MESHADAPT_BUILD_TESTS)
 
   # `meshadapt health`, the progress bar and meshadapt-load against in-process servers (the load tool and
   # the CLI run as child processes).
-  add_executable(tools_tests tools/tools_test.cc server/test_util.cc)
+  add_executable(tools_tests tools/tools_test.cc server/test_util.cc ${PROJECT_SOURCE_DIR}/clients/load/go_duration.cc)
   target_compile_options(tools_tests PRIVATE ${MESHADAPT_WARNINGS})
   target_compile_definitions(tools_tests PRIVATE
     MESHADAPT_CLI="$<TARGET_FILE:meshadapt>"

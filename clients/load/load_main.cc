@@ -6,13 +6,18 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <cmath>
 #include <string>
+#include <thread>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "clients/load/go_duration.h"
 #include "clients/load/load_report.h"
 #include "clients/load/load_runner.h"
 #include "core/grid.h"
@@ -61,14 +66,13 @@ absl::StatusOr<core::Mesh> Generate(const std::string& spec) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "meshadapt-load: load generator for meshadapt-server. Sends the same Coarsen request from --concurrency "
-      "workers, closed loop or at --rps, until --requests calls or --duration seconds; prints a summary and "
-      "writes a ghz-style JSON report."};
+      "meshadapt-load: load generator for meshadapt-server, with ghz's flags. Sends the same Coarsen request from "
+      "-c workers, closed loop or at -r calls/s, until -n calls (or for -z), and reports as ghz does (-O)."};
   load::LoadOptions options;
-  std::string mesh_path, generate, box, sphere, blocks, report_path;
+  std::string mesh_path, generate, box, sphere, blocks, report_path, output_path, format = "summary";
+  std::string duration_text, max_duration_text, timeout_text = "20s", connect_timeout_text = "10s";
   int64_t requests = 0;
-  double duration = 0;
-  app.add_option("--server", options.client.target,
+  app.add_option("--server,--host", options.client.target,
                  "HOST:PORT, HOST:PORT,HOST:PORT,... (balanced round-robin) or any gRPC target (dns:///name:port)")
       ->required();
   auto* source = app.add_option_group("mesh", "What to send: exactly one of");
@@ -85,35 +89,70 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_flag("--dry-run", options.dry_run, "Ask for dry_run (validate and send the mesh back, no coarsening)");
-  app.add_option("--concurrency,-c", options.concurrency, "Calls in flight at most (one worker each)")
+  app.add_option("-c,--concurrency", options.concurrency, "Calls in flight at most (one worker each)")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
-  app.add_option("--requests,-n", requests, "Calls to make (default 200 when --duration is not given)")
+  app.add_option("-n,--total,--requests", requests, "Calls to make (default 200 when no -z is given)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--duration,-z", duration,
-                 "Seconds to run; always a hard cap: open calls are then cancelled and not counted (default 600)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--rps", options.rps, "Open loop: start calls at this rate (0: closed loop)")
+  app.add_option("-z,--duration", duration_text,
+                 "Go duration (10s, 1m30s; a bare number is seconds): run this long, -n is ignored (as in ghz)");
+  app.add_option("-x,--max-duration", max_duration_text,
+                 "Go duration: stop after -n calls or this long, whichever comes first (default 10m)");
+  app.add_option("-r,--rps", options.rps, "Open loop: start calls at this rate (0: closed loop)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--timeout,-t", options.timeout_s, "Deadline of each call in seconds")
-      ->check(CLI::PositiveNumber)
+  app.add_option("-t,--timeout", timeout_text, "Go duration: deadline of each call; 0: none")->capture_default_str();
+  app.add_option("--connect-timeout", connect_timeout_text, "Go duration to wait for a first connection")
       ->capture_default_str();
-  app.add_option("--connect-timeout", options.connect_timeout_s, "Seconds to wait for a first connection")
-      ->check(CLI::PositiveNumber)
+  app.add_option("-O,--format", format, "Output format: summary, json, pretty (indented JSON), csv, html")
+      ->check(CLI::IsMember({"summary", "json", "pretty", "csv", "html"}))
       ->capture_default_str();
-  app.add_option("--report", report_path, "Write the JSON report to this file");
-  app.add_option("--tls-ca", options.client.tls_ca_file, "PEM CA of the server's certificate: connect with TLS");
-  app.add_option("--tls-cert", options.client.tls_cert_file, "PEM client certificate (mutual TLS)");
-  app.add_option("--tls-key", options.client.tls_key_file, "PEM key of --tls-cert");
+  app.add_option("-o,--output", output_path, "Write the -O output to this file (default: standard output)");
+  app.add_option("--report", report_path, "Also write the JSON report (indented) to this file");
+  app.add_option("--tls-ca,--cacert", options.client.tls_ca_file,
+                 "PEM CA of the server's certificate: connect with TLS");
+  app.add_option("--tls-cert,--cert", options.client.tls_cert_file, "PEM client certificate (mutual TLS)");
+  app.add_option("--tls-key,--key", options.client.tls_key_file, "PEM key of --tls-cert");
   app.set_version_flag("--version", "meshadapt-load 0.1.0");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
-  options.requests = requests > 0 ? requests : duration > 0 ? 0 : 200;
-  options.duration_s = duration > 0 ? duration : 600;
+  double duration = 0, max_duration = 0;
+  for (auto [option, text, seconds] : {std::tuple("-z/--duration", &duration_text, &duration),
+                                       std::tuple("-x/--max-duration", &max_duration_text, &max_duration),
+                                       std::tuple("-t/--timeout", &timeout_text, &options.timeout_s),
+                                       std::tuple("--connect-timeout", &connect_timeout_text,
+                                                  &options.connect_timeout_s)}) {
+    if (text->empty()) continue;
+    absl::StatusOr<double> parsed = load::ParseGoDuration(option, *text);
+    if (!parsed.ok()) {
+      std::cerr << "meshadapt-load: " << parsed.status().message() << "\n";
+      return kExitUsage;
+    }
+    *seconds = *parsed;
+  }
+  if (!duration_text.empty() && !(duration > 0)) {
+    std::cerr << "meshadapt-load: -z/--duration must be positive\n";
+    return kExitUsage;
+  }
+  if (!(options.connect_timeout_s > 0)) {
+    std::cerr << "meshadapt-load: --connect-timeout must be positive\n";
+    return kExitUsage;
+  }
+  if (!duration_text.empty() && !max_duration_text.empty()) {
+    std::cerr << "meshadapt-load: give -z/--duration or -x/--max-duration, not both\n";
+    return kExitUsage;
+  }
+  // ghz: -z runs for that long whatever -n says; -x caps a run of -n calls.
+  if (duration > 0) {
+    options.requests = 0;
+    options.duration_s = duration;
+  } else {
+    options.requests = requests > 0 ? requests : 200;
+    options.duration_s = max_duration > 0 ? max_duration : 600;
+  }
 
   absl::StatusOr<core::Mesh> mesh;
   if (!generate.empty()) {
@@ -180,8 +219,23 @@ int main(int argc, char** argv) {
     }
   }
 
+  // ghz's option keys (durations in nanoseconds, as Go writes them), then the mesh request's.
+  auto ns = [](double seconds) { return static_cast<int64_t>(std::llround(seconds * 1e9)); };
   nlohmann::ordered_json recorded;
-  recorded["server"] = options.client.target;
+  recorded["call"] = "meshadapt.v1.MeshAdaptService.Coarsen";
+  recorded["host"] = options.client.target;
+  if (!options.client.tls_ca_file.empty()) recorded["cacert"] = options.client.tls_ca_file;
+  if (!options.client.tls_cert_file.empty()) recorded["cert"] = options.client.tls_cert_file;
+  if (!options.client.tls_key_file.empty()) recorded["key"] = options.client.tls_key_file;
+  recorded["insecure"] = options.client.tls_ca_file.empty();
+  recorded["rps"] = options.rps;
+  recorded["concurrency"] = options.concurrency;
+  recorded["total"] = options.requests;
+  recorded["duration"] = duration > 0 ? ns(duration) : 0;
+  recorded["max-duration"] = duration > 0 ? 0 : ns(options.duration_s);
+  recorded["timeout"] = ns(options.timeout_s);
+  recorded["dial-timeout"] = ns(options.connect_timeout_s);
+  recorded["CPUs"] = static_cast<int>(std::thread::hardware_concurrency());
   recorded["mesh"] = generate.empty() ? mesh_path : "generate:" + generate;
   recorded["cellType"] = std::string(core::CellTypeName(mesh->cell_type));
   recorded["cells"] = mesh->ncells();
@@ -193,33 +247,37 @@ int main(int argc, char** argv) {
                                                         r.hi[1], ",", r.hi[2]);
   recorded["levels"] = options.levels;
   recorded["dryRun"] = options.dry_run;
-  recorded["concurrency"] = options.concurrency;
-  recorded["requests"] = options.requests;
-  recorded["duration"] = options.duration_s;
-  recorded["rps"] = options.rps;
-  recorded["timeout"] = options.timeout_s;
 
   std::signal(SIGINT, OnSigint);
   std::cerr << "meshadapt-load: " << options.client.target << ": " << mesh->ncells() << " "
             << core::CellTypeName(mesh->cell_type) << " cells per call, concurrency " << options.concurrency << ", "
             << (options.requests > 0 ? absl::StrCat(options.requests, " calls") : "unlimited calls") << " within "
-            << options.duration_s << " s" << (options.rps > 0 ? absl::StrCat(" at ", options.rps, " calls/s") : "")
-            << "\n";
+            << load::FormatGoDuration(options.duration_s)
+            << (options.rps > 0 ? absl::StrCat(" at ", options.rps, " calls/s") : "") << "\n";
   absl::StatusOr<load::LoadResult> result = load::RunLoad(*mesh, options, &interrupted);
   if (!result.ok()) {
     std::cerr << "meshadapt-load: " << result.status().message() << "\n";
     return absl::IsInvalidArgument(result.status()) ? kExitUsage : kExitFailed;
   }
   const nlohmann::ordered_json report = load::MakeReport(*result, recorded);
-  load::PrintSummary(report, std::cout);
-  if (!report_path.empty()) {
-    std::ofstream out(report_path, std::ios::binary | std::ios::trunc);
-    out << report.dump(2) << "\n";
+  auto write = [&](std::ostream& out, const std::string& how) {
+    constexpr auto kReplace = nlohmann::ordered_json::error_handler_t::replace;
+    if (how == "json") out << report.dump(-1, ' ', false, kReplace) << "\n";
+    if (how == "pretty") out << report.dump(2, ' ', false, kReplace) << "\n";
+    if (how == "csv") load::PrintCsv(report, out);
+    if (how == "html") load::PrintHtml(report, out);
+    if (how == "summary") load::PrintSummary(report, out);
+  };
+  for (const auto& [path, how] : {std::pair(output_path, format), std::pair(report_path, std::string("pretty"))}) {
+    if (path.empty()) continue;
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    write(out, how);
     out.close();
     if (!out) {
-      std::cerr << "meshadapt-load: " << report_path << ": cannot write the report\n";
+      std::cerr << "meshadapt-load: " << path << ": cannot write the report\n";
       return kExitFailed;
     }
   }
+  if (output_path.empty()) write(std::cout, format);
   return kExitOk;
 }

@@ -30,6 +30,16 @@ std::string Utc(std::chrono::system_clock::time_point t) {
   return text;
 }
 
+// RFC 3339 with nanoseconds, as Go writes a time.Time in JSON.
+std::string UtcNanos(int64_t unix_ns) {
+  const std::time_t seconds = static_cast<std::time_t>(unix_ns / 1000000000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &tm);
+  return absl::StrFormat("%s.%09dZ", text, unix_ns % 1000000000);
+}
+
 std::string Ms(int64_t ns) { return absl::StrFormat("%.2f ms", static_cast<double>(ns) / 1e6); }
 
 // 218.36 k, 14.74 MB, 12.00 B
@@ -103,6 +113,16 @@ nlohmann::ordered_json MakeReport(const LoadResult& result, nlohmann::ordered_js
   j["histogram"] = histogram;
   j["statusCodeDistribution"] = codes;
   j["errorDistribution"] = result.errors;
+  nlohmann::ordered_json details = nlohmann::ordered_json::array();
+  constexpr size_t kMaxDetails = 1000000;
+  for (size_t i = 0; i < result.calls.size() && i < kMaxDetails; ++i) {
+    const CallRecord& call = result.calls[i];
+    details.push_back({{"timestamp", UtcNanos(call.timestamp_ns)},
+                       {"latency", call.latency_ns},
+                       {"error", call.error},
+                       {"status", CodeName(call.code)}});
+  }
+  j["details"] = std::move(details);
   // Beyond ghz: the mesh throughput, bytes on the wire, which server took each call.
   j["cellsPerSecond"] = per_second(static_cast<double>(cells_in));
   j["bytesPerSecond"] = per_second(static_cast<double>(bytes_sent + bytes_received));
@@ -162,6 +182,24 @@ void PrintSummary(const nlohmann::ordered_json& r, std::ostream& out) {
     for (const auto& [peer, n] : r["peerDistribution"].items()) {
       out << absl::StrFormat("  [%s]   %d calls\n", peer, n.get<int64_t>());
     }
+  }
+}
+
+void PrintCsv(const nlohmann::ordered_json& r, std::ostream& out) {
+  out << "duration (ms),status,error\n";
+  for (const auto& d : r["details"]) {
+    std::string error = d["error"].get<std::string>();
+    // A message with a comma, quote or line break is quoted, CSV style, so each call stays one row.
+    if (error.find_first_of(",\"\n\r") != std::string::npos) {
+      std::string quoted = "\"";
+      for (char c : error) {
+        if (c == '"') quoted += '"';
+        quoted += c == '\n' || c == '\r' ? ' ' : c;
+      }
+      error = quoted + "\"";
+    }
+    out << absl::StrFormat("%.2f,%s,%s\n", static_cast<double>(d["latency"].get<int64_t>()) / 1e6,
+                           d["status"].get<std::string>(), error);
   }
 }
 

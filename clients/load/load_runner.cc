@@ -61,13 +61,16 @@ void Work(Shared* shared, LoadResult* tally) {
 
     CallRecord record;
     grpc::ClientContext context;
-    context.set_deadline(DeadlineIn(options.timeout_s));
+    if (options.timeout_s > 0) context.set_deadline(DeadlineIn(options.timeout_s));
     {
       std::lock_guard<std::mutex> lock(shared->mu);
       if (shared->stop.load()) return;
       shared->active.insert(&context);
     }
     const auto call_start = Clock::now();
+    record.timestamp_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
     std::unique_ptr<grpc::ClientReaderWriter<v1::CoarsenRequest, v1::CoarsenResponse>> stream =
         shared->stub->Coarsen(&context);
     bool writing = true;
@@ -94,9 +97,12 @@ void Work(Shared* shared, LoadResult* tally) {
       return;
     }
     record.code = status.error_code();
-    if (!status.ok()) ++tally->errors[CodeName(record.code) + ": " + status.error_message()];
+    if (!status.ok()) {
+      record.error = CodeName(record.code) + ": " + status.error_message();
+      ++tally->errors[record.error];
+    }
     if (const std::string peer = context.peer(); !peer.empty()) ++tally->peers[peer];
-    tally->calls.push_back(record);
+    tally->calls.push_back(std::move(record));
   }
 }
 
@@ -118,7 +124,7 @@ absl::StatusOr<LoadResult> RunLoad(const core::Mesh& mesh, const LoadOptions& op
   if (options.concurrency < 1) return absl::InvalidArgumentError("--concurrency must be at least 1");
   if (options.requests < 0) return absl::InvalidArgumentError("--requests must not be negative");
   if (!(options.duration_s > 0)) return absl::InvalidArgumentError("--duration must be positive");
-  if (!(options.timeout_s > 0)) return absl::InvalidArgumentError("--timeout must be positive");
+  if (!(options.timeout_s >= 0)) return absl::InvalidArgumentError("--timeout must not be negative");
   if (options.rps < 0) return absl::InvalidArgumentError("--rps must not be negative");
 
   grpc::ChannelArguments args;
@@ -181,6 +187,11 @@ absl::StatusOr<LoadResult> RunLoad(const core::Mesh& mesh, const LoadOptions& op
   result.total_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::min(end, cap) - shared.start).count();
   for (const LoadResult& t : tallies) {
     result.calls.insert(result.calls.end(), t.calls.begin(), t.calls.end());
+  }
+  // One order for the details (and CSV rows): by start time.
+  std::stable_sort(result.calls.begin(), result.calls.end(),
+                   [](const CallRecord& a, const CallRecord& b) { return a.timestamp_ns < b.timestamp_ns; });
+  for (const LoadResult& t : tallies) {
     for (const auto& [error, n] : t.errors) result.errors[error] += n;
     for (const auto& [peer, n] : t.peers) result.peers[peer] += n;
   }

@@ -21,7 +21,7 @@ namespace meshadapt::load {
 
 struct LoadOptions {
   client::ClientOptions client;  // target (comma lists and dns:/// balanced round-robin), TLS, chunk size
-  double timeout_s = 20;         // deadline of each call
+  double timeout_s = 20;         // deadline of each call; 0: none (ghz's -t 0)
   int concurrency = 1;           // calls in flight at most (one worker thread each)
   int64_t requests = 0;          // calls to make; 0: until duration_s
   double duration_s = 600;       // hard cap on the run: calls still open then are cancelled and not counted
@@ -34,15 +34,17 @@ struct LoadOptions {
 
 // One finished call.
 struct CallRecord {
-  int64_t latency_ns = 0;  // from the call's start to its status
+  int64_t latency_ns = 0;    // from the call's start to its status
+  int64_t timestamp_ns = 0;  // the call's start, Unix time (ghz's details[].timestamp)
   grpc::StatusCode code = grpc::StatusCode::OK;
+  std::string error;            // the status message of a failed call
   uint64_t bytes_sent = 0;      // serialized request messages
   uint64_t bytes_received = 0;  // serialized response messages
   uint64_t cells_out = 0;       // from the summary (OK calls)
 };
 
 struct LoadResult {
-  std::vector<CallRecord> calls;  // in no particular order
+  std::vector<CallRecord> calls;  // by start time
   // Tallied as the calls finish, so a long run's records stay small.
   std::map<std::string, int64_t> errors;  // "CODE: message" -> calls
   std::map<std::string, int64_t> peers;   // the server address that took the call -> calls

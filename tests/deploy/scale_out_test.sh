@@ -111,7 +111,7 @@ declare -A before
 for name in r1 r2 r3; do before[$name]=$(scrape "$name"); done
 calls=200
 "$bin/meshadapt-load" --server "$servers" --generate quad:60x60 --concurrency 4 --rps 40 --requests "$calls" \
-  --timeout 20 --duration 30 --report "$tmp/phase2.json" > "$tmp/phase2.out" 2>&1 &
+  --timeout 20 --max-duration 30 --report "$tmp/phase2.json" > "$tmp/phase2.out" 2>&1 &
 load_pid=$!
 pids+=("$load_pid")
 # Mid-run: once the replica to stop has served 10 calls of this run (at 40 calls/s over three, about 1 s).

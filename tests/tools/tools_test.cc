@@ -10,8 +10,12 @@
 #include <fstream>
 #include <future>
 #include <string>
+#include <vector>
+
+#include "absl/strings/str_split.h"
 
 #include "clients/coarsen_client.h"
+#include "clients/load/go_duration.h"
 #include "core/grid.h"
 #include "core/io/mesh_file.h"
 #include "core/validate.h"
@@ -242,7 +246,7 @@ TEST(LoadTest, SaturatedServerShowsResourceExhausted) {
   TestServer server(options);
   const std::string dir = TempDir("load_saturated");
   const ToolRun run = Load("--server " + server.address() + " --generate quad:200x200 --requests 60 --concurrency 8 " +
-                           "--duration 15 --timeout 10 --report " + dir + "/r.json");
+                           "--max-duration 15s --timeout 10s --report " + dir + "/r.json");
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_LT(run.seconds, 20.0);
   const nlohmann::json r = ReadJson(dir + "/r.json");
@@ -254,6 +258,140 @@ TEST(LoadTest, SaturatedServerShowsResourceExhausted) {
     busy_message |= error.find("server busy") != std::string::npos;
   EXPECT_TRUE(busy_message) << r["errorDistribution"];
   EXPECT_THAT(run.output, HasSubstr("[RESOURCE_EXHAUSTED]"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(GoDurationTest, GhzFormsAndClearErrors) {
+  auto seconds = [](const char* text) { return *load::ParseGoDuration("-z", text); };
+  EXPECT_DOUBLE_EQ(seconds("10s"), 10);
+  EXPECT_DOUBLE_EQ(seconds("1m"), 60);
+  EXPECT_DOUBLE_EQ(seconds("1m30s"), 90);
+  EXPECT_DOUBLE_EQ(seconds("500ms"), 0.5);
+  EXPECT_DOUBLE_EQ(seconds("1.5h"), 5400);
+  EXPECT_DOUBLE_EQ(seconds("2h45m0.5s"), 9900.5);
+  EXPECT_DOUBLE_EQ(seconds("250us"), 250e-6);
+  EXPECT_DOUBLE_EQ(seconds("300ns"), 300e-9);
+  EXPECT_DOUBLE_EQ(seconds("0"), 0);
+  EXPECT_DOUBLE_EQ(seconds("7"), 7);  // the older bare seconds
+  for (const char* bad : {"", "10x", "-1s", "1m30", "s", "ms10", "1..2s", "10 s", "1e3s", "200000000h"}) {
+    const absl::StatusOr<double> parsed = load::ParseGoDuration("-z", bad);
+    ASSERT_FALSE(parsed.ok()) << "'" << bad << "' parsed as " << *parsed;
+    EXPECT_THAT(parsed.status().message(), HasSubstr("-z: '" + std::string(bad) + "' is not a duration"));
+  }
+  EXPECT_EQ(load::FormatGoDuration(90), "1m30s");
+  EXPECT_EQ(load::FormatGoDuration(0.5), "500ms");
+  EXPECT_EQ(load::FormatGoDuration(3600), "1h0m0s");
+}
+
+// -z 10s used to print a 300-digit range: now a Go duration, and a bad one a one-line error.
+TEST(LoadTest, GhzFlagsAndBadDurations) {
+  TestServer server;
+  const std::string base = "--host " + server.address() + " --generate quad:8x8 ";
+  ToolRun run = Load(base + "-z 10x");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("-z/--duration: '10x' is not a duration"));
+  EXPECT_LT(run.output.size(), 200u) << run.output;
+  run = Load(base + "-n 3 -t 1m30");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("-t/--timeout: '1m30' is not a duration (missing unit"));
+  EXPECT_EQ(Load(base + "-n 3 -O yaml").code, 2);
+  EXPECT_EQ(Load(base + "-z 1s -x 2s").code, 2);  // one of the two
+  run = Load(base + "-c 2 -n 6 -x 1m -t 10s -r 200 -O pretty");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json r = nlohmann::json::parse(run.output.substr(run.output.find('{')));
+  EXPECT_EQ(r["count"], 6);
+  EXPECT_EQ(r["options"]["total"], 6);
+  EXPECT_EQ(r["options"]["rps"], 200.0);
+  EXPECT_EQ(r["options"]["timeout"], 10000000000);
+  EXPECT_EQ(r["options"]["max-duration"], 60000000000);
+}
+
+// The issue's command, with a shorter -z: as in ghz, -z runs that long and -n is ignored; -x stops at -n.
+TEST(LoadTest, JsonReportHasGhzKeysAndDetails) {
+  TestServer server;
+  const std::string dir = TempDir("load_json");
+  ToolRun run = Load("--server " + server.address() + " --generate quad:10x10 -c 2 -n 10 -z 1500ms -O json -o " +
+                     dir + "/z.json");
+  ASSERT_EQ(run.code, 0) << run.output;
+  nlohmann::json r = ReadJson(dir + "/z.json");
+  EXPECT_EQ(r["endReason"], "timeout");
+  EXPECT_GT(r["count"].get<int>(), 10);  // about 100 calls a second here, even under load
+  EXPECT_EQ(r["options"]["duration"], 1500000000);
+  EXPECT_EQ(r["options"]["total"], 0);
+
+  run = Load("--server " + server.address() + " --generate quad:10x10 -c 2 -n 10 -x 20s -O json -o " + dir +
+             "/x.json");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, Not(HasSubstr("Summary:")));  // the report went to -o
+  r = ReadJson(dir + "/x.json");
+  EXPECT_EQ(r["endReason"], "normal");
+  EXPECT_EQ(r["count"], 10);
+  for (const char* key : {"date", "endReason", "options", "count", "total", "average", "fastest", "slowest", "rps",
+                          "errorDistribution", "statusCodeDistribution", "latencyDistribution", "histogram",
+                          "details"}) {
+    EXPECT_TRUE(r.contains(key)) << key;
+  }
+  const nlohmann::json& o = r["options"];
+  EXPECT_EQ(o["host"], server.address());
+  EXPECT_EQ(o["call"], "meshadapt.v1.MeshAdaptService.Coarsen");
+  EXPECT_EQ(o["total"], 10);
+  EXPECT_EQ(o["concurrency"], 2);
+  EXPECT_EQ(o["timeout"], 20000000000);
+  EXPECT_EQ(o["insecure"], true);
+  ASSERT_EQ(r["details"].size(), 10u);
+  int64_t slowest = 0;
+  for (const auto& d : r["details"]) {
+    EXPECT_EQ(d["status"], "OK");
+    EXPECT_EQ(d["error"], "");
+    EXPECT_THAT(d["timestamp"].get<std::string>(), ::testing::MatchesRegex("20[0-9-]+T[0-9:]+\\.[0-9]{9}Z"));
+    slowest = std::max(slowest, d["latency"].get<int64_t>());
+  }
+  EXPECT_EQ(slowest, r["slowest"].get<int64_t>());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LoadTest, CsvIsOneRowPerCall) {
+  TestServer server;
+  const ToolRun run = Load("--server " + server.address() + " --generate quad:10x10 -c 3 -n 13 -O csv");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const std::string csv = run.output.substr(run.output.find("duration (ms),status,error\n"));
+  std::vector<std::string> rows = absl::StrSplit(csv, '\n', absl::SkipEmpty());
+  ASSERT_EQ(rows.size(), 14u) << csv;
+  for (size_t i = 1; i < rows.size(); ++i) EXPECT_THAT(rows[i], ::testing::MatchesRegex("[0-9]+\\.[0-9]{2},OK,"));
+}
+
+// The page draws: one SVG bar per histogram bucket and one per status code, every count shown, nothing
+// loaded from elsewhere.
+TEST(LoadTest, HtmlDrawsHistogramAndStatusBars) {
+  server::ServerOptions options = TestOptions();
+  options.workers = 1;
+  options.queue = 0;
+  TestServer server(options);  // some calls refused: two status codes
+  const std::string dir = TempDir("load_html");
+  const ToolRun run = Load("--server " + server.address() + " --generate quad:120x120 -c 4 -n 16 -O html -o " +
+                           dir + "/r.html --report " + dir + "/r.json");
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json r = ReadJson(dir + "/r.json");
+  std::ifstream in(dir + "/r.html");
+  const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto count = [&html](const std::string& needle) {
+    int n = 0;
+    for (size_t at = html.find(needle); at != std::string::npos; at = html.find(needle, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<svg"), 2);
+  ASSERT_EQ(r["histogram"].size(), 11u);
+  EXPECT_EQ(count("<rect class=\"hist-bar\""), 11);
+  EXPECT_EQ(count("<rect class=\"status-bar"), static_cast<int>(r["statusCodeDistribution"].size()));
+  for (const auto& [code, n] : r["statusCodeDistribution"].items()) {
+    EXPECT_THAT(html, HasSubstr("<title>" + code + ": " + std::to_string(n.get<int>()) + "</title>"));
+  }
+  // The tallest histogram bar is the full height; an empty bucket has none.
+  EXPECT_THAT(html, HasSubstr("height=\"220.0\""));
+  EXPECT_EQ(count("<script"), 0);
+  EXPECT_EQ(count("src="), 0);
+  EXPECT_EQ(count("href="), 0);
+  EXPECT_THAT(html, HasSubstr("</html>"));
   std::filesystem::remove_all(dir);
 }
 
