@@ -130,10 +130,18 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   // A failed write means the server has finished the call (an error): its status says why.
   bool writing = stream->Write(request);
   wire::MeshChunker chunker(&mesh, impl_->options.chunk_bytes, nullptr, target_sizes);
+  // "uploading": the share of the request's values written (Write returns once gRPC has taken the message).
+  const double upload_values = static_cast<double>(mesh.coords.size() + mesh.cell2verts.size() +
+                                                   mesh.cell_blocks.size() +
+                                                   (target_sizes != nullptr ? target_sizes->size() : 0));
+  double uploaded = 0;
   while (writing && !chunker.Done()) {
     chunker.Next(request.mutable_chunk());
     reply.bytes_sent += request.ByteSizeLong();
     writing = stream->Write(request);
+    const v1::MeshChunk& c = request.chunk();
+    uploaded += c.coordinates_size() + c.connectivity_size() + c.block_ids_size() + c.target_sizes_size();
+    if (writing && call.on_progress && upload_values > 0) call.on_progress("uploading", uploaded / upload_values);
   }
   if (writing) stream->WritesDone();
 
@@ -142,6 +150,8 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   absl::Status protocol;  // what was wrong with the reply, if anything
   v1::CoarsenSummary summary;
   v1::CoarsenResponse response;
+  // "sending": the share of the output's values (as its header announces them) that has arrived.
+  double output_values = 0, received = 0;
   while (stream->Read(&response)) {
     reply.bytes_received += response.ByteSizeLong();
     if (!protocol.ok()) continue;
@@ -154,7 +164,12 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
         reply.warnings.assign(response.diagnostics().warnings().begin(), response.diagnostics().warnings().end());
         reply.diagnostics = wire::DiagnosticsFromProto(response.diagnostics().coarsen());
         break;
-      case v1::CoarsenResponse::kOutputMesh:
+      case v1::CoarsenResponse::kOutputMesh: {
+        const v1::MeshHeader& out = response.output_mesh();
+        const double cells = static_cast<double>(out.cell_count());
+        output_values = 3.0 * static_cast<double>(out.node_count()) +
+                        (out.cell_type() == v1::CELL_TYPE_HEX8 ? 9.0 : 5.0) * cells +
+                        (out.provenance() ? static_cast<double>(mesh.nverts()) + cells : 0.0);
         protocol = assembler.Start(response.output_mesh(), mesh.nverts());
         have_header = protocol.ok();
         if (protocol.ok()) {
@@ -166,10 +181,18 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
           }
         }
         break;
-      case v1::CoarsenResponse::kOutputChunk:
+      }
+      case v1::CoarsenResponse::kOutputChunk: {
         protocol = have_header ? assembler.Add(response.output_chunk())
                                : absl::DataLossError("output chunk before the output mesh header");
+        const v1::MeshChunk& c = response.output_chunk();
+        received += c.coordinates_size() + c.connectivity_size() + c.block_ids_size() +
+                    c.old_nodes_to_new_nodes_size() + c.new_cells_to_old_cells_size();
+        if (protocol.ok() && call.on_progress && output_values > 0) {
+          call.on_progress("sending", std::min(1.0, received / output_values));
+        }
         break;
+      }
       case v1::CoarsenResponse::kSummary:
         summary = response.summary();
         have_summary = true;

@@ -54,7 +54,9 @@ struct CallOptions {
   bool dry_run = false;
   bool send_region = true;  // false: no region (allowed with dry_run only)
   std::string request_id;
-  // Progress events: stage name ("queued", "validating", "coarsening", "sending") and fraction.
+  // Progress: "uploading" (share of the request's values written, from this client), then the server's
+  // "queued", "validating", "coarsening" (work done, 1 once the core has finished) and "sending" (0 from
+  // the server, then the share of the output's values received, from this client); each in [0, 1].
   std::function<void(const std::string& stage, double fraction)> on_progress;
 };
 

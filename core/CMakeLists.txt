@@ -8,6 +8,7 @@ add_library(meshadapt_core
   hex_dual.cc
   hex_ops.cc
   hex_pass.cc
+  level_progress.cc
   mesh.cc
   mesh_sets.cc
   orient.cc

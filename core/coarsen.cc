@@ -15,6 +15,7 @@
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
 #include "core/hex_pass.h"
+#include "core/level_progress.h"
 #include "core/quad_pass.h"
 #include "core/quad_simplify.h"
 #include "core/quality.h"
@@ -152,6 +153,8 @@ struct RunContext {
   const std::optional<SetGeometry>& set_geometry;
   StageTimer* timer;
   const BoundaryModel& boundary;  // the input's boundary: dual passes may move boundary nodes within it
+  LevelProgress* progress;
+  double dual_share;  // of a level's work, the dual pass's (QUAD4 kAuto also runs local simplification)
 };
 
 // The region and the cells around it, with their roles and locks: every cost of a pass follows its size.
@@ -424,6 +427,7 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       }
     }
     family_rank = diag.passes_run > runs_before ? 0 : family_rank + 1;
+    ctx.progress->Step(ctx.dual_share * (family + 1) / families);
   }
   return any;
 }
@@ -554,6 +558,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   if (options.levels < 1) {
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
   }
+  LevelProgress progress(options.on_progress, options.levels);
   RETURN_IF_ERROR(CheckValid(mesh));
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
   std::optional<BoundaryModel> own_model;
@@ -592,7 +597,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   state.work2input_cell.resize(mesh.ncells());
   std::iota(state.input2work.begin(), state.input2work.end(), 0);
   std::iota(state.work2input_cell.begin(), state.work2input_cell.end(), 0);
-  const RunContext ctx{mesh, options, has_sets, set_geometry, &timer, boundary};
+  const bool auto_quad =
+      mesh.cell_type == CellType::kQuad4 && options.quad_method == CoarsenOptions::QuadMethod::kAuto;
+  const RunContext ctx{mesh, options, has_sets, set_geometry, &timer, boundary, &progress, auto_quad ? 0.5 : 1.0};
   if (std::count(mask.begin(), mask.end(), 1) == 0) {
     diag.notes.push_back("the region selects no cells");
   } else {
@@ -608,13 +615,16 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     }
     RETURN_IF_ERROR(ShapeInitialRegion(&state));
     timer.Lap("shape");
+    progress.SetupDone();
     // Below this the local engine's output is not acceptable; the dual pass's result is judged the same way.
     const double acceptable = std::min(kLocalQualityFloor, diag.min_scaled_jacobian_before);
     for (int level = 0; level < options.levels; ++level) {
+      progress.StartLevel();
       if (mesh.cell_type == CellType::kHex8) {
         ASSIGN_OR_RETURN(const bool any, RunDualLevel(ctx, level, &state, diag));
         if (!any) break;
         ++diag.levels_run;
+        progress.LevelDone();
         continue;
       }
       // QUAD4: both methods on the same state; keep the one with fewer cells at acceptable quality.
@@ -687,6 +697,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       }
       if (!dual_any && !local_any) break;
       ++diag.levels_run;
+      progress.LevelDone();
     }
   }
   Mesh& work = state.work;

@@ -45,6 +45,10 @@ struct CoarsenOptions {
   QuadMethod quad_method = QuadMethod::kAuto;
   // Polled between stages and pairs; returning true stops the run with CANCELLED.
   std::function<bool()> should_stop;
+  // Called with the share of the run's work done (core/level_progress.h: time spent over time spent plus
+  // the measured estimate of what is left), in (0, 0.99], never decreasing; never 1: the run's return is
+  // the end. It only observes: the result does not depend on it or on time.
+  std::function<void(double)> on_progress;
   // Side sets, node sets and block names of `mesh` (ValidateSets must pass), carried to the result
   // (core/set_transfer.h); a pass that would empty a non-empty set is not done.
   MeshSets sets;

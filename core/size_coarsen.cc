@@ -10,6 +10,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/boundary_model.h"
+#include "core/level_progress.h"
 #include "core/mesh_sets.h"
 #include "core/quality.h"
 #include "core/set_transfer.h"
@@ -115,6 +116,8 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   ASSIGN_OR_RETURN(BoundaryModel model, BoundaryModel::Build(mesh, {.feature_angle_deg = options.feature_angle_deg,
                                                                    .hausd = options.hausd}));
   const auto shared_model = std::make_shared<const BoundaryModel>(std::move(model));
+  LevelProgress progress(options.on_progress, options.levels);
+  progress.SetupDone();
   CoarsenResult result;
   CoarsenDiagnostics& diag = result.diagnostics;
   SizeFit fit;
@@ -154,6 +157,8 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
     }
     one.levels = 1;
     one.should_stop = options.should_stop;
+    progress.StartLevel();
+    one.on_progress = [&progress](double share) { progress.Step(share); };
     one.feature_angle_deg = options.feature_angle_deg;
     one.hausd = options.hausd;
     one.boundary_model = shared_model;
@@ -166,6 +171,7 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
     MergeLevel(step.diagnostics, level, &diag);
     if (step.diagnostics.passes_run == 0) break;
     ++diag.levels_run;
+    progress.LevelDone();
     for (Id& w : input2current) {
       if (w != kNone) w = step.old_verts2new_verts[w];
     }

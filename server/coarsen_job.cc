@@ -115,13 +115,9 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     options.feature_angle_deg = spec.feature_angle_deg;
     options.hausd = spec.hausd;
     options.sets = spec.sets;
-    int polls = 0;
-    // The core polls once per pass: one per sheet direction, so two per level for quads, three for hexes.
-    const double passes = (spec.cell_type == core::CellType::kHex8 ? 3.0 : 2.0) * spec.levels;
-    options.should_stop = [&] {
-      progress(v1::STAGE_COARSENING, std::min(1.0, polls++ / passes));
-      return control->ShouldStop();
-    };
+    // By work done (core/level_progress.h): below 1 until core::Coarsen has returned.
+    options.on_progress = [&progress](double share) { progress(v1::STAGE_COARSENING, share); };
+    options.should_stop = [control] { return control->ShouldStop(); };
     absl::StatusOr<core::CoarsenResult> result = core::Coarsen(mesh, options);
     if (!result.ok()) {
       out->status = absl::IsCancelled(result.status()) && control->reason() != CallControl::Reason::kNone

@@ -88,23 +88,25 @@ function varintSize(v) {
 // Protobuf encodes a negative int32 as a 10-byte varint.
 const int32VarintSize = (v) => (v < 0 ? 10 : varintSize(v));
 
-// mesh_wire.cc's MeshChunker: coordinates, connectivity, block ids, in order, several arrays per chunk
-// where one ends, each chunk's CoarsenRequest at most maxChunkBytes.
-function* chunks(mesh, maxChunkBytes) {
+// mesh_wire.cc's MeshChunker: coordinates, connectivity, block ids, then the target sizes of a per-node /
+// per-cell size field (Float64Array, optional), in order, several arrays per chunk where one ends, each
+// chunk's CoarsenRequest at most maxChunkBytes. Each chunk carries `valuesDone`, the values cut so far
+// (a non-enumerable property, not sent).
+function* chunks(mesh, maxChunkBytes, targetSizes) {
   const payload = Math.max(maxChunkBytes, MIN_CHUNK_BYTES) - CHUNK_FRAMING;
-  const arrays = [mesh.coords, mesh.cells, mesh.blockIds];
-  const sizeOf = [null, varintSize, int32VarintSize];
-  const fields = ['coordinates', 'connectivity', 'block_ids'];
-  const done = [0, 0, 0];
+  const arrays = [mesh.coords, mesh.cells, mesh.blockIds, targetSizes || new Float64Array(0)];
+  const sizeOf = [null, varintSize, int32VarintSize, null];
+  const fields = ['coordinates', 'connectivity', 'block_ids', 'target_sizes'];
+  const done = [0, 0, 0, 0];
   let sequence = 0;
   while (done.some((d, a) => d < arrays[a].length)) {
     const chunk = { sequence: sequence++ };
     let budget = payload;
-    for (let a = 0; a < 3; a++) {
+    for (let a = 0; a < 4; a++) {
       const values = arrays[a];
       if (done[a] >= values.length) continue;
       let end = done[a];
-      if (a === 0) {
+      if (a === 0 || a === 3) {
         end += Math.min(values.length - done[a], Math.floor(budget / 8));
         budget -= 8 * (end - done[a]);
       } else {
@@ -122,8 +124,98 @@ function* chunks(mesh, maxChunkBytes) {
       }
       if (done[a] < values.length) break;
     }
+    Object.defineProperty(chunk, 'valuesDone', { value: done.reduce((x, y) => x + y, 0) });
     yield chunk;
   }
+}
+
+// A TLS file's PEM text, as the C++ client reads it: gRPC takes an empty root set for "the public roots",
+// so an empty, unreadable or non-PEM tlsCa would silently trust every public CA. A Buffer is taken as is.
+function readPem(what, file) {
+  const fs = require('node:fs');
+  if (Buffer.isBuffer(file)) {
+    if (!file.includes('-----BEGIN ')) throw new TypeError(`${what}: the Buffer holds no PEM block (-----BEGIN ...)`);
+    return file;
+  }
+  if (!file) throw new TypeError(`${what}: no file given`);
+  let content;
+  try {
+    if (fs.statSync(file).isDirectory()) throw new TypeError(`${what}: ${file} is a directory, not a PEM file`);
+    content = fs.readFileSync(file);
+  } catch (e) {
+    if (e instanceof TypeError) throw e;
+    throw new TypeError(`${what}: cannot read ${file}`);
+  }
+  if (!content.includes('-----BEGIN ')) {
+    throw new TypeError(`${what}: ${file} ${content.length === 0 ? 'is empty' : 'holds no PEM block (-----BEGIN ...)'}`);
+  }
+  return content;
+}
+
+function need(params, key, what) {
+  if (params[key] === undefined) throw new TypeError(`${what}: missing ${key}`);
+  return Number(params[key]);
+}
+
+function corners(box, what) {
+  if (!box || (box.length !== 4 && box.length !== 6)) {
+    throw new TypeError(`${what} takes [x0, y0, x1, y1] or [x0, y0, z0, x1, y1, z1]`);
+  }
+  const d = box.length / 2;
+  return { min: vec(box.slice(0, d)), max: vec(box.slice(d)) };
+}
+
+// sizeField: {box: {box, vIn, vOut, thickness}} | {ball: {center, radius, vIn, vOut, thickness}} |
+// {threshold: {distMin, distMax, sizeMin, sizeMax, sigmoid, and one of points | box | sideSetId}}: Gmsh's
+// fields, as `meshadapt coarsen --size-box / --size-ball / --size-threshold` (README "Size fields").
+function sizeFieldProto(field) {
+  const kinds = Object.keys(field || {});
+  if (kinds.length !== 1 || !['box', 'ball', 'threshold'].includes(kinds[0])) {
+    throw new TypeError('sizeField takes one of {box: {...}}, {ball: {...}}, {threshold: {...}}');
+  }
+  const kind = kinds[0];
+  const p = field[kind];
+  const what = `sizeField.${kind}`;
+  if (kind === 'box') {
+    return { box: { ...corners(p.box, `${what}.box`), v_in: need(p, 'vIn', what), v_out: need(p, 'vOut', what),
+      thickness: Number(p.thickness || 0) } };
+  }
+  if (kind === 'ball') {
+    if (!p.center) throw new TypeError(`${what}: missing center`);
+    return { ball: { center: vec(p.center), radius: need(p, 'radius', what), v_in: need(p, 'vIn', what),
+      v_out: need(p, 'vOut', what), thickness: Number(p.thickness || 0) } };
+  }
+  const t = { dist_min: need(p, 'distMin', what), dist_max: need(p, 'distMax', what),
+    size_min: need(p, 'sizeMin', what), size_max: need(p, 'sizeMax', what), sigmoid: !!p.sigmoid };
+  const sources = ['points', 'box', 'sideSetId'].filter((k) => p[k] !== undefined);
+  if (sources.length !== 1) throw new TypeError(`${what}: give exactly one of points, box, sideSetId`);
+  if (p.points) t.points = { points: p.points.map(vec) };
+  else if (p.box) t.box = corners(p.box, `${what}.box`);
+  else t.side_set_id = Number(p.sideSetId);
+  return { threshold: t };
+}
+
+// sets: {sideSets: [{id, name, cells, localFacets}], nodeSets: [{id, name, nodes}], blockNames: {id: name}}.
+function setsProto(sets) {
+  const out = { side_sets: [], node_sets: [], block_names: {} };
+  for (const s of sets.sideSets || []) {
+    if (s.cells.length !== s.localFacets.length) {
+      throw new TypeError(`side set ${s.id}: cells and localFacets must have the same length`);
+    }
+    out.side_sets.push({ id: s.id, name: s.name || '', cells: Array.from(s.cells), local_facets: Array.from(s.localFacets) });
+  }
+  for (const s of sets.nodeSets || []) out.node_sets.push({ id: s.id, name: s.name || '', nodes: Array.from(s.nodes) });
+  for (const [id, name] of Object.entries(sets.blockNames || {})) out.block_names[id] = String(name);
+  return out;
+}
+
+function setsFromProto(sets) {
+  return {
+    sideSets: sets.side_sets.map((s) => ({ id: s.id, name: s.name, cells: Uint32Array.from(s.cells),
+      localFacets: Uint32Array.from(s.local_facets) })),
+    nodeSets: sets.node_sets.map((s) => ({ id: s.id, name: s.name, nodes: Uint32Array.from(s.nodes) })),
+    blockNames: Object.fromEntries(Object.entries(sets.block_names).map(([id, name]) => [Number(id), name])),
+  };
 }
 
 // Accepts nested ([[n0, n1, n2, n3], ...]) or flat arrays; returns flat typed arrays and the cell type.
@@ -227,6 +319,12 @@ class Assembler {
     if (carried === 0) throw new Error(`chunk ${seq} carries no values`);
   }
 
+  // The share of the announced values that has arrived.
+  fraction() {
+    const total = this.total.reduce((x, y) => x + y, 0);
+    return total === 0 ? 1 : this.size.reduce((x, y) => x + y, 0) / total;
+  }
+
   take() {
     NAMES.forEach((name, a) => {
       if (this.size[a] !== this.total[a]) {
@@ -244,20 +342,36 @@ class Assembler {
 }
 
 // A channel to one meshadapt-server. target: HOST:PORT. options: timeoutS (per call), chunkBytes,
-// tlsCa / tlsCert / tlsKey (PEM Buffers or paths).
+// tlsCa (the server's CA: turns TLS on), tlsCert / tlsKey (mutual TLS), as PEM Buffers or paths, and
+// tlsServerName (the name to check instead of the target's host). An empty, unreadable or non-PEM TLS file,
+// or a certificate without its key, throws a TypeError naming it.
 class Client {
   constructor(target, options = {}) {
     this.timeoutS = options.timeoutS || 0;
     this.chunkBytes = Math.max(options.chunkBytes || DEFAULT_CHUNK_BYTES, MIN_CHUNK_BYTES);
-    const read = (x) => (x === undefined || Buffer.isBuffer(x) ? x : require('node:fs').readFileSync(x));
-    const credentials = options.tlsCa
-      ? grpc.credentials.createSsl(read(options.tlsCa), read(options.tlsKey), read(options.tlsCert))
-      : grpc.credentials.createInsecure();
     // The server sends chunks of at most what we ask for, plus its own small messages.
-    this.stub = new v1.MeshAdaptService(target, credentials, {
+    const channelOptions = {
       'grpc.max_receive_message_length': this.chunkBytes + (1 << 20),
       'grpc.max_send_message_length': -1,
-    });
+    };
+    const given = (x) => x !== undefined && x !== null;
+    let credentials;
+    if (given(options.tlsCa)) {
+      const ca = readPem('TLS CA', options.tlsCa);
+      let key = null;
+      let cert = null;
+      if (given(options.tlsCert) || given(options.tlsKey)) {
+        cert = readPem('TLS client certificate', options.tlsCert);
+        key = readPem('TLS client key', options.tlsKey);
+      }
+      credentials = grpc.credentials.createSsl(ca, key, cert);
+      if (options.tlsServerName) channelOptions['grpc.ssl_target_name_override'] = options.tlsServerName;
+    } else if (given(options.tlsCert) || given(options.tlsKey)) {
+      throw new TypeError("a TLS client certificate needs the server's CA as well (tlsCa)");
+    } else {
+      credentials = grpc.credentials.createInsecure();
+    }
+    this.stub = new v1.MeshAdaptService(target, credentials, channelOptions);
   }
 
   close() {
@@ -285,6 +399,11 @@ class Client {
   // or flat x y z; blockIds: one per cell (default 0). Resolves to {cellType, cells, coords, blockIds,
   // oldNodesToNewNodes, newCellsToOldCells, diagnostics, warnings, summary, sha256} (flat typed arrays);
   // rejects with MeshAdaptError carrying the server's status name, TypeError for bad arguments.
+  // In place of the region, a size field (levels is then the most levels, 0: 8): sizeField (see
+  // sizeFieldProto), nodeSizes (one target per node) or cellSizes (one per cell). sets: the mesh's side sets,
+  // node sets and block names (see setsProto), carried through and resolved as result.sets.
+  // onProgress(stage, fraction): 'uploading' as the request's chunks go out, then the server's 'queued',
+  // 'validating', 'coarsening', and 'sending' as the output arrives.
   async coarsen(cells, coords, options = {}) {
     const mesh = meshArrays(cells, coords, options.blockIds, options.cellType);
     const header = {
@@ -298,13 +417,31 @@ class Client {
       request_id: options.requestId || '',
     };
     const regionGiven = ['box', 'sphere', 'cellIds', 'blocks'].some((k) => options[k] !== undefined);
-    if (!options.dryRun || regionGiven) header.region = region(options);
+    const fields = ['sizeField', 'nodeSizes', 'cellSizes'].filter((k) => options[k] !== undefined && options[k] !== null);
+    if (fields.length > 1) throw new TypeError('give at most one of sizeField, nodeSizes, cellSizes');
+    if (fields.length && regionGiven) throw new TypeError('a size field replaces the region: give one or the other');
+    let targetSizes = null;
+    if (options.sizeField) {
+      header.size_field = sizeFieldProto(options.sizeField);
+    } else if (fields.length) {
+      const perNode = fields[0] === 'nodeSizes';
+      targetSizes = Float64Array.from(options[fields[0]]);
+      const want = perNode ? mesh.coords.length / 3 : mesh.blockIds.length;
+      if (targetSizes.length !== want) {
+        throw new TypeError(`${fields[0]}: ${targetSizes.length} values for ${want} ${perNode ? 'nodes' : 'cells'}`);
+      }
+      header.size_field = perNode ? { node_values: {} } : { cell_values: {} };
+    } else if (!options.dryRun || regionGiven) {
+      header.region = region(options);
+    }
+    if (options.sets) header.mesh.sets = setsProto(options.sets);
     const call = this.stub.Coarsen(this.deadline());
     const reply = new Promise((resolve, reject) => {
       let assembler = null;
       let diagnostics = null;
       let summary = null;
       let protocol = null;
+      let outSets = null;
       call.on('data', (response) => {
         if (protocol) return;
         try {
@@ -319,10 +456,12 @@ class Client {
               break;
             case 'output_mesh':
               assembler = new Assembler(response.output_mesh, mesh.coords.length / 3);
+              outSets = setsFromProto(response.output_mesh.sets || { side_sets: [], node_sets: [], block_names: {} });
               break;
             case 'output_chunk':
               if (!assembler) throw new Error('output chunk before the output mesh header');
               assembler.add(response.output_chunk);
+              if (options.onProgress) options.onProgress('sending', assembler.fraction());
               break;
             case 'summary':
               summary = response.summary;
@@ -353,7 +492,8 @@ class Client {
           return reject(new MeshAdaptError('DATA_LOSS', "the output mesh does not match the server's SHA-256"));
         }
         summary.output_sha256 = digest.toString('hex');
-        resolve({ ...out, diagnostics: diagnostics.coarsen, warnings: diagnostics.warnings, summary, sha256: summary.output_sha256 });
+        resolve({ ...out, diagnostics: diagnostics.coarsen, warnings: diagnostics.warnings, summary,
+          sha256: summary.output_sha256, sets: outSets });
       });
     });
     // Writes respect flow control; a write after the server has failed the call is dropped (its status says why).
@@ -361,7 +501,12 @@ class Client {
       const write = (message) =>
         call.write(message) ? Promise.resolve() : new Promise((resolve) => call.once('drain', resolve));
       await write({ header });
-      for (const chunk of chunks(mesh, this.chunkBytes)) await write({ chunk });
+      const values = mesh.coords.length + mesh.cells.length + mesh.blockIds.length + (targetSizes ? targetSizes.length : 0);
+      for (const chunk of chunks(mesh, this.chunkBytes, targetSizes)) {
+        await write({ chunk });
+        // Taken by gRPC (within flow control): the share of the request's values sent.
+        if (options.onProgress && values > 0) options.onProgress('uploading', chunk.valuesDone / values);
+      }
       call.end();
     };
     send().catch(() => {});
@@ -374,7 +519,7 @@ function defaultServer() {
 }
 
 // One call on a fresh channel. options: as Client.coarsen, plus server (default $MESHADAPT_SERVER or
-// 127.0.0.1:50051), timeoutS, chunkBytes.
+// 127.0.0.1:50051) and the Client options (timeoutS, chunkBytes, tlsCa, tlsCert, tlsKey, tlsServerName).
 async function coarsen(cells, coords, options = {}) {
   const client = new Client(options.server || defaultServer(), options);
   try {

@@ -22,7 +22,9 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
+#include "server/coarsen_job.h"
 #include "tests/server/test_util.h"
+#include "tests/testing/coarsen_checks.h"
 
 namespace meshadapt::testing {
 namespace {
@@ -31,6 +33,7 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using Clock = std::chrono::steady_clock;
 using Serving = grpc::health::v1::HealthCheckResponse;
+namespace v1 = ::meshadapt::v1;
 
 struct ToolRun {
   int code;
@@ -125,6 +128,10 @@ TEST(ProgressTest, BarOnATerminalOnlyAndNotWithQuiet) {
   EXPECT_THAT(run.output, HasSubstr("meshadapt: ["));
   EXPECT_THAT(run.output, HasSubstr("% coarsening"));
   EXPECT_THAT(run.output, HasSubstr("% sending"));
+  // Client side: the upload and the output's arrival drawn as they happen, both to the end.
+  EXPECT_THAT(run.output, HasSubstr("100% uploading"));
+  EXPECT_THAT(run.output, HasSubstr("100% sending"));
+  EXPECT_THAT(run.output, HasSubstr("100% coarsening"));
   EXPECT_THAT(run.output, HasSubstr("\033[K"));  // erased before the summary
   EXPECT_THAT(run.output, HasSubstr("cells 3600 ->"));
   run = Command("script -qefc '" + coarsen + " --quiet' /dev/null");
@@ -134,6 +141,61 @@ TEST(ProgressTest, BarOnATerminalOnlyAndNotWithQuiet) {
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_THAT(run.output, Not(HasSubstr("\033[K")));
   std::filesystem::remove_all(dir);
+}
+
+// The job's coarsening progress by work done (core/level_progress.h): it starts at 0, never decreases,
+// reaches 1 only in its last event, once core::Coarsen has returned, and moves in between. Passes started
+// used to reach 100% at 42% of the job's time.
+TEST(ProgressTest, CoarseningProgressIsWorkDoneAndEndsAtTheEnd) {
+  struct Event {
+    v1::Stage stage;
+    double fraction;
+    Clock::time_point at;
+  };
+  for (const core::CellType type : {core::CellType::kQuad4, core::CellType::kHex8}) {
+    const bool hex = type == core::CellType::kHex8;
+    server::CoarsenSpec spec;
+    spec.cell_type = type;
+    spec.levels = 3;
+    spec.region = hex ? BoxRegion(2, 2, 2, 14, 14, 14) : Box(10, 10, 110, 110);
+    core::Mesh mesh = hex ? *core::StructuredHexGrid(16, 16, 16) : *core::StructuredQuadGrid(120, 120);
+    spec.node_count = static_cast<uint64_t>(mesh.nverts());
+    spec.cell_count = static_cast<uint64_t>(mesh.ncells());
+    server::CallControl control(std::chrono::system_clock::now() + std::chrono::minutes(5));
+    std::vector<Event> events;
+    const server::JobOutcome outcome = server::RunCoarsenJob(
+        spec, std::move(mesh), &control,
+        [&events](v1::Stage stage, double fraction) { events.push_back({stage, fraction, Clock::now()}); });
+    const Clock::time_point end = Clock::now();
+    ASSERT_TRUE(outcome.status.ok()) << outcome.status;
+    ASSERT_GT(outcome.diagnostics.levels_run, 1);
+    std::vector<Event> coarsening;
+    for (const Event& e : events) {
+      if (e.stage == v1::STAGE_COARSENING) coarsening.push_back(e);
+    }
+    ASSERT_GE(coarsening.size(), 4u);
+    EXPECT_EQ(coarsening.front().fraction, 0.0);
+    EXPECT_EQ(coarsening.back().fraction, 1.0);
+    int moving = 0;
+    for (size_t i = 1; i < coarsening.size(); ++i) {
+      EXPECT_GE(coarsening[i].fraction, coarsening[i - 1].fraction) << i;
+      if (i + 1 < coarsening.size()) {
+        EXPECT_LT(coarsening[i].fraction, 1.0) << "100% before the end, event " << i;
+        moving += coarsening[i].fraction > 0;
+      }
+    }
+    EXPECT_GE(moving, hex ? 4 : 6);  // one per family and level, at least
+    // 90% is not claimed before half the coarsening time has passed.
+    const auto start = coarsening.front().at;
+    const double total = std::chrono::duration<double>(coarsening.back().at - start).count();
+    for (const Event& e : coarsening) {
+      if (e.fraction < 0.9) continue;
+      EXPECT_GE(std::chrono::duration<double>(e.at - start).count(), 0.5 * total)
+          << (hex ? "HEX8" : "QUAD4") << " at " << e.fraction;
+      break;
+    }
+    EXPECT_LE(std::chrono::duration<double>(end - coarsening.back().at).count(), 0.5 * total + 0.05);
+  }
 }
 
 TEST(GridTest, StructuredGridsAreValid) {

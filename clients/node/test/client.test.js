@@ -129,7 +129,8 @@ describe('function API', () => {
     assert.ok(result.diagnostics.min_scaled_jacobian_after > 0);
     assert.equal(result.oldNodesToNewNodes.length, coords.length);
     assert.equal(result.newCellsToOldCells.length, ncells);
-    assert.equal(stages[0], 'queued');
+    assert.equal(stages[0], 'uploading');  // ours, then the server's from queued on
+    assert.equal(stages[stages.indexOf('queued') - 1], 'uploading');
     assert.equal(stages[stages.length - 1], 'sending');
     assert.ok(stages.includes('coarsening'));
   });
@@ -218,6 +219,156 @@ describe('function API', () => {
   });
 });
 
+// Side set 7 "bottom" (facet 0 of the bottom row) and node set 3 "left" (x = 0) of grid(nx, ny).
+function leftAndBottom(nx, ny) {
+  return {
+    sideSets: [{ id: 7, name: 'bottom', cells: Array.from({ length: nx }, (_, i) => i), localFacets: new Array(nx).fill(0) }],
+    nodeSets: [{ id: 3, name: 'left', nodes: Array.from({ length: ny + 1 }, (_, j) => j * (nx + 1)) }],
+    blockNames: { 0: 'plate' },
+  };
+}
+
+describe('size fields and boundary sets', () => {
+  test('a size ball gives the C++ client\'s mesh', async () => {
+    const input = path.join(tmp, 'plate_ball.vtu');
+    const cppOut = path.join(tmp, 'cpp_ball.vtu');
+    const ball = [3.2, 1.0, 0.6, 0.12, 0.5, 0.4];
+    execFileSync(CLI, ['convert', PLATE, input]);
+    execFileSync(CLI, ['coarsen', PLATE, cppOut, '--size-ball', ball.join(','), '--levels', '3', '--server', address]);
+    const mesh = ma.readVtu(input);
+    const r = await ma.coarsen(mesh.cells, mesh.coords, {
+      cellType: mesh.cellType, blockIds: mesh.blockIds, levels: 3, server: address,
+      sizeField: { ball: { center: ball.slice(0, 2), radius: ball[2], vIn: ball[3], vOut: ball[4], thickness: ball[5] } },
+    });
+    const cpp = ma.readVtu(cppOut);
+    assert.ok(r.blockIds.length < mesh.blockIds.length);
+    assert.ok(ma.canonicalBytes(r).equals(ma.canonicalBytes(cpp)));
+  });
+
+  test('node and cell sizes', async () => {
+    const { cells, coords } = grid(16, 16);
+    const target = coords.map((p) => (p[0] > 8 ? 4 : 1));
+    const r = await ma.coarsen(cells, coords, { nodeSizes: target, levels: 2, server: address });
+    assert.ok(r.blockIds.length < 256);
+    const perCell = cells.map((c) => (c.reduce((x, v) => x + coords[v][0], 0) / 4 > 8 ? 4 : 1));
+    const c = await ma.coarsen(cells, coords, { cellSizes: perCell, levels: 2, server: address });
+    assert.ok(c.blockIds.length < 256);
+    await assert.rejects(ma.coarsen(cells, coords, { nodeSizes: [1, 2, 3], server: address }),
+      { name: 'TypeError', message: 'nodeSizes: 3 values for 289 nodes' });
+    await assert.rejects(ma.coarsen(cells, coords, { nodeSizes: target, box: [0, 0, 4, 4], server: address }),
+      /replaces the region/);
+    const bad = target.slice();
+    bad[5] = -1;
+    await assert.rejects(ma.coarsen(cells, coords, { nodeSizes: bad, server: address }),
+      (e) => e.code === 'INVALID_ARGUMENT' && e.details.includes('target_sizes[5]'));
+  });
+
+  test('side sets and node sets travel and stay on the boundary', async () => {
+    const { cells, coords } = grid(12, 12);
+    const r = await ma.coarsen(cells, coords, { box: [0, 0, 8, 8], sets: leftAndBottom(12, 12), server: address });
+    assert.ok(r.blockIds.length < 144);
+    assert.deepEqual(r.sets.blockNames, { 0: 'plate' });
+    assert.equal(r.sets.sideSets.length, 1);
+    const side = r.sets.sideSets[0];
+    assert.deepEqual([side.id, side.name], [7, 'bottom']);
+    assert.ok(side.cells.length > 0 && side.cells.length < 12);
+    side.cells.forEach((c, k) => {
+      const f = side.localFacets[k];
+      const a = r.cells[4 * c + f];
+      const b = r.cells[4 * c + ((f + 1) % 4)];
+      assert.deepEqual([r.coords[3 * a + 1], r.coords[3 * b + 1]], [0, 0]);
+    });
+    const nodes = r.sets.nodeSets[0];
+    assert.deepEqual([nodes.id, nodes.name], [3, 'left']);
+    assert.ok(nodes.nodes.length > 0);
+    for (const v of nodes.nodes) assert.equal(r.coords[3 * v], 0);
+    const t = await ma.coarsen(cells, coords, {
+      sets: leftAndBottom(12, 12), levels: 2, server: address,
+      sizeField: { threshold: { distMin: 1, distMax: 6, sizeMin: 1, sizeMax: 4, sideSetId: 7 } },
+    });
+    assert.ok(t.blockIds.length < 144);
+    assert.equal(t.sets.sideSets.length, 1);
+  });
+
+  test('progress by work done: monotone, 1 only at the end of each stage', async () => {
+    const { cells, coords } = grid(120, 120);
+    const events = [];
+    const client = new ma.Client(address, { chunkBytes: 16 << 10 });
+    try {
+      await client.coarsen(cells, coords, { box: [10, 10, 110, 110], levels: 3, onProgress: (s, f) => events.push([s, f]) });
+    } finally {
+      client.close();
+    }
+    const order = ['uploading', 'queued', 'validating', 'coarsening', 'sending'];
+    const runs = events.map(([s]) => s).filter((s, i, all) => i === 0 || all[i - 1] !== s);
+    assert.deepEqual(runs, order.filter((s) => runs.includes(s)));
+    for (const stage of ['uploading', 'coarsening', 'sending']) {
+      const values = events.filter(([s]) => s === stage).map(([, f]) => f);
+      assert.deepEqual(values, values.slice().sort((a, b) => a - b), stage);
+      assert.equal(values[values.length - 1], 1, stage);
+      assert.ok(values.slice(0, -1).every((f) => f < 1), `${stage} reached 1 before its end: ${values}`);
+    }
+    assert.ok(events.filter(([s, f]) => s === 'uploading' && f > 0 && f < 1).length > 10);
+    assert.ok(events.filter(([s, f]) => s === 'sending' && f > 0 && f < 1).length > 5);
+  });
+});
+
+describe('TLS', () => {
+  const haveOpenssl = (() => {
+    try {
+      execFileSync('openssl', ['version']);
+      return true;
+    } catch {
+      return false;
+    }
+  })();
+
+  test('mutual TLS, and bad TLS files refused by name', { skip: !haveOpenssl && 'no openssl' }, async () => {
+    const d = fs.mkdtempSync(path.join(tmp, 'tls_'));
+    const key = '-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes';
+    execFileSync('bash', ['-c', [
+      `openssl req -x509 ${key} -keyout ca.key -out ca.pem -days 1 -subj /CN=meshadapt-test-ca`,
+      `openssl req ${key} -keyout server.key -out server.csr -subj /CN=localhost`,
+      "printf 'subjectAltName=DNS:localhost,IP:127.0.0.1\\n' > san.ext",
+      'openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key -CAcreateserial -out server.pem -days 1 -extfile san.ext',
+      `openssl req ${key} -keyout client.key -out client.csr -subj /CN=client`,
+      'openssl x509 -req -in client.csr -CA ca.pem -CAkey ca.key -CAcreateserial -out client.pem -days 1',
+    ].join(' && ')], { cwd: d, stdio: 'ignore' });
+    const portFile = path.join(d, 'port');
+    const tlsServer = spawn(SERVER_BIN, ['--listen', '127.0.0.1:0', '--port-file', portFile, '--workers', '1',
+      '--tls-cert', path.join(d, 'server.pem'), '--tls-key', path.join(d, 'server.key'),
+      '--tls-client-ca', path.join(d, 'ca.pem')], { stdio: 'ignore' });
+    try {
+      const deadline = Date.now() + 15000;
+      while (!(fs.existsSync(portFile) && /^\d+$/.test(fs.readFileSync(portFile, 'utf8').trim())) && Date.now() < deadline) {
+        await new Promise((r) => setTimeout(r, 50));
+      }
+      const target = `localhost:${fs.readFileSync(portFile, 'utf8').trim()}`;
+      const tls = { tlsCa: path.join(d, 'ca.pem'), tlsCert: path.join(d, 'client.pem'), tlsKey: path.join(d, 'client.key') };
+      const { cells, coords } = grid(8, 8);
+      const r = await ma.coarsen(cells, coords, { box: [2, 2, 6, 6], server: target, timeoutS: 20, ...tls });
+      assert.ok(r.blockIds.length < 64);
+      await assert.rejects(ma.serverInfo(target, { tlsCa: tls.tlsCa, timeoutS: 5 }), (e) => e.code === 'UNAVAILABLE');
+      fs.writeFileSync(path.join(d, 'empty.pem'), '');
+      fs.writeFileSync(path.join(d, 'junk.pem'), 'not a certificate\n');
+      const cases = [
+        [{ tlsCa: path.join(d, 'empty.pem') }, `TLS CA: ${path.join(d, 'empty.pem')} is empty`],
+        [{ tlsCa: d }, `TLS CA: ${d} is a directory`],
+        [{ tlsCa: path.join(d, 'junk.pem') }, `TLS CA: ${path.join(d, 'junk.pem')} holds no PEM block`],
+        [{ tlsCa: path.join(d, 'missing.pem') }, `TLS CA: cannot read ${path.join(d, 'missing.pem')}`],
+        [{ tlsCa: tls.tlsCa, tlsCert: tls.tlsCert }, 'TLS client key: no file given'],
+        [{ tlsCert: tls.tlsCert, tlsKey: tls.tlsKey }, "needs the server's CA"],
+      ];
+      for (const [options, message] of cases) {
+        assert.throws(() => new ma.Client(target, options), (e) => e instanceof TypeError && e.message.includes(message),
+          message);
+      }
+    } finally {
+      tlsServer.kill('SIGTERM');
+    }
+  });
+});
+
 describe('chunker', () => {
   // Serialized CoarsenRequest sizes, by the same encoder grpc-js uses for the call.
   const serialize = ma.proto.MeshAdaptService.service.Coarsen.requestSerialize;
@@ -250,6 +401,21 @@ describe('chunker', () => {
         assert.equal(first.coordinates.length, 112);  // (1024 - 128) / 8
       }
       if (limit === 1 << 20) assert.equal(seq, 1);
+      // A per-node size field: its values follow the block ids, still within the limit.
+      const sizes = Float64Array.from({ length: mesh.coords.length / 3 }, (_, i) => 1 + i / 7);
+      const carried = [];
+      let last = 0;
+      for (const chunk of ma.chunks(mesh, limit, sizes)) {
+        assert.ok(serialize({ chunk }).length <= Math.max(limit, 1024));
+        if (chunk.target_sizes) {
+          assert.equal(chunk.target_sizes_offset, carried.length);
+          carried.push(...chunk.target_sizes);
+        }
+        assert.ok(chunk.valuesDone > last);
+        last = chunk.valuesDone;
+      }
+      assert.deepEqual(carried, Array.from(sizes));
+      assert.equal(last, mesh.coords.length + mesh.cells.length + mesh.blockIds.length + sizes.length);
     }
   });
 });

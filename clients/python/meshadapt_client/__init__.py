@@ -20,7 +20,7 @@ from .client import (
     coarsen,
     server_info,
 )
-from .meshio_bridge import coarsen_mesh, from_meshio, to_meshio
+from .meshio_bridge import coarsen_mesh, from_meshio, point_sets_to_sets, to_meshio
 
 __all__ = [
     "DEFAULT_CHUNK_BYTES",
@@ -34,6 +34,7 @@ __all__ = [
     "coarsen",
     "coarsen_mesh",
     "from_meshio",
+    "point_sets_to_sets",
     "server_info",
     "to_meshio",
 ]

@@ -2,8 +2,9 @@
 """Finds the meshadapt.v1 stubs that the build generates (protoc + grpc_python_plugin).
 
 They are build outputs, never checked in, so they match the .proto of the tree they were built from. Looked
-for, in order: already importable (PYTHONPATH), $MESHADAPT_PYTHON_STUBS, then <repo>/build/clients/python/gen
-(the quick start's build directory).
+for, in order: already importable (PYTHONPATH), $MESHADAPT_PYTHON_STUBS, the package's own _gen/ (what
+`pip install ./clients/python` generates, see setup.py), then <repo>/build/clients/python/gen (the quick
+start's build directory).
 """
 
 import os
@@ -21,7 +22,10 @@ def _load():
     candidates = []
     if os.environ.get("MESHADAPT_PYTHON_STUBS"):
         candidates.append(Path(os.environ["MESHADAPT_PYTHON_STUBS"]))
-    candidates.append(Path(__file__).resolve().parents[3] / "build" / "clients" / "python" / "gen")
+    candidates.append(Path(__file__).resolve().parent / "_gen")
+    here = Path(__file__).resolve()
+    if len(here.parents) > 3:
+        candidates.append(here.parents[3] / "build" / "clients" / "python" / "gen")
     for directory in candidates:
         if (directory / "meshadapt" / "v1" / "meshadapt_pb2.py").is_file():
             sys.path.insert(0, str(directory))

@@ -48,7 +48,10 @@ class CoarsenResult:
     cells: (ncells, 4 or 8) uint32 node ids; coords: (nnodes, 3) float64; block_ids: (ncells,) int32;
     old_nodes_to_new_nodes: (input nnodes,) int32, -1 for a removed node; new_cells_to_old_cells: (ncells,)
     int32; diagnostics: the core's CoarsenDiagnostics as a dict (proto field names); summary: the
-    CoarsenSummary as a dict; sha256: hex digest of canonical_bytes(), checked against the server's.
+    CoarsenSummary as a dict; sha256: hex digest of canonical_bytes(), checked against the server's;
+    sets: the side sets, node sets and block names on the output mesh, in the form coarsen(sets=) takes
+    ({"side_sets": [{"id", "name", "cells", "local_facets"}], "node_sets": [{"id", "name", "nodes"}],
+    "block_names": {id: name}}, arrays as uint32 numpy arrays).
     """
 
     cell_type: int
@@ -61,6 +64,7 @@ class CoarsenResult:
     warnings: List[str]
     summary: Dict
     sha256: str
+    sets: Dict = dataclasses.field(default_factory=dict)
 
     def canonical_bytes(self) -> bytes:
         return canonical_bytes(self.cell_type, self.cells, self.coords, self.block_ids)
@@ -94,8 +98,11 @@ class _Chunker:
     """mesh_wire.cc's MeshChunker: coordinates, connectivity, block ids, in order, several arrays per chunk
     where one ends, each chunk's CoarsenRequest at most max_chunk_bytes."""
 
-    def __init__(self, cells: np.ndarray, coords: np.ndarray, blocks: np.ndarray, max_chunk_bytes: int):
+    def __init__(self, cells: np.ndarray, coords: np.ndarray, blocks: np.ndarray, max_chunk_bytes: int, sizes=None):
         self.arrays = [coords.ravel(), cells.ravel(), blocks.ravel()]
+        # Target sizes (a node_values / cell_values size field) follow the block ids, 8 bytes each.
+        self.sizes = np.zeros(0) if sizes is None else np.asarray(sizes, dtype=np.float64).ravel()
+        self.sizes_done = 0
         self.payload = max(max_chunk_bytes, MIN_CHUNK_BYTES) - _CHUNK_FRAMING
         # Running totals of the varint sizes: a slice's size is a difference of two entries.
         conn_sizes = _varint_sizes(self.arrays[1])
@@ -106,7 +113,12 @@ class _Chunker:
         self.sequence = 0
 
     def finished(self) -> bool:
-        return all(d == a.size for d, a in zip(self.done, self.arrays))
+        return all(d == a.size for d, a in zip(self.done, self.arrays)) and self.sizes_done == self.sizes.size
+
+    def fraction(self) -> float:
+        """Share of the values cut into chunks so far."""
+        total = sum(a.size for a in self.arrays) + self.sizes.size
+        return 1.0 if total == 0 else (sum(self.done) + self.sizes_done) / total
 
     def _take(self, a: int, budget: int):
         cs = self.cumsum[a]
@@ -138,6 +150,11 @@ class _Chunker:
                     self.done[a] = end
                 if self.done[a] < values.size:
                     return chunk
+        if self.sizes_done < self.sizes.size:
+            n = min(self.sizes.size - self.sizes_done, budget // 8)
+            chunk.target_sizes_offset = self.sizes_done
+            chunk.target_sizes.extend(self.sizes[self.sizes_done : self.sizes_done + n].tolist())
+            self.sizes_done += n
         return chunk
 
 
@@ -183,6 +200,11 @@ class _Assembler:
             self.size[a] += len(values)
         if carried == 0:
             raise ValueError(f"chunk {seq} carries no values")
+
+    def fraction(self) -> float:
+        """Share of the announced values that have arrived."""
+        total = sum(self.total)
+        return 1.0 if total == 0 else sum(self.size) / total
 
     def take(self):
         for a, name in enumerate(self.NAMES):
@@ -274,9 +296,123 @@ def _mesh_arrays(cells, coords, block_ids):
     return cell_type, cells.astype(np.uint32), np.ascontiguousarray(coords), blocks
 
 
+def _vector(target, values, what: str) -> None:
+    values = [float(v) for v in values]
+    if len(values) not in (2, 3):
+        raise ValueError(f"{what} takes (x, y) or (x, y, z)")
+    values += [0.0] * (3 - len(values))
+    target.x, target.y, target.z = values
+
+
+def _corners(box, min_target, max_target, what: str) -> None:
+    box = [float(v) for v in box]
+    if len(box) not in (4, 6):
+        raise ValueError(f"{what} takes (x0, y0, x1, y1) or (x0, y0, z0, x1, y1, z1)")
+    d = len(box) // 2
+    _vector(min_target, box[:d], what)
+    _vector(max_target, box[d:], what)
+
+
+_FIELD_KEYS = {
+    "box": {"box", "v_in", "v_out", "thickness"},
+    "ball": {"center", "radius", "v_in", "v_out", "thickness"},
+    "threshold": {"dist_min", "dist_max", "size_min", "size_max", "sigmoid", "points", "box", "side_set_id"},
+}
+
+
+def _size_field(field: Dict):
+    """A pb2.SizeField from {"box": {...}} | {"ball": {...}} | {"threshold": {...}} (Gmsh's fields, the
+    parameters of meshadapt coarsen --size-box / --size-ball / --size-threshold; README "Size fields")."""
+    if not isinstance(field, dict) or len(field) != 1 or next(iter(field)) not in _FIELD_KEYS:
+        raise ValueError('size_field= takes one of {"box": {...}}, {"ball": {...}}, {"threshold": {...}}')
+    kind, params = next(iter(field.items()))
+    unknown = set(params) - _FIELD_KEYS[kind]
+    if unknown:
+        raise ValueError(f"size_field {kind}: unknown parameter(s) {sorted(unknown)}")
+    out = pb2.SizeField()
+    try:
+        if kind == "box":
+            _corners(params["box"], out.box.min, out.box.max, "size_field box: box")
+            out.box.v_in, out.box.v_out = float(params["v_in"]), float(params["v_out"])
+            out.box.thickness = float(params.get("thickness", 0.0))
+        elif kind == "ball":
+            _vector(out.ball.center, params["center"], "size_field ball: center")
+            out.ball.radius = float(params["radius"])
+            out.ball.v_in, out.ball.v_out = float(params["v_in"]), float(params["v_out"])
+            out.ball.thickness = float(params.get("thickness", 0.0))
+        else:
+            t = out.threshold
+            t.dist_min, t.dist_max = float(params["dist_min"]), float(params["dist_max"])
+            t.size_min, t.size_max = float(params["size_min"]), float(params["size_max"])
+            t.sigmoid = bool(params.get("sigmoid", False))
+            sources = [k for k in ("points", "box", "side_set_id") if k in params]
+            if len(sources) != 1:
+                raise ValueError("size_field threshold: give exactly one of points=, box=, side_set_id=")
+            if "points" in params:
+                for point in params["points"]:
+                    _vector(t.points.points.add(), point, "size_field threshold: points")
+            elif "box" in params:
+                _corners(params["box"], t.box.min, t.box.max, "size_field threshold: box")
+            else:
+                t.side_set_id = int(params["side_set_id"])
+    except KeyError as e:
+        raise ValueError(f"size_field {kind}: missing parameter {e.args[0]!r}") from None
+    return out
+
+
+def _sets_to_proto(sets: Dict, out) -> None:
+    """coarsen(sets=) into a pb2.MeshSets; the server checks ids, cells, facets and nodes."""
+    unknown = set(sets) - {"side_sets", "node_sets", "block_names"}
+    if unknown:
+        raise ValueError(f"sets: unknown key(s) {sorted(unknown)} (side_sets, node_sets, block_names)")
+    for s in sets.get("side_sets", ()):
+        cells, facets = np.asarray(s["cells"]).ravel(), np.asarray(s["local_facets"]).ravel()
+        if cells.shape != facets.shape:
+            raise ValueError(f"side set {s['id']}: cells and local_facets must have the same length")
+        out.side_sets.add(id=int(s["id"]), name=str(s.get("name", "")), cells=cells.tolist(),
+                          local_facets=facets.tolist())
+    for s in sets.get("node_sets", ()):
+        out.node_sets.add(id=int(s["id"]), name=str(s.get("name", "")), nodes=np.asarray(s["nodes"]).ravel().tolist())
+    for block, name in sets.get("block_names", {}).items():
+        out.block_names[int(block)] = str(name)
+
+
+def _sets_from_proto(sets) -> Dict:
+    return {
+        "side_sets": [
+            {"id": s.id, "name": s.name, "cells": np.asarray(s.cells, dtype=np.uint32),
+             "local_facets": np.asarray(s.local_facets, dtype=np.uint32)}
+            for s in sets.side_sets
+        ],
+        "node_sets": [
+            {"id": s.id, "name": s.name, "nodes": np.asarray(s.nodes, dtype=np.uint32)} for s in sets.node_sets
+        ],
+        "block_names": dict(sets.block_names),
+    }
+
+
+def _read_pem(what: str, path: str) -> bytes:
+    """A TLS file's PEM text, as the C++ client reads it: gRPC takes an empty root set for "the public
+    roots", so an empty, unreadable or non-PEM --tls-ca would silently trust every public CA."""
+    if not path:
+        raise ValueError(f"{what}: no file given")
+    if os.path.isdir(path):
+        raise ValueError(f"{what}: {path} is a directory, not a PEM file")
+    try:
+        with open(path, "rb") as f:
+            content = f.read()
+    except OSError:
+        raise ValueError(f"{what}: cannot read {path}") from None
+    if b"-----BEGIN " not in content:
+        raise ValueError(f"{what}: {path} " + ("is empty" if not content else "holds no PEM block (-----BEGIN ...)"))
+    return content
+
+
 class Client:
-    """A channel to one meshadapt-server. `target`: HOST:PORT; `tls_ca` (PEM path) turns on TLS, with
-    `tls_cert` / `tls_key` for mutual TLS; `timeout`: seconds per call (None: no deadline)."""
+    """A channel to one meshadapt-server. `target`: HOST:PORT; `tls_ca` (PEM path of the server's CA) turns
+    on TLS, with `tls_cert` / `tls_key` (PEM paths) for mutual TLS and `tls_server_name` to check another
+    name than the target's host; `timeout`: seconds per call (None: no deadline). An empty, unreadable or
+    non-PEM TLS file, or a certificate without its key, is a ValueError naming the file."""
 
     def __init__(
         self,
@@ -287,15 +423,24 @@ class Client:
         tls_ca: Optional[str] = None,
         tls_cert: Optional[str] = None,
         tls_key: Optional[str] = None,
+        tls_server_name: Optional[str] = None,
     ):
         self.timeout = timeout
         self.chunk_bytes = max(int(chunk_bytes), MIN_CHUNK_BYTES)
         # The server sends chunks of at most what we ask for, plus its own small messages.
         options = [("grpc.max_receive_message_length", self.chunk_bytes + (1 << 20)), ("grpc.max_send_message_length", -1)]
-        if tls_ca:
-            read = lambda path: open(path, "rb").read() if path else None  # noqa: E731
-            credentials = grpc.ssl_channel_credentials(read(tls_ca), read(tls_key), read(tls_cert))
+        if tls_ca is not None:
+            ca = _read_pem("TLS CA", tls_ca)
+            key = cert = None
+            if tls_cert or tls_key:
+                cert = _read_pem("TLS client certificate", tls_cert)
+                key = _read_pem("TLS client key", tls_key)
+            credentials = grpc.ssl_channel_credentials(ca, key, cert)
+            if tls_server_name:
+                options.append(("grpc.ssl_target_name_override", tls_server_name))
             self._channel = grpc.secure_channel(target, credentials, options=options)
+        elif tls_cert or tls_key:
+            raise ValueError("a TLS client certificate needs the server's CA as well (tls_ca=)")
         else:
             self._channel = grpc.insecure_channel(target, options=options)
         self._stub = pb2_grpc.MeshAdaptServiceStub(self._channel)
@@ -334,19 +479,52 @@ class Client:
         on_progress: Optional[Callable[[str, float], None]] = None,
         feature_angle_deg: Optional[float] = None,
         hausd: float = 0.0,
+        size_field: Optional[Dict] = None,
+        node_sizes=None,
+        cell_sizes=None,
+        sets: Optional[Dict] = None,
     ) -> CoarsenResult:
         """Coarsens the mesh inside the region (exactly one of box, sphere, cell_ids, blocks; see
         `meshadapt coarsen`). cells: (ncells, 4) QUAD4 or (ncells, 8) HEX8 node ids in Gmsh/VTK order;
         coords: (nnodes, 3), or (nnodes, 2) for a quad mesh; block_ids: one per cell (default all 0).
         feature_angle_deg (default the server's, 45) and hausd (default 0: 0.1 x the local boundary edge
         length) are `--feature-angle` and `--hausd` (README "Curved boundaries").
+        Size fields, in place of the region (`levels` is then the most levels, 0: 8): size_field=
+        {"box": {"box": (x0, y0, x1, y1), "v_in", "v_out", "thickness"}} | {"ball": {"center", "radius",
+        "v_in", "v_out", "thickness"}} | {"threshold": {"dist_min", "dist_max", "size_min", "size_max",
+        "sigmoid", and one of "points": [(x, y, z), ...], "box": (...), "side_set_id": id}}, or node_sizes=
+        (one target per node) or cell_sizes= (one per cell).
+        sets: the mesh's side sets, node sets and block names ({"side_sets": [{"id", "name", "cells",
+        "local_facets"}], "node_sets": [{"id", "name", "nodes"}], "block_names": {id: name}}), carried
+        through and returned as result.sets.
+        on_progress(stage, fraction): "uploading" as the request's chunks go out (from gRPC's sending
+        thread), then the server's "queued", "validating", "coarsening", and "sending" as the output arrives.
         Raises MeshAdaptError with the server's status code, ValueError for bad arguments."""
         cell_type, cells, coords, block_array = _mesh_arrays(cells, coords, block_ids)
         header = pb2.CoarsenHeader(request_id=request_id)
         header.mesh.cell_type = cell_type
         header.mesh.node_count = coords.shape[0]
         header.mesh.cell_count = cells.shape[0]
-        if not (dry_run and all(r is None for r in (box, sphere, cell_ids, blocks))):
+        if sets is not None:
+            _sets_to_proto(sets, header.mesh.sets)
+        sizes = None
+        fields = [f for f in (size_field, node_sizes, cell_sizes) if f is not None]
+        regions = [r for r in (box, sphere, cell_ids, blocks) if r is not None]
+        if len(fields) > 1:
+            raise ValueError("give at most one of size_field=, node_sizes=, cell_sizes=")
+        if fields and regions:
+            raise ValueError("a size field replaces the region: give one or the other")
+        if size_field is not None:
+            header.size_field.CopyFrom(_size_field(size_field))
+        elif node_sizes is not None or cell_sizes is not None:
+            per_node = node_sizes is not None
+            sizes = np.asarray(node_sizes if per_node else cell_sizes, dtype=np.float64).ravel()
+            want = coords.shape[0] if per_node else cells.shape[0]
+            if sizes.size != want:
+                raise ValueError(f"{'node' if per_node else 'cell'}_sizes: {sizes.size} values for {want} "
+                                 f"{'nodes' if per_node else 'cells'}")
+            (header.size_field.node_values if per_node else header.size_field.cell_values).SetInParent()
+        elif not (dry_run and not regions):
             header.region.CopyFrom(_region(box, sphere, cell_ids, blocks))
         header.options.levels = int(levels)
         header.options.dry_run = dry_run
@@ -357,12 +535,17 @@ class Client:
 
         def requests():
             yield pb2.CoarsenRequest(header=header)
-            chunker = _Chunker(cells, coords, block_array, self.chunk_bytes)
+            chunker = _Chunker(cells, coords, block_array, self.chunk_bytes, sizes)
             while not chunker.finished():
-                yield pb2.CoarsenRequest(chunk=chunker.next())
+                message = pb2.CoarsenRequest(chunk=chunker.next())
+                yield message
+                # gRPC asks for the next message once this one is handed to the transport.
+                if on_progress is not None:
+                    on_progress("uploading", chunker.fraction())
 
         assembler = None
         diagnostics = summary = None
+        out_sets: Dict = {}
         try:
             for response in self._stub.Coarsen(requests(), timeout=self.timeout):
                 kind = response.WhichOneof("event")
@@ -372,10 +555,13 @@ class Client:
                     diagnostics = response.diagnostics
                 elif kind == "output_mesh":
                     assembler = _Assembler(response.output_mesh, coords.shape[0])
+                    out_sets = _sets_from_proto(response.output_mesh.sets)
                 elif kind == "output_chunk":
                     if assembler is None:
                         raise ValueError("output chunk before the output mesh header")
                     assembler.add(response.output_chunk)
+                    if on_progress is not None:
+                        on_progress("sending", assembler.fraction())
                 elif kind == "summary":
                     summary = response.summary
         except grpc.RpcError as e:
@@ -406,6 +592,7 @@ class Client:
             warnings=list(diagnostics.warnings),
             summary=summary_dict,
             sha256=digest.hex(),
+            sets=out_sets,
         )
 
 
@@ -413,13 +600,16 @@ def default_server() -> str:
     return os.environ.get("MESHADAPT_SERVER", "127.0.0.1:50051")
 
 
-def coarsen(cells, coords, *, server: Optional[str] = None, timeout: Optional[float] = None, **kwargs) -> CoarsenResult:
-    """One call on a fresh channel: Client(server).coarsen(cells, coords, **kwargs). `server` defaults to
-    $MESHADAPT_SERVER, else 127.0.0.1:50051."""
-    with Client(server or default_server(), timeout=timeout) as client:
+def coarsen(cells, coords, *, server: Optional[str] = None, timeout: Optional[float] = None, tls_ca=None,
+            tls_cert=None, tls_key=None, tls_server_name=None, **kwargs) -> CoarsenResult:
+    """One call on a fresh channel: Client(server, tls...).coarsen(cells, coords, **kwargs). `server` defaults
+    to $MESHADAPT_SERVER, else 127.0.0.1:50051."""
+    with Client(server or default_server(), timeout=timeout, tls_ca=tls_ca, tls_cert=tls_cert, tls_key=tls_key,
+                tls_server_name=tls_server_name) as client:
         return client.coarsen(cells, coords, **kwargs)
 
 
-def server_info(server: Optional[str] = None, timeout: Optional[float] = None) -> Dict:
-    with Client(server or default_server(), timeout=timeout) as client:
+def server_info(server: Optional[str] = None, timeout: Optional[float] = None, **tls) -> Dict:
+    """GetServerInfo on a fresh channel; `tls` as Client's tls_ca=, tls_cert=, tls_key=, tls_server_name=."""
+    with Client(server or default_server(), timeout=timeout, **tls) as client:
         return client.server_info()

@@ -6,6 +6,8 @@ The mesh is made of the cells of the highest dimension, as meshadapt's own reade
 gmsh:physical, MaterialIds, CellEntityIds, block_id (meshadapt's order). Lower-dimensional cells (boundary
 lines, faces, points) are kept aside and follow their nodes through the coarsening
 (old_nodes_to_new_nodes): a cell whose nodes merged or vanished is dropped, the others keep their tag.
+meshio's point_sets are sent as node sets (ids 1, 2, ... in name order) and come back as point_sets of the
+coarsened mesh: the server keeps each one non-empty (a merged node is in the sets of both).
 """
 
 import os
@@ -59,9 +61,19 @@ def from_meshio(mesh) -> Tuple[np.ndarray, np.ndarray, np.ndarray, List[Tuple[st
     return np.concatenate(cells), coords, np.concatenate(tags), lower
 
 
+def point_sets_to_sets(point_sets) -> dict:
+    """meshio point_sets {name: node ids} as Client.coarsen's sets= (node sets with ids 1, 2, ... by name)."""
+    return {
+        "node_sets": [
+            {"id": i + 1, "name": name, "nodes": np.unique(np.asarray(nodes, dtype=np.int64).ravel())}
+            for i, (name, nodes) in enumerate(sorted(point_sets.items()))
+        ]
+    }
+
+
 def to_meshio(result: CoarsenResult, lower: Optional[List[Tuple[str, np.ndarray, np.ndarray]]] = None):
     """The coarsened mesh as a meshio.Mesh with cell data block_id; `lower` (from from_meshio) renumbered
-    through result.old_nodes_to_new_nodes."""
+    through result.old_nodes_to_new_nodes; result.sets' node sets as point_sets (by name, else by id)."""
     import meshio
 
     cell_type = "quad" if result.cells.shape[1] == 4 else "hexahedron"
@@ -77,17 +89,25 @@ def to_meshio(result: CoarsenResult, lower: Optional[List[Tuple[str, np.ndarray,
         if keep.any():
             blocks.append(meshio.CellBlock(kind, renumbered[keep].astype(np.int64)))
             block_ids.append(tags[keep])
-    return meshio.Mesh(result.coords, blocks, cell_data={"block_id": block_ids})
+    point_sets = {
+        s["name"] or str(s["id"]): np.asarray(s["nodes"], dtype=np.int64) for s in result.sets.get("node_sets", [])
+    }
+    return meshio.Mesh(result.coords, blocks, cell_data={"block_id": block_ids}, point_sets=point_sets)
 
 
-def coarsen_mesh(mesh, *, server: Optional[str] = None, timeout: Optional[float] = None, **kwargs):
+def coarsen_mesh(mesh, *, server: Optional[str] = None, timeout: Optional[float] = None, tls_ca=None,
+                 tls_cert=None, tls_key=None, tls_server_name=None, **kwargs):
     """Coarsens a meshio.Mesh, or a file path meshio can read; returns (meshio.Mesh, CoarsenResult).
-    kwargs as Client.coarsen (box=, sphere=, cell_ids=, blocks=, levels=, ...)."""
+    kwargs as Client.coarsen (box=, sphere=, cell_ids=, blocks=, levels=, size_field=, ...); the mesh's
+    point_sets travel as node sets unless sets= is given."""
     if isinstance(mesh, (str, os.PathLike)):
         import meshio
 
         mesh = meshio.read(mesh)
     cells, coords, block_ids, lower = from_meshio(mesh)
-    with Client(server or default_server(), timeout=timeout) as client:
+    if "sets" not in kwargs and getattr(mesh, "point_sets", None):
+        kwargs["sets"] = point_sets_to_sets(mesh.point_sets)
+    with Client(server or default_server(), timeout=timeout, tls_ca=tls_ca, tls_cert=tls_cert, tls_key=tls_key,
+                tls_server_name=tls_server_name) as client:
         result = client.coarsen(cells, coords, block_ids=block_ids, **kwargs)
     return to_meshio(result, lower), result

@@ -8,6 +8,7 @@ Run by ctest (python_client_tests) with MESHADAPT_SERVER_BIN, MESHADAPT_CLI and 
 import hashlib
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -168,7 +169,8 @@ class FunctionApiTest(ServerTest):
         # A cell far from the box is kept as it was.
         self.assertIn(0, result.new_cells_to_old_cells)
         stages = [s for s, _ in events]
-        self.assertEqual(stages[0], "queued")
+        self.assertEqual(stages[0], "uploading")  # ours, then the server's from queued on
+        self.assertEqual(stages[stages.index("queued") - 1], "uploading")
         self.assertEqual(stages[-1], "sending")
         self.assertIn("coarsening", stages)
 
@@ -250,6 +252,224 @@ class FunctionApiTest(ServerTest):
         )
         self.assertIn("cells 3532 ->", run.stdout)
         self.assertEqual(meshio.read(out).points.shape[1], 3)
+
+
+def left_and_bottom(nx, ny):
+    """Sets of grid(nx, ny): side set 7 "bottom" (facet 0 of the bottom row), node set 3 "left" (x = 0)."""
+    return {
+        "side_sets": [{"id": 7, "name": "bottom", "cells": np.arange(nx), "local_facets": np.zeros(nx, np.uint32)}],
+        "node_sets": [{"id": 3, "name": "left", "nodes": np.arange(ny + 1) * (nx + 1)}],
+        "block_names": {0: "plate"},
+    }
+
+
+class SizeFieldAndSetsTest(ServerTest):
+    """Size fields and boundary sets through the service, checked against the C++ client and the mesh."""
+
+    def test_size_ball_matches_cpp_client(self):
+        cpp_out = self.path("ball.vtu")
+        ball = (3.2, 1.0, 0.6, 0.12, 0.5, 0.4)  # CX, CY, R, VIN, VOUT, THICKNESS
+        subprocess.run(
+            [CLI, "coarsen", str(PLATE), cpp_out, "--size-ball", ",".join(map(str, ball)), "--levels", "3",
+             "--server", self.address],
+            check=True,
+            capture_output=True,
+        )
+        cells, coords, blocks, _ = ma.from_meshio(meshio.read(str(PLATE)))
+        field = {"ball": {"center": ball[:2], "radius": ball[2], "v_in": ball[3], "v_out": ball[4],
+                          "thickness": ball[5]}}
+        r = ma.coarsen(cells, coords, block_ids=blocks, size_field=field, levels=3, server=self.address)
+        cpp = meshio.read(cpp_out)
+        cpp_cells, cpp_blocks = quads_of(cpp)
+        self.assertLess(r.cells.shape[0], cells.shape[0])
+        self.assertEqual(r.canonical_bytes(), ma.canonical_bytes(ma.QUAD4, cpp_cells, cpp.points, cpp_blocks))
+        self.assertIn("size_fit", r.diagnostics)
+
+    def test_node_and_cell_sizes(self):
+        cells, coords = grid(16, 16)
+        # Targets of 4 unit cells on the right half only: the left half stays as it is.
+        target = np.where(coords[:, 0] > 8, 4.0, 1.0)
+        r = ma.coarsen(cells, coords, node_sizes=target, levels=2, server=self.address)
+        self.assertLess(r.cells.shape[0], 256)
+        kept = r.new_cells_to_old_cells[r.coords[r.cells].mean(axis=1)[:, 0] < 6]
+        self.assertTrue(np.all(coords[cells[kept]].mean(axis=1)[:, 0] < 6))  # left cells are input cells
+        same = ma.coarsen(cells, coords, cell_sizes=np.where(coords[cells].mean(axis=1)[:, 0] > 8, 4.0, 1.0),
+                          levels=2, server=self.address)
+        self.assertLess(same.cells.shape[0], 256)
+        with self.assertRaisesRegex(ValueError, "node_sizes: 3 values for 289 nodes"):
+            ma.coarsen(cells, coords, node_sizes=[1, 2, 3], server=self.address)
+        with self.assertRaisesRegex(ValueError, "replaces the region"):
+            ma.coarsen(cells, coords, node_sizes=target, box=(0, 0, 4, 4), server=self.address)
+        bad = target.copy()
+        bad[5] = -1
+        with self.assertRaises(ma.MeshAdaptError) as e:
+            ma.coarsen(cells, coords, node_sizes=bad, server=self.address)
+        self.assertEqual(e.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("target_sizes[5]", e.exception.message)
+
+    def test_sets_travel_and_stay_on_the_boundary(self):
+        cells, coords = grid(12, 12)
+        r = ma.coarsen(cells, coords, box=(0, 0, 8, 8), levels=1, sets=left_and_bottom(12, 12),
+                       server=self.address)
+        self.assertLess(r.cells.shape[0], 144)
+        self.assertEqual(r.sets["block_names"], {0: "plate"})
+        (side,) = r.sets["side_sets"]
+        self.assertEqual((side["id"], side["name"]), (7, "bottom"))
+        self.assertGreater(len(side["cells"]), 0)
+        self.assertLess(len(side["cells"]), 12)  # the coarsened part has fewer, longer facets
+        for c, f in zip(side["cells"], side["local_facets"]):
+            a, b = r.cells[c][f], r.cells[c][(f + 1) % 4]
+            self.assertEqual((r.coords[a][1], r.coords[b][1]), (0.0, 0.0))
+        (nodes,) = r.sets["node_sets"]
+        self.assertEqual((nodes["id"], nodes["name"]), (3, "left"))
+        self.assertGreater(len(nodes["nodes"]), 0)
+        self.assertTrue(np.all(r.coords[nodes["nodes"]][:, 0] == 0))
+        # The same facets coarsened to a threshold on the side set: fine next to it, coarse away from it.
+        t = ma.coarsen(cells, coords, sets=left_and_bottom(12, 12), levels=2, server=self.address,
+                       size_field={"threshold": {"dist_min": 1, "dist_max": 6, "size_min": 1, "size_max": 4,
+                                                 "side_set_id": 7}})
+        self.assertLess(t.cells.shape[0], 144)
+        self.assertEqual(len(t.sets["side_sets"]), 1)
+        bad_sets = {"side_sets": [{"id": 1, "cells": [0], "local_facets": [9]}]}
+        with self.assertRaises(ma.MeshAdaptError) as e:
+            ma.coarsen(cells, coords, box=(0, 0, 8, 8), sets=bad_sets, server=self.address)
+        self.assertEqual(e.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
+
+    def test_meshio_point_sets_round_trip(self):
+        cells, coords = grid(12, 12)
+        left = np.flatnonzero(coords[:, 0] == 0)
+        mesh = meshio.Mesh(np.hstack([coords, np.zeros((len(coords), 1))]), [("quad", cells)],
+                           point_sets={"left": left})
+        out, result = ma.coarsen_mesh(mesh, box=(0, 0, 8, 8), server=self.address)
+        self.assertEqual(result.sets["node_sets"][0]["name"], "left")
+        self.assertGreater(len(out.point_sets["left"]), 0)
+        self.assertTrue(np.all(out.points[out.point_sets["left"]][:, 0] == 0))
+
+
+class ProgressTest(ServerTest):
+    """Progress by work done: each stage's fractions never decrease; uploading and sending reach 1 as the
+    last chunk goes out / comes in; coarsening reaches 1 only in its last event, once the core is done."""
+
+    def test_progress_is_monotone_and_ends_at_the_end(self):
+        cells, coords = grid(120, 120)
+        events = []
+        with ma.Client(self.address, chunk_bytes=16 << 10) as client:
+            r = client.coarsen(cells, coords, box=(10, 10, 110, 110), levels=3,
+                               on_progress=lambda stage, f: events.append((stage, f)))
+        self.assertLess(r.cells.shape[0], 14400)
+        stages = [s for s, _ in events]
+        order = ["uploading", "queued", "validating", "coarsening", "sending"]
+        self.assertEqual(sorted(set(stages), key=order.index), [s for s in order if s in stages])
+        self.assertEqual([s for i, s in enumerate(stages) if i == 0 or stages[i - 1] != s],
+                         [s for s in order if s in stages])  # each stage one run, in pipeline order
+        for stage in ("uploading", "coarsening", "sending"):
+            values = [f for s, f in events if s == stage]
+            self.assertEqual(values, sorted(values), stage)
+            self.assertEqual(values[-1], 1.0, stage)
+            self.assertTrue(all(f < 1.0 for f in values[:-1]), f"{stage} reached 1 before its end: {values}")
+        # 120x120 in 16 KiB chunks: dozens each way, so the bars move.
+        self.assertGreater(len([f for s, f in events if s == "uploading" and 0 < f < 1]), 10)
+        self.assertGreater(len([f for s, f in events if s == "sending" and 0 < f < 1]), 5)
+        coarsening = [f for s, f in events if s == "coarsening"]
+        self.assertGreater(len([f for f in coarsening if 0 < f < 1]), 0, coarsening)
+
+
+def make_certificates(directory):
+    """CA, server certificate (localhost, 127.0.0.1) and client certificate, EC P-256, one day."""
+    key = "-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes"
+    script = (
+        f"openssl req -x509 {key} -keyout ca.key -out ca.pem -days 1 -subj /CN=meshadapt-test-ca"
+        f" && openssl req {key} -keyout server.key -out server.csr -subj /CN=localhost"
+        " && printf 'subjectAltName=DNS:localhost,IP:127.0.0.1\\n' > san.ext"
+        " && openssl x509 -req -in server.csr -CA ca.pem -CAkey ca.key -CAcreateserial -out server.pem -days 1"
+        f" -extfile san.ext && openssl req {key} -keyout client.key -out client.csr -subj /CN=client"
+        " && openssl x509 -req -in client.csr -CA ca.pem -CAkey ca.key -CAcreateserial -out client.pem -days 1"
+    )
+    subprocess.run(script, shell=True, cwd=directory, check=True, capture_output=True)
+
+
+@unittest.skipIf(subprocess.run("openssl version", shell=True, capture_output=True).returncode != 0, "no openssl")
+class TlsTest(unittest.TestCase):
+    """Mutual TLS against a server that requires client certificates; bad TLS files refused by name."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="meshadapt_py_tls_")
+        d = Path(cls.tmp.name)
+        make_certificates(d)
+        cls.ca, cls.cert, cls.key = str(d / "ca.pem"), str(d / "client.pem"), str(d / "client.key")
+        port_file = d / "port"
+        cls.log = open(d / "server.log", "wb")
+        cls.server = subprocess.Popen(
+            [SERVER_BIN, "--listen", "127.0.0.1:0", "--port-file", str(port_file), "--workers", "1",
+             "--tls-cert", str(d / "server.pem"), "--tls-key", str(d / "server.key"), "--tls-client-ca", cls.ca],
+            stdout=cls.log, stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and not (port_file.exists() and port_file.read_text().strip().isdigit()):
+            time.sleep(0.05)
+        cls.address = f"localhost:{port_file.read_text().strip()}"
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.send_signal(signal.SIGTERM)
+        cls.server.wait(timeout=30)
+        cls.log.close()
+        cls.tmp.cleanup()
+
+    def test_mutual_tls(self):
+        cells, coords = grid(8, 8)
+        r = ma.coarsen(cells, coords, box=(2, 2, 6, 6), server=self.address, tls_ca=self.ca, tls_cert=self.cert,
+                       tls_key=self.key, timeout=20)
+        self.assertLess(r.cells.shape[0], 64)
+        self.assertIn("version", ma.server_info(self.address, tls_ca=self.ca, tls_cert=self.cert, tls_key=self.key))
+        # The server requires a client certificate; plaintext is refused too.
+        for kwargs in ({"tls_ca": self.ca}, {}):
+            with self.assertRaises(ma.MeshAdaptError) as e:
+                ma.server_info(self.address, timeout=5, **kwargs)
+            self.assertEqual(e.exception.code, grpc.StatusCode.UNAVAILABLE)
+
+    def test_bad_tls_files_are_refused_by_name(self):
+        d = Path(self.tmp.name)
+        (d / "empty.pem").write_bytes(b"")
+        (d / "junk.pem").write_bytes(b"not a certificate\n")
+        cases = [
+            ({"tls_ca": str(d / "empty.pem")}, f"TLS CA: {d / 'empty.pem'} is empty"),
+            ({"tls_ca": str(d)}, f"TLS CA: {d} is a directory"),
+            ({"tls_ca": str(d / "junk.pem")}, f"TLS CA: {d / 'junk.pem'} holds no PEM block"),
+            ({"tls_ca": str(d / "missing.pem")}, f"TLS CA: cannot read {d / 'missing.pem'}"),
+            ({"tls_ca": self.ca, "tls_cert": self.cert}, "TLS client key: no file given"),
+            ({"tls_cert": self.cert, "tls_key": self.key}, "needs the server's CA"),
+        ]
+        for kwargs, message in cases:
+            with self.assertRaises(ValueError) as e:
+                ma.Client(self.address, **kwargs)
+            self.assertIn(message, str(e.exception))
+
+
+class InstallTest(unittest.TestCase):
+    """`pip install --no-deps --no-build-isolation` with the system Python, offline, into a --target: the
+    installed package brings its own stubs (setup.py runs protoc) and imports without the build tree."""
+
+    def test_pip_install_and_import(self):
+        with tempfile.TemporaryDirectory(prefix="meshadapt_py_pip_") as tmp:
+            source = Path(tmp) / "src"
+            shutil.copytree(ROOT / "clients" / "python", source,
+                            ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__", "tests", "_gen"))
+            env = {k: v for k, v in os.environ.items() if k not in ("MESHADAPT_PYTHON_STUBS", "PYTHONPATH")}
+            env["MESHADAPT_PROTO_DIR"] = str(ROOT / "proto")
+            env["PIP_NO_INDEX"] = "1"  # nothing from PyPI
+            subprocess.run(
+                [sys.executable, "-m", "pip", "install", "--no-deps", "--no-build-isolation", "--no-index",
+                 "--disable-pip-version-check", "--target", str(Path(tmp) / "site"), str(source)],
+                check=True, capture_output=True, env=env)
+            env["PYTHONPATH"] = str(Path(tmp) / "site")
+            code = ("import meshadapt_client as ma, meshadapt_client._stubs as s; import numpy as np;"
+                    "print(ma.__file__); print(s.pb2.__file__); print(ma.__version__)")
+            out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True,
+                                 env=env, cwd=tmp).stdout.split()
+            self.assertEqual(out[0], str(Path(tmp) / "site" / "meshadapt_client" / "__init__.py"))
+            self.assertTrue(out[1].startswith(str(Path(tmp) / "site" / "meshadapt_client" / "_gen")), out[1])
+            self.assertEqual(out[2], "0.1.0")
 
 
 class ChunkerTest(unittest.TestCase):
