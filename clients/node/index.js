@@ -503,9 +503,10 @@ class Client {
       await write({ header });
       const values = mesh.coords.length + mesh.cells.length + mesh.blockIds.length + (targetSizes ? targetSizes.length : 0);
       for (const chunk of chunks(mesh, this.chunkBytes, targetSizes)) {
-        await write({ chunk });
-        // Taken by gRPC (within flow control): the share of the request's values sent.
+        // The share of the request's values handed to gRPC (each write waits for flow control), drawn before
+        // the write so 100% comes before the server can have the whole mesh and answer 'queued'.
         if (options.onProgress && values > 0) options.onProgress('uploading', chunk.valuesDone / values);
+        await write({ chunk });
       }
       call.end();
     };

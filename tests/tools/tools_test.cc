@@ -157,8 +157,8 @@ TEST(ProgressTest, CoarseningProgressIsWorkDoneAndEndsAtTheEnd) {
     server::CoarsenSpec spec;
     spec.cell_type = type;
     spec.levels = 3;
-    spec.region = hex ? BoxRegion(2, 2, 2, 14, 14, 14) : Box(10, 10, 110, 110);
-    core::Mesh mesh = hex ? *core::StructuredHexGrid(16, 16, 16) : *core::StructuredQuadGrid(120, 120);
+    spec.region = hex ? BoxRegion(2, 2, 2, 10, 10, 10) : Box(8, 8, 72, 72);
+    core::Mesh mesh = hex ? *core::StructuredHexGrid(12, 12, 12) : *core::StructuredQuadGrid(80, 80);
     spec.node_count = static_cast<uint64_t>(mesh.nverts());
     spec.cell_count = static_cast<uint64_t>(mesh.ncells());
     server::CallControl control(std::chrono::system_clock::now() + std::chrono::minutes(5));

@@ -538,10 +538,11 @@ class Client:
             chunker = _Chunker(cells, coords, block_array, self.chunk_bytes, sizes)
             while not chunker.finished():
                 message = pb2.CoarsenRequest(chunk=chunker.next())
-                yield message
-                # gRPC asks for the next message once this one is handed to the transport.
+                # Drawn as the chunk is handed to gRPC (which asks for the next one once it has taken it),
+                # so 100% comes before the server can have the whole mesh and answer "queued".
                 if on_progress is not None:
                     on_progress("uploading", chunker.fraction())
+                yield message
 
         assembler = None
         diagnostics = summary = None

@@ -512,6 +512,25 @@ class ChunkerTest(unittest.TestCase):
         # One chunk for a mesh that fits.
         self.assertEqual(len(self.check(cells, coords, blocks, 1 << 20)), 1)
 
+    def test_target_sizes_follow_the_block_ids(self):
+        cells, coords = grid(30, 20)
+        coords = np.hstack([coords, np.zeros((coords.shape[0], 1))])
+        blocks = np.zeros(cells.shape[0], dtype=np.int32)
+        sizes = 1 + np.arange(coords.shape[0]) / 7
+        for limit in (1024, 4096, 1 << 20):
+            chunker = ma_client._Chunker(cells.astype(np.uint32), coords, blocks, limit, sizes)
+            carried, fractions = [], []
+            while not chunker.finished():
+                chunk = chunker.next()
+                self.assertLessEqual(ma_client.pb2.CoarsenRequest(chunk=chunk).ByteSize(), max(limit, 1024))
+                if chunk.target_sizes:
+                    self.assertEqual(chunk.target_sizes_offset, len(carried))
+                carried.extend(chunk.target_sizes)
+                fractions.append(chunker.fraction())
+            self.assertEqual(carried, sizes.tolist())
+            self.assertEqual(fractions, sorted(fractions))
+            self.assertEqual(fractions[-1], 1.0)
+
 
 if __name__ == "__main__":
     unittest.main()
