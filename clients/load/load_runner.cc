@@ -33,6 +33,7 @@ struct Shared {
   const std::vector<v1::CoarsenRequest>* requests = nullptr;  // header, then chunks: built once
   std::vector<uint64_t> request_bytes;
   Clock::time_point start;
+  Clock::time_point cap;  // the run's end: no call starts at or after it
   std::atomic<int64_t> next{0};  // the next call's index
   std::atomic<bool> stop{false};
   std::mutex mu;  // guards active and stop_cv's waits
@@ -52,6 +53,7 @@ void Work(Shared* shared, LoadResult* tally) {
     if (options.rps > 0) {
       const auto slot =
           shared->start + std::chrono::duration_cast<Clock::duration>(interval * static_cast<double>(index));
+      if (slot >= shared->cap) return;
       {
         std::unique_lock<std::mutex> lock(shared->mu);
         if (shared->stop_cv.wait_until(lock, slot, [shared] { return shared->stop.load(); })) return;
@@ -63,8 +65,10 @@ void Work(Shared* shared, LoadResult* tally) {
     grpc::ClientContext context;
     if (options.timeout_s > 0) context.set_deadline(DeadlineIn(options.timeout_s));
     {
+      // The workers check the end themselves: on a busy machine the controller's 5 ms naps oversleep, and
+      // calls started after the end ran a 1 s, 40 rps run to 47 calls.
       std::lock_guard<std::mutex> lock(shared->mu);
-      if (shared->stop.load()) return;
+      if (shared->stop.load() || Clock::now() >= shared->cap) return;
       shared->active.insert(&context);
     }
     const auto call_start = Clock::now();
@@ -159,6 +163,7 @@ absl::StatusOr<LoadResult> RunLoad(const core::Mesh& mesh, const LoadOptions& op
   std::vector<std::thread> workers;
   shared.start = Clock::now();
   const auto cap = shared.start + std::chrono::microseconds(static_cast<int64_t>(options.duration_s * 1e6));
+  shared.cap = cap;
   std::atomic<int> running{options.concurrency};
   for (int w = 0; w < options.concurrency; ++w) {
     workers.emplace_back([&shared, &tallies, &running, w] {
