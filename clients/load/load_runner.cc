@@ -36,6 +36,7 @@ struct Shared {
   Clock::time_point cap;  // the run's end: no call starts at or after it
   std::atomic<int64_t> next{0};  // the next call's index
   std::atomic<bool> stop{false};
+  std::atomic<bool> capped{false};  // a worker stopped at the end before the controller saw it
   std::mutex mu;  // guards active and stop_cv's waits
   std::condition_variable stop_cv;
   std::set<grpc::ClientContext*> active;
@@ -53,7 +54,10 @@ void Work(Shared* shared, LoadResult* tally) {
     if (options.rps > 0) {
       const auto slot =
           shared->start + std::chrono::duration_cast<Clock::duration>(interval * static_cast<double>(index));
-      if (slot >= shared->cap) return;
+      if (slot >= shared->cap) {
+        shared->capped.store(true);
+        return;
+      }
       {
         std::unique_lock<std::mutex> lock(shared->mu);
         if (shared->stop_cv.wait_until(lock, slot, [shared] { return shared->stop.load(); })) return;
@@ -68,7 +72,11 @@ void Work(Shared* shared, LoadResult* tally) {
       // The workers check the end themselves: on a busy machine the controller's 5 ms naps oversleep, and
       // calls started after the end ran a 1 s, 40 rps run to 47 calls.
       std::lock_guard<std::mutex> lock(shared->mu);
-      if (shared->stop.load() || Clock::now() >= shared->cap) return;
+      if (shared->stop.load()) return;
+      if (Clock::now() >= shared->cap) {
+        shared->capped.store(true);
+        return;
+      }
       shared->active.insert(&context);
     }
     const auto call_start = Clock::now();
@@ -188,6 +196,7 @@ absl::StatusOr<LoadResult> RunLoad(const core::Mesh& mesh, const LoadOptions& op
     break;
   }
   for (std::thread& t : workers) t.join();
+  if (result.end_reason == "normal" && shared.capped.load()) result.end_reason = "timeout";
   const auto end = Clock::now();
   result.total_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::min(end, cap) - shared.start).count();
   for (const LoadResult& t : tallies) {
