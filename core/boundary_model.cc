@@ -275,7 +275,8 @@ int64_t BoundaryModel::Index::Nearest(const double* p, int32_t only, std::array<
   return best;
 }
 
-absl::StatusOr<BoundaryModel> BoundaryModel::Build(const Mesh& mesh, const BoundaryModelOptions& options) {
+absl::StatusOr<BoundaryModel> BoundaryModel::Build(const Mesh& mesh, const BoundaryModelOptions& options,
+                                                   const std::vector<Id>* given_facet2opp) {
   if (!(options.feature_angle_deg >= 0 && options.feature_angle_deg <= 180)) {
     return absl::InvalidArgumentError(
         absl::StrCat("feature angle must be in [0, 180] degrees, got ", options.feature_angle_deg));
@@ -283,9 +284,9 @@ absl::StatusOr<BoundaryModel> BoundaryModel::Build(const Mesh& mesh, const Bound
   if (!(options.hausd >= 0) || !std::isfinite(options.hausd)) {
     return absl::InvalidArgumentError(absl::StrCat("hausd must be a finite distance >= 0, got ", options.hausd));
   }
-  absl::StatusOr<std::vector<Id>> adj = BuildFacetAdjacency(mesh);
+  absl::StatusOr<std::vector<Id>> adj = given_facet2opp ? std::vector<Id>() : BuildFacetAdjacency(mesh);
   if (!adj.ok()) return adj.status();
-  const std::vector<Id>& facet2opp = *adj;
+  const std::vector<Id>& facet2opp = given_facet2opp ? *given_facet2opp : *adj;
   BoundaryModel model;
   model.type_ = mesh.cell_type;
   model.options_ = options;
@@ -564,34 +565,35 @@ std::vector<BoundaryClass> BoundaryModel::Classify(const Mesh& mesh, const std::
   return cls;
 }
 
+double CellMeasure(const Mesh& mesh, Id c) {
+  auto pos = [&mesh](Id node) -> P3 {
+    const double* x = mesh.coords.data() + 3 * static_cast<int64_t>(node);
+    return {x[0], x[1], x[2]};
+  };
+  const Id* v = mesh.cell(c);
+  if (mesh.cell_type == CellType::kQuad4) {
+    double a = 0;
+    for (int i = 0; i < 4; ++i) {
+      const P3 p = pos(v[i]), q = pos(v[(i + 1) % 4]);
+      a += p[0] * q[1] - p[1] * q[0];
+    }
+    return 0.5 * a;
+  }
+  // Divergence theorem over the six faces, each split into four triangles at its centroid.
+  static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                       {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  double vol = 0;
+  for (const auto& f : kFaces) {
+    P3 m = {0, 0, 0};
+    for (int k : f) m = Add(m, Scale(0.25, pos(v[k])));
+    for (int k = 0; k < 4; ++k) vol += Dot(m, Cross(pos(v[f[k]]), pos(v[f[(k + 1) % 4]])));
+  }
+  return vol / 6;
+}
+
 double MeshMeasure(const Mesh& mesh) {
   double total = 0;
-  auto pos = [&mesh](Id v) -> P3 {
-    const double* c = mesh.coords.data() + 3 * static_cast<int64_t>(v);
-    return {c[0], c[1], c[2]};
-  };
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    const Id* v = mesh.cell(c);
-    if (mesh.cell_type == CellType::kQuad4) {
-      double a = 0;
-      for (int i = 0; i < 4; ++i) {
-        const P3 p = pos(v[i]), q = pos(v[(i + 1) % 4]);
-        a += p[0] * q[1] - p[1] * q[0];
-      }
-      total += 0.5 * a;
-      continue;
-    }
-    // Divergence theorem over the six faces, each split into four triangles at its centroid.
-    static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                         {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-    double vol = 0;
-    for (const auto& f : kFaces) {
-      P3 m = {0, 0, 0};
-      for (int k : f) m = Add(m, Scale(0.25, pos(v[k])));
-      for (int k = 0; k < 4; ++k) vol += Dot(m, Cross(pos(v[f[k]]), pos(v[f[(k + 1) % 4]])));
-    }
-    total += vol / 6;
-  }
+  for (Id c = 0; c < mesh.ncells(); ++c) total += CellMeasure(mesh, c);
   return total;
 }
 

@@ -56,7 +56,9 @@ class BoundaryModel {
  public:
   // Built from a valid, conforming input mesh. Errors: INVALID_ARGUMENT for a non-conforming mesh or a
   // feature angle outside [0, 180].
-  static absl::StatusOr<BoundaryModel> Build(const Mesh& mesh, const BoundaryModelOptions& options = {});
+  // facet2opp (may be null: built here): BuildFacetAdjacency(mesh), when the caller has it already.
+  static absl::StatusOr<BoundaryModel> Build(const Mesh& mesh, const BoundaryModelOptions& options = {},
+                                             const std::vector<Id>* facet2opp = nullptr);
 
   CellType cell_type() const { return type_; }
   int32_t nparts() const { return nparts_; }
@@ -142,6 +144,8 @@ class BoundaryModel {
 
 // The area (QUAD4) or volume (HEX8, faces split into four triangles at their centroids) of a mesh.
 double MeshMeasure(const Mesh& mesh);
+// One cell's share of MeshMeasure (summed in cell order, these give it bit for bit).
+double CellMeasure(const Mesh& mesh, Id c);
 
 // The largest distance to the input boundary of points sampled on the boundary facets of `mesh`
 // (FacetDeviation), and the largest ratio of it to model.Hausd there.

@@ -4,6 +4,7 @@
 #include "core/coarsen.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -142,6 +143,9 @@ struct WorkState {
   std::vector<uint8_t> locked;  // nodes of no cell of the user's region, and set boundary nodes
   MeshSets sets;
   std::vector<Id> input2work, work2input_cell;
+  // Work cells a committed pass handed back (any of their nodes may have moved); the others are input cells
+  // as they were, so their quality and measure are the input's.
+  std::vector<uint8_t> touched;
 };
 
 // What every pass of a run shares.
@@ -166,22 +170,77 @@ Submesh ExtractRegion(const WorkState& s, std::vector<CellRole>* sub_roles, std:
   return sub;
 }
 
-// Puts an accepted pass's result back into the work mesh, with provenance, roles, locks and sets.
+// Puts an accepted pass's result back into the work mesh, with provenance, roles, locks and sets. The same
+// numbering as Stitch (core/submesh.h: cells and nodes outside the submesh first, in their order, then the
+// pass's), done in place: the mesh is not copied, so a pass costs a few linear sweeps and no second mesh.
 void CommitPass(const Submesh& sub, const PassResult& pass, std::optional<PassSets> carried, WorkState* s) {
-  std::vector<CellRole> new_roles;
-  std::vector<uint8_t> new_locked;
+  Mesh& work = s->work;
+  const int k = work.verts_per_cell();
+  const Id ncells = work.ncells(), nverts = work.nverts();
   // Locked marks nodes that belong to no cell of the user's region; cut nodes were locked only for this pass.
   std::vector<uint8_t> result_locked(pass.mesh.nverts());
   for (Id v = 0; v < pass.mesh.nverts(); ++v) {
     const Id o = pass.vert2input[v];
     result_locked[v] = o == kNone ? 0 : (sub.vert_is_cut[o] ? s->locked[sub.sub2full_vert[o]] : pass.vert_locked[v]);
   }
-  std::vector<Id> full2out, result2out;
-  Mesh stitched = Stitch(s->work, sub, pass.mesh, pass.vert2input, s->roles, pass.cell_roles, &new_roles, s->locked,
-                         result_locked, &new_locked, &full2out, &result2out);
-  // Provenance through the pass: submesh nodes go through the pass's map, the others through the stitch;
-  // cells through the submesh's cell map.
-  std::vector<Id> full2sub(s->work.nverts(), kNone);
+  std::vector<uint8_t> in_sub(ncells, 0);
+  for (Id c : sub.sub2full_cell) in_sub[c] = 1;
+  std::vector<Id> sub2input_cell(sub.sub2full_cell.size());
+  for (size_t i = 0; i < sub2input_cell.size(); ++i) sub2input_cell[i] = s->work2input_cell[sub.sub2full_cell[i]];
+  // Full nodes that survive: those of cells outside the submesh (cut nodes among them).
+  std::vector<Id> full2out(nverts, kNone);
+  for (Id c = 0; c < ncells; ++c) {
+    if (in_sub[c]) continue;
+    for (int i = 0; i < k; ++i) full2out[work.cell(c)[i]] = 0;
+  }
+  Id n = 0;
+  for (Id v = 0; v < nverts; ++v) {
+    if (full2out[v] == kNone) continue;
+    full2out[v] = n;
+    const auto from = work.coords.begin() + 3 * static_cast<int64_t>(v);
+    std::copy(from, from + 3, work.coords.begin() + 3 * static_cast<int64_t>(n));
+    s->locked[n] = s->locked[v];
+    ++n;
+  }
+  // Result nodes that continue a cut node take its id; the others are new.
+  std::vector<Id> result2out(pass.mesh.nverts());
+  work.coords.resize(3 * static_cast<size_t>(n));
+  s->locked.resize(n);
+  for (Id r = 0; r < pass.mesh.nverts(); ++r) {
+    const Id o = pass.vert2input[r];
+    if (o != kNone && sub.vert_is_cut[o]) {
+      result2out[r] = full2out[sub.sub2full_vert[o]];
+      continue;
+    }
+    result2out[r] = n++;
+    s->locked.push_back(result_locked[r]);
+    const auto at = pass.mesh.coords.begin() + 3 * static_cast<int64_t>(r);
+    work.coords.insert(work.coords.end(), at, at + 3);
+  }
+  Id m = 0;
+  for (Id c = 0; c < ncells; ++c) {
+    if (in_sub[c]) continue;
+    for (int i = 0; i < k; ++i) work.cell2verts[k * static_cast<int64_t>(m) + i] = full2out[work.cell(c)[i]];
+    work.cell_blocks[m] = work.cell_blocks[c];
+    s->roles[m] = s->roles[c];
+    s->work2input_cell[m] = s->work2input_cell[c];
+    s->touched[m] = s->touched[c];
+    ++m;
+  }
+  work.cell2verts.resize(k * static_cast<size_t>(m));
+  work.cell_blocks.resize(m);
+  s->roles.resize(m);
+  s->work2input_cell.resize(m);
+  s->touched.resize(m);
+  for (Id c = 0; c < pass.mesh.ncells(); ++c) {
+    for (int i = 0; i < k; ++i) work.cell2verts.push_back(result2out[pass.mesh.cell(c)[i]]);
+    work.cell_blocks.push_back(pass.mesh.cell_blocks[c]);
+    s->roles.push_back(pass.cell_roles[c]);
+    s->work2input_cell.push_back(sub2input_cell[pass.cell2input[c]]);
+    s->touched.push_back(1);
+  }
+  // Provenance through the pass: submesh nodes go through the pass's map, the others through the stitch.
+  std::vector<Id> full2sub(nverts, kNone);
   for (Id v = 0; v < sub.mesh.nverts(); ++v) full2sub[sub.sub2full_vert[v]] = v;
   for (Id& w : s->input2work) {
     if (w == kNone) continue;
@@ -192,19 +251,7 @@ void CommitPass(const Submesh& sub, const PassResult& pass, std::optional<PassSe
       w = r == kNone ? kNone : result2out[r];
     }
   }
-  std::vector<uint8_t> in_sub(s->work.ncells(), 0);
-  for (Id c : sub.sub2full_cell) in_sub[c] = 1;
-  std::vector<Id> next_cells;
-  next_cells.reserve(stitched.ncells());
-  for (Id c = 0; c < s->work.ncells(); ++c) {
-    if (!in_sub[c]) next_cells.push_back(s->work2input_cell[c]);
-  }
-  for (Id c : pass.cell2input) next_cells.push_back(s->work2input_cell[sub.sub2full_cell[c]]);
-  s->work2input_cell = std::move(next_cells);
   if (carried) s->sets = FinishPassSets(std::move(*carried), full2out, result2out);
-  s->work = std::move(stitched);
-  s->roles = std::move(new_roles);
-  s->locked = std::move(new_locked);
 }
 
 // No growth: cells outside the requested region that share no node with it must stay untouched.
@@ -500,25 +547,33 @@ double MinQuality(const Mesh& mesh) {
 
 }  // namespace
 
-void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
-                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag,
-                    const std::vector<Id>* output_facet2opp, const std::vector<uint8_t>* changed_cells) {
+namespace {
+
+// ReportBoundary; measures (may be null: computed here): the input's and the output's MeshMeasure.
+void ReportBoundaryImpl(const BoundaryModel& model, const Mesh& input, const Mesh& output,
+                        const std::vector<Id>& input2output, CoarsenDiagnostics* diag,
+                        const std::vector<Id>* output_facet2opp, const std::vector<uint8_t>* changed_cells,
+                        const Mesh* facet_mesh, const std::array<double, 2>* measures) {
   CoarsenDiagnostics::Boundary& b = diag->boundary;
   b = {};
-  const absl::StatusOr<std::vector<Id>> facet2opp =
-      output_facet2opp ? absl::StatusOr<std::vector<Id>>(*output_facet2opp) : BuildFacetAdjacency(output);
-  if (!facet2opp.ok()) return;
+  const Mesh& fmesh = facet_mesh ? *facet_mesh : output;
+  std::optional<absl::StatusOr<std::vector<Id>>> own;
+  if (!output_facet2opp) {
+    own.emplace(BuildFacetAdjacency(fmesh));
+    if (!own->ok()) return;
+  }
+  const std::vector<Id>& facet2opp = output_facet2opp ? *output_facet2opp : **own;
   std::vector<uint8_t> mask;  // empty: every boundary facet
   if (changed_cells) {
     const int nf = FacetsPerCell(output.cell_type);
-    mask.resize(facet2opp->size());
+    mask.resize(facet2opp.size());
     for (Id f = 0; f < static_cast<Id>(mask.size()); ++f) mask[f] = (*changed_cells)[f / nf];
   }
-  const Deviation dev = BoundaryDeviation(model, output, *facet2opp, mask, nullptr);
+  const Deviation dev = BoundaryDeviation(model, fmesh, facet2opp, mask, nullptr);
   b.max_deviation = dev.max;
   b.max_deviation_ratio = dev.max_ratio;
-  b.measure_before = MeshMeasure(input);
-  b.measure_after = MeshMeasure(output);
+  b.measure_before = measures ? (*measures)[0] : MeshMeasure(input);
+  b.measure_after = measures ? (*measures)[1] : MeshMeasure(output);
   b.smooth_parts = model.nparts();
   b.feature_curves = model.ncurves();
   for (Id v = 0; v < input.nverts(); ++v) {
@@ -545,6 +600,15 @@ void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& o
   }
 }
 
+}  // namespace
+
+void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
+                    const std::vector<Id>& input2output, CoarsenDiagnostics* diag,
+                    const std::vector<Id>* output_facet2opp, const std::vector<uint8_t>* changed_cells,
+                    const Mesh* facet_mesh) {
+  ReportBoundaryImpl(model, input, output, input2output, diag, output_facet2opp, changed_cells, facet_mesh, nullptr);
+}
+
 absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& options) {
   if (options.size_field) return CoarsenToSize(mesh, *options.size_field, options);
   const auto start = Clock::now();
@@ -554,7 +618,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   if (options.levels < 1) {
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
   }
-  RETURN_IF_ERROR(CheckValid(mesh));
+  if (!options.input_validated) RETURN_IF_ERROR(CheckValid(mesh));
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
   std::optional<BoundaryModel> own_model;
   if (!options.boundary_model) {
@@ -571,13 +635,12 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   for (Id c = 0; c < mesh.ncells(); ++c) {
     if (mask[c]) roles[c] = CellRole::kRegion;
   }
+  // Every kind: the selection itself (CountRegionCells on the input, roles as the mask).
+  diag.region_cells_before = static_cast<Id>(std::count(mask.begin(), mask.end(), 1));
+  // Once per input cell: the output's cells no pass touched are input cells, with this quality.
+  const std::vector<double> input_quality = ScaledJacobians(mesh);
   {
-    std::vector<Id> identity(mesh.ncells());
-    std::iota(identity.begin(), identity.end(), 0);
-    diag.region_cells_before = CountRegionCells(mesh, options.region, roles, mask, identity);
-  }
-  {
-    const QualitySummary q = Summarize(ScaledJacobians(mesh));
+    const QualitySummary q = Summarize(input_quality);
     diag.min_scaled_jacobian_before = q.min;
     diag.mean_scaled_jacobian_before = q.mean;
   }
@@ -592,6 +655,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   state.work2input_cell.resize(mesh.ncells());
   std::iota(state.input2work.begin(), state.input2work.end(), 0);
   std::iota(state.work2input_cell.begin(), state.work2input_cell.end(), 0);
+  state.touched.assign(mesh.ncells(), 0);
   const RunContext ctx{mesh, options, has_sets, set_geometry, &timer, boundary};
   if (std::count(mask.begin(), mask.end(), 1) == 0) {
     diag.notes.push_back("the region selects no cells");
@@ -694,37 +758,77 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   std::vector<Id>& input2work = state.input2work;
   std::vector<Id>& work2input_cell = state.work2input_cell;
 
-  // Post-conditions: a failure here is a bug, never a silently wrong mesh.
-  const absl::Status valid = CheckValid(work);
-  if (!valid.ok()) return absl::InternalError(absl::StrCat("coarsening produced an invalid mesh: ", valid.message()));
+  // Post-conditions: a failure here is a bug, never a silently wrong mesh. Cells no pass touched are input
+  // cells, valid and of known quality, so the checks and the report look at the changed cells and the cells
+  // around them only (every facet, edge and node fan of a changed cell lies in that neighbourhood).
+  std::vector<uint8_t> changed(work.ncells());
+  for (Id c = 0; c < work.ncells(); ++c) changed[c] = state.touched[c] || roles[c] != CellRole::kOutside;
+  const Submesh around = ExtractNeighbourhood(work, changed);
+  std::vector<uint8_t> around_region(around.mesh.ncells());
+  std::vector<CellRole> around_roles(around.mesh.ncells());
+  for (Id c = 0; c < around.mesh.ncells(); ++c) {
+    around_roles[c] = roles[around.sub2full_cell[c]];
+    around_region[c] = around_roles[c] != CellRole::kOutside;
+  }
+  if (around.mesh.ncells() > 0) {
+    const absl::Status valid = CheckValid(around.mesh);
+    if (!valid.ok()) {
+      return absl::InternalError(absl::StrCat("coarsening produced an invalid mesh: ", valid.message(),
+                                              " (ids of the changed part)"));
+    }
+  }
   diag.conforming_after = true;
-  const std::vector<double> q = ScaledJacobians(work);
+  std::vector<double> q(work.ncells());
+  for (Id c = 0; c < work.ncells(); ++c) {
+    q[c] = state.touched[c] ? ScaledJacobian(work, c) : input_quality[work2input_cell[c]];
+  }
   const QualitySummary summary = Summarize(q);
   diag.min_scaled_jacobian_after = summary.min;
   diag.mean_scaled_jacobian_after = summary.mean;
   diag.inverted_cells_after = static_cast<Id>(std::count_if(q.begin(), q.end(), [](double x) { return x <= 0; }));
   diag.output_cells = work.ncells();
   diag.output_nodes = work.nverts();
-  diag.region_cells_after = CountRegionCells(work, options.region, roles, mask, work2input_cell);
-  const std::vector<Id> facet2opp = BuildFacetAdjacency(work).value();
+  if (options.region.kind == Region::Kind::kCells) {
+    diag.region_cells_after = CountRegionCells(work, options.region, roles, mask, work2input_cell);
+  } else {
+    // Untouched cells keep the input cell's centroid and block, so its selection.
+    ASSIGN_OR_RETURN(const std::vector<uint8_t> around_mask, SelectRegion(around.mesh, options.region));
+    Id n = 0;
+    for (Id c = 0; c < work.ncells(); ++c) n += !state.touched[c] && mask[work2input_cell[c]];
+    for (Id c = 0; c < around.mesh.ncells(); ++c) n += state.touched[around.sub2full_cell[c]] && around_mask[c];
+    diag.region_cells_after = n;
+  }
+  const std::vector<Id> facet2opp = BuildFacetAdjacency(around.mesh).value();
   {
-    const Csr vert2cells = BuildVertexToCells(work);
-    std::vector<uint8_t> on_boundary(work.nverts(), 0);
+    const Csr vert2cells = BuildVertexToCells(around.mesh);
+    std::vector<uint8_t> on_boundary(around.mesh.nverts(), 0);
     for (Id f = 0; f < static_cast<Id>(facet2opp.size()); ++f) {
       if (facet2opp[f] != kNone) continue;
       Id fv[4];
-      FacetVerts(work, f, fv);
+      FacetVerts(around.mesh, f, fv);
       for (int i = 0; i < VertsPerFacet(work.cell_type); ++i) on_boundary[fv[i]] = 1;
     }
-    const std::vector<uint8_t> changed = FreeNodes(work, roles, std::vector<uint8_t>(work.nverts(), 0));
-    for (Id v = 0; v < work.nverts(); ++v) {
-      if (changed[v] && !on_boundary[v]) ++diag.transition_valence[static_cast<int>(vert2cells.row(v).size())];
+    // Every cell around a node of a changed cell is in the submesh, and so is the cell across each of its
+    // facets: such a node, the only kind counted, has the valence and boundary facets it has in `work`.
+    const std::vector<uint8_t> free =
+        FreeNodes(around.mesh, around_roles, std::vector<uint8_t>(around.mesh.nverts(), 0));
+    for (Id v = 0; v < around.mesh.nverts(); ++v) {
+      if (free[v] && !on_boundary[v]) ++diag.transition_valence[static_cast<int>(vert2cells.row(v).size())];
     }
   }
   {
-    std::vector<uint8_t> changed(work.ncells());
-    for (Id c = 0; c < work.ncells(); ++c) changed[c] = roles[c] != CellRole::kOutside;
-    ReportBoundary(boundary, mesh, work, input2work, &diag, &facet2opp, &changed);
+    // Summed in cell order as MeshMeasure does, untouched cells with their input measure.
+    std::array<double, 2> measures = {0, 0};
+    std::vector<double> input_measure(mesh.ncells());
+    for (Id c = 0; c < mesh.ncells(); ++c) {
+      input_measure[c] = CellMeasure(mesh, c);
+      measures[0] += input_measure[c];
+    }
+    for (Id c = 0; c < work.ncells(); ++c) {
+      measures[1] += state.touched[c] ? CellMeasure(work, c) : input_measure[work2input_cell[c]];
+    }
+    ReportBoundaryImpl(boundary, mesh, work, input2work, &diag, &facet2opp, &around_region, &around.mesh,
+                       &measures);
   }
   timer.Lap("report");
   result.mesh = std::move(work);

@@ -62,6 +62,9 @@ struct CoarsenOptions {
   // The boundary model to use instead of building one from `mesh` (built with the two options above): a
   // run of several Coarsen calls (CoarsenToSize) keeps the first input's boundary.
   std::shared_ptr<const BoundaryModel> boundary_model;
+  // The caller ran core::Validate on this very mesh (the CLI and the server do, to reorient and to report):
+  // Coarsen skips its own full check of the input, so a request validates its input once.
+  bool input_validated = false;
 };
 
 // How well the output fits a size field: achieved / target size per output cell (core/size_field.h).
@@ -157,11 +160,13 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
 // Fills diag->boundary for `output` against `model` (the model of `input`); input2output: the output node
 // each input node became (kNone: removed); output_facet2opp: BuildFacetAdjacency(output) if the caller has
 // it (else built here); changed_cells (may be null: all): the output cells that may differ from the input
-// (the deviation is measured on their boundary facets only).
+// (the deviation is measured on their boundary facets only). facet_mesh (may be null: output): the mesh
+// output_facet2opp and changed_cells describe, a neighbourhood of the changed cells cut out of `output`
+// (core/submesh.h), so the deviation costs what changed and not the mesh.
 void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
                     const std::vector<Id>& input2output, CoarsenDiagnostics* diag,
                     const std::vector<Id>* output_facet2opp = nullptr,
-                    const std::vector<uint8_t>* changed_cells = nullptr);
+                    const std::vector<uint8_t>* changed_cells = nullptr, const Mesh* facet_mesh = nullptr);
 
 }  // namespace meshadapt::core
 

@@ -386,6 +386,20 @@ int64_t DropNonManifoldHex(const Mesh& mesh, const std::vector<Id>& facet2opp, s
   const Csr vert2cells = BuildVertexToCells(mesh);
   int64_t dropped = 0;
   std::vector<Id> group, comp_of;
+  // A check's answer depends only on which cells around its node or edge are selected, and cells only ever
+  // leave: a node or edge checked at tick t (the selection around it then connected) needs no check again
+  // until a cell of its node's fan drops after t. Same answer as checking everything each sweep, several
+  // times cheaper (an edge is shared by four cells of a grid, and the last sweep finds nothing).
+  int64_t tick = 0;
+  std::vector<int64_t> drop_tick(mesh.ncells(), 0), node_tick(mesh.nverts(), 0);
+  std::vector<int64_t> edge_tick(static_cast<size_t>(mesh.ncells()) * Hex8::kEdges, 0);
+  auto unchanged_since = [&](Id v, int64_t t) {
+    if (t == 0) return false;
+    for (Id c : vert2cells.row(v)) {
+      if (drop_tick[c] > t) return false;
+    }
+    return true;
+  };
   // Keeps the largest face-connected piece of `group` (cells sharing a face that holds all of `verts`).
   auto split = [&](const Id* verts, int nverts) {
     if (group.size() < 2) return false;
@@ -404,11 +418,12 @@ int64_t DropNonManifoldHex(const Mesh& mesh, const std::vector<Id>& facet2opp, s
         queue.pop_back();
         ++sizes[comp];
         const Id c = group[k];
+        const Id* cv = mesh.cell(c);
         for (int f = 0; f < 6; ++f) {
           const auto& fv = Hex8::kFacet2Verts[f];
           int hits = 0;
           for (int8_t j : fv) {
-            for (int t = 0; t < nverts; ++t) hits += mesh.cell(c)[j] == verts[t];
+            for (int t = 0; t < nverts; ++t) hits += cv[j] == verts[t];
           }
           if (hits < nverts) continue;
           const Id g = facet2opp[6 * static_cast<int64_t>(c) + f];
@@ -428,6 +443,7 @@ int64_t DropNonManifoldHex(const Mesh& mesh, const std::vector<Id>& facet2opp, s
     for (size_t i = 0; i < group.size(); ++i) {
       if (comp_of[i] != keep) {
         sel[group[i]] = 0;
+        drop_tick[group[i]] = tick;
         ++dropped;
       }
     }
@@ -436,23 +452,41 @@ int64_t DropNonManifoldHex(const Mesh& mesh, const std::vector<Id>& facet2opp, s
   for (bool changed = true; changed;) {
     changed = false;
     for (Id v = 0; v < mesh.nverts(); ++v) {
+      if (unchanged_since(v, node_tick[v])) continue;
       group.clear();
       for (Id c : vert2cells.row(v)) {
         if (sel[c]) group.push_back(c);
       }
+      ++tick;
       changed |= split(&v, 1);
+      node_tick[v] = tick;
     }
     for (Id c = 0; c < mesh.ncells(); ++c) {
       if (!sel[c]) continue;
-      for (const auto& e : Hex8::kEdge2Verts) {
-        const Id ev[2] = {mesh.cell(c)[e[0]], mesh.cell(c)[e[1]]};
+      const Id* cv = mesh.cell(c);
+      for (int le = 0; le < Hex8::kEdges; ++le) {
+        const auto& e = Hex8::kEdge2Verts[le];
+        const Id ev[2] = {cv[e[0]], cv[e[1]]};
+        if (unchanged_since(ev[0], edge_tick[Hex8::kEdges * static_cast<size_t>(c) + le])) continue;
         group.clear();
         for (Id d : vert2cells.row(ev[0])) {
           if (!sel[d]) continue;
           const Id* dv = mesh.cell(d);
           if (std::find(dv, dv + 8, ev[1]) != dv + 8) group.push_back(d);
         }
+        ++tick;
         changed |= split(ev, 2);
+        // The answer holds for this edge in every cell still holding it.
+        for (Id d : group) {
+          if (!sel[d]) continue;
+          const Id* dv = mesh.cell(d);
+          for (int ld = 0; ld < Hex8::kEdges; ++ld) {
+            const Id a = dv[Hex8::kEdge2Verts[ld][0]], b = dv[Hex8::kEdge2Verts[ld][1]];
+            if ((a == ev[0] && b == ev[1]) || (a == ev[1] && b == ev[0])) {
+              edge_tick[Hex8::kEdges * static_cast<size_t>(d) + ld] = tick;
+            }
+          }
+        }
         if (!sel[c]) break;
       }
     }

@@ -126,8 +126,11 @@ absl::Status Check(const Mesh& mesh, ValidationReport* report, bool* all_inverte
   RETURN_IF_ERROR(CheckArrays(mesh));
   RETURN_IF_ERROR(CheckCoords(mesh));
   RETURN_IF_ERROR(CheckCellVerts(mesh, report));
-  RETURN_IF_ERROR(BuildFacetAdjacency(mesh).status());
-  return CheckJacobians(mesh, all_inverted);
+  absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(mesh);
+  RETURN_IF_ERROR(facet2opp.status());
+  RETURN_IF_ERROR(CheckJacobians(mesh, all_inverted));
+  if (report->keep_facet2opp) report->facet2opp = *std::move(facet2opp);
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -153,6 +156,7 @@ absl::Status Validate(Mesh* mesh, ValidationReport* report) {
   absl::Status status = Check(*mesh, report, &all_inverted);
   if (status.ok() || !all_inverted) return status;
   FlipAllCells(mesh);
+  report->facet2opp.clear();  // local facet numbers change with the flip
   RETURN_IF_ERROR(CheckJacobians(*mesh, &all_inverted));
   report->reoriented = true;
   report->warnings.push_back(absl::StrCat("all ", mesh->ncells(), " cells were numbered ",

@@ -16,6 +16,10 @@ struct ValidationReport {
   std::vector<std::string> warnings;
   Id unused_verts = 0;      // vertices used by no cell (a warning, not an error)
   bool reoriented = false;  // every cell was numbered with the opposite orientation and has been flipped
+  // In: keep the facet adjacency the checks build (the caller needs it next, e.g. for a BoundaryModel).
+  bool keep_facet2opp = false;
+  // Out, with keep_facet2opp, for a valid mesh not reoriented: BuildFacetAdjacency(mesh); else empty.
+  std::vector<Id> facet2opp;
 };
 
 // Whether a mesh of this many nodes and cells fits 32-bit ids (cells * facets and cells * edges too).

@@ -27,6 +27,7 @@
 #include "absl/strings/string_view.h"
 #include "clients/coarsen_client.h"
 #include "clients/health_client.h"
+#include "core/boundary_model.h"
 #include "core/provenance.h"
 #include "core/quality.h"
 #include "core/region.h"
@@ -752,6 +753,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   }
   for (const std::string& w : file->warnings) err << "warning: " << w << "\n";
   core::ValidationReport validation;
+  validation.keep_facet2opp = options.server.empty();  // for the boundary model, below
   const absl::Status valid = core::Validate(&file->mesh, &validation);
   for (const std::string& w : validation.warnings) err << "warning: " << w << "\n";
   if (!valid.ok()) {
@@ -788,20 +790,29 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   coarsen.feature_angle_deg = options.feature_angle_deg;
   coarsen.hausd = options.hausd;
   coarsen.size_field = arg->size;
+  coarsen.input_validated = true;  // core::Validate above
+  // The boundary model from the adjacency Validate built (a size field builds its own). When the options
+  // are bad Build fails and Coarsen reports it, in its order of checks.
+  if (!arg->size && !validation.facet2opp.empty()) {
+    absl::StatusOr<core::BoundaryModel> model = core::BoundaryModel::Build(
+        input, {.feature_angle_deg = coarsen.feature_angle_deg, .hausd = coarsen.hausd}, &validation.facet2opp);
+    if (model.ok()) coarsen.boundary_model = std::make_shared<const core::BoundaryModel>(*std::move(model));
+  }
+  validation.facet2opp = {};
   ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
   const auto coarsen_start = Clock::now();
   absl::StatusOr<core::CoarsenResult> result =
       options.server.empty() ? core::Coarsen(input, coarsen) : CoarsenOnServer(options, input, coarsen, err);
   const double coarsen_ms = 1000 * Seconds(coarsen_start);
+  coarsen.boundary_model.reset();  // not needed for writing: its memory goes before the output's buffer comes
   if (!result.ok()) {
     err << "meshadapt: " << result.status().message() << "\n";
     return kExitInvalid;
   }
   const core::CoarsenDiagnostics& d = result->diagnostics;
-  const core::Mesh& output = result->mesh;
-
   io::MeshFile written;
-  written.mesh = output;
+  written.mesh = std::move(result->mesh);  // not copied: a copy is a whole mesh more at the peak
+  const core::Mesh& output = written.mesh;
   // Sets come back from the coarsening (never emptied); the other lower-dimensional cells follow their
   // nodes, and a group of them that loses every cell is reported.
   written.sets = result->sets;
@@ -811,6 +822,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     written.input_node =
         core::OutputNodeSources(input, output, result->old_verts2new_verts, result->new_cells2old_cells);
   }
+  file->mesh = core::Mesh();  // the input is not needed past here: one mesh less at the write's peak
   core::Id dropped = 0;
   written.lower = core::RenumberLowerCells(rest, result->old_verts2new_verts, &dropped);
   if (dropped > 0) {

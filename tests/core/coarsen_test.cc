@@ -4,9 +4,13 @@
 
 #include <random>
 
+#include "core/adjacency.h"
+#include "core/boundary_model.h"
 #include "core/io/mesh_file.h"
 #include "core/quad_pass.h"
+#include "core/quality.h"
 #include "core/region.h"
+#include "core/validate.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/testing/coarsen_checks.h"
@@ -237,6 +241,60 @@ TEST(CoarsenPropertyTest, RandomBoxesKeepEveryGuarantee) {
       EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
     }
   }
+}
+
+// The driver reports from the cells a pass touched (the others are input cells, with the input's quality,
+// measure and selection), and the CLI hands it the adjacency Validate built: the output and every figure
+// must be exactly what the whole output mesh gives, and the same as without those shortcuts.
+void ExpectReuseIsExact(const char* name, const Mesh& mesh, const Region& region, int levels) {
+  SCOPED_TRACE(name);
+  CoarsenOptions plain;
+  plain.region = region;
+  plain.levels = levels;
+  const absl::StatusOr<CoarsenResult> a = Coarsen(mesh, plain);
+  ASSERT_TRUE(a.ok()) << a.status();
+  Mesh validated = mesh;
+  ValidationReport report;
+  report.keep_facet2opp = true;
+  ASSERT_TRUE(Validate(&validated, &report).ok());
+  ASSERT_EQ(report.facet2opp, BuildFacetAdjacency(mesh).value());
+  CoarsenOptions reuse = plain;
+  reuse.input_validated = true;
+  reuse.boundary_model = std::make_shared<const BoundaryModel>(
+      BoundaryModel::Build(mesh, {.feature_angle_deg = plain.feature_angle_deg}, &report.facet2opp).value());
+  const absl::StatusOr<CoarsenResult> b = Coarsen(mesh, reuse);
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_EQ(a->mesh.coords, b->mesh.coords);
+  EXPECT_EQ(a->mesh.cell2verts, b->mesh.cell2verts);
+  EXPECT_EQ(a->mesh.cell_blocks, b->mesh.cell_blocks);
+  EXPECT_EQ(a->old_verts2new_verts, b->old_verts2new_verts);
+  EXPECT_EQ(a->new_cells2old_cells, b->new_cells2old_cells);
+  const CoarsenDiagnostics& d = a->diagnostics;
+  EXPECT_LT(d.output_cells, d.input_cells);
+  const QualitySummary q = Summarize(ScaledJacobians(a->mesh));
+  EXPECT_EQ(d.min_scaled_jacobian_after, q.min);
+  EXPECT_EQ(d.mean_scaled_jacobian_after, q.mean);
+  EXPECT_EQ(d.inverted_cells_after, 0);
+  EXPECT_EQ(d.boundary.measure_before, MeshMeasure(mesh));
+  EXPECT_EQ(d.boundary.measure_after, MeshMeasure(a->mesh));
+  const std::vector<uint8_t> in_region = SelectRegion(a->mesh, region).value();
+  EXPECT_EQ(d.region_cells_after, std::count(in_region.begin(), in_region.end(), 1));
+  EXPECT_EQ(d.region_cells_after, b->diagnostics.region_cells_after);
+  EXPECT_EQ(d.transition_valence, b->diagnostics.transition_valence);
+  EXPECT_EQ(d.boundary.max_deviation, b->diagnostics.boundary.max_deviation);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, a->mesh, Selected(mesh, region)));
+}
+
+TEST(CoarsenTest, ReportFromTouchedCellsIsExact) {
+  Mesh quads = testing::QuadGrid(40, 30);
+  testing::SplitBlocks(&quads, 20, 1, 2);
+  // On the boundary and across the block interface.
+  ExpectReuseIsExact("quads, two blocks", quads, Box(0, 8, 24, 22), 2);
+  ExpectReuseIsExact("perturbed quads, disc", testing::Perturb(testing::QuadGrid(32, 32), 0.1, 7),
+                     testing::Disc(16, 16, 9), 1);
+  ExpectReuseIsExact("hexes, box on the boundary", testing::HexGrid(16, 16, 16),
+                     testing::BoxRegion(0, 4, 4, 10, 12, 12), 1);
+  ExpectReuseIsExact("hexes, ball, two levels", testing::HexGrid(14, 14, 14), testing::SphereRegion(7, 7, 7, 5), 2);
 }
 
 }  // namespace
