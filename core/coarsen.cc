@@ -638,7 +638,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   // Every kind: the selection itself (CountRegionCells on the input, roles as the mask).
   diag.region_cells_before = static_cast<Id>(std::count(mask.begin(), mask.end(), 1));
   // Once per input cell: the output's cells no pass touched are input cells, with this quality.
-  const std::vector<double> input_quality = ScaledJacobians(mesh);
+  std::vector<double> input_quality = ScaledJacobians(mesh);
   {
     const QualitySummary q = Summarize(input_quality);
     diag.min_scaled_jacobian_before = q.min;
@@ -786,6 +786,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   diag.min_scaled_jacobian_after = summary.min;
   diag.mean_scaled_jacobian_after = summary.mean;
   diag.inverted_cells_after = static_cast<Id>(std::count_if(q.begin(), q.end(), [](double x) { return x <= 0; }));
+  // Done with both: the report's peak is the work mesh, the input and what follows.
+  std::vector<double>().swap(q);
+  std::vector<double>().swap(input_quality);
   diag.output_cells = work.ncells();
   diag.output_nodes = work.nverts();
   if (options.region.kind == Region::Kind::kCells) {

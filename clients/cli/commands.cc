@@ -798,7 +798,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
         input, {.feature_angle_deg = coarsen.feature_angle_deg, .hausd = coarsen.hausd}, &validation.facet2opp);
     if (model.ok()) coarsen.boundary_model = std::make_shared<const core::BoundaryModel>(*std::move(model));
   }
-  validation.facet2opp = {};
+  std::vector<core::Id>().swap(validation.facet2opp);  // freed, not just cleared
   ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
   const auto coarsen_start = Clock::now();
   absl::StatusOr<core::CoarsenResult> result =
