@@ -63,6 +63,14 @@ int main(int argc, char** argv) {
                  "UNAVAILABLE and frees its admission slot (0: wait for ever)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--max-connection-age", options.max_connection_age_s,
+                 "Seconds after which a client connection is closed with GOAWAY (+-10% jitter), so long-lived "
+                 "clients reconnect and re-resolve DNS and find replicas added since (0: never)")
+      ->capture_default_str();
+  app.add_option("--max-connection-age-grace", options.max_connection_age_grace_s,
+                 "Seconds calls open on a connection past --max-connection-age get to finish before it is cut "
+                 "(0: no limit)")
+      ->capture_default_str();
   app.add_option("--port-file", options.port_file, "Write the bound gRPC port to this file once listening");
   // Every flag can also come from the environment (MESHADAPT_LISTEN, MESHADAPT_GRACE_PERIOD, ...), which is
   // how the container image and the Kubernetes ConfigMap set them; a flag given on the command line wins.

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Prometheus metrics of the server (names in the README), and the optional HTTP endpoint serving them.
+// Prometheus metrics of the server (names in the README), and the optional HTTP endpoint serving them:
+// meshadapt_* (the service's own), the grpc-ecosystem (go-grpc-prometheus) grpc_server_* ones for every RPC
+// the server handles, process_* read from /proc at scrape time, and meshadapt_build_info.
 #ifndef MESHADAPT_SERVER_METRICS_H_
 #define MESHADAPT_SERVER_METRICS_H_
 
@@ -8,6 +10,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "grpcpp/support/server_interceptor.h"
 #include "grpcpp/support/status.h"
 #include "prometheus/counter.h"
 #include "prometheus/exposer.h"
@@ -30,6 +33,10 @@ class Metrics {
   prometheus::Gauge& queue_depth() { return *queue_depth_; }
   prometheus::Gauge& workers_busy() { return *workers_busy_; }
 
+  // For ServerBuilder::experimental().SetInterceptorCreators: counts every RPC in grpc_server_* (health and
+  // reflection included). The factory and its interceptors use this Metrics, which must outlive the server.
+  std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> MakeInterceptorFactory();
+
   // Serves /metrics on `address` (HOST:PORT, port 0 picks one); returns the bound port.
   absl::StatusOr<int> Expose(const std::string& address);
   // The text exposition format, as /metrics serves it.
@@ -46,7 +53,22 @@ class Metrics {
   prometheus::Counter* cells_out_;
   prometheus::Counter* bytes_in_;
   prometheus::Counter* bytes_out_;
+  std::shared_ptr<prometheus::Collectable> process_;  // process_* families, read at each scrape
   std::unique_ptr<prometheus::Exposer> exposer_;
+
+ public:
+  // grpc_server_* families (labels grpc_type, grpc_service, grpc_method, and grpc_code on handled_total).
+  struct Grpc {
+    prometheus::Family<prometheus::Counter>* started;
+    prometheus::Family<prometheus::Counter>* handled;
+    prometheus::Family<prometheus::Counter>* msg_received;
+    prometheus::Family<prometheus::Counter>* msg_sent;
+    prometheus::Family<prometheus::Histogram>* handling_seconds;
+  };
+  const Grpc& grpc() const { return grpc_; }
+
+ private:
+  Grpc grpc_;
 };
 
 // gRPC's name for a code, e.g. "RESOURCE_EXHAUSTED".

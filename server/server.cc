@@ -4,12 +4,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
@@ -52,6 +54,9 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const TlsOp
   return grpc::SslServerCredentials(ssl);
 }
 
+// Seconds (checked by ResolveOptions) -> gRPC's int milliseconds, at least 1.
+int Milliseconds(double seconds) { return static_cast<int>(std::max<long long>(1, std::llround(seconds * 1000))); }
+
 }  // namespace
 
 absl::StatusOr<ServerOptions> ResolveOptions(ServerOptions options) {
@@ -75,6 +80,16 @@ absl::StatusOr<ServerOptions> ResolveOptions(ServerOptions options) {
   }
   if (options.max_memory_bytes < 1) return absl::InvalidArgumentError("--max-memory must be positive");
   if (!(options.grace_period_s >= 0)) return absl::InvalidArgumentError("--grace-period must be >= 0");
+  // gRPC takes milliseconds as an int.
+  constexpr double kMaxAgeS = 2'000'000;  // 23 days
+  if (!(options.max_connection_age_s >= 0 && options.max_connection_age_s <= kMaxAgeS)) {
+    return absl::InvalidArgumentError(absl::StrCat("--max-connection-age ", options.max_connection_age_s,
+                                                   ": give 0 (never) to ", kMaxAgeS, " seconds"));
+  }
+  if (!(options.max_connection_age_grace_s >= 0 && options.max_connection_age_grace_s <= kMaxAgeS)) {
+    return absl::InvalidArgumentError(absl::StrCat("--max-connection-age-grace ", options.max_connection_age_grace_s,
+                                                   ": give 0 (no limit) to ", kMaxAgeS, " seconds"));
+  }
   return options;
 }
 
@@ -107,8 +122,19 @@ absl::StatusOr<std::unique_ptr<MeshAdaptServer>> MeshAdaptServer::Start(const Se
   grpc::ServerBuilder builder;
   builder.AddListeningPort(options->listen, *credentials, &server->port_);
   builder.RegisterService(server->service_.get());
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(server->metrics_->MakeInterceptorFactory());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   builder.SetMaxReceiveMessageSize(static_cast<int>(options->max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(options->max_message_bytes));
+  // Unset, gRPC never ages connections out and gives aged ones unlimited grace.
+  if (options->max_connection_age_s > 0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, Milliseconds(options->max_connection_age_s));
+    if (options->max_connection_age_grace_s > 0) {
+      builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                                 Milliseconds(options->max_connection_age_grace_s));
+    }
+  }
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
     server->service_->StopWorkers();
@@ -128,7 +154,9 @@ absl::StatusOr<std::unique_ptr<MeshAdaptServer>> MeshAdaptServer::Start(const Se
             {"queue", static_cast<int64_t>(options->queue)},
             {"max_cells", options->max_cells},
             {"max_request_bytes", options->max_request_bytes},
-            {"max_memory_bytes", options->max_memory_bytes}});
+            {"max_memory_bytes", options->max_memory_bytes},
+            {"max_connection_age_s", options->max_connection_age_s},
+            {"max_connection_age_grace_s", options->max_connection_age_grace_s}});
   if (!options->port_file.empty()) {
     const std::string tmp = options->port_file + ".tmp";
     {

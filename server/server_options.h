@@ -31,6 +31,10 @@ struct ServerOptions {
   LogFormat log_format = LogFormat::kText;
   double grace_period_s = 30;  // how long a drain lets in-flight requests finish before cancelling them
   double idle_timeout_s = 30;  // a request stream silent this long before its last message ends; 0: never
+  // A connection older than this gets GOAWAY, so the client reconnects and re-resolves (and finds replicas
+  // added since); 0: never. Calls open on it then get max_connection_age_grace_s to finish; 0: no limit.
+  double max_connection_age_s = 0;
+  double max_connection_age_grace_s = 0;
   std::string port_file;       // if set, the bound port is written there once listening (for scripts)
 };
 

@@ -16,6 +16,15 @@ COPY . .
 RUN bash deploy/docker/build-stage.sh /opt/meshadapt
 
 FROM debian:12-slim
+# OCI annotations. VERSION is the CMake project version (the lint checks they agree); pass SOURCE_URL, the
+# repository this image is built from: --build-arg SOURCE_URL="$(git remote get-url origin)".
+ARG VERSION=0.1.0
+ARG SOURCE_URL=unknown
+LABEL org.opencontainers.image.title="meshadapt" \
+      org.opencontainers.image.description="Localized conforming coarsening of all-quad and all-hex meshes as a gRPC service (meshadapt-server), with the meshadapt CLI and meshadapt-load" \
+      org.opencontainers.image.version="${VERSION}" \
+      org.opencontainers.image.licenses="Apache-2.0" \
+      org.opencontainers.image.source="${SOURCE_URL}"
 COPY deploy/docker/runtime-packages.txt /tmp/runtime-packages.txt
 # Versions are the Debian 12 archive's (its point releases keep the sonames the build stage linked).
 RUN apt-get update \
@@ -33,8 +42,9 @@ ENV MESHADAPT_LISTEN=0.0.0.0:50051 \
 EXPOSE 50051 9464
 USER 10001:10001
 # grpc.health.v1 on the gRPC port: exit 0 when SERVING (1 while draining). A server moved to another port
-# (MESHADAPT_LISTEN) or given TLS needs its own check: `meshadapt health --server ... --tls-ca ...`.
-HEALTHCHECK --interval=10s --timeout=3s --retries=3 \
+# (MESHADAPT_LISTEN) or given TLS needs its own check: `meshadapt health --server ... --tls-ca ...`. Failures
+# in the first 10 s (the server starting) do not count against the retries.
+HEALTHCHECK --start-period=10s --interval=10s --timeout=3s --retries=3 \
   CMD ["meshadapt", "health", "--server", "127.0.0.1:50051", "--timeout", "2"]
 # SIGTERM drains (health NOT_SERVING, new calls UNAVAILABLE, open calls get MESHADAPT_GRACE_PERIOD seconds).
 STOPSIGNAL SIGTERM

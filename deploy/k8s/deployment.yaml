@@ -38,6 +38,18 @@ spec:
       # preStop (5 s) + the server's drain (MESHADAPT_GRACE_PERIOD = 45 s) + 10 s to close: SIGKILL only
       # comes after the server has let every open request finish or stopped it with UNAVAILABLE.
       terminationGracePeriodSeconds: 60
+      # The pods need no Kubernetes API access: their own ServiceAccount, without a token mounted.
+      serviceAccountName: meshadapt
+      automountServiceAccountToken: false
+      # Replicas on different nodes where the cluster has them (a node's loss takes one replica, not all);
+      # ScheduleAnyway, so a small cluster still runs every replica the HPA asks for.
+      topologySpreadConstraints:
+        - maxSkew: 1
+          topologyKey: kubernetes.io/hostname
+          whenUnsatisfiable: ScheduleAnyway
+          labelSelector:
+            matchLabels:
+              app.kubernetes.io/name: meshadapt
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001

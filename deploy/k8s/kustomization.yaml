@@ -7,6 +7,8 @@ kind: Kustomization
 namespace: meshadapt
 resources:
   - namespace.yaml
+  - serviceaccount.yaml
+  - networkpolicy.yaml
   - deployment.yaml
   - service.yaml
   - hpa.yaml
@@ -26,6 +28,11 @@ configMapGenerator:
       - MESHADAPT_MAX_CELLS=4000000
       - MESHADAPT_MAX_MEMORY=1536MiB
       - MESHADAPT_GRACE_PERIOD=45
+      # Connections get GOAWAY after 5 min (+-10%), so long-lived clients re-resolve the headless Service and
+      # spread onto pods the HPA added; calls open then keep the old connection up to 60 s more (over the
+      # drain's 45 s: no call is cut here that a drain would have let finish).
+      - MESHADAPT_MAX_CONNECTION_AGE=300
+      - MESHADAPT_MAX_CONNECTION_AGE_GRACE=60
 images:
   - name: meshadapt
     newTag: 0.1.0

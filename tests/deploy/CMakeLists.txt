@@ -15,4 +15,4 @@ set_tests_properties(deploy_docker_lint deploy_k8s_validate PROPERTIES SKIP_RETU
 # The build stage reuses this build tree (cmake --build of three targets that are already built).
 set_tests_properties(deploy_docker_build_stage PROPERTIES TIMEOUT 300 RESOURCE_LOCK build_tree)
 # Alone, so the drain's timing is not at the mercy of a parallel test's CPU use.
-set_tests_properties(deploy_scale_out PROPERTIES TIMEOUT 60 RUN_SERIAL TRUE)
+set_tests_properties(deploy_scale_out PROPERTIES TIMEOUT 90 RUN_SERIAL TRUE)

@@ -6,7 +6,8 @@
 //    dockerfilelint (best practices: apt lists, sudo, ...);
 // 2. what the image promises: a Debian 12 build stage running install-deps.sh and build-stage.sh (the
 //    scripts CI runs on the host), a Debian 12 slim runtime stage installing runtime-packages.txt, a numeric
-//    non-root USER created there, EXPOSE 50051 9464, a HEALTHCHECK running `meshadapt health`, meshadapt-server
+//    non-root USER created there, EXPOSE 50051 9464, a HEALTHCHECK running `meshadapt health` with a start
+//    period, OCI labels (title, description, version = CMake's, licenses, source), meshadapt-server
 //    as exec-form ENTRYPOINT, ENV keys that are real server flags;
 // 3. compose.yaml: the server built from this Dockerfile, environment keys that are server flags, a load
 //    service running meshadapt-load with flags it has, after the server is healthy.
@@ -27,6 +28,8 @@ if (!loadBin) {
 }
 const content = fs.readFileSync(dockerfilePath, 'utf8');
 
+const projectVersion = /project\(meshadapt VERSION ([0-9.]+)/.exec(
+  fs.readFileSync(path.join(path.dirname(dockerfilePath), '..', '..', 'CMakeLists.txt'), 'utf8'))[1];
 const serverEnv = new Set(execFileSync(serverBin, ['--help'], {encoding: 'utf8'}).match(/MESHADAPT_[A-Z_]+/g));
 
 // Problems with the Dockerfile text `content` (empty: clean).
@@ -41,7 +44,14 @@ function lintDockerfile(content) {
     instructionJSONInSingleQuotes: E, instructionWorkdirRelative: E,
   });
   for (const d of diagnostics) problems.push(`dockerfile-utils: line ${d.range.start.line + 1}: ${d.message}`);
+  const lines = content.split('\n');
   for (const item of dockerfilelint.run(path.dirname(dockerfilePath), content)) {
+    // dockerfilelint 1.8 reads HEALTHCHECK flags with /--\w+/, which cuts --start-period to "--start" and
+    // calls it unknown; dockerfile-utils above checks the flags and their values properly.
+    if (item.title === 'Invalid Argument Format' && /^HEALTHCHECK\s/.test(lines[item.line - 1] || '') &&
+        /--start-period=/.test(lines[item.line - 1])) {
+      continue;
+    }
     problems.push(`dockerfilelint: line ${item.line}: ${item.title}: ${item.description}`);
   }
 
@@ -79,6 +89,22 @@ function lintDockerfile(content) {
     const health = args(runtime, 'HEALTHCHECK');
     expect(health.length === 1 && /CMD \[\s*"meshadapt",\s*"health",\s*"--server"/.test(health[0]),
       'HEALTHCHECK is not CMD ["meshadapt", "health", "--server", ...]');
+    expect(health.length === 1 && /--start-period=\d+s/.test(health[0]), 'HEALTHCHECK has no --start-period');
+    // OCI annotations on the runtime image; the version is the CMake project's.
+    const labels = {};
+    for (const ins of runtime.ins.filter((i) => i.getKeyword() === 'LABEL')) {
+      for (const p of ins.getProperties()) labels[p.getName()] = (p.getValue() || '').replace(/^"|"$/g, '');
+    }
+    for (const key of ['title', 'description', 'version', 'licenses', 'source']) {
+      expect(labels[`org.opencontainers.image.${key}`], `no LABEL org.opencontainers.image.${key}`);
+    }
+    const argDefault = (name) => {
+      const a = runtime.ins.find((i) => i.getKeyword() === 'ARG' && i.getTextContent().includes(`${name}=`));
+      return a ? /=\s*"?([^"\s]*)/.exec(a.getTextContent().replace(/^\s*ARG\s+/, ''))[1] : undefined;
+    };
+    const version = (labels['org.opencontainers.image.version'] || '').replace(/^\$\{?VERSION\}?$/, argDefault('VERSION'));
+    expect(version === projectVersion, `image version label ${version} is not the CMake project version ${projectVersion}`);
+    expect(labels['org.opencontainers.image.licenses'] === 'Apache-2.0', 'image licenses label is not Apache-2.0');
     const entry = args(runtime, 'ENTRYPOINT');
     expect(entry.length === 1 && /^\[\s*"meshadapt-server"\s*\]$/.test(entry[0]), 'ENTRYPOINT is not ["meshadapt-server"]');
     const envKeys = args(runtime, 'ENV').join(' ').match(/MESHADAPT_[A-Z_]+(?==)/g) || [];
@@ -133,6 +159,10 @@ const mutations = {
   'shell-form entrypoint': (t) => t.replace('ENTRYPOINT ["meshadapt-server"]', 'ENTRYPOINT meshadapt-server'),
   'unknown flag variable': (t) => t.replace('MESHADAPT_LOG_FORMAT=json', 'MESHADAPT_LOG_STYLE=json'),
   'misspelt instruction': (t) => t.replace('EXPOSE 50051', 'EXPOSES 50051'),
+  'health check without a start period': (t) => t.replace(/--start-period=\S+ /, ''),
+  'no OCI source label': (t) => t.replace(/^\s*org\.opencontainers\.image\.source=.*$/m, '      x=y'),
+  'no OCI labels': (t) => t.replace(/^LABEL [^]*?\n(?=\S)/m, ''),
+  'stale version label': (t) => t.replace(/^ARG VERSION=.*$/m, 'ARG VERSION=0.0.9'),
 };
 for (const [name, mutate] of Object.entries(mutations)) {
   const broken = mutate(content);

@@ -8,11 +8,18 @@
 #   2. One replica gets SIGTERM mid-run: it drains and exits 0, the load keeps succeeding on the other two
 #      (their counters grow after the signal), and the only failed calls are the ones the drained replica
 #      refused with UNAVAILABLE (counted from its request log), every one of them UNAVAILABLE.
-# Bounded: about 10 s, at most 300 small calls; servers and load stop on their own or at exit.
+#   3. A replica added while a long-lived client runs receives calls once connections age out: a client
+#      with one channel over a DNS name (a stand-in for the headless Service's DNS, fake_dns.py, answering
+#      with one replica's address, then two) calls replica A; replica B is added to the answer. With
+#      --max-connection-age 1, A's GOAWAY makes the client re-resolve, and B serves calls while every call
+#      keeps succeeding; without it (the control run first), B serves none.
+# Bounded: about 20 s, at most 300 small calls and 2 x 6 s of GetServerInfo; servers and load stop on their
+# own or at exit.
 #   scale_out_test.sh BIN_DIR              (BIN_DIR holds meshadapt-server and meshadapt-load)
 #   scale_out_test.sh BIN_DIR --measure    (not a test: requests per second, 1 vs 3 replicas)
 set -euo pipefail
 bin=$(cd "${1:?usage: scale_out_test.sh BIN_DIR [--measure]}" && pwd)
+here=$(cd "$(dirname "$0")" && pwd)
 mode=${2:-test}
 tmp=$(mktemp -d)
 pids=()
@@ -31,7 +38,7 @@ start_replica() {
   local name=$1
   shift
   rm -f "$tmp/$name.port"
-  "$bin/meshadapt-server" --listen 127.0.0.1:0 --metrics-listen 127.0.0.1:0 --port-file "$tmp/$name.port" \
+  "$bin/meshadapt-server" --listen "${LISTEN:-127.0.0.1:0}" --metrics-listen 127.0.0.1:0 --port-file "$tmp/$name.port" \
     --log-format json "$@" > "$tmp/$name.log" 2>&1 &
   pid[$name]=$!
   pids+=("$!")
@@ -41,16 +48,26 @@ start_replica() {
   metrics_port[$name]=$(jq -r 'select(.event == "listening") | .metrics_port' "$tmp/$name.log")
 }
 
-# scrape NAME [CODE]: the replica's Coarsen calls finished with CODE (default OK), from its /metrics (plain
-# HTTP over bash's /dev/tcp, so no HTTP client is needed).
+# scrape NAME [CODE [METHOD]]: the replica's METHOD (default Coarsen) calls finished with CODE (default OK),
+# from its /metrics (plain HTTP over bash's /dev/tcp, so no HTTP client is needed).
 scrape() {
-  local code=${2:-OK} text
+  local code=${2:-OK} method=${3:-Coarsen} text
   exec 3<> "/dev/tcp/127.0.0.1/${metrics_port[$1]}"
   printf 'GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n' >&3
   text=$(cat <&3)
   exec 3<&-
-  grep '^meshadapt_requests_total{' <<< "$text" | grep 'method="Coarsen"' | grep "code=\"$code\"" |
-    awk '{ n += $2 } END { printf "%d\n", n }'
+  awk -v method="method=\"$method\"" -v code="code=\"$code\"" \
+    '/^meshadapt_requests_total\{/ && index($0, method) && index($0, code) { n += $2 } END { printf "%d\n", n }' \
+    <<< "$text"
+}
+
+# wait_for SECONDS COMMAND: runs COMMAND (a string) every 50 ms until it succeeds (0) or SECONDS pass (1).
+wait_for() {
+  local end=$((${EPOCHREALTIME/./} + $1 * 1000000))
+  until eval "$2"; do
+    ((${EPOCHREALTIME/./} < end)) || return 1
+    sleep 0.05
+  done
 }
 
 # load REPORT [meshadapt-load flags...]: runs the load over all started replicas' addresses.
@@ -144,5 +161,47 @@ for name in r1 r3; do
   after=$(scrape "$name")
   echo "scale-out: replica $name served $((at_signal[$name] - before[$name])) before the signal, $((after - at_signal[$name])) after"
   ((after > at_signal[$name])) || fail "replica $name served nothing after the signal"
+done
+
+# 3. A replica added while a long-lived client runs.
+python=${PYTHON:-/usr/bin/python3}  # Debian's, where python3-grpcio is
+: > "$tmp/dns.addresses"
+"$python" "$here/fake_dns.py" meshadapt.test "$tmp/dns.addresses" "$tmp/dns.port" > "$tmp/dns.log" 2>&1 &
+pids+=("$!")
+for _ in $(seq 100); do [[ -s "$tmp/dns.port" ]] && break; sleep 0.1; done
+[[ -s "$tmp/dns.port" ]] || fail "the DNS stand-in did not start: $(cat "$tmp/dns.log")"
+dns="127.0.0.1:$(cat "$tmp/dns.port")"
+for age in 0 1; do
+  # A on 127.0.0.1, B on 127.0.0.2 (loopback too), the same port: the DNS answer carries addresses only.
+  start_replica "a$age" --workers 1 --max-connection-age "$age"
+  echo 127.0.0.1 > "$tmp/dns.addresses"
+  rm -f "$tmp/stop$age"
+  "$python" "$here/long_lived_client.py" "dns://$dns/meshadapt.test:${port[a$age]}" "$tmp/stop$age" \
+    > "$tmp/client$age.json" 2>&1 &
+  client_pid=$!
+  pids+=("$client_pid")
+  wait_for 10 '(($(scrape "a$age" OK GetServerInfo) >= 10))' || fail "age $age: the client's calls did not reach replica A"
+  LISTEN="127.0.0.2:${port[a$age]}" start_replica "b$age" --workers 1 --max-connection-age "$age"
+  echo 127.0.0.2 >> "$tmp/dns.addresses"
+  # Connections age out after 0.9-1.1 s, the client then re-resolves (at most every 0.2 s) and connects
+  # to both: B serves within about 2 s. The control waits 3 s (three ages) for what never comes.
+  wait_for $((age ? 10 : 3)) '(($(scrape "b$age" OK GetServerInfo) >= 20))' || true
+  a_before=$(scrape "a$age" OK GetServerInfo)
+  sleep 1  # both serve now (round_robin), or A alone (control)
+  touch "$tmp/stop$age"
+  wait "$client_pid" || fail "age $age: the long-lived client failed: $(cat "$tmp/client$age.json")"
+  served_a=$(scrape "a$age" OK GetServerInfo)
+  served_b=$(scrape "b$age" OK GetServerInfo)
+  echo "scale-out: phase 3, --max-connection-age $age: replica A served $served_a, replica B (added later)" \
+    "$served_b; the client: $(cat "$tmp/client$age.json")"
+  ((served_a + served_b == $(jq .ok "$tmp/client$age.json"))) || fail "age $age: the replicas' counts do not add up"
+  (($(jq .failed "$tmp/client$age.json") == 0)) || fail "age $age: calls failed: $(cat "$tmp/client$age.json")"
+  if ((age == 0)); then
+    ((served_b == 0)) || fail "control: replica B served $served_b calls without connection aging"
+  else
+    ((served_b >= 20)) || fail "replica B, added while the client ran, served $served_b calls (want >= 20)"
+    ((served_a > a_before)) || fail "replica A served nothing once B was there (not round-robin)"
+  fi
+  for name in "a$age" "b$age"; do kill -TERM "${pid[$name]}"; wait "${pid[$name]}" || true; done
 done
 echo "scale-out: passed"

@@ -6,7 +6,9 @@
 // 2. what deploy/k8s promises: a headless Service over the pods' labels, native gRPC probes on the health
 //    service, a termination grace period covering preStop + the server's drain, memory limit over the
 //    admission budget, CPU = workers, an HPA on CPU and a PDB over the same pods, ConfigMap keys that are
-//    real server flags (meshadapt-server --help lists each MESHADAPT_* variable), the image's user;
+//    real server flags (meshadapt-server --help lists each MESHADAPT_* variable), the image's user, pods
+//    spread over nodes, their own ServiceAccount without a token, a NetworkPolicy admitting only the gRPC
+//    and metrics ports, connections aged out so clients find new pods;
 // 3. that the checks bite: broken copies of the manifests must each be rejected.
 'use strict';
 const fs = require('fs');
@@ -68,6 +70,8 @@ function check(objs) {
   const hpa = one('HorizontalPodAutoscaler');
   const pdb = one('PodDisruptionBudget');
   const config = one('ConfigMap');
+  const account = one('ServiceAccount');
+  const policy = one('NetworkPolicy');
   one('Namespace');
   if (problems.length) return problems;
 
@@ -124,6 +128,48 @@ function check(objs) {
   expect(pod.securityContext && pod.securityContext.runAsNonRoot === true, 'runAsNonRoot not set');
   expect(dockerUser && Number(dockerUser[1]) === uid, `runAsUser ${uid} is not the Dockerfile's USER`);
 
+  // Identity: the pods' own ServiceAccount, no API token mounted (neither by it nor by the pod spec).
+  expect(pod.serviceAccountName === account.metadata.name,
+    `pods run as ServiceAccount ${pod.serviceAccountName}, not ${account.metadata.name}`);
+  expect(account.automountServiceAccountToken === false, 'ServiceAccount automounts its token');
+  expect(pod.automountServiceAccountToken === false, 'pod spec does not set automountServiceAccountToken: false');
+
+  // Spread: replicas on different nodes when possible, never blocking scheduling.
+  const spread = (pod.topologySpreadConstraints || []).find((t) => t.topologyKey === 'kubernetes.io/hostname');
+  expect(spread, 'no topologySpreadConstraints on kubernetes.io/hostname');
+  if (spread) {
+    expect(spread.maxSkew === 1, `topology spread maxSkew ${spread.maxSkew}, not 1`);
+    expect(spread.whenUnsatisfiable === 'ScheduleAnyway', 'topology spread is not ScheduleAnyway');
+    expect(matches((spread.labelSelector || {}).matchLabels, podLabels), 'topology spread selector does not match the pods');
+  }
+
+  // NetworkPolicy: ingress to these pods on exactly the gRPC and metrics ports, and only there (a rule
+  // without ports would admit every port).
+  expect(matches(policy.spec.podSelector.matchLabels, podLabels), 'NetworkPolicy does not select the pods');
+  expect((policy.spec.policyTypes || []).includes('Ingress'), 'NetworkPolicy does not restrict Ingress');
+  const containerPort = (p) => {
+    const named = (c.ports || []).find((x) => x.name === p);
+    return named ? named.containerPort : p;
+  };
+  const admitted = new Set();
+  for (const rule of policy.spec.ingress || []) {
+    expect(rule.ports && rule.ports.length > 0, 'NetworkPolicy has an ingress rule for every port');
+    for (const p of rule.ports || []) {
+      expect((p.protocol || 'TCP') === 'TCP' && p.endPort === undefined, `NetworkPolicy port ${p.port} is not one TCP port`);
+      admitted.add(containerPort(p.port));
+    }
+  }
+  expect(admitted.size === 2 && admitted.has(50051) && admitted.has(9464),
+    `NetworkPolicy admits ports ${[...admitted]}, not exactly 50051 and 9464`);
+
+  // Connection age: long-lived clients re-resolve and reach new pods; the grace covers what a drain allows.
+  const age = Number(env.MESHADAPT_MAX_CONNECTION_AGE);
+  const ageGrace = Number(env.MESHADAPT_MAX_CONNECTION_AGE_GRACE);
+  expect(age > 0, 'MESHADAPT_MAX_CONNECTION_AGE not set (clients would never see pods the HPA adds)');
+  expect(age <= hpa.spec.behavior.scaleDown.stabilizationWindowSeconds,
+    'MESHADAPT_MAX_CONNECTION_AGE exceeds the scale-down window (new pods could sit idle until scaled down)');
+  expect(ageGrace >= drainS, `MESHADAPT_MAX_CONNECTION_AGE_GRACE ${ageGrace} < the drain's ${drainS} s`);
+
   // Balancing: a headless Service over exactly these pods, gRPC port 50051.
   expect(service.spec.clusterIP === 'None', 'Service is not headless (clusterIP: None)');
   expect(matches(service.spec.selector, podLabels), 'Service selector does not match the pod labels');
@@ -161,6 +207,21 @@ const mutations = {
     o.find((x) => x.kind === 'Deployment').spec.template.spec.terminationGracePeriodSeconds = 30;
   },
   'HPA missing its target': (o) => { delete o.find((x) => x.kind === 'HorizontalPodAutoscaler').spec.scaleTargetRef; },
+  'no topology spread': (o) => { delete o.find((x) => x.kind === 'Deployment').spec.template.spec.topologySpreadConstraints; },
+  'topology spread that blocks scheduling': (o) => {
+    o.find((x) => x.kind === 'Deployment').spec.template.spec.topologySpreadConstraints[0].whenUnsatisfiable = 'DoNotSchedule';
+  },
+  'pods on the default ServiceAccount': (o) => { delete o.find((x) => x.kind === 'Deployment').spec.template.spec.serviceAccountName; },
+  'ServiceAccount token mounted': (o) => { o.find((x) => x.kind === 'ServiceAccount').automountServiceAccountToken = true; },
+  'pod mounting the token': (o) => { delete o.find((x) => x.kind === 'Deployment').spec.template.spec.automountServiceAccountToken; },
+  'no NetworkPolicy': (o) => { o.splice(o.findIndex((x) => x.kind === 'NetworkPolicy'), 1); },
+  'NetworkPolicy admitting every port': (o) => { o.find((x) => x.kind === 'NetworkPolicy').spec.ingress.push({}); },
+  'NetworkPolicy admitting port 22': (o) => { o.find((x) => x.kind === 'NetworkPolicy').spec.ingress[0].ports.push({port: 22}); },
+  'NetworkPolicy without the metrics port': (o) => {
+    const rule = o.find((x) => x.kind === 'NetworkPolicy').spec.ingress[0];
+    rule.ports = rule.ports.filter((p) => p.port !== 'metrics' && p.port !== 9464);
+  },
+  'no max connection age': (o) => { delete o.find((x) => x.kind === 'ConfigMap').data.MESHADAPT_MAX_CONNECTION_AGE; },
 };
 for (const [name, mutate] of Object.entries(mutations)) {
   const copy = JSON.parse(JSON.stringify(objects));

@@ -28,7 +28,9 @@ target_include_directories(server_test_protos SYSTEM PUBLIC ${SERVER_TEST_PROTO_
 target_link_libraries(server_test_protos PUBLIC meshadapt_health_proto protobuf::libprotobuf gRPC::grpc++)
 
 add_executable(server_tests
+  connection_age_test.cc
   drain_test.cc
+  metrics_test.cc
   process_test.cc
   service_test.cc
   size_field_service_test.cc
