@@ -13,8 +13,8 @@
 #      with one replica's address, then two) calls replica A; replica B is added to the answer. With
 #      --max-connection-age 1, A's GOAWAY makes the client re-resolve, and B serves calls while every call
 #      keeps succeeding; without it (the control run first), B serves none.
-# Bounded: about 20 s, at most 300 small calls and 2 x 6 s of GetServerInfo; servers and load stop on their
-# own or at exit.
+# Bounded: at most 300 small calls and two GetServerInfo runs of at most 10 + 10 + 1 s (66 s in all at load
+# average 15 on 2 cores); servers and load stop on their own or at exit.
 #   scale_out_test.sh BIN_DIR              (BIN_DIR holds meshadapt-server and meshadapt-load)
 #   scale_out_test.sh BIN_DIR --measure    (not a test: requests per second, 1 vs 3 replicas)
 set -euo pipefail
