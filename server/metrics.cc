@@ -141,10 +141,10 @@ class ProcessCollector final : public prometheus::Collectable {
       if (f.size() >= 22) {
         families.push_back(OneValue("process_cpu_seconds_total", "Total user and system CPU time spent in seconds",
                                     MetricType::Counter, (field(14) + field(15)) / ticks));
-        families.push_back(OneValue("process_virtual_memory_bytes", "Virtual memory size in bytes",
-                                    MetricType::Gauge, field(23)));
-        families.push_back(OneValue("process_resident_memory_bytes", "Resident memory size in bytes",
-                                    MetricType::Gauge, field(24) * page));
+        families.push_back(
+            OneValue("process_virtual_memory_bytes", "Virtual memory size in bytes", MetricType::Gauge, field(23)));
+        families.push_back(OneValue("process_resident_memory_bytes", "Resident memory size in bytes", MetricType::Gauge,
+                                    field(24) * page));
         const double boot = BootTime();
         if (boot > 0) {
           families.push_back(OneValue("process_start_time_seconds",
@@ -241,8 +241,9 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
                         .Register(*registry_);
   grpc_.handling_seconds = &prometheus::BuildHistogram()
                                 .Name("grpc_server_handling_seconds")
-                                .Help("Histogram of response latency (seconds) of gRPC that had been application-level "
-                                      "handled by the server")
+                                .Help(
+                                    "Histogram of response latency (seconds) of gRPC that had been application-level "
+                                    "handled by the server")
                                 .Register(*registry_);
   process_ = std::make_shared<ProcessCollector>();
 }

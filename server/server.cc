@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpc/health/v1/health.pb.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "server/logging.h"
 
@@ -81,12 +81,13 @@ absl::StatusOr<ServerOptions> ResolveOptions(ServerOptions options) {
   if (options.max_memory_bytes < 1) return absl::InvalidArgumentError("--max-memory must be positive");
   if (!(options.grace_period_s >= 0)) return absl::InvalidArgumentError("--grace-period must be >= 0");
   // gRPC takes milliseconds as an int.
-  constexpr double kMaxAgeS = 2'000'000;  // 23 days
-  if (!(options.max_connection_age_s >= 0 && options.max_connection_age_s <= kMaxAgeS)) {
+  constexpr int64_t kMaxAgeS = 2'000'000;  // 23 days
+  if (!(options.max_connection_age_s >= 0 && options.max_connection_age_s <= static_cast<double>(kMaxAgeS))) {
     return absl::InvalidArgumentError(absl::StrCat("--max-connection-age ", options.max_connection_age_s,
                                                    ": give 0 (never) to ", kMaxAgeS, " seconds"));
   }
-  if (!(options.max_connection_age_grace_s >= 0 && options.max_connection_age_grace_s <= kMaxAgeS)) {
+  if (!(options.max_connection_age_grace_s >= 0 &&
+        options.max_connection_age_grace_s <= static_cast<double>(kMaxAgeS))) {
     return absl::InvalidArgumentError(absl::StrCat("--max-connection-age-grace ", options.max_connection_age_grace_s,
                                                    ": give 0 (no limit) to ", kMaxAgeS, " seconds"));
   }

@@ -35,7 +35,7 @@ struct ServerOptions {
   // added since); 0: never. Calls open on it then get max_connection_age_grace_s to finish; 0: no limit.
   double max_connection_age_s = 0;
   double max_connection_age_grace_s = 0;
-  std::string port_file;       // if set, the bound port is written there once listening (for scripts)
+  std::string port_file;  // if set, the bound port is written there once listening (for scripts)
 };
 
 // A request's estimated peak memory is this many times its mesh arrays (input, validation and adjacency

@@ -71,7 +71,8 @@ TEST(MetricsTest, GrpcServerMetricsCountEachCallAndItsMessages) {
   EXPECT_EQ(Value(samples, "grpc_server_started_total{" + coarsen + "}"), 1);
   EXPECT_EQ(Value(samples, "grpc_server_handled_total{grpc_code=\"OK\"," + coarsen + "}"), 1);
   EXPECT_EQ(Value(samples, "grpc_server_msg_received_total{" + coarsen + "}"), static_cast<double>(requests.size()));
-  EXPECT_EQ(Value(samples, "grpc_server_msg_sent_total{" + coarsen + "}"), static_cast<double>(result.responses.size()));
+  EXPECT_EQ(Value(samples, "grpc_server_msg_sent_total{" + coarsen + "}"),
+            static_cast<double>(result.responses.size()));
   EXPECT_EQ(Value(samples, "grpc_server_handling_seconds_count{" + coarsen + "}"), 1);
   EXPECT_GT(Value(samples, "grpc_server_handling_seconds_sum{" + coarsen + "}"), 0);
   EXPECT_EQ(Value(samples, "grpc_server_handling_seconds_bucket{" + coarsen + ",le=\"+Inf\"}"), 1);

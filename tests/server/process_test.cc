@@ -201,8 +201,18 @@ TEST(ProcessTest, HelpDocumentsTheFlags) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   const std::string help = ReadFileOrEmpty(dir + "/help.txt");
   for (const char* flag : {"--listen", "--workers", "--queue", "--max-cells", "--max-request-bytes", "--metrics-listen",
-                           "--tls-cert", "--tls-key", "--tls-client-ca", "--log-format", "--grace-period"}) {
+                           "--tls-cert", "--tls-key", "--tls-client-ca", "--log-format", "--grace-period",
+                           "--max-connection-age", "--max-connection-age-grace"}) {
     EXPECT_THAT(help, HasSubstr(flag));
+  }
+  // Values gRPC cannot take are refused before listening, naming the flag.
+  for (const char* args : {"--max-connection-age nan", "--max-connection-age-grace -3"}) {
+    const int refused = RunCommand(std::string(MESHADAPT_SERVER_BIN) + " --listen 127.0.0.1:0 " + args +
+                                   " > /dev/null 2> " + dir + "/err.txt");
+    EXPECT_TRUE(WIFEXITED(refused) && WEXITSTATUS(refused) == 1) << args;
+    EXPECT_THAT(ReadFileOrEmpty(dir + "/err.txt"),
+                HasSubstr(std::string(args).substr(0, std::string(args).find(' ')) + " "))
+        << args;
   }
   const int bad = RunCommand(std::string(MESHADAPT_SERVER_BIN) + " --log-format xml > /dev/null 2>&1");
   EXPECT_TRUE(WIFEXITED(bad) && WEXITSTATUS(bad) == 2);
