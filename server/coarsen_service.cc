@@ -128,13 +128,19 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
   void OnDone() override {
     control_->ClearIdleAction();  // the watchdog may not touch `this` from here on
     const double total_s = std::chrono::duration<double>(Clock::now() - start_).count();
-    Metrics* metrics = service_->metrics_;
-    metrics->RequestDone("Coarsen", logged_status_.error_code(), total_s);
-    metrics->AddBytes(bytes_in_, bytes_out_);
-    if (logged_status_.ok()) {
-      metrics->AddCells(assembler_.has_header() ? assembler_.spec().cell_count : 0, cells_out_);
+    {
+      // Nothing else runs now, but what the job and the writes left was written under mu_ on other
+      // threads; gRPC orders OnDone after them inside its own (for TSan, uninstrumented) code. Taking
+      // mu_ makes that order explicit.
+      std::lock_guard<std::mutex> lock(mu_);
+      Metrics* metrics = service_->metrics_;
+      metrics->RequestDone("Coarsen", logged_status_.error_code(), total_s);
+      metrics->AddBytes(bytes_in_, bytes_out_);
+      if (logged_status_.ok()) {
+        metrics->AddCells(assembler_.has_header() ? assembler_.spec().cell_count : 0, cells_out_);
+      }
+      Log(total_s);
     }
-    Log(total_s);
     service_->CallDone(control_.get());
     delete this;
   }
