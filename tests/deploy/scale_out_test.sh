@@ -180,11 +180,13 @@ for age in 0 1; do
     > "$tmp/client$age.json" 2>&1 &
   client_pid=$!
   pids+=("$client_pid")
+  # shellcheck disable=SC2016  # evaluated by wait_for, at each try
   wait_for 10 '(($(scrape "a$age" OK GetServerInfo) >= 10))' || fail "age $age: the client's calls did not reach replica A"
   LISTEN="127.0.0.2:${port[a$age]}" start_replica "b$age" --workers 1 --max-connection-age "$age"
   echo 127.0.0.2 >> "$tmp/dns.addresses"
   # Connections age out after 0.9-1.1 s, the client then re-resolves (at most every 0.2 s) and connects
   # to both: B serves within about 2 s. The control waits 3 s (three ages) for what never comes.
+  # shellcheck disable=SC2016
   wait_for $((age ? 10 : 3)) '(($(scrape "b$age" OK GetServerInfo) >= 20))' || true
   a_before=$(scrape "a$age" OK GetServerInfo)
   sleep 1  # both serve now (round_robin), or A alone (control)
