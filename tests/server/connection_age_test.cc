@@ -5,6 +5,7 @@
 // and bad values are refused naming the flag.
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -74,7 +75,7 @@ TEST(ConnectionAgeTest, BadValuesAreRefusedNamingTheFlag) {
   EXPECT_TRUE(server::ResolveOptions(options).ok());
 }
 
-// One channel, calls every 20 ms for 2 s against a server aging connections out after 0.3 s: every call
+// One channel, calls every 20 ms for 2 s (and 40 calls) against a server aging connections out after 0.3 s: every call
 // succeeds, and they arrive over several connections (the client reconnected after each GOAWAY). Without
 // the age (control) they all come over one.
 TEST(ConnectionAgeTest, ClientsReconnectAfterTheAgeWithoutFailingCalls) {
@@ -88,8 +89,9 @@ TEST(ConnectionAgeTest, ClientsReconnectAfterTheAgeWithoutFailingCalls) {
     {
       TestServer server(options);
       auto stub = server.Stub();
-      const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-      while (std::chrono::steady_clock::now() < end) {
+      // At least 2 s (about 6 ages) and 40 calls, at most 10 s (a slow machine, or TSan).
+      const auto start = std::chrono::steady_clock::now();
+      while (std::chrono::steady_clock::now() < start + std::chrono::seconds(calls < 40 ? 10 : 2)) {
         grpc::ClientContext context;
         context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
         v1::GetServerInfoResponse info;
@@ -100,10 +102,11 @@ TEST(ConnectionAgeTest, ClientsReconnectAfterTheAgeWithoutFailingCalls) {
       }
     }
     peers = InfoPeers(log.Text());
-    EXPECT_GT(calls, 20);
+    std::printf("[ figures ] max connection age %.1f s: %d calls over %zu connections\n", age_s, calls, peers.size());
+    EXPECT_GE(calls, 40);
     if (age_s > 0) {
-      // 2 s / (0.3 s +-10% jitter) ~ 6 connections; at least 4 even on a loaded machine.
-      EXPECT_GE(peers.size(), 4u) << calls << " calls";
+      // 2 s / (0.3 s +-10% jitter): 7 connections measured; at least 5 on a loaded machine.
+      EXPECT_GE(peers.size(), 5u) << calls << " calls";
     } else {
       EXPECT_EQ(peers.size(), 1u);
     }
