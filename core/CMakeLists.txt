@@ -5,6 +5,7 @@ add_library(meshadapt_core
   coarsen.cc
   csr.cc
   grid.cc
+  hex_doublet.cc
   hex_dual.cc
   hex_ops.cc
   hex_pass.cc

@@ -380,6 +380,7 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       const bool sets_ok = !carried || carried->emptied.empty();
       if (!inverted && conforming && sets_ok) {
         CommitPass(sub, pass, std::move(carried), s);
+        diag.doublets_removed += pass.doublets_removed;
         ++diag.passes_run;
         any = true;
         timer.Lap("stitch");

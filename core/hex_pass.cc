@@ -17,6 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
+#include "core/hex_doublet.h"
 #include "core/hex_dual.h"
 #include "core/pillow.h"
 #include "core/reference_cell.h"
@@ -748,6 +749,7 @@ PassResult HexPass::Run() {
     return none;
   }
   PassResult out = Compact();
+  out.doublets_removed = PillowHexDoublets(&out, boundary_);
   out.changed = true;
   out.pairs = accepted;
   out.planned_net = plan.gain - npillow_;

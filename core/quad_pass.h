@@ -43,6 +43,7 @@ struct PassResult {
   int64_t planned_net = 0;
   bool other_families = false;
   int pairs = 0;
+  int64_t doublets_removed = 0;  // HEX8: doublets the pass pillowed (counted when the driver keeps the pass)
   // HEX8, unchanged: region cells under the steps of a staircase pillow inside the chosen family's bands
   // (core/region_shape.h); the driver may drop them from the region and rerun the pass.
   std::vector<Id> step_cells;

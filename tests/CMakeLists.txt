@@ -20,6 +20,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/curved_coarsen_test.cc
     core/csr_test.cc
     core/hex_coarsen_test.cc
+    core/hex_doublet_test.cc
     core/hex_dual_test.cc
     core/hex_region_test.cc
     core/mesh_sets_test.cc

@@ -224,6 +224,23 @@ TEST(HexCoarsenTest, UnstructuredExtrudedMeshes) {
   }
 }
 
+// The issue's case: the extruded gmsh L-bracket (11304 hexes), a box over the corner of the L through the
+// thickness (its faces on the top and bottom of the plate). Issue 13 measured -6% before the hex ring and
+// region work; measured now -62.2% (1968 -> 743 region cells, three passes, 6 pairs backed out for cells
+// left below the quality floor), min scaled Jacobian 0.34. Same as
+// `meshadapt coarsen tests/data/coarsen/l_bracket_hex.msh out.msh --box 0.1,0.1,0,1.1,1.1,0.4`.
+TEST(HexCoarsenTest, LBracketCornerBox) {
+  const Mesh mesh = ReadData("l_bracket_hex.msh");
+  ASSERT_EQ(mesh.ncells(), 11304);
+  const Region region = Box3(0.1, 0.1, 0, 1.1, 1.1, 0.4);
+  const CoarsenResult r = CoarsenIn(mesh, region);
+  EXPECT_EQ(r.diagnostics.region_cells_before, 1968);
+  EXPECT_GE(Drop(r.diagnostics), 0.57) << r.diagnostics.region_cells_after;
+  EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.29);
+  EXPECT_LT(r.mesh.ncells(), mesh.ncells());
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+}
+
 // gmsh's all-hex subdivision of a tet mesh: no sheet family pays for its pillow, so the mesh comes back
 // unchanged with the reason; never more cells.
 TEST(HexCoarsenTest, TetSubdividedHexes) {
