@@ -390,6 +390,19 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       std::string reason = !conforming ? "non-conforming result"
                            : deviates  ? "moved the boundary more than hausd"
                                        : "left inverted cells after smoothing";
+      if (conforming && !deviates && !pass.doublet_nodes.empty()) {
+        // HEX8: cells below the floor at the hex doublets the pass pillowed (core/hex_doublet.h).
+        std::vector<uint8_t> at_doublet(pass.mesh.nverts(), 0);
+        for (Id v : pass.doublet_nodes) at_doublet[v] = 1;
+        for (Id c = 0; c < pass.mesh.ncells(); ++c) {
+          const Id* cv = pass.mesh.cell(c);
+          if (std::any_of(cv, cv + 8, [&](Id v) { return at_doublet[v] != 0; }) &&
+              ScaledJacobian(pass.mesh, c) <= quality_floor) {
+            reason = "left a hex doublet below the floor after smoothing";
+            break;
+          }
+        }
+      }
       if (!sets_ok) {
         reason = absl::StrCat("would empty ", carried->emptied[0]);
         for (Id v : carried->emptied_nodes) bad_node[v] = 1;

@@ -59,6 +59,9 @@ int64_t PillowHexDoublets(PassResult* r, const BoundaryModel* boundary) {
     fixed += (in_set[d.a] || in_set[d.b]) && !still;
   }
   if (fixed == 0) return 0;
+  for (const HexDoublet& d : doublets) {
+    for (Id c : {d.a, d.b}) r->doublet_nodes.insert(r->doublet_nodes.end(), mesh.cell(c), mesh.cell(c) + 8);
+  }
   mesh = std::move(p.mesh);
   for (Id c = 0; c < old_cells; ++c) {
     if (in_set[c]) r->cell_roles[c] = CellRole::kTransition;

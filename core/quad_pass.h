@@ -44,6 +44,7 @@ struct PassResult {
   bool other_families = false;
   int pairs = 0;
   int64_t doublets_removed = 0;  // HEX8: doublets the pass pillowed (counted when the driver keeps the pass)
+  std::vector<Id> doublet_nodes;  // HEX8: their nodes (for the gate's reason)
   // HEX8, unchanged: region cells under the steps of a staircase pillow inside the chosen family's bands
   // (core/region_shape.h); the driver may drop them from the region and rerun the pass.
   std::vector<Id> step_cells;
