@@ -15,6 +15,7 @@ add_library(meshadapt_core
   pillow.cc
   provenance.cc
   quad_dual.cc
+  quad_method_choice.cc
   quad_pass.cc
   quad_simplify.cc
   quality.cc

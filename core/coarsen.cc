@@ -15,6 +15,7 @@
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
 #include "core/hex_pass.h"
+#include "core/quad_method_choice.h"
 #include "core/quad_pass.h"
 #include "core/quad_simplify.h"
 #include "core/quality.h"
@@ -512,6 +513,34 @@ double MinQuality(const Mesh& mesh) {
   return q;
 }
 
+// kAuto, QUAD4: on an unstructured region (core/quad_method_choice.h) local simplification runs alone: there
+// the dual pass, whose pillow such regions do not pay for, never came within 10% of it on a test case.
+// Returns whether its result was kept (else the state is as it was, and the driver runs both methods).
+absl::StatusOr<bool> RunLocalFirst(const RunContext& ctx, int level, double acceptable, WorkState* s,
+                                   CoarsenDiagnostics& diag) {
+  const RegionIrregularity irregular = MeasureRegionIrregularity(s->work, s->roles);
+  if (irregular.interior_nodes < kUnstructuredMinNodes || irregular.share() <= kUnstructuredIrregularShare) {
+    return false;
+  }
+  const int64_t level_cells = CountNonOutside(s->roles);
+  const Id cells_before = s->work.ncells();
+  WorkState local_state = *s;
+  CoarsenDiagnostics local_diag = diag;
+  ASSIGN_OR_RETURN(const bool any, RunLocalLevel(ctx, level, &local_state, local_diag));
+  if (!any || MinQuality(local_state.work) < acceptable) return false;
+  std::vector<StageTime> timing = std::move(diag.timing);
+  diag = std::move(local_diag);
+  diag.timing = std::move(timing);
+  *s = std::move(local_state);
+  diag.level_methods.push_back("local");
+  diag.notes.push_back(absl::StrFormat(
+      "level %d: local simplification (-%.0f%%); the dual pass not run (an unstructured region: %.0f%% of its "
+      "interior nodes are irregular)",
+      level + 1, 100.0 * static_cast<double>(cells_before - s->work.ncells()) / static_cast<double>(level_cells),
+      100 * irregular.share()));
+  return true;
+}
+
 }  // namespace
 
 void ReportBoundary(const BoundaryModel& model, const Mesh& input, const Mesh& output,
@@ -640,7 +669,12 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
                                 : static_cast<double>(cells_before - cells_after) / static_cast<double>(level_cells);
       };
       bool dual_any = false, local_any = false;
-      if (options.quad_method == Method::kDual) {
+      if (options.quad_method == Method::kAuto) {
+        ASSIGN_OR_RETURN(local_any, RunLocalFirst(ctx, level, acceptable, &state, diag));
+      }
+      if (local_any) {
+        // an unstructured region: local simplification was kept, the dual pass not run
+      } else if (options.quad_method == Method::kDual) {
         ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &state, diag));
         if (dual_any) {
           diag.level_methods.push_back("dual");
