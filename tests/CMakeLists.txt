@@ -27,6 +27,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/pillow_test.cc
     core/property_test.cc
     core/quad_dual_test.cc
+    core/quad_method_choice_test.cc
     core/quad_simplify_test.cc
     core/quality_test.cc
     core/reference_cell_test.cc
