@@ -5,6 +5,7 @@ add_library(meshadapt_core
   coarsen.cc
   csr.cc
   grid.cc
+  hex_doublet.cc
   hex_dual.cc
   hex_ops.cc
   hex_pass.cc
@@ -15,6 +16,7 @@ add_library(meshadapt_core
   pillow.cc
   provenance.cc
   quad_dual.cc
+  quad_method_choice.cc
   quad_pass.cc
   quad_simplify.cc
   quality.cc

@@ -17,6 +17,7 @@
 #include "core/boundary_model.h"
 #include "core/hex_pass.h"
 #include "core/level_progress.h"
+#include "core/quad_method_choice.h"
 #include "core/quad_pass.h"
 #include "core/quad_simplify.h"
 #include "core/quality.h"
@@ -430,6 +431,7 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       const bool sets_ok = !carried || carried->emptied.empty();
       if (!inverted && conforming && sets_ok) {
         CommitPass(sub, pass, std::move(carried), s);
+        diag.doublets_removed += pass.doublets_removed;
         ++diag.passes_run;
         any = true;
         timer.Lap("stitch");
@@ -439,6 +441,19 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       std::string reason = !conforming ? "non-conforming result"
                            : deviates  ? "moved the boundary more than hausd"
                                        : "left inverted cells after smoothing";
+      if (conforming && !deviates && !pass.doublet_nodes.empty()) {
+        // HEX8: cells below the floor at the hex doublets the pass pillowed (core/hex_doublet.h).
+        std::vector<uint8_t> at_doublet(pass.mesh.nverts(), 0);
+        for (Id v : pass.doublet_nodes) at_doublet[v] = 1;
+        for (Id c = 0; c < pass.mesh.ncells(); ++c) {
+          const Id* cv = pass.mesh.cell(c);
+          if (std::any_of(cv, cv + 8, [&](Id v) { return at_doublet[v] != 0; }) &&
+              ScaledJacobian(pass.mesh, c) <= quality_floor) {
+            reason = "left a hex doublet below the floor after smoothing";
+            break;
+          }
+        }
+      }
       if (!sets_ok) {
         reason = absl::StrCat("would empty ", carried->emptied[0]);
         for (Id v : carried->emptied_nodes) bad_node[v] = 1;
@@ -547,6 +562,34 @@ double MinQuality(const Mesh& mesh) {
   double q = 1.0;
   for (Id c = 0; c < mesh.ncells(); ++c) q = std::min(q, ScaledJacobian(mesh, c));
   return q;
+}
+
+// kAuto, QUAD4: on an unstructured region (core/quad_method_choice.h) local simplification runs alone: there
+// the dual pass, whose pillow such regions do not pay for, never came within 10% of it on a test case.
+// Returns whether its result was kept (else the state is as it was, and the driver runs both methods).
+absl::StatusOr<bool> RunLocalFirst(const RunContext& ctx, int level, double acceptable, WorkState* s,
+                                   CoarsenDiagnostics& diag) {
+  const RegionIrregularity irregular = MeasureRegionIrregularity(s->work, s->roles);
+  if (irregular.interior_nodes < kUnstructuredMinNodes || irregular.share() <= kUnstructuredIrregularShare) {
+    return false;
+  }
+  const int64_t level_cells = CountNonOutside(s->roles);
+  const Id cells_before = s->work.ncells();
+  WorkState local_state = *s;
+  CoarsenDiagnostics local_diag = diag;
+  ASSIGN_OR_RETURN(const bool any, RunLocalLevel(ctx, level, &local_state, local_diag));
+  if (!any || MinQuality(local_state.work) < acceptable) return false;
+  std::vector<StageTime> timing = std::move(diag.timing);
+  diag = std::move(local_diag);
+  diag.timing = std::move(timing);
+  *s = std::move(local_state);
+  diag.level_methods.push_back("local");
+  diag.notes.push_back(absl::StrFormat(
+      "level %d: local simplification (-%.0f%%); the dual pass not run (an unstructured region: %.0f%% of its "
+      "interior nodes are irregular)",
+      level + 1, 100.0 * static_cast<double>(cells_before - s->work.ncells()) / static_cast<double>(level_cells),
+      100 * irregular.share()));
+  return true;
 }
 
 }  // namespace
@@ -700,7 +743,12 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
                                 : static_cast<double>(cells_before - cells_after) / static_cast<double>(level_cells);
       };
       bool dual_any = false, local_any = false;
-      if (options.quad_method == Method::kDual) {
+      if (options.quad_method == Method::kAuto) {
+        ASSIGN_OR_RETURN(local_any, RunLocalFirst(ctx, level, acceptable, &state, diag));
+      }
+      if (local_any) {
+        // an unstructured region: local simplification was kept, the dual pass not run
+      } else if (options.quad_method == Method::kDual) {
         ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &state, diag));
         if (dual_any) {
           diag.level_methods.push_back("dual");

@@ -20,12 +20,14 @@ if(MESHADAPT_BUILD_TESTS)
     core/curved_coarsen_test.cc
     core/csr_test.cc
     core/hex_coarsen_test.cc
+    core/hex_doublet_test.cc
     core/hex_dual_test.cc
     core/hex_region_test.cc
     core/mesh_sets_test.cc
     core/pillow_test.cc
     core/property_test.cc
     core/quad_dual_test.cc
+    core/quad_method_choice_test.cc
     core/quad_simplify_test.cc
     core/quality_test.cc
     core/reference_cell_test.cc
