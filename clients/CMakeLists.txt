@@ -3,7 +3,7 @@
 add_library(meshadapt_client STATIC coarsen_client.cc)
 target_include_directories(meshadapt_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_client PRIVATE ${MESHADAPT_WARNINGS})
-target_link_libraries(meshadapt_client PUBLIC meshadapt_core meshadapt_wire gRPC::grpc++)
+target_link_libraries(meshadapt_client PUBLIC meshadapt_core meshadapt_wire gRPC::grpc++ PRIVATE meshadapt_tls_files)
 
 # meshadapt_health_client: grpc.health.v1 Check (`meshadapt health`). Its generated stub
 # (meshadapt_health_proto, also used by tests/server) is kept out of meshadapt_client: a program links one copy.

@@ -9,9 +9,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <utility>
 
 #include "absl/strings/ascii.h"
@@ -19,33 +16,16 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "core/status_macros.h"
 #include "grpcpp/grpcpp.h"
 #include "meshadapt/v1/meshadapt.grpc.pb.h"
+#include "proto/tls/pem_files.h"
 #include "proto/wire/mesh_wire.h"
 
 namespace meshadapt::client {
 namespace {
 
 namespace v1 = ::meshadapt::v1;
-
-// A TLS file: PEM text, never empty. gRPC treats an empty root set as "use the public roots", so an empty or
-// unreadable --tls-ca would silently trust every public CA instead of pinning the server's.
-absl::StatusOr<std::string> ReadPemFile(const std::string& what, const std::string& path) {
-  if (path.empty()) return absl::InvalidArgumentError(absl::StrCat(what, ": no file given"));
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    return absl::InvalidArgumentError(absl::StrCat(what, ": ", path, " is a directory, not a PEM file"));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::InvalidArgumentError(absl::StrCat(what, ": cannot read ", path));
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (content.str().find("-----BEGIN ") == std::string::npos) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(what, ": ", path, content.str().empty() ? " is empty" : " holds no PEM block (-----BEGIN ...)"));
-  }
-  return content.str();
-}
 
 std::string StageName(v1::Stage stage) {
   switch (stage) {
@@ -94,6 +74,10 @@ absl::StatusOr<std::unique_ptr<CoarsenClient>> CoarsenClient::Create(const Clien
 
 absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, const core::CoarsenOptions& options,
                                                     const CallOptions& call) {
+  // As core::Coarsen says in-process: on the wire 0 would mean the server's default (1, or 8 for a field).
+  if (options.levels < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
+  }
   // The size field replaces the region; node / cell values follow the mesh arrays in the chunks.
   const core::SizeField* size_field = options.size_field.get();
   const std::vector<double>* target_sizes = nullptr;
@@ -284,14 +268,24 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ClientOptions& 
   std::shared_ptr<grpc::ChannelCredentials> credentials;
   if (!options.tls_ca_file.empty()) {
     grpc::SslCredentialsOptions ssl;
-    absl::StatusOr<std::string> ca = ReadPemFile("TLS CA", options.tls_ca_file);
+    // Checked here: gRPC reports a CA it cannot read as "empty address list", naming no file.
+    absl::StatusOr<std::string> ca = tls::ReadPemFile("--tls-ca (TLS CA)", options.tls_ca_file);
     if (!ca.ok()) return ca.status();
+    RETURN_IF_ERROR(tls::CheckCertificates("--tls-ca (TLS CA)", options.tls_ca_file, *ca));
     ssl.pem_root_certs = *ca;
-    if (!options.tls_cert_file.empty() || !options.tls_key_file.empty()) {
-      absl::StatusOr<std::string> cert = ReadPemFile("TLS client certificate", options.tls_cert_file);
+    if (options.tls_cert_file.empty() != options.tls_key_file.empty()) {
+      return absl::InvalidArgumentError(options.tls_key_file.empty()
+                                            ? "--tls-cert (TLS client certificate) needs --tls-key, its private key"
+                                            : "--tls-key (TLS client key) needs --tls-cert, its certificate");
+    }
+    if (!options.tls_cert_file.empty()) {
+      absl::StatusOr<std::string> cert = tls::ReadPemFile("--tls-cert (TLS client certificate)", options.tls_cert_file);
       if (!cert.ok()) return cert.status();
-      absl::StatusOr<std::string> key = ReadPemFile("TLS client key", options.tls_key_file);
+      RETURN_IF_ERROR(tls::CheckCertificates("--tls-cert (TLS client certificate)", options.tls_cert_file, *cert));
+      absl::StatusOr<std::string> key = tls::ReadPemFile("--tls-key (TLS client key)", options.tls_key_file);
       if (!key.ok()) return key.status();
+      RETURN_IF_ERROR(tls::CheckPrivateKey("--tls-key (TLS client key)", options.tls_key_file, *key));
+      RETURN_IF_ERROR(tls::CheckKeyMatchesCertificate(options.tls_cert_file, *cert, options.tls_key_file, *key));
       ssl.pem_cert_chain = *cert;
       ssl.pem_private_key = *key;
     }
@@ -299,7 +293,8 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ClientOptions& 
     if (!options.tls_server_name.empty()) args.SetSslTargetNameOverride(options.tls_server_name);
   } else {
     if (!options.tls_cert_file.empty() || !options.tls_key_file.empty()) {
-      return absl::InvalidArgumentError("a TLS client certificate needs the server's CA as well");
+      return absl::InvalidArgumentError(
+          "a TLS client certificate (--tls-cert, --tls-key) needs the server's CA (--tls-ca) as well");
     }
     credentials = grpc::InsecureChannelCredentials();
   }

@@ -3,6 +3,7 @@ add_library(meshadapt_core
   adjacency.cc
   boundary_model.cc
   coarsen.cc
+  coincident.cc
   csr.cc
   grid.cc
   hex_dual.cc

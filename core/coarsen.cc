@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
+#include "core/coincident.h"
 #include "core/hex_pass.h"
 #include "core/quad_pass.h"
 #include "core/quad_simplify.h"
@@ -575,6 +576,25 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     std::vector<Id> identity(mesh.ncells());
     std::iota(identity.begin(), identity.end(), 0);
     diag.region_cells_before = CountRegionCells(mesh, options.region, roles, mask, identity);
+  }
+  {
+    // A seam of coincident nodes (a crack, parts meshed separately) is not an interface the passes know:
+    // coarsening one side would leave nodes on the other without a partner. Its cells stay as they are.
+    const CoincidentNodes coincident = FindCoincidentNodes(mesh);
+    if (coincident.pairs > 0) {
+      const std::vector<uint8_t> near = CellsNearSeam(mesh, coincident);
+      int64_t left_out = 0;
+      for (Id c = 0; c < mesh.ncells(); ++c) {
+        if (!mask[c] || !near[c]) continue;
+        mask[c] = 0;
+        roles[c] = CellRole::kOutside;
+        ++left_out;
+      }
+      diag.notes.push_back(absl::StrFormat(
+          "%d pair(s) of coincident nodes form a seam (first: nodes %d and %d); it is kept matched on both sides: "
+          "%d region cell(s) at it were left unchanged",
+          coincident.pairs, coincident.first[0], coincident.first[1], left_out));
+    }
   }
   {
     const QualitySummary q = Summarize(ScaledJacobians(mesh));

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/adjacency.h"
+#include "core/coincident.h"
 #include "core/orient.h"
 #include "core/quality.h"
 #include "core/status_macros.h"
@@ -130,6 +131,20 @@ absl::Status Check(const Mesh& mesh, ValidationReport* report, bool* all_inverte
   return CheckJacobians(mesh, all_inverted);
 }
 
+// A warning, not an error: each side of the seam is a valid boundary, but the user probably wants to know.
+void ReportCoincident(const Mesh& mesh, ValidationReport* report) {
+  const CoincidentNodes coincident = FindCoincidentNodes(mesh);
+  if (coincident.pairs == 0) return;
+  report->coincident_pairs = coincident.pairs;
+  report->first_coincident[0] = coincident.first[0];
+  report->first_coincident[1] = coincident.first[1];
+  const Id a = coincident.first[0];
+  report->warnings.push_back(absl::StrFormat(
+      "%d pair(s) of coincident nodes: distinct nodes at one point (a crack, or parts meshed separately), first: "
+      "nodes %d and %d at (%.17g, %.17g, %.17g); coarsening leaves the cells at such a seam unchanged",
+      coincident.pairs, a, coincident.first[1], mesh.coords[3 * a], mesh.coords[3 * a + 1], mesh.coords[3 * a + 2]));
+}
+
 }  // namespace
 
 absl::Status CheckCounts(CellType type, int64_t nverts, int64_t ncells) {
@@ -151,9 +166,11 @@ absl::Status Validate(Mesh* mesh, ValidationReport* report) {
   if (report == nullptr) report = &local;
   bool all_inverted = false;
   absl::Status status = Check(*mesh, report, &all_inverted);
+  if (status.ok()) ReportCoincident(*mesh, report);
   if (status.ok() || !all_inverted) return status;
   FlipAllCells(mesh);
   RETURN_IF_ERROR(CheckJacobians(*mesh, &all_inverted));
+  ReportCoincident(*mesh, report);
   report->reoriented = true;
   report->warnings.push_back(absl::StrCat("all ", mesh->ncells(), " cells were numbered ",
                                           mesh->cell_type == CellType::kHex8 ? "left-handed" : "clockwise",

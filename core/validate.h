@@ -16,6 +16,9 @@ struct ValidationReport {
   std::vector<std::string> warnings;
   Id unused_verts = 0;      // vertices used by no cell (a warning, not an error)
   bool reoriented = false;  // every cell was numbered with the opposite orientation and has been flipped
+  // Coincident duplicate nodes (core/coincident.h; a warning): pairs, and the lowest pair's ids.
+  int64_t coincident_pairs = 0;
+  Id first_coincident[2] = {kNone, kNone};
 };
 
 // Whether a mesh of this many nodes and cells fits 32-bit ids (cells * facets and cells * edges too).
@@ -28,7 +31,8 @@ absl::Status CheckCounts(CellType type, int64_t nverts, int64_t ncells);
 //   a vertex repeated in a cell; a facet shared by more than two cells; neighbours with inconsistent
 //   orientation; inverted or degenerate cells (a corner with non-positive scaled Jacobian).
 // A mesh whose cells are all inverted (clockwise quads, left-handed hexes) is flipped in place and reported
-// as a warning with report->reoriented set. Unused vertices are a warning. `report` may be null.
+// as a warning with report->reoriented set. Unused vertices and coincident duplicate nodes (a seam,
+// which coarsening leaves unchanged) are warnings. `report` may be null.
 absl::Status Validate(Mesh* mesh, ValidationReport* report = nullptr);
 
 // The same checks on a mesh that must already be right: a fully inverted mesh is an error here.

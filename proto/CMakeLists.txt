@@ -32,3 +32,8 @@ add_library(meshadapt_wire STATIC wire/mesh_wire.cc)
 target_include_directories(meshadapt_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_wire PRIVATE ${MESHADAPT_WARNINGS})
 target_link_libraries(meshadapt_wire PUBLIC meshadapt_proto meshadapt_core PRIVATE OpenSSL::Crypto)
+
+add_library(meshadapt_tls_files STATIC tls/pem_files.cc)
+target_include_directories(meshadapt_tls_files PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(meshadapt_tls_files PRIVATE ${MESHADAPT_WARNINGS})
+target_link_libraries(meshadapt_tls_files PUBLIC absl::status absl::statusor absl::strings PRIVATE OpenSSL::Crypto)

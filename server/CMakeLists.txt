@@ -17,7 +17,7 @@ target_compile_definitions(meshadapt_server_lib PUBLIC MESHADAPT_VERSION="${PROJ
 target_link_libraries(meshadapt_server_lib
   PUBLIC meshadapt_core meshadapt_wire meshadapt_proto meshadapt_health_proto gRPC::grpc++ prometheus-cpp::core
          prometheus-cpp::pull spdlog::spdlog
-  PRIVATE gRPC::grpc++_reflection nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE meshadapt_tls_files gRPC::grpc++_reflection nlohmann_json::nlohmann_json Threads::Threads)
 
 add_executable(meshadapt-server main.cc)
 target_compile_options(meshadapt-server PRIVATE ${MESHADAPT_WARNINGS})

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "server/coarsen_service.h"
 
+#include <algorithm>
 #include <deque>
 #include <optional>
 #include <random>
@@ -93,6 +94,13 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       return;
     }
     const bool was_header = !assembler_.has_header();
+    if (!was_header && request_.has_chunk()) {
+      absl::Status reserved = ReserveFor(request_.chunk());
+      if (!reserved.ok()) {
+        FinishEarly(reserved);
+        return;
+      }
+    }
     absl::Status added = assembler_.Add(request_);
     if (!added.ok()) {
       FinishEarly(added);
@@ -162,12 +170,33 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
           absl::StrCat("the mesh needs at least ", min_wire, " bytes on the wire; this server accepts at most ",
                        options.max_request_bytes, " per request (--max-request-bytes)"));
     }
-    const int64_t memory =
-        kMemoryPerArrayByte *
-        static_cast<int64_t>(wire::MeshArrayBytes(spec.cell_type, spec.node_count, spec.cell_count) +
-                             spec.target_size_count * sizeof(double));
+    array_bytes_total_ = wire::MeshArrayBytes(spec.cell_type, spec.node_count, spec.cell_count) +
+                         spec.target_size_count * sizeof(double);
+    // The header alone reserves what its first message of data may bring: the rest is reserved as the
+    // data arrives (ReserveFor), so a stalled upload that declares a huge mesh holds almost nothing.
     std::string why;
-    if (!service_->admission_.TryAdmit(memory, &ticket_, &why)) return absl::ResourceExhaustedError(why);
+    if (!service_->admission_.TryAdmit(
+            ReservationFor(0), kMemoryPerArrayByte * static_cast<int64_t>(array_bytes_total_), &ticket_, &why)) {
+      return absl::ResourceExhaustedError(why);
+    }
+    return absl::OkStatus();
+  }
+
+  // The memory to hold once `array_bytes` of the mesh arrays are in: their estimate, plus the most that
+  // the next message may add (a value takes at least a byte on the wire, at most 4 per wire byte in the
+  // arrays), capped by the whole mesh's estimate.
+  int64_t ReservationFor(uint64_t array_bytes) const {
+    const uint64_t next = 4 * static_cast<uint64_t>(service_->options_.max_message_bytes);
+    return kMemoryPerArrayByte * static_cast<int64_t>(std::min(array_bytes_total_, array_bytes + next));
+  }
+
+  // Grows the reservation for `chunk` before it is copied in; RESOURCE_EXHAUSTED naming --max-memory when
+  // the budget has no room left for it.
+  absl::Status ReserveFor(const v1::MeshChunk& chunk) {
+    array_bytes_in_ += chunk.coordinates_size() * sizeof(double) + chunk.connectivity_size() * sizeof(uint32_t) +
+                       chunk.block_ids_size() * sizeof(int32_t) + chunk.target_sizes_size() * sizeof(double);
+    std::string why;
+    if (!ticket_.Grow(ReservationFor(array_bytes_in_), &why)) return absl::ResourceExhaustedError(why);
     return absl::OkStatus();
   }
 
@@ -363,7 +392,8 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
   core::Mesh input_;
   const std::string peer_;
   std::string request_id_;
-  uint64_t bytes_in_ = 0;  // touched by reads only, which are serialized
+  uint64_t bytes_in_ = 0;                                // touched by reads only, which are serialized
+  uint64_t array_bytes_total_ = 0, array_bytes_in_ = 0;  // the mesh arrays' bytes: announced, received
   Clock::time_point received_at_{}, started_at_{}, finished_at_{};
 
   std::mutex mu_;  // guards what follows; the writes, the job's end and Finish
@@ -403,7 +433,8 @@ CoarsenService::~CoarsenService() {
 }
 
 void CoarsenService::WatchIdle() {
-  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.idle_timeout_s));
+  const auto timeout =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.idle_timeout_s));
   const auto tick = std::clamp<Clock::duration>(timeout / 4, std::chrono::milliseconds(10), std::chrono::seconds(1));
   std::unique_lock<std::mutex> lock(calls_mu_);
   while (!stopping_) {

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
@@ -12,22 +13,15 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "core/status_macros.h"
 #include "grpc/health/v1/health.pb.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "proto/tls/pem_files.h"
 #include "server/logging.h"
 
 namespace meshadapt::server {
 namespace {
-
-absl::StatusOr<std::string> ReadPem(const std::string& flag, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::InvalidArgumentError(absl::StrCat(flag, ": cannot read ", path));
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (content.str().empty()) return absl::InvalidArgumentError(absl::StrCat(flag, ": ", path, " is empty"));
-  return content.str();
-}
 
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const TlsOptions& tls) {
   if (!tls.enabled()) {
@@ -36,16 +30,21 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const TlsOp
     }
     return grpc::InsecureServerCredentials();
   }
-  if (tls.key_file.empty()) return absl::InvalidArgumentError("--tls-cert needs --tls-key");
-  absl::StatusOr<std::string> cert = ReadPem("--tls-cert", tls.cert_file);
+  if (tls.key_file.empty()) return absl::InvalidArgumentError("--tls-cert needs --tls-key (its private key)");
+  // Checked here, file by file: gRPC reports any of these as "cannot listen on ...".
+  absl::StatusOr<std::string> cert = tls::ReadPemFile("--tls-cert", tls.cert_file);
   if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = ReadPem("--tls-key", tls.key_file);
+  RETURN_IF_ERROR(tls::CheckCertificates("--tls-cert", tls.cert_file, *cert));
+  absl::StatusOr<std::string> key = tls::ReadPemFile("--tls-key", tls.key_file);
   if (!key.ok()) return key.status();
+  RETURN_IF_ERROR(tls::CheckPrivateKey("--tls-key", tls.key_file, *key));
+  RETURN_IF_ERROR(tls::CheckKeyMatchesCertificate(tls.cert_file, *cert, tls.key_file, *key));
   grpc::SslServerCredentialsOptions ssl(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
   ssl.pem_key_cert_pairs.push_back({*key, *cert});
   if (!tls.client_ca_file.empty()) {
-    absl::StatusOr<std::string> ca = ReadPem("--tls-client-ca", tls.client_ca_file);
+    absl::StatusOr<std::string> ca = tls::ReadPemFile("--tls-client-ca", tls.client_ca_file);
     if (!ca.ok()) return ca.status();
+    RETURN_IF_ERROR(tls::CheckCertificates("--tls-client-ca", tls.client_ca_file, *ca));
     ssl.pem_root_certs = *ca;
     ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
@@ -74,7 +73,15 @@ absl::StatusOr<ServerOptions> ResolveOptions(ServerOptions options) {
     return absl::InvalidArgumentError("--max-message-bytes must be 64 KiB to 1 GiB");
   }
   if (options.max_memory_bytes < 1) return absl::InvalidArgumentError("--max-memory must be positive");
-  if (!(options.grace_period_s >= 0)) return absl::InvalidArgumentError("--grace-period must be >= 0");
+  // NaN and infinity too: a NaN would pass every comparison below, an infinite wait never ends.
+  if (!std::isfinite(options.grace_period_s) || options.grace_period_s < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--grace-period ", options.grace_period_s, ": give a finite number of seconds >= 0"));
+  }
+  if (!std::isfinite(options.idle_timeout_s) || options.idle_timeout_s < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("--idle-timeout ", options.idle_timeout_s,
+                                                   ": give a finite number of seconds >= 0 (0: wait for ever)"));
+  }
   return options;
 }
 

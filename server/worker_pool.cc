@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "server/worker_pool.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -92,20 +93,42 @@ void Admission::Ticket::Release() {
   bytes_ = 0;
 }
 
-bool Admission::TryAdmit(int64_t memory_bytes, Ticket* ticket, std::string* why) {
+namespace {
+
+std::string Mib(int64_t bytes) { return absl::StrFormat("%.1f MiB", static_cast<double>(bytes) / (1 << 20)); }
+
+}  // namespace
+
+bool Admission::Ticket::Grow(int64_t memory_bytes, std::string* why) {
+  std::lock_guard<std::mutex> lock(owner_->mu_);
+  const int64_t more = memory_bytes - bytes_;
+  if (more <= 0) return true;
+  if (more > owner_->max_memory_ - owner_->memory_) {
+    *why = absl::StrCat("server busy: the data received so far needs about ", Mib(memory_bytes), " of memory; ",
+                        Mib(owner_->memory_), " of the ", Mib(owner_->max_memory_),
+                        " budget (--max-memory) are in use; retry later");
+    return false;
+  }
+  owner_->memory_ += more;
+  bytes_ = memory_bytes;
+  return true;
+}
+
+bool Admission::TryAdmit(int64_t memory_bytes, int64_t eventual_bytes, Ticket* ticket, std::string* why) {
   std::lock_guard<std::mutex> lock(mu_);
   if (admitted_ >= max_requests_) {
     *why = absl::StrCat("server busy: ", admitted_, " requests in flight, the limit is ", max_requests_,
                         " (--workers + --queue); retry later");
     return false;
   }
+  if (std::max(memory_bytes, eventual_bytes) > max_memory_) {
+    *why = absl::StrCat("request too large: it needs about ", Mib(std::max(memory_bytes, eventual_bytes)),
+                        " of memory, over the server's ", Mib(max_memory_), " budget (--max-memory)");
+    return false;
+  }
   if (memory_bytes > max_memory_ - memory_) {
-    auto mib = [](int64_t bytes) { return absl::StrFormat("%.1f MiB", static_cast<double>(bytes) / (1 << 20)); };
-    *why = memory_bytes > max_memory_
-               ? absl::StrCat("request too large: it needs about ", mib(memory_bytes), " of memory, over the server's ",
-                              mib(max_memory_), " budget (--max-memory)")
-               : absl::StrCat("server busy: this request needs about ", mib(memory_bytes), " of memory; ", mib(memory_),
-                              " of the ", mib(max_memory_), " budget (--max-memory) are in use; retry later");
+    *why = absl::StrCat("server busy: this request needs about ", Mib(memory_bytes), " of memory; ", Mib(memory_),
+                        " of the ", Mib(max_memory_), " budget (--max-memory) are in use; retry later");
     return false;
   }
   ++admitted_;

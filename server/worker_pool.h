@@ -52,7 +52,8 @@ class WorkerPool {
 };
 
 // Counts admitted requests and their estimated memory against fixed limits. A request is admitted from
-// its header until it finishes, so a slow upload holds its place and its memory.
+// its header until it finishes, so a slow upload holds its place; its memory is reserved as its data
+// arrives (Grow), so a header alone cannot claim the budget.
 class Admission {
  public:
   Admission(int max_requests, int64_t max_memory_bytes) : max_requests_(max_requests), max_memory_(max_memory_bytes) {}
@@ -65,7 +66,11 @@ class Admission {
     Ticket& operator=(Ticket&& other) noexcept;
     ~Ticket() { Release(); }
     bool held() const { return owner_ != nullptr; }
+    int64_t bytes() const { return bytes_; }
     void Release();
+    // Raises the reservation to `memory_bytes` (never lowers it); false with `why` set (for
+    // RESOURCE_EXHAUSTED) when the budget has no room, the reservation unchanged. Precondition: held().
+    bool Grow(int64_t memory_bytes, std::string* why);
 
    private:
     friend class Admission;
@@ -74,7 +79,12 @@ class Admission {
   };
 
   // On success fills `ticket`; otherwise returns false and sets `why` (for RESOURCE_EXHAUSTED).
-  bool TryAdmit(int64_t memory_bytes, Ticket* ticket, std::string* why);
+  bool TryAdmit(int64_t memory_bytes, Ticket* ticket, std::string* why) {
+    return TryAdmit(memory_bytes, memory_bytes, ticket, why);
+  }
+  // Reserves `memory_bytes` now for a request that will need `eventual_bytes` once all its data is in:
+  // refused at once ("request too large") if that can never fit the budget.
+  bool TryAdmit(int64_t memory_bytes, int64_t eventual_bytes, Ticket* ticket, std::string* why);
 
   int admitted() const;
   int64_t memory_in_use() const;

@@ -2,13 +2,28 @@
 // `meshadapt`: inspect, validate, convert and coarsen quad / hex meshes (see README "Command-line reference").
 #include <unistd.h>
 
+#include <cmath>
 #include <iostream>
 #include <string>
 #include <tuple>
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "clients/cli/commands.h"
+
+namespace {
+
+// CLI11's range and sign checks compare, and NaN fails no comparison: every number flag takes this first.
+const CLI::Validator kFinite(
+    [](std::string& text) {
+      double x = 0;
+      if (!absl::SimpleAtod(text, &x)) return std::string();  // the option's own conversion names it
+      return std::isfinite(x) ? std::string() : "'" + text + "' is not a finite number";
+    },
+    "FINITE");
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace meshadapt;  // NOLINT
@@ -18,7 +33,7 @@ int main(int argc, char** argv) {
 
   cli::InfoOptions info;
   CLI::App* info_cmd = app.add_subcommand("info", "Print counts, bounds, blocks, quality and validity of a mesh file");
-  info_cmd->add_option("FILE", info.path, "Mesh file (.msh, .vtk, .vtu)")->required();
+  info_cmd->add_option("FILE", info.path, "Mesh file (.msh, .vtk, .vtu, .exo)")->required();
   info_cmd->add_flag("--json", info.json, "Print JSON instead of text");
 
   std::string validate_path;
@@ -48,7 +63,8 @@ int main(int argc, char** argv) {
   bool no_validate = false;
   CLI::App* convert_cmd = app.add_subcommand("convert", "Convert between formats (chosen by the file extensions)");
   convert_cmd->add_option("IN", convert.in, "Input mesh file")->required();
-  convert_cmd->add_option("OUT", convert.out, "Output mesh file: .msh, .vtk or .vtu")->required();
+  convert_cmd->add_option("OUT", convert.out, "Output mesh file: .msh, .vtk, .vtu or .exo (.e, .ex2: Exodus II)")
+      ->required();
   add_encoding(convert_cmd, &convert_encoding, &convert.write);
   convert_cmd->add_flag("--no-validate", no_validate, "Convert even if the mesh is invalid");
 
@@ -57,7 +73,8 @@ int main(int argc, char** argv) {
   CLI::App* coarsen_cmd =
       app.add_subcommand("coarsen", "Coarsen a QUAD4 mesh inside a region, keeping it conforming and all-quad");
   coarsen_cmd->add_option("IN", coarsen.in, "Input mesh file")->required();
-  coarsen_cmd->add_option("OUT", coarsen.out, "Output mesh file: .msh, .vtk or .vtu")->required();
+  coarsen_cmd->add_option("OUT", coarsen.out, "Output mesh file: .msh, .vtk, .vtu or .exo (.e, .ex2: Exodus II)")
+      ->required();
   CLI::Option_group* region = coarsen_cmd->add_option_group("region", "Where to coarsen: exactly one of");
   std::string box, sphere, cells, blocks;
   CLI::Option* box_opt = region->add_option(
@@ -70,8 +87,8 @@ int main(int argc, char** argv) {
   std::string size_box, size_ball, size_threshold, size_field;
   CLI::Option* size_box_opt = region->add_option(
       "--size-box", size_box, "X0,Y0[,Z0],X1,Y1[,Z1],VIN,VOUT,THICKNESS: coarsen to Gmsh's Box size field");
-  CLI::Option* size_ball_opt = region->add_option(
-      "--size-ball", size_ball, "CX,CY[,CZ],R,VIN,VOUT,THICKNESS: coarsen to Gmsh's Ball size field");
+  CLI::Option* size_ball_opt = region->add_option("--size-ball", size_ball,
+                                                  "CX,CY[,CZ],R,VIN,VOUT,THICKNESS: coarsen to Gmsh's Ball size field");
   CLI::Option* size_threshold_opt = region->add_option(
       "--size-threshold", size_threshold,
       "DMIN,DMAX,SMIN,SMAX;points=X,Y,Z[;X,Y,Z...] or ;box=X0,Y0,Z0,X1,Y1,Z1 or ;sideset=NAME [;sigmoid]: Gmsh's "
@@ -81,14 +98,20 @@ int main(int argc, char** argv) {
       "FILE: coarsen to the target sizes in FILE's point (or cell) array target_size, on the input's nodes (cells)");
   region->require_option(1);
   CLI::Option* levels_opt =
-      coarsen_cmd->add_option("--levels", coarsen.levels, "Number of 2:1 coarsening passes (default 1; size fields: at most, default 8)")
+      coarsen_cmd
+          ->add_option("--levels", coarsen.levels,
+                       "Number of 2:1 coarsening passes (default 1; size fields: at most, default 8)")
           ->check(CLI::Range(1, 64));
-  coarsen_cmd->add_option("--feature-angle", coarsen.feature_angle_deg,
-                          "DEG: boundary edges/faces turning by more than this are features kept exactly (default 45)")
+  coarsen_cmd
+      ->add_option("--feature-angle", coarsen.feature_angle_deg,
+                   "DEG: boundary edges/faces turning by more than this are features kept exactly (default 45)")
+      ->check(kFinite)
       ->check(CLI::Range(0.0, 180.0));
-  coarsen_cmd->add_option("--hausd", coarsen.hausd,
-                          "H: largest distance of the output boundary to the input's (default 0: 0.1 x the local "
-                          "boundary edge length)")
+  coarsen_cmd
+      ->add_option("--hausd", coarsen.hausd,
+                   "H: largest distance of the output boundary to the input's (default 0: 0.1 x the local "
+                   "boundary edge length)")
+      ->check(kFinite)
       ->check(CLI::NonNegativeNumber);
   coarsen_cmd->add_option("--report", coarsen.report, "Write the diagnostics to this JSON file");
   coarsen_cmd->add_flag("--provenance", coarsen.provenance,
@@ -98,10 +121,15 @@ int main(int argc, char** argv) {
       "--server", coarsen.server, "HOST:PORT of a meshadapt-server: coarsen there (same output and report)");
   coarsen_cmd->add_option("--tls-ca", coarsen.tls_ca, "PEM CA of the server's certificate: connect with TLS")
       ->needs(server_opt);
-  coarsen_cmd->add_option("--tls-cert", coarsen.tls_cert, "PEM client certificate (mutual TLS; needs --tls-ca)")
-      ->needs(server_opt);
-  coarsen_cmd->add_option("--tls-key", coarsen.tls_key, "PEM key of --tls-cert")->needs(server_opt);
+  CLI::Option* coarsen_cert =
+      coarsen_cmd->add_option("--tls-cert", coarsen.tls_cert, "PEM client certificate (mutual TLS; needs --tls-ca)")
+          ->needs(server_opt);
+  CLI::Option* coarsen_key =
+      coarsen_cmd->add_option("--tls-key", coarsen.tls_key, "PEM key of --tls-cert")->needs(server_opt);
+  coarsen_cert->needs(coarsen_key);
+  coarsen_key->needs(coarsen_cert);
   coarsen_cmd->add_option("--timeout", coarsen.timeout_s, "Deadline of the server call in seconds (default none)")
+      ->check(kFinite)
       ->check(CLI::PositiveNumber)
       ->needs(server_opt);
 
@@ -114,11 +142,15 @@ int main(int argc, char** argv) {
   health_cmd->add_option("--server", health.server, "HOST:PORT of the server")->required();
   health_cmd->add_option("--service", health.service, "Service name to check (default \"\": the whole server)");
   health_cmd->add_option("--timeout", health.timeout_s, "Seconds to wait for the answer")
+      ->check(kFinite)
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   health_cmd->add_option("--tls-ca", health.tls_ca, "PEM CA of the server's certificate: connect with TLS");
-  health_cmd->add_option("--tls-cert", health.tls_cert, "PEM client certificate (mutual TLS; needs --tls-ca)");
-  health_cmd->add_option("--tls-key", health.tls_key, "PEM key of --tls-cert");
+  CLI::Option* health_cert =
+      health_cmd->add_option("--tls-cert", health.tls_cert, "PEM client certificate (mutual TLS; needs --tls-ca)");
+  CLI::Option* health_key = health_cmd->add_option("--tls-key", health.tls_key, "PEM key of --tls-cert");
+  health_cert->needs(health_key);
+  health_key->needs(health_cert);
 
   try {
     app.parse(argc, argv);

@@ -234,6 +234,84 @@ TEST_F(CliTest, CoarsenUsageErrorsExitTwo) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+TEST_F(CliTest, NonFiniteNumbersAreRefusedNamingTheOption) {
+  const std::string in = Write("grid.msh", testing::QuadGrid(8, 8));
+  const std::string out = Path("out.msh");
+  struct Case {
+    std::string args, message;
+    int code;
+  };
+  // CLI11's range checks compare, and NaN fails no comparison: without the finite check these passed.
+  for (const Case& c : {
+           Case{"--box 1,1,2,2 --server 127.0.0.1:1 --timeout nan", "--timeout: 'nan' is not a finite number", 2},
+           Case{"--box 1,1,2,2 --server 127.0.0.1:1 --timeout inf", "--timeout: 'inf' is not a finite number", 2},
+           Case{"--box 1,1,2,2 --server 127.0.0.1:1 --timeout -1", "--timeout", 2},
+           Case{"--box 1,1,2,2 --hausd nan", "--hausd: 'nan' is not a finite number", 2},
+           Case{"--box 1,1,2,2 --feature-angle nan", "--feature-angle: 'nan' is not a finite number", 2},
+           Case{"--box 1,1,2,2 --feature-angle inf", "--feature-angle: 'inf' is not a finite number", 2},
+           // Region and size-field numbers: the core names the field.
+           Case{"--box 1,1,inf,2", "region.hi[0] = inf is not finite", 1},
+           Case{"--size-box nan,0,4,4,0.5,2,1", "size_field.lo[0] = nan is not finite", 1},
+           Case{"--size-ball 4,4,2,0.5,inf,1", "size_field.v_out = inf must be finite", 1},
+           Case{"--size-threshold \"0,nan,0.5,2;points=4,4,0\"", "dist_max = nan must be finite", 1},
+       }) {
+    const CliRun run = Cli("coarsen " + in + " " + out + " " + c.args);
+    EXPECT_EQ(run.code, c.code) << c.args << ": " << run.output;
+    EXPECT_THAT(run.output, HasSubstr(c.message)) << c.args;
+  }
+  const CliRun health = Cli("health --server 127.0.0.1:1 --timeout nan");
+  EXPECT_EQ(health.code, 2) << health.output;
+  EXPECT_THAT(health.output, HasSubstr("--timeout: 'nan' is not a finite number"));
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST_F(CliTest, ATlsCertificateWithoutItsKeyNamesTheMissingFlag) {
+  const std::string in = Write("grid.msh", testing::QuadGrid(8, 8));
+  const std::string out = Path("out.msh");
+  CliRun run = Cli("coarsen " + in + " " + out + " --box 1,1,2,2 --server 127.0.0.1:1 --tls-ca ca.pem --tls-cert c.pem");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("--tls-cert requires --tls-key"));
+  run = Cli("coarsen " + in + " " + out + " --box 1,1,2,2 --server 127.0.0.1:1 --tls-ca ca.pem --tls-key k.pem");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("--tls-key requires --tls-cert"));
+  run = Cli("health --server 127.0.0.1:1 --tls-ca ca.pem --tls-cert c.pem");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("--tls-cert requires --tls-key"));
+}
+
+// Two grids side by side, meshed separately: the nodes on x = 4 are there twice.
+core::Mesh TwoPartsWithASeam() {
+  core::Mesh mesh = testing::QuadGrid(4, 4);
+  const core::Mesh right = testing::QuadGrid(4, 4);
+  const core::Id offset = mesh.nverts();
+  for (core::Id v = 0; v < right.nverts(); ++v) {
+    mesh.coords.insert(mesh.coords.end(), {right.coords[3 * v] + 4, right.coords[3 * v + 1], 0.0});
+  }
+  for (core::Id id : right.cell2verts) mesh.cell2verts.push_back(id + offset);
+  mesh.cell_blocks.insert(mesh.cell_blocks.end(), right.cell_blocks.begin(), right.cell_blocks.end());
+  return mesh;
+}
+
+TEST_F(CliTest, ValidateAndInfoReportCoincidentNodes) {
+  const std::string path = Write("seam.vtu", TwoPartsWithASeam());
+  const std::string expected = "5 pair(s) of coincident nodes";
+  CliRun run = Cli("validate " + path);
+  EXPECT_EQ(run.code, 0) << run.output;  // a warning: each part is valid
+  EXPECT_THAT(run.output, HasSubstr("warning: " + expected));
+  EXPECT_THAT(run.output, HasSubstr("first: nodes 4 and 25 at (4, 0, 0)"));
+  run = Cli("info " + path);
+  EXPECT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr(expected));
+  run = Cli("info --json " + path);
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(run.output);
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_THAT(j["warnings"][0].get<std::string>(), HasSubstr(expected));
+  // One part alone: nothing to say.
+  run = Cli("validate " + Write("one.vtu", testing::QuadGrid(4, 4)));
+  EXPECT_EQ(run.output.find("warning"), std::string::npos) << run.output;
+}
+
 TEST_F(CliTest, CoarsenRegionsTheCoreRejectsExitOneWithTheMessage) {
   const std::string in = Write("grid.msh", testing::QuadGrid(40, 20));
   const std::string out = Path("out.msh");

@@ -14,7 +14,7 @@ python=/usr/bin/python3
 
 buf=$(command -v buf || true)
 if [[ -z "$buf" && ! -x "$repo/proto/.buf/node_modules/.bin/buf" ]] && command -v npm >/dev/null 2>&1; then
-  npm install --prefix "$repo/proto/.buf" --no-audit --no-fund @bufbuild/buf >/dev/null
+  npm install --prefix "$repo/proto/.buf" --no-audit --no-fund "@bufbuild/buf@$(cat "$repo/proto/buf.version")" >/dev/null
 fi
 [[ -n "$buf" ]] || buf="$repo/proto/.buf/node_modules/.bin/buf"
 if [[ ! -x "$buf" ]]; then

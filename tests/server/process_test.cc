@@ -175,6 +175,22 @@ TEST(ProcessTest, CliThroughTheServerMatchesInProcess) {
     EXPECT_EQ(WithoutTimes(out_local, local), WithoutTimes(out_remote, remote));
     EXPECT_EQ(err_local, err_remote);
   }
+  {
+    // A region that selects nothing: a note and exit 0 on both paths, the mesh written unchanged.
+    std::string out_local, err_local, out_remote, err_remote;
+    const std::string region = " --box 100,100,200,200 --report ";
+    const int rc_local =
+        Cli(dir, "coarsen " + plate + " " + dir + "/e1.vtu" + region + dir + "/e1.json", &out_local, &err_local);
+    const int rc_remote =
+        Cli(dir, "coarsen " + plate + " " + dir + "/e2.vtu" + region + dir + "/e2.json --server " + server.address(),
+            &out_remote, &err_remote);
+    EXPECT_EQ(rc_local, 0) << err_local;
+    EXPECT_EQ(rc_remote, 0) << err_remote;
+    EXPECT_THAT(out_local + err_local, HasSubstr("the region selects no cells"));
+    EXPECT_THAT(out_remote + err_remote, HasSubstr("the region selects no cells"));
+    EXPECT_EQ(ReadFileOrEmpty(dir + "/e1.vtu"), ReadFileOrEmpty(dir + "/e2.vtu"));
+    EXPECT_EQ(Comparable(dir + "/e1.json"), Comparable(dir + "/e2.json"));
+  }
   // HEX8: whatever the core says in-process, the server path says too.
   std::string out_local, err_local, out_remote, err_remote;
   const std::string bracket = std::string(MESHADAPT_EXAMPLES) + "/bracket.msh";

@@ -345,12 +345,6 @@ TEST(ServiceTest, EveryBadRequestIsRefusedNamingTheProblem) {
          return r;
        },
        grpc::StatusCode::INVALID_ARGUMENT, "cell_count is 0"},
-      {"region selecting nothing",
-       [&] {
-         const core::Region far = Box(100, 100, 200, 200);
-         return Good(mesh, &far);
-       },
-       grpc::StatusCode::INVALID_ARGUMENT, "the region selects no cells"},
       {"region the core refuses",
        [&] {
          core::Region sphere;
@@ -604,6 +598,91 @@ TEST(ServiceTest, StalledUploadsEndAfterTheIdleTimeoutAndFreeTheirSlots) {
   }
   const CallResult slow_result = slow.Close(mesh.nverts());
   EXPECT_TRUE(slow_result.status.ok()) << slow_result.status.error_message();
+  EXPECT_TRUE(RunCall(stub.get(), requests).status.ok());
+}
+
+TEST(ServiceTest, NonFiniteDurationsAreRefusedAtStart) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const double bad : {nan, inf, -1.0}) {
+    SCOPED_TRACE(bad);
+    server::ServerOptions idle = TestOptions();
+    idle.idle_timeout_s = bad;
+    EXPECT_THAT(server::MeshAdaptServer::Start(idle).status().message(), HasSubstr("--idle-timeout"));
+    server::ServerOptions grace = TestOptions();
+    grace.grace_period_s = bad;
+    EXPECT_THAT(server::MeshAdaptServer::Start(grace).status().message(), HasSubstr("--grace-period"));
+  }
+}
+
+TEST(ServiceTest, AnEmptyRegionReturnsTheMeshUnchangedWithANoteAsInProcess) {
+  TestServer server;
+  auto stub = server.Stub();
+  const core::Mesh mesh = QuadGrid(8, 8);
+  const core::Region far = Box(100, 100, 200, 200);
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, &far, 1, false));
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_EQ(result.mesh, mesh);
+  EXPECT_TRUE(result.summary()->unchanged());
+  const core::CoarsenResult local = CoarsenInProcess(mesh, far, 1);
+  EXPECT_EQ(local.mesh, mesh);
+  ASSERT_EQ(local.diagnostics.notes.size(), 1u);
+  EXPECT_THAT(result.diagnostics()->coarsen().notes(), ::testing::ElementsAre(local.diagnostics.notes[0]));
+}
+
+TEST(ServiceTest, LevelsZeroIsRefusedByTheClientAsInProcess) {
+  TestServer server;
+  client::ClientOptions options;
+  options.target = server.address();
+  auto client = client::CoarsenClient::Create(options);
+  ASSERT_TRUE(client.ok()) << client.status();
+  core::CoarsenOptions coarsen;
+  coarsen.region = Box(2, 2, 6, 6);
+  coarsen.levels = 0;
+  const absl::StatusOr<client::CoarsenReply> remote = (*client)->Coarsen(QuadGrid(8, 8), coarsen);
+  const absl::StatusOr<core::CoarsenResult> local = core::Coarsen(QuadGrid(8, 8), coarsen);
+  ASSERT_FALSE(local.ok());
+  EXPECT_EQ(remote.status(), local.status());
+}
+
+TEST(ServiceTest, MemoryIsReservedAsDataArrivesNotByTheHeader) {
+  server::ServerOptions options = TestOptions();
+  options.max_message_bytes = 64 * 1024;  // a header then reserves 6 x 4 x 64 KiB = 1.5 MiB
+  options.max_memory_bytes = int64_t{8} << 20;
+  TestServer server(options);
+  auto stub = server.Stub();
+  const server::Admission& admission = server.server().service().admission();
+  const core::Region everywhere = Box(0, 0, 1000, 1000);
+  // A header declaring a mesh whose estimate (6.9 MiB) nearly fills the budget, then nothing.
+  v1::CoarsenRequest huge = Header(QuadGrid(10, 10), &everywhere, 1, false);
+  huge.mutable_header()->mutable_mesh()->set_node_count(50000);
+  OpenCall stalled(stub.get());
+  ASSERT_TRUE(stalled.Send(huge));
+  ASSERT_TRUE(WaitFor([&] { return admission.admitted() == 1; }, std::chrono::seconds(5)));
+  EXPECT_LE(admission.memory_in_use(), int64_t{3} << 19);
+  // A normal request (2.5 MiB) still fits beside it.
+  const core::Mesh normal = QuadGrid(100, 100);
+  const CallResult ok = RunCall(stub.get(), RequestStream(normal, &everywhere, 1, false, 32 * 1024));
+  EXPECT_TRUE(ok.status.ok()) << ok.status.error_message();
+  stalled.Cancel();
+  stalled.Close(-1);
+  ASSERT_TRUE(WaitFor([&] { return admission.admitted() == 0; }, std::chrono::seconds(5)));
+  // Two uploads that really send 5.7 MiB each: the second is refused once its data passes the budget.
+  const core::Mesh big = QuadGrid(150, 150);
+  const auto requests = RequestStream(big, &everywhere, 1, false, 32 * 1024);
+  OpenCall first(stub.get());
+  for (const auto& request : requests) ASSERT_TRUE(first.Send(request));
+  const int64_t eventual = server::kMemoryPerArrayByte * static_cast<int64_t>(wire::MeshArrayBytes(
+                                                             core::CellType::kQuad4, big.nverts(), big.ncells()));
+  ASSERT_TRUE(WaitFor([&] { return admission.memory_in_use() == eventual; }, std::chrono::seconds(5)));
+  OpenCall second(stub.get());
+  size_t sent = 0;
+  while (sent < requests.size() && second.Send(requests[sent])) ++sent;
+  const CallResult refused = second.Close(big.nverts());
+  EXPECT_CALL_STATUS(refused, grpc::StatusCode::RESOURCE_EXHAUSTED, "the data received so far needs about");
+  EXPECT_CALL_STATUS(refused, grpc::StatusCode::RESOURCE_EXHAUSTED, "--max-memory");
+  const CallResult done = first.Close(big.nverts());
+  EXPECT_TRUE(done.status.ok()) << done.status.error_message();
+  EXPECT_EQ(admission.memory_in_use(), 0);
   EXPECT_TRUE(RunCall(stub.get(), requests).status.ok());
 }
 

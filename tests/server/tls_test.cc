@@ -105,7 +105,77 @@ TEST_F(TlsTest, AnEmptyOrMissingCaIsRefusedNotReplacedByThePublicRoots) {
   cert_without_key.tls_ca_file = dir_ + "/ca.pem";
   cert_without_key.tls_cert_file = dir_ + "/client.pem";
   EXPECT_THAT(std::string(Call(server.address(), cert_without_key).message()),
-              ::testing::HasSubstr("TLS client key: no file given"));
+              ::testing::HasSubstr("--tls-cert (TLS client certificate) needs --tls-key"));
+  client::ClientOptions key_without_cert;
+  key_without_cert.tls_ca_file = dir_ + "/ca.pem";
+  key_without_cert.tls_key_file = dir_ + "/client.key";
+  EXPECT_THAT(std::string(Call(server.address(), key_without_cert).message()),
+              ::testing::HasSubstr("--tls-key (TLS client key) needs --tls-cert"));
+}
+
+// PEM armour around what is not a certificate (a truncated or edited file): gRPC itself said
+// "empty address list", naming nothing.
+void WriteJunkPem(const std::string& path, const std::string& label) {
+  std::ofstream out(path);
+  out << "-----BEGIN " << label << "-----\nbm90IGEgY2VydGlmaWNhdGU=\n-----END " << label << "-----\n";
+}
+
+TEST_F(TlsTest, AJunkCaOrClientCertificateIsRefusedNamingTheFile) {
+  server::ServerOptions options = TestOptions();
+  options.tls.cert_file = dir_ + "/server.pem";
+  options.tls.key_file = dir_ + "/server.key";
+  options.tls.client_ca_file = dir_ + "/ca.pem";
+  TestServer server(options);
+  WriteJunkPem(dir_ + "/junk_ca.pem", "CERTIFICATE");
+  WriteJunkPem(dir_ + "/junk.key", "PRIVATE KEY");
+  client::ClientOptions tls;
+  tls.tls_ca_file = dir_ + "/junk_ca.pem";
+  tls.tls_server_name = "localhost";
+  tls.tls_cert_file = dir_ + "/client.pem";
+  tls.tls_key_file = dir_ + "/client.key";
+  absl::Status status = Call(server.address(), tls);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << status;
+  EXPECT_THAT(std::string(status.message()),
+              ::testing::HasSubstr("--tls-ca (TLS CA): " + dir_ + "/junk_ca.pem holds no certificate OpenSSL can read"));
+  tls.tls_ca_file = dir_ + "/ca.pem";
+  tls.tls_key_file = dir_ + "/junk.key";
+  status = Call(server.address(), tls);
+  EXPECT_THAT(std::string(status.message()),
+              ::testing::HasSubstr(dir_ + "/junk.key holds no private key OpenSSL can read"));
+  // The client's key with the server's certificate.
+  tls.tls_cert_file = dir_ + "/server.pem";
+  tls.tls_key_file = dir_ + "/client.key";
+  status = Call(server.address(), tls);
+  EXPECT_THAT(std::string(status.message()),
+              ::testing::HasSubstr("the private key in " + dir_ + "/client.key does not match the certificate in " +
+                                   dir_ + "/server.pem"));
+  // The real pair still works.
+  tls.tls_cert_file = dir_ + "/client.pem";
+  EXPECT_TRUE(Call(server.address(), tls).ok()) << Call(server.address(), tls);
+}
+
+TEST_F(TlsTest, AServerKeyThatDoesNotMatchItsCertificateIsNamed) {
+  WriteJunkPem(dir_ + "/junk.pem", "CERTIFICATE");
+  struct Case {
+    std::string cert, key, client_ca, message;
+  };
+  for (const Case& c : {
+           Case{"server.pem", "client.key", "", "the private key in " + dir_ + "/client.key does not match the " +
+                                                     "certificate in " + dir_ + "/server.pem"},
+           Case{"junk.pem", "server.key", "", "--tls-cert: " + dir_ + "/junk.pem holds no certificate OpenSSL can read"},
+           Case{"server.pem", "server.pem", "", "--tls-key: " + dir_ + "/server.pem holds no private key"},
+           Case{"server.pem", "", "", "--tls-cert needs --tls-key"},
+           Case{"server.pem", "server.key", "junk.pem", "--tls-client-ca: " + dir_ + "/junk.pem holds no certificate"},
+       }) {
+    SCOPED_TRACE(c.message);
+    server::ServerOptions options = TestOptions();
+    options.tls.cert_file = dir_ + "/" + c.cert;
+    options.tls.key_file = c.key.empty() ? "" : dir_ + "/" + c.key;
+    options.tls.client_ca_file = c.client_ca.empty() ? "" : dir_ + "/" + c.client_ca;
+    const absl::StatusOr<std::unique_ptr<server::MeshAdaptServer>> server = server::MeshAdaptServer::Start(options);
+    EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument) << server.status();
+    EXPECT_THAT(std::string(server.status().message()), ::testing::HasSubstr(c.message));
+  }
 }
 
 TEST_F(TlsTest, BadTlsFilesFailAtStart) {
