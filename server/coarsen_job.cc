@@ -83,7 +83,10 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
       out->status = mask.status();  // INVALID_ARGUMENT naming the region field
       return;
     }
-    // An empty selection is no error: as in-process, the core returns the mesh unchanged with a note.
+    if (Count(*mask) == 0) {
+      out->status = absl::InvalidArgumentError("the region selects no cells of the mesh");
+      return;
+    }
     selected = *std::move(mask);
   }
   if (size_field) {

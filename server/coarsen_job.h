@@ -95,8 +95,7 @@ struct JobOutcome {
 };
 
 // Runs the job. The status is INVALID_ARGUMENT for an invalid mesh (core::Validate's message), a region the
-// core refuses (core::SelectRegion's; one that selects no cell is returned unchanged with the core's
-// note, as in-process), a size field that does not fit the mesh
+// core refuses (core::SelectRegion's) or one that selects no cell, a size field that does not fit the mesh
 // (core::CheckSizeField's, prefixed "header.") or a side set it names that is out of range; the core's own
 // status otherwise
 // (UNIMPLEMENTED for HEX8, INTERNAL for a bug); control->StopStatus() when stopped. Exceptions (bad_alloc)

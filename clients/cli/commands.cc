@@ -789,9 +789,16 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   coarsen.hausd = options.hausd;
   coarsen.size_field = arg->size;
   ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
+  // A region that selects no cell is no work. In-process it is a note and the mesh written unchanged (exit 0);
+  // the service refuses it (INVALID_ARGUMENT). The CLI gives the in-process answer on both paths.
+  bool on_server = !options.server.empty();
+  if (on_server && !coarsen.size_field) {
+    const absl::StatusOr<std::vector<uint8_t>> selected = core::SelectRegion(input, coarsen.region);
+    on_server = !selected.ok() || std::count(selected->begin(), selected->end(), 1) > 0;
+  }
   const auto coarsen_start = Clock::now();
   absl::StatusOr<core::CoarsenResult> result =
-      options.server.empty() ? core::Coarsen(input, coarsen) : CoarsenOnServer(options, input, coarsen, err);
+      on_server ? CoarsenOnServer(options, input, coarsen, err) : core::Coarsen(input, coarsen);
   const double coarsen_ms = 1000 * Seconds(coarsen_start);
   if (!result.ok()) {
     err << "meshadapt: " << result.status().message() << "\n";

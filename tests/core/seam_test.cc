@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // Coincident duplicate nodes: two parts meshed separately, side by side, their seam nodes duplicated.
 // Validation reports the seam; coarsening a box that straddles it keeps every seam node matched.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/coarsen.h"
 #include "core/coincident.h"
+#include "core/size_field.h"
 #include "core/validate.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -102,6 +104,26 @@ TEST(SeamTest, HexCoarseningKeepsTheSeamMatchedOnBothSides) {
   EXPECT_TRUE(HasNote(r.diagnostics, "99 pair(s) of coincident nodes form a seam"));
   std::printf("[ figures ] hex seam: %d -> %d cells\n", mesh.ncells(), r.mesh.ncells());
   EXPECT_LE(r.mesh.ncells(), 1536);  // measured 1440 (-25%); 5 points of margin
+}
+
+TEST(SeamTest, SizeFieldCoarseningKeepsTheSeamMatchedToo) {
+  const core::Mesh mesh = SideBySide(QuadGrid(16, 12), QuadGrid(16, 12), 16);
+  core::CoarsenOptions options;
+  auto field = std::make_shared<core::SizeField>();
+  field->kind = core::SizeField::Kind::kBox;
+  field->lo = {0, 0, 0};
+  field->hi = {32, 12, 0};
+  field->v_in = field->v_out = 4;
+  options.size_field = field;
+  options.levels = 2;
+  const absl::StatusOr<core::CoarsenResult> r = core::Coarsen(mesh, options);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(core::CheckValid(r->mesh).ok());
+  const SeamCount seam = CountSeam(r->mesh, 16);
+  EXPECT_EQ(seam.on_seam, 26);
+  EXPECT_EQ(seam.matched, 26);
+  std::printf("[ figures ] quad seam, size field: %d -> %d cells\n", mesh.ncells(), r->mesh.ncells());
+  EXPECT_LE(r->mesh.ncells(), 91);  // measured 72 (-81%); 5 points of margin
 }
 
 }  // namespace

@@ -345,6 +345,12 @@ TEST(ServiceTest, EveryBadRequestIsRefusedNamingTheProblem) {
          return r;
        },
        grpc::StatusCode::INVALID_ARGUMENT, "cell_count is 0"},
+      {"region selecting nothing",
+       [&] {
+         const core::Region far = Box(100, 100, 200, 200);
+         return Good(mesh, &far);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "the region selects no cells"},
       {"region the core refuses",
        [&] {
          core::Region sphere;
@@ -612,21 +618,6 @@ TEST(ServiceTest, NonFiniteDurationsAreRefusedAtStart) {
     grace.grace_period_s = bad;
     EXPECT_THAT(server::MeshAdaptServer::Start(grace).status().message(), HasSubstr("--grace-period"));
   }
-}
-
-TEST(ServiceTest, AnEmptyRegionReturnsTheMeshUnchangedWithANoteAsInProcess) {
-  TestServer server;
-  auto stub = server.Stub();
-  const core::Mesh mesh = QuadGrid(8, 8);
-  const core::Region far = Box(100, 100, 200, 200);
-  const CallResult result = RunCall(stub.get(), RequestStream(mesh, &far, 1, false));
-  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
-  EXPECT_EQ(result.mesh, mesh);
-  EXPECT_TRUE(result.summary()->unchanged());
-  const core::CoarsenResult local = CoarsenInProcess(mesh, far, 1);
-  EXPECT_EQ(local.mesh, mesh);
-  ASSERT_EQ(local.diagnostics.notes.size(), 1u);
-  EXPECT_THAT(result.diagnostics()->coarsen().notes(), ::testing::ElementsAre(local.diagnostics.notes[0]));
 }
 
 TEST(ServiceTest, LevelsZeroIsRefusedByTheClientAsInProcess) {
