@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <tuple>
+#include <utility>
 
 namespace meshadapt::core {
 
@@ -32,28 +33,52 @@ CoincidentNodes FindCoincidentNodes(const Mesh& mesh) {
     int64_t q[3];
     Id v;
   };
-  std::vector<Key> keys(static_cast<size_t>(n));
-  for (Id v = 0; v < n; ++v) {
-    Key& k = keys[static_cast<size_t>(v)];
+  const auto quantize = [&](Id v) {
+    Key k;
     // Offsets from the box corner are at most 1e10 spacings: they fit an int64 exactly.
     for (int d = 0; d < 3; ++d) k.q[d] = std::llround((mesh.coords[3 * v + d] - lo[d]) / spacing);
     k.v = v;
-  }
-  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-    return std::tie(a.q[0], a.q[1], a.q[2], a.v) < std::tie(b.q[0], b.q[1], b.q[2], b.v);
-  });
+    return k;
+  };
+  // Sorted first on one 64-bit mix of the rounded point (the grid's few distinct x values would make a
+  // lexicographic sort compare all three), then runs of equal mix are split by the exact point. What is
+  // reported (counts, flags, the lowest pair) does not depend on the order the points sort in.
+  const auto mix = [](const Key& k) {
+    uint64_t h = 0;
+    for (int d = 0; d < 3; ++d) {
+      h ^= static_cast<uint64_t>(k.q[d]) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+      h *= 0xff51afd7ed558ccdull;
+    }
+    return h ^ (h >> 33);
+  };
+  std::vector<std::pair<uint64_t, Id>> order(static_cast<size_t>(n));
+  for (Id v = 0; v < n; ++v) order[static_cast<size_t>(v)] = {mix(quantize(v)), v};
+  std::sort(order.begin(), order.end());
   const auto same = [](const Key& a, const Key& b) { return a.q[0] == b.q[0] && a.q[1] == b.q[1] && a.q[2] == b.q[2]; };
-  for (size_t i = 0; i < keys.size();) {
+  std::vector<Key> run;
+  for (size_t i = 0; i < order.size();) {
     size_t j = i + 1;
-    while (j < keys.size() && same(keys[i], keys[j])) ++j;
+    while (j < order.size() && order[j].first == order[i].first) ++j;
     if (j - i > 1) {
-      if (out.vert_is_coincident.empty()) out.vert_is_coincident.assign(static_cast<size_t>(n), 0);
-      out.pairs += static_cast<int64_t>(j - i - 1);
-      out.nodes += static_cast<int64_t>(j - i);
-      for (size_t t = i; t < j; ++t) out.vert_is_coincident[static_cast<size_t>(keys[t].v)] = 1;
-      // Within a group ids ascend: its first two are the group's lowest pair.
-      const std::array<Id, 2> pair = {keys[i].v, keys[i + 1].v};
-      if (out.first[0] == kNone || pair < out.first) out.first = pair;
+      run.clear();
+      for (size_t t = i; t < j; ++t) run.push_back(quantize(order[t].second));
+      std::sort(run.begin(), run.end(), [](const Key& a, const Key& b) {
+        return std::tie(a.q[0], a.q[1], a.q[2], a.v) < std::tie(b.q[0], b.q[1], b.q[2], b.v);
+      });
+      for (size_t g = 0; g < run.size();) {
+        size_t h = g + 1;
+        while (h < run.size() && same(run[g], run[h])) ++h;
+        if (h - g > 1) {
+          if (out.vert_is_coincident.empty()) out.vert_is_coincident.assign(static_cast<size_t>(n), 0);
+          out.pairs += static_cast<int64_t>(h - g - 1);
+          out.nodes += static_cast<int64_t>(h - g);
+          for (size_t t = g; t < h; ++t) out.vert_is_coincident[static_cast<size_t>(run[t].v)] = 1;
+          // Within a group ids ascend: its first two are the group's lowest pair.
+          const std::array<Id, 2> pair = {run[g].v, run[g + 1].v};
+          if (out.first[0] == kNone || pair < out.first) out.first = pair;
+        }
+        g = h;
+      }
     }
     i = j;
   }
