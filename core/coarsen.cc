@@ -15,6 +15,7 @@
 #include "absl/strings/str_format.h"
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
+#include "core/coincident.h"
 #include "core/hex_pass.h"
 #include "core/level_progress.h"
 #include "core/quad_method_choice.h"
@@ -692,6 +693,27 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     diag.min_scaled_jacobian_before = q.min;
     diag.mean_scaled_jacobian_before = q.mean;
   }
+  // The user's selection, for the region counts; `mask` below is what the passes may change.
+  const std::vector<uint8_t> selection = mask;
+  {
+    // A seam of coincident nodes (a crack, parts meshed separately) is not an interface the passes know:
+    // coarsening one side would leave nodes on the other without a partner. Its cells stay as they are.
+    const CoincidentNodes coincident = FindCoincidentNodes(mesh);
+    if (coincident.pairs > 0) {
+      const std::vector<uint8_t> near = CellsNearSeam(mesh, coincident);
+      int64_t left_out = 0;
+      for (Id c = 0; c < mesh.ncells(); ++c) {
+        if (!mask[c] || !near[c]) continue;
+        mask[c] = 0;
+        roles[c] = CellRole::kOutside;
+        ++left_out;
+      }
+      diag.notes.push_back(absl::StrFormat(
+          "%d pair(s) of coincident nodes form a seam (first: nodes %d and %d); it is kept matched on both sides: "
+          "%d region cell(s) at it were left unchanged",
+          coincident.pairs, coincident.first[0], coincident.first[1], left_out));
+    }
+  }
   timer.Lap("select");
 
   state.work = mesh;
@@ -851,12 +873,12 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   diag.output_cells = work.ncells();
   diag.output_nodes = work.nverts();
   if (options.region.kind == Region::Kind::kCells) {
-    diag.region_cells_after = CountRegionCells(work, options.region, roles, mask, work2input_cell);
+    diag.region_cells_after = CountRegionCells(work, options.region, roles, selection, work2input_cell);
   } else {
     // Untouched cells keep the input cell's centroid and block, so its selection.
     ASSIGN_OR_RETURN(const std::vector<uint8_t> around_mask, SelectRegion(around.mesh, options.region));
     Id n = 0;
-    for (Id c = 0; c < work.ncells(); ++c) n += !state.touched[c] && mask[work2input_cell[c]];
+    for (Id c = 0; c < work.ncells(); ++c) n += !state.touched[c] && selection[work2input_cell[c]];
     for (Id c = 0; c < around.mesh.ncells(); ++c) n += state.touched[around.sub2full_cell[c]] && around_mask[c];
     diag.region_cells_after = n;
   }
