@@ -59,13 +59,15 @@ TEST(MetricsTest, GrpcServerMetricsCountEachCallAndItsMessages) {
   const std::string coarsen = Labels("bidi_stream", "meshadapt.v1.MeshAdaptService", "Coarsen");
   const std::string check = Labels("unary", "grpc.health.v1.Health", "Check");
   std::map<std::string, double> samples;
-  // The server counts a message once its write completes, which can be just after the client has it.
+  // The server counts a message once its write completes, and a call once it is done (meshadapt_requests_total
+  // as well), which can be just after the client has it.
   WaitFor(
       [&] {
         samples = Samples(HttpGet(server.server().metrics_port(), "/metrics"));
         return Value(samples, "grpc_server_msg_sent_total{" + coarsen + "}") ==
                    static_cast<double>(result.responses.size()) &&
-               Value(samples, "grpc_server_handled_total{grpc_code=\"OK\"," + check + "}") == 1;
+               Value(samples, "grpc_server_handled_total{grpc_code=\"OK\"," + check + "}") == 1 &&
+               Value(samples, R"(meshadapt_requests_total{code="OK",method="Coarsen"})") == 1;
       },
       std::chrono::seconds(5));
   EXPECT_EQ(Value(samples, "grpc_server_started_total{" + coarsen + "}"), 1);
