@@ -9,7 +9,6 @@
 #include <limits>
 #include <memory>
 #include <mutex>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -48,9 +47,14 @@ class CapturedLog {
 
 // The client addresses (ip:port, one per connection) of the GetServerInfo calls logged.
 std::set<std::string> InfoPeers(const std::string& log) {
+  // A plain search, not std::regex: gcc 12's <regex> trips -Wmaybe-uninitialized under ASan with -Werror.
   std::set<std::string> peers;
-  const std::regex line(R"(request method=GetServerInfo peer=(\S+))");
-  for (std::sregex_iterator it(log.begin(), log.end(), line), end; it != end; ++it) peers.insert((*it)[1]);
+  const std::string key = "request method=GetServerInfo peer=";
+  for (size_t at = log.find(key); at != std::string::npos; at = log.find(key, at)) {
+    at += key.size();
+    const size_t end = log.find_first_of(" \t\r\n", at);
+    peers.insert(log.substr(at, end == std::string::npos ? std::string::npos : end - at));
+  }
   return peers;
 }
 
