@@ -235,7 +235,7 @@ TEST(HexCoarsenTest, LBracketCornerBox) {
   const Region region = Box3(0.1, 0.1, 0, 1.1, 1.1, 0.4);
   const CoarsenResult r = CoarsenIn(mesh, region);
   EXPECT_EQ(r.diagnostics.region_cells_before, 1968);
-  EXPECT_GE(Drop(r.diagnostics), 0.57) << r.diagnostics.region_cells_after;
+  EXPECT_GE(Drop(r.diagnostics), 0.575) << r.diagnostics.region_cells_after;
   EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.29);
   EXPECT_LT(r.mesh.ncells(), mesh.ncells());
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
