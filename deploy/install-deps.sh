@@ -10,6 +10,8 @@ PACKAGES=(
   g++ make cmake pkg-config
   # core and io (libexodusii-dev: Exodus II, with netCDF)
   libabsl-dev zlib1g-dev libexodusii-dev
+  # CGNS files (libcgns-dev, with HDF5) and `meshadapt render` (cairo: PNG, SVG, PDF)
+  libcgns-dev libcairo2-dev
   # command-line tool
   libcli11-dev nlohmann-json3-dev
   # gRPC service and client: API code generation, transport, TLS / checksum, logs, metrics
