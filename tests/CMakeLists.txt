@@ -70,6 +70,7 @@ if(MESHADAPT_BUILD_TESTS)
   set_tests_properties(exodus_vtk_reader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
   add_subdirectory(server)
   add_subdirectory(deploy)
+  add_subdirectory(docs)
 
   # `meshadapt health`, the progress bar and meshadapt-load against in-process servers (the load tool and
   # the CLI run as child processes).

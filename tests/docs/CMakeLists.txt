@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: Apache-2.0
+# Documentation checks: every relative link and #anchor in README.md and docs/*.md resolves
+# (docs_test.py), and docs/make-pictures.sh makes every picture the docs show (pictures_test.sh).
+add_test(NAME docs_links
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_links PROPERTIES TIMEOUT 30)
+# The pictures need `meshadapt render` (cairo); registered once the CLI is built with it. MESHADAPT_RENDER
+# is the switch the render command's CMake code sets (or a target meshadapt_render, if it is a library).
+if(MESHADAPT_RENDER OR TARGET meshadapt_render)
+  add_test(NAME docs_pictures
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pictures_test.sh $<TARGET_FILE:meshadapt> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/pictures)
+  set_tests_properties(docs_pictures PROPERTIES TIMEOUT 120)
+endif()
