@@ -39,7 +39,7 @@ target_include_directories(meshadapt PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(meshadapt PRIVATE meshadapt_io meshadapt_client meshadapt_health_client CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 
-# Load generator `meshadapt-load` (ghz-style report; README "Load testing").
+# Load generator `meshadapt-load` (ghz-style report; docs/performance.md "Load testing").
 add_executable(meshadapt-load load/load_main.cc load/load_runner.cc load/load_report.cc load/load_html.cc
                load/go_duration.cc)
 target_compile_options(meshadapt-load PRIVATE ${MESHADAPT_WARNINGS})

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
-# core/ must stay free of gRPC, protobuf and logging (see README "Architecture").
+# core/ must stay free of gRPC, protobuf and logging (see docs/architecture.md).
 if grep -rnE '#include [<"](grpc|google/protobuf|spdlog)' core/; then
   echo "run-tests: core/ includes gRPC, protobuf or spdlog headers" >&2
   exit 1

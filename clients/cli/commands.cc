@@ -203,7 +203,7 @@ absl::StatusOr<std::vector<std::pair<int64_t, int64_t>>> ParseCellRanges(absl::s
 
 // --size-box X0,Y0[,Z0],X1,Y1[,Z1],VIN,VOUT,THICKNESS; --size-ball CX,CY[,CZ],R,VIN,VOUT,THICKNESS;
 // --size-threshold DIST_MIN,DIST_MAX,SIZE_MIN,SIZE_MAX;points=X,Y,Z[;X,Y,Z...] | ;box=X0,Y0,Z0,X1,Y1,Z1
-// | ;sideset=NAME_OR_ID [;sigmoid]; --size-field FILE (README "Size fields").
+// | ;sideset=NAME_OR_ID [;sigmoid]; --size-field FILE (docs/coarsening.md "Size fields").
 absl::Status ParseSizeArg(const std::string& option, const std::string& text, RegionArg* arg) {
   auto field = std::make_shared<core::SizeField>();
   if (option == "size-box" || option == "size-ball") {

@@ -12,7 +12,7 @@
 
 namespace meshadapt::cli {
 
-// Exit codes, documented in the README.
+// Exit codes, documented in docs/cli.md ("Exit codes").
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitInvalid = 1;  // unreadable file, invalid mesh, failed write
 inline constexpr int kExitUsage = 2;    // bad arguments
@@ -79,7 +79,7 @@ int RunHealth(const HealthOptions& options, std::ostream& out, std::ostream& err
 // The pipeline's diagnostics as the report's nested objects: input, output, region, levels_run, passes_run,
 // passes_skipped, level_methods, chords, operations_backed_out, doublets_removed, transition_valence, notes,
 // timing_ms.
-// The field names are the report format (README); a server reuses them.
+// The field names are the report format (docs/cli.md, "Report"); a server reuses them.
 nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& diagnostics);
 
 }  // namespace meshadapt::cli

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// `meshadapt`: inspect, validate, convert and coarsen quad / hex meshes (see README "Command-line reference").
+// `meshadapt`: inspect, validate, convert and coarsen quad / hex meshes (see docs/cli.md).
 #include <unistd.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// meshadapt-load: a ghz-style load generator for meshadapt-server (README "Load testing").
+// meshadapt-load: a ghz-style load generator for meshadapt-server (docs/performance.md "Load testing").
 #include <algorithm>
 #include <atomic>
 #include <csignal>

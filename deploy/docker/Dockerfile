@@ -33,7 +33,7 @@ RUN apt-get update \
  && useradd --system --uid 10001 --user-group --no-create-home --shell /usr/sbin/nologin meshadapt
 COPY --from=build /opt/meshadapt/bin/ /usr/local/bin/
 
-# Every server flag can be set as MESHADAPT_<FLAG> (see the README's flag table); these are the image's
+# Every server flag can be set as MESHADAPT_<FLAG> (see docs/service.md, "Flags"); these are the image's
 # defaults, and the Kubernetes ConfigMap (deploy/k8s/kustomization.yaml) overrides them.
 ENV MESHADAPT_LISTEN=0.0.0.0:50051 \
     MESHADAPT_METRICS_LISTEN=0.0.0.0:9464 \

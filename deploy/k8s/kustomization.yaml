@@ -13,7 +13,7 @@ resources:
   - service.yaml
   - hpa.yaml
   - pdb.yaml
-# The ConfigMap meshadapt-flags: server flags as MESHADAPT_<FLAG> (the README's flag table), read by the
+# The ConfigMap meshadapt-flags: server flags as MESHADAPT_<FLAG> (docs/service.md, "Flags"), read by the
 # pods with envFrom. Its generated name carries a hash of the contents, so editing a value here and
 # re-applying rolls the pods. Sizing (deployment.yaml): 2 workers per pod (= the CPU request), 2 more requests
 # admitted while they upload or wait, and an admission budget that fits the memory limit.

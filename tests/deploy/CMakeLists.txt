@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-# Deployment checks (README "Deployment"): the container's build stage run on the host, the Dockerfile and
+# Deployment checks (docs/deployment.md): the container's build stage run on the host, the Dockerfile and
 # Compose lint, the Kubernetes manifests validated offline, and the three-replica scale-out test. The lint
 # and manifest checks need tests/deploy/tools.sh --install (npm) and kubectl; without them they are skipped.
 set(DEPLOY_TESTS ${CMAKE_CURRENT_SOURCE_DIR})

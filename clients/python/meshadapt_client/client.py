@@ -322,7 +322,7 @@ _FIELD_KEYS = {
 
 def _size_field(field: Dict):
     """A pb2.SizeField from {"box": {...}} | {"ball": {...}} | {"threshold": {...}} (Gmsh's fields, the
-    parameters of meshadapt coarsen --size-box / --size-ball / --size-threshold; README "Size fields")."""
+    parameters of meshadapt coarsen --size-box / --size-ball / --size-threshold; docs/coarsening.md "Size fields")."""
     if not isinstance(field, dict) or len(field) != 1 or next(iter(field)) not in _FIELD_KEYS:
         raise ValueError('size_field= takes one of {"box": {...}}, {"ball": {...}}, {"threshold": {...}}')
     kind, params = next(iter(field.items()))
@@ -488,7 +488,7 @@ class Client:
         `meshadapt coarsen`). cells: (ncells, 4) QUAD4 or (ncells, 8) HEX8 node ids in Gmsh/VTK order;
         coords: (nnodes, 3), or (nnodes, 2) for a quad mesh; block_ids: one per cell (default all 0).
         feature_angle_deg (default the server's, 45) and hausd (default 0: 0.1 x the local boundary edge
-        length) are `--feature-angle` and `--hausd` (README "Curved boundaries").
+        length) are `--feature-angle` and `--hausd` (docs/coarsening.md "Curved boundaries").
         Size fields, in place of the region (`levels` is then the most levels, 0: 8): size_field=
         {"box": {"box": (x0, y0, x1, y1), "v_in", "v_out", "thickness"}} | {"ball": {"center", "radius",
         "v_in", "v_out", "thickness"}} | {"threshold": {"dist_min", "dist_max", "size_min", "size_max",
