@@ -45,19 +45,23 @@ def github_anchor(text):
     return text.replace(' ', '-')
 
 
+def headings(lines):
+    """Yields (level, text, GitHub anchor) for each heading outside code blocks."""
+    seen = {}
+    for _, line in strip_code(lines):
+        m = HEADING.match(line)
+        if not m:
+            continue
+        a = github_anchor(m.group(2))
+        k = seen.get(a, 0)
+        seen[a] = k + 1
+        yield len(m.group(1)), m.group(2), a if k == 0 else '%s-%d' % (a, k)
+
+
 def anchors_of(path, cache={}):
     if path not in cache:
-        seen, result = {}, set()
         with open(path, encoding='utf-8') as f:
-            for _, line in strip_code(f.read().split('\n')):
-                m = HEADING.match(line)
-                if not m:
-                    continue
-                a = github_anchor(m.group(2))
-                k = seen.get(a, 0)
-                seen[a] = k + 1
-                result.add(a if k == 0 else '%s-%d' % (a, k))
-        cache[path] = result
+            cache[path] = set(a for _, _, a in headings(f.read().split('\n')))
     return cache[path]
 
 
@@ -165,17 +169,8 @@ def write_toc(path):
     end = start + 1
     while end < len(lines) and (not lines[end].strip() or lines[end].lstrip().startswith('* [')):
         end += 1
-    toc, seen = [], {}
-    for _, line in strip_code(lines):
-        m = HEADING.match(line)
-        if not m:
-            continue
-        a = github_anchor(m.group(2))
-        k = seen.get(a, 0)
-        seen[a] = k + 1
-        if len(m.group(1)) in (2, 3):
-            toc.append('%s* [%s](#%s)' % ('  ' * (len(m.group(1)) - 2), m.group(2).replace('`', ''),
-                                          a if k == 0 else '%s-%d' % (a, k)))
+    toc = ['%s* [%s](#%s)' % ('  ' * (level - 2), text.replace('`', ''), a)
+           for level, text, a in headings(lines) if level in (2, 3)]
     lines[start:end] = [lines[start], ''] + toc + ['']
     with open(path, 'w', encoding='utf-8') as f:
         f.write('\n'.join(lines))
