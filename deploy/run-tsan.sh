@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 # Builds the server tests with ThreadSanitizer (gcc) into build-tsan/ and runs them; exit 0 only if TSan
 # reported nothing. Not part of .ci/run: with Debian's gRPC, Abseil and protobuf (not instrumented) it is
-# not clean, and cannot be made clean by suppressing third-party frames only (docs/service.md "Checks": what it
-# reports and why). It prints a summary: the number of reports, and those whose top frame is our code
+# not clean, and cannot be made clean by suppressing third-party frames only (docs/service.md "Checks":
+# what it reports and why). It prints a summary: the number of reports, and those whose top frame is our code
 # (server/, clients/, core/, proto/, tests/), the ones worth reading. GTEST_FILTER=... picks tests; extra
 # arguments go to cmake's configure step.
 set -euo pipefail

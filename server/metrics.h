@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// Prometheus metrics of the server (names in docs/service.md, "Metrics and logs"), and the optional HTTP endpoint serving them:
-// meshadapt_* (the service's own), the grpc-ecosystem (go-grpc-prometheus) grpc_server_* ones for every RPC
-// the server handles, process_* read from /proc at scrape time, and meshadapt_build_info.
+// Prometheus metrics of the server (names in docs/service.md, "Metrics and logs"), and the optional HTTP
+// endpoint serving them: meshadapt_* (the service's own), the grpc-ecosystem (go-grpc-prometheus)
+// grpc_server_* ones for every RPC the server handles, process_* read from /proc at scrape time, and
+// meshadapt_build_info.
 #ifndef MESHADAPT_SERVER_METRICS_H_
 #define MESHADAPT_SERVER_METRICS_H_
 

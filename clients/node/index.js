@@ -167,7 +167,8 @@ function corners(box, what) {
 
 // sizeField: {box: {box, vIn, vOut, thickness}} | {ball: {center, radius, vIn, vOut, thickness}} |
 // {threshold: {distMin, distMax, sizeMin, sizeMax, sigmoid, and one of points | box | sideSetId}}: Gmsh's
-// fields, as `meshadapt coarsen --size-box / --size-ball / --size-threshold` (docs/coarsening.md "Size fields").
+// fields, as `meshadapt coarsen --size-box / --size-ball / --size-threshold` (docs/coarsening.md,
+// "Size fields").
 function sizeFieldProto(field) {
   const kinds = Object.keys(field || {});
   if (kinds.length !== 1 || !['box', 'ball', 'threshold'].includes(kinds[0])) {
@@ -410,7 +411,8 @@ class Client {
       mesh: { cell_type: `CELL_TYPE_${mesh.cellType}`, node_count: mesh.coords.length / 3, cell_count: mesh.blockIds.length },
       options: {
         levels: options.levels || 1, dry_run: !!options.dryRun, max_chunk_bytes: this.chunkBytes,
-        // --feature-angle / --hausd (docs/coarsening.md "Curved boundaries"); unset: the server's 45 degrees, 0.1 x edge.
+        // --feature-angle / --hausd (docs/coarsening.md "Curved boundaries"); unset: the server's 45 degrees,
+        // 0.1 x edge.
         ...(options.featureAngleDeg !== undefined ? { feature_angle_deg: options.featureAngleDeg } : {}),
         hausd: options.hausd || 0,
       },

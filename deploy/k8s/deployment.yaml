@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 # meshadapt-server pods. Replicas are the HorizontalPodAutoscaler's (hpa.yaml: 3 to 12), so none are set here.
 #
-# Memory sizing, from the peak RSS measured on the server (VmHWM, 2-core development machine,
-# docs/deployment.md "Sizing"): idle 18 MB; one coarsening of a 1M-cell quad mesh 255 MB above idle (the server's estimate,
+# Memory sizing, from the peak RSS measured on the server (VmHWM, 2-core development machine, docs/deployment.md
+# "Sizing"): idle 18 MB; one coarsening of a 1M-cell quad mesh 255 MB above idle (the server's estimate,
 # 6 x the 44 MB of mesh arrays, is 264 MB); one 1M-cell hex mesh 317 MB (estimate 364 MB); 4 admitted 1M-quad
 # requests on 2 workers 687 MB in all (estimate 1056 MB). The estimate is an upper bound on what a request
 # holds, so the admission budget MESHADAPT_MAX_MEMORY (kustomization.yaml: 1536 MiB, which admits one request of up to

@@ -322,7 +322,8 @@ _FIELD_KEYS = {
 
 def _size_field(field: Dict):
     """A pb2.SizeField from {"box": {...}} | {"ball": {...}} | {"threshold": {...}} (Gmsh's fields, the
-    parameters of meshadapt coarsen --size-box / --size-ball / --size-threshold; docs/coarsening.md "Size fields")."""
+    parameters of meshadapt coarsen --size-box / --size-ball / --size-threshold; docs/coarsening.md,
+    "Size fields")."""
     if not isinstance(field, dict) or len(field) != 1 or next(iter(field)) not in _FIELD_KEYS:
         raise ValueError('size_field= takes one of {"box": {...}}, {"ball": {...}}, {"threshold": {...}}')
     kind, params = next(iter(field.items()))
