@@ -30,23 +30,23 @@ run() { echo "+ $*"; "$@"; }
 
 # 1. The quick start (deploy/quickstart.sh): the plate's right half, two levels; before / after, the cells
 #    the coarsening changed coloured.
-run "$bin" convert "$examples/plate_with_hole.msh" "$tmp/plate.vtu" --quality-field
-run "$bin" coarsen "$examples/plate_with_hole.msh" "$tmp/plate_coarse.vtu" --box 2.6,0.1,3.9,1.9 --levels 2 \
-  --quality-field --quiet
-run "$bin" render "$tmp/plate.vtu" "$tmp/plate_coarse.vtu" "$out/quickstart.png" --color coarsened --view z \
-  --size 1600x600
+run "$bin" convert "$examples/plate_with_hole.msh" "$tmp/plate_with_hole.vtu" --quality-field
+run "$bin" coarsen "$examples/plate_with_hole.msh" "$tmp/plate_with_hole_coarse.vtu" \
+  --box 2.6,0.1,3.9,1.9 --levels 2 --quality-field --quiet
+run "$bin" render "$tmp/plate_with_hole.vtu" "$tmp/plate_with_hole_coarse.vtu" "$out/quickstart.png" \
+  --color coarsened --view z --size 1600x600
 
 # 2. The same result coloured by quality (scaled Jacobian).
-run "$bin" render "$tmp/plate_coarse.vtu" "$out/plate_quality.png" --color quality --view z --size 1000x600
+run "$bin" render "$tmp/plate_with_hole_coarse.vtu" "$out/plate_quality.png" --color quality --view z \
+  --size 1000x600
 
 # 3. The hex example: the whole bracket, one level (a region smaller than the mesh does not pay for its
 #    pillow on a mesh this coarse); before / after coloured by coarsened, then by block.
 run "$bin" convert "$examples/bracket.msh" "$tmp/bracket.vtu" --quality-field
 run "$bin" coarsen "$examples/bracket.msh" "$tmp/bracket_coarse.vtu" --box 0,0,0,3,3,1 --quality-field --quiet
-run "$bin" render "$tmp/bracket.vtu" "$tmp/bracket_coarse.vtu" "$out/bracket.png" --color coarsened --view iso \
-  --size 1600x700
+run "$bin" render "$tmp/bracket.vtu" "$tmp/bracket_coarse.vtu" "$out/bracket.png" \
+  --color coarsened --view iso --size 1600x700
 run "$bin" render "$tmp/bracket.vtu" "$tmp/bracket_coarse.vtu" "$out/bracket_blocks.png" --color block \
   --view iso --size 1600x700
 
-echo "make-pictures: wrote $(cd "$out" && ls quickstart.png plate_quality.png bracket.png bracket_blocks.png | \
-  tr '\n' ' ')to $out"
+echo "make-pictures: wrote quickstart.png plate_quality.png bracket.png bracket_blocks.png to $out"
