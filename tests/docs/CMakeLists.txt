@@ -4,9 +4,9 @@
 add_test(NAME docs_links
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_links PROPERTIES TIMEOUT 30)
-# The pictures need `meshadapt render` (cairo); registered once the CLI is built with it. MESHADAPT_RENDER
-# is the switch the render command's CMake code sets (or a target meshadapt_render, if it is a library).
-if(MESHADAPT_RENDER OR TARGET meshadapt_render)
+# The pictures need `meshadapt render` (library meshadapt_render, cairo; branch s4-render): registered once
+# that library is part of the build (clients/ is configured before tests/).
+if(TARGET meshadapt_render)
   add_test(NAME docs_pictures
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pictures_test.sh $<TARGET_FILE:meshadapt> ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/pictures)
