@@ -4,6 +4,7 @@ add_library(meshadapt_core
   boundary_model.cc
   coarsen.cc
   coincident.cc
+  field_transfer.cc
   csr.cc
   grid.cc
   hex_doublet.cc

@@ -18,6 +18,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/boundary_model_test.cc
     core/coarsen_test.cc
     core/curved_coarsen_test.cc
+    core/field_transfer_test.cc
     core/csr_test.cc
     core/hex_coarsen_test.cc
     core/hex_doublet_test.cc
