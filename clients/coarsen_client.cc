@@ -99,6 +99,7 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   v1::CoarsenHeader* header = request.mutable_header();
   *header->mutable_mesh() = wire::MakeMeshHeader(mesh);
   wire::SetsToProto(options.sets, header->mutable_mesh()->mutable_sets());
+  if (call.fields != nullptr) wire::FieldsToHeader(*call.fields, header->mutable_mesh());
   if (size_field != nullptr) {
     *header->mutable_size_field() = std::move(size_proto);
   } else if (call.send_region) {
@@ -113,11 +114,16 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   reply.bytes_sent += request.ByteSizeLong();
   // A failed write means the server has finished the call (an error): its status says why.
   bool writing = stream->Write(request);
-  wire::MeshChunker chunker(&mesh, impl_->options.chunk_bytes, nullptr, target_sizes);
+  wire::MeshChunker chunker(&mesh, impl_->options.chunk_bytes, nullptr, target_sizes, call.fields);
+  double field_values = 0;
+  for (size_t f = 0; call.fields != nullptr && f < call.fields->size(); ++f) {
+    field_values += static_cast<double>((*call.fields)[f].values.size());
+  }
   // "uploading": the share of the request's values written (Write returns once gRPC has taken the message).
   const double upload_values = static_cast<double>(mesh.coords.size() + mesh.cell2verts.size() +
                                                    mesh.cell_blocks.size() +
-                                                   (target_sizes != nullptr ? target_sizes->size() : 0));
+                                                   (target_sizes != nullptr ? target_sizes->size() : 0)) +
+                              field_values;
   double uploaded = 0;
   while (writing && !chunker.Done()) {
     chunker.Next(request.mutable_chunk());
@@ -125,6 +131,7 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
     writing = stream->Write(request);
     const v1::MeshChunk& c = request.chunk();
     uploaded += c.coordinates_size() + c.connectivity_size() + c.block_ids_size() + c.target_sizes_size();
+    for (const v1::FieldSlice& slice : c.field_values()) uploaded += slice.values_size();
     if (writing && call.on_progress && upload_values > 0) call.on_progress("uploading", uploaded / upload_values);
   }
   if (writing) stream->WritesDone();
@@ -147,13 +154,18 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
         have_diagnostics = true;
         reply.warnings.assign(response.diagnostics().warnings().begin(), response.diagnostics().warnings().end());
         reply.diagnostics = wire::DiagnosticsFromProto(response.diagnostics().coarsen());
+        reply.field_reports.clear();
+        for (const v1::FieldTransferReport& r : response.diagnostics().coarsen().field_transfers()) {
+          reply.field_reports.push_back({r.integral_before(), r.integral_after(), r.volume_before(), r.volume_after(),
+                                         r.max_change_unmoved(), r.extrapolated()});
+        }
         break;
       case v1::CoarsenResponse::kOutputMesh: {
         const v1::MeshHeader& out = response.output_mesh();
         const double cells = static_cast<double>(out.cell_count());
         output_values = 3.0 * static_cast<double>(out.node_count()) +
                         (out.cell_type() == v1::CELL_TYPE_HEX8 ? 9.0 : 5.0) * cells +
-                        (out.provenance() ? static_cast<double>(mesh.nverts()) + cells : 0.0);
+                        (out.provenance() ? static_cast<double>(mesh.nverts()) + cells : 0.0) + field_values;
         protocol = assembler.Start(response.output_mesh(), mesh.nverts());
         have_header = protocol.ok();
         if (protocol.ok()) {
@@ -172,6 +184,7 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
         const v1::MeshChunk& c = response.output_chunk();
         received += c.coordinates_size() + c.connectivity_size() + c.block_ids_size() +
                     c.old_nodes_to_new_nodes_size() + c.new_cells_to_old_cells_size();
+        for (const v1::FieldSlice& slice : c.field_values()) received += slice.values_size();
         if (protocol.ok() && call.on_progress && output_values > 0) {
           call.on_progress("sending", std::min(1.0, received / output_values));
         }
@@ -198,6 +211,7 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   reply.mesh = *std::move(out);
   reply.old_verts2new_verts = std::move(provenance.old_verts2new_verts);
   reply.new_cells2old_cells = std::move(provenance.new_cells2old_cells);
+  reply.fields = assembler.TakeFields();
   const std::array<uint8_t, 32> sha = wire::MeshSha256(reply.mesh);
   if (summary.output_sha256() != std::string(sha.begin(), sha.end())) {
     return absl::DataLossError("the output mesh does not match the server's SHA-256");

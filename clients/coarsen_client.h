@@ -13,6 +13,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/coarsen.h"
+#include "core/field_transfer.h"
 #include "core/mesh.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/support/channel_arguments.h"
@@ -43,6 +44,9 @@ struct CoarsenReply {
   std::vector<core::Id> new_cells2old_cells;
   core::MeshSets sets;                // the request's sets (CoarsenOptions::sets) on `mesh`
   std::vector<std::string> warnings;  // the server's validation warnings
+  // CallOptions::fields carried onto `mesh` by the server, and what the transfer did to each.
+  std::vector<core::Field> fields;
+  std::vector<core::FieldTransferReport> field_reports;
   std::string request_id;
   bool unchanged = false;
   std::vector<core::StageTime> server_timing;   // receive, queue, validate, coarsen, checksum, send
@@ -52,6 +56,8 @@ struct CoarsenReply {
 
 struct CallOptions {
   bool dry_run = false;
+  // Solution fields of the mesh to carry onto the output (core/field_transfer.h); must outlive the call.
+  const std::vector<core::Field>* fields = nullptr;
   bool send_region = true;  // false: no region (allowed with dry_run only)
   std::string request_id;
   // Progress: "uploading" (share of the request's values written, from this client), then the server's

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 
 namespace meshadapt::core {
@@ -616,6 +617,55 @@ absl::StatusOr<std::vector<double>> FieldTransfer::CellField(absl::Span<const do
       }
     }
     *report = r;
+  }
+  return out;
+}
+
+absl::Status CheckField(const Field& field, Id nverts, Id ncells) {
+  auto error = [&](const std::string& what) {
+    return absl::InvalidArgumentError(absl::StrCat("field '", field.name, "': ", what));
+  };
+  if (field.name.empty()) return absl::InvalidArgumentError("a field has no name");
+  if (field.components < 1 || field.components > 9) {
+    return error(absl::StrCat(field.components, " components; give 1 to 9"));
+  }
+  const bool point = field.association == FieldAssociation::kPoint;
+  const size_t want = static_cast<size_t>(field.components) * static_cast<size_t>(point ? nverts : ncells);
+  if (field.values.size() != want) {
+    return error(absl::StrCat(field.values.size(), " values for ", point ? nverts : ncells, point ? " nodes" : " cells",
+                              " x ", field.components, " components"));
+  }
+  if (absl::Status s = CheckFinite(field.values, field.components, point ? "node" : "cell"); !s.ok()) {
+    return error(std::string(s.message()));
+  }
+  if (!point && field.kind == CellFieldKind::kCategorical) {
+    if (field.components != 1) return error("a categorical field has one component");
+    for (size_t i = 0; i < field.values.size(); ++i) {
+      if (field.values[i] != std::floor(field.values[i])) {
+        return error(absl::StrFormat("categorical field value of cell %d is %g, not an integer", i, field.values[i]));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<Field>> TransferFields(const FieldTransfer& transfer, const std::vector<Field>& fields,
+                                                  std::vector<FieldTransferReport>* reports) {
+  std::vector<Field> out;
+  out.reserve(fields.size());
+  if (reports != nullptr) reports->assign(fields.size(), FieldTransferReport{});
+  for (size_t i = 0; i < fields.size(); ++i) {
+    const Field& f = fields[i];
+    FieldTransferReport* report = reports != nullptr ? &(*reports)[i] : nullptr;
+    absl::StatusOr<std::vector<double>> values =
+        f.association == FieldAssociation::kPoint ? transfer.PointField(f.values, f.components, report)
+                                                  : transfer.CellField(f.values, f.components, f.kind, report);
+    if (!values.ok()) {
+      return absl::Status(values.status().code(), absl::StrCat("field '", f.name, "': ", values.status().message()));
+    }
+    Field moved = f;
+    moved.values = *std::move(values);
+    out.push_back(std::move(moved));
   }
   return out;
 }

@@ -17,6 +17,7 @@
 #define MESHADAPT_CORE_FIELD_TRANSFER_H_
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -93,6 +94,27 @@ class FieldTransfer {
   std::vector<double> changed_in_volume_;  // per changed input cell (same order)
   std::vector<double> changed_out_volume_;
 };
+
+enum class FieldAssociation : uint8_t { kPoint, kCell };
+
+// A named field of a mesh: nverts() or ncells() tuples of `components` values, interleaved.
+struct Field {
+  std::string name;
+  FieldAssociation association = FieldAssociation::kPoint;
+  int components = 1;
+  CellFieldKind kind = CellFieldKind::kConservative;  // cell fields only
+  std::vector<double> values;
+  bool operator==(const Field&) const = default;
+};
+
+// INVALID_ARGUMENT ("field 'T': ...") unless `field` has a name, 1 to 9 components, one tuple per node (or
+// cell) of a mesh of nverts nodes and ncells cells, finite values, and integral values when categorical.
+absl::Status CheckField(const Field& field, Id nverts, Id ncells);
+
+// Every field through `transfer`, in order; reports (may be null) gets one entry per field. Errors are
+// INVALID_ARGUMENT prefixed with the field's name ("field 'T': ...").
+absl::StatusOr<std::vector<Field>> TransferFields(const FieldTransfer& transfer, const std::vector<Field>& fields,
+                                                  std::vector<FieldTransferReport>* reports = nullptr);
 
 }  // namespace meshadapt::core
 

@@ -104,6 +104,8 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
   if (spec.dry_run) {
     out->output = std::move(mesh);
     out->sets = spec.sets;
+    out->fields = spec.fields;
+    out->field_reports.assign(spec.fields.size(), core::FieldTransferReport{});
     out->unchanged = true;
     DryRunDiagnostics(out->output, selected, &out->diagnostics);
   } else {
@@ -129,7 +131,21 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     out->diagnostics = std::move(result->diagnostics);
     out->sets = std::move(result->sets);
     out->unchanged = out->output == mesh;
-    if (!out->unchanged) {
+    if (out->unchanged) {
+      out->fields = spec.fields;
+      out->field_reports.assign(spec.fields.size(), core::FieldTransferReport{});
+    } else {
+      if (!spec.fields.empty()) {
+        absl::StatusOr<core::FieldTransfer> transfer = core::FieldTransfer::Build(
+            mesh, out->output, result->old_verts2new_verts, result->new_cells2old_cells);
+        absl::StatusOr<std::vector<core::Field>> fields =
+            transfer.ok() ? core::TransferFields(*transfer, spec.fields, &out->field_reports) : transfer.status();
+        if (!fields.ok()) {
+          out->status = fields.status();
+          return;
+        }
+        out->fields = *std::move(fields);
+      }
       out->provenance.old_verts2new_verts = std::move(result->old_verts2new_verts);
       out->provenance.new_cells2old_cells = std::move(result->new_cells2old_cells);
     }

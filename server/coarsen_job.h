@@ -15,6 +15,7 @@
 
 #include "absl/status/status.h"
 #include "core/coarsen.h"
+#include "core/field_transfer.h"
 #include "core/mesh.h"
 #include "proto/wire/mesh_wire.h"
 #include "server/proto_convert.h"
@@ -89,6 +90,8 @@ struct JobOutcome {
   core::CoarsenDiagnostics diagnostics;  // the core's; for a dry run, counts, region and quality
   wire::Provenance provenance;           // the core's maps (empty when unchanged: the identity)
   core::MeshSets sets;                   // the request's sets on `output`
+  std::vector<core::Field> fields;       // the request's fields on `output`
+  std::vector<core::FieldTransferReport> field_reports;
   bool unchanged = false;
   std::array<uint8_t, 32> sha256{};
   double validate_ms = 0, coarsen_ms = 0, checksum_ms = 0;

@@ -170,14 +170,14 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
     }
     // Every value takes at least a byte on the wire, coordinates eight.
     const uint64_t min_wire = spec.node_count * 24 + spec.cell_count * (core::VertsPerCell(spec.cell_type) + 1) +
-                              spec.target_size_count * sizeof(double);
+                              (spec.target_size_count + spec.field_value_count) * sizeof(double);
     if (min_wire > static_cast<uint64_t>(options.max_request_bytes)) {
       return absl::ResourceExhaustedError(
           absl::StrCat("the mesh needs at least ", min_wire, " bytes on the wire; this server accepts at most ",
                        options.max_request_bytes, " per request (--max-request-bytes)"));
     }
     array_bytes_total_ = wire::MeshArrayBytes(spec.cell_type, spec.node_count, spec.cell_count) +
-                         spec.target_size_count * sizeof(double);
+                         (spec.target_size_count + spec.field_value_count) * sizeof(double);
     // The header alone reserves what its first message of data may bring: the rest is reserved as the
     // data arrives (ReserveFor), so a stalled upload that declares a huge mesh holds almost nothing.
     std::string why;
@@ -201,6 +201,7 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
   absl::Status ReserveFor(const v1::MeshChunk& chunk) {
     array_bytes_in_ += chunk.coordinates_size() * sizeof(double) + chunk.connectivity_size() * sizeof(uint32_t) +
                        chunk.block_ids_size() * sizeof(int32_t) + chunk.target_sizes_size() * sizeof(double);
+    for (const v1::FieldSlice& slice : chunk.field_values()) array_bytes_in_ += slice.values_size() * sizeof(double);
     std::string why;
     if (!ticket_.Grow(ReservationFor(array_bytes_in_), &why)) return absl::ResourceExhaustedError(why);
     return absl::OkStatus();
@@ -250,6 +251,8 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       v1::CoarsenResponse diagnostics;
       for (const std::string& w : outcome_->warnings) diagnostics.mutable_diagnostics()->add_warnings(w);
       wire::DiagnosticsToProto(outcome_->diagnostics, diagnostics.mutable_diagnostics()->mutable_coarsen());
+      wire::FieldReportsToProto(outcome_->fields, outcome_->field_reports,
+                                diagnostics.mutable_diagnostics()->mutable_coarsen());
       pending_.push_back(std::move(diagnostics));
       v1::CoarsenResponse sending;
       sending.mutable_progress()->set_stage(v1::STAGE_SENDING);
@@ -258,9 +261,10 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       *header.mutable_output_mesh() = wire::MakeMeshHeader(outcome_->output);
       header.mutable_output_mesh()->set_provenance(!outcome_->unchanged);
       wire::SetsToProto(outcome_->sets, header.mutable_output_mesh()->mutable_sets());
+      wire::FieldsToHeader(outcome_->fields, header.mutable_output_mesh());
       pending_.push_back(std::move(header));
       chunker_.emplace(&outcome_->output, assembler_.spec().max_chunk_bytes,
-                       outcome_->unchanged ? nullptr : &outcome_->provenance);
+                       outcome_->unchanged ? nullptr : &outcome_->provenance, nullptr, &outcome_->fields);
       cells_out_ = static_cast<uint64_t>(outcome_->output.ncells());
     }
     ContinueLocked(std::move(lock));  // may free `this`

@@ -25,6 +25,14 @@ absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size
   absl::StatusOr<core::MeshSets> sets = wire::SetsFromProto(header.mesh().sets());
   if (!sets.ok()) return absl::InvalidArgumentError(absl::StrCat("header.mesh.", sets.status().message()));
   spec.sets = *std::move(sets);
+  absl::StatusOr<std::vector<core::Field>> fields = wire::FieldsFromHeader(header.mesh());
+  if (!fields.ok()) return fields.status();
+  spec.fields = *std::move(fields);
+  for (const core::Field& f : spec.fields) {
+    spec.field_value_count +=
+        static_cast<uint64_t>(f.components) *
+        (f.association == core::FieldAssociation::kPoint ? spec.node_count : spec.cell_count);
+  }
   const v1::CoarsenOptions& options = header.options();
   spec.dry_run = options.dry_run();
   spec.levels = options.levels() == 0 ? (header.has_size_field() ? 8 : 1) : options.levels();
@@ -96,7 +104,12 @@ absl::Status RequestAssembler::Add(const v1::CoarsenRequest& request) {
 absl::StatusOr<core::Mesh> RequestAssembler::Finish() {
   if (!spec_.has_value()) return absl::InvalidArgumentError("truncated stream: it ended before the header");
   absl::StatusOr<core::Mesh> mesh = mesh_.Take();
-  if (!mesh.ok() || spec_->target_size_count == 0) return mesh;
+  if (!mesh.ok()) return mesh;
+  spec_->fields = mesh_.TakeFields();
+  for (const core::Field& f : spec_->fields) {
+    if (absl::Status s = core::CheckField(f, mesh->nverts(), mesh->ncells()); !s.ok()) return s;
+  }
+  if (spec_->target_size_count == 0) return mesh;
   std::vector<double> sizes = mesh_.TakeTargetSizes();
   if (absl::Status s = wire::CheckTargetSizes(sizes); !s.ok()) return s;
   spec_->size_field->values = std::move(sizes);

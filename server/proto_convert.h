@@ -36,6 +36,10 @@ struct CoarsenSpec {
   // has side_set_id set (naming one of `sets`) and its facets resolved by the job.
   std::shared_ptr<core::SizeField> size_field;
   uint64_t target_size_count = 0;  // MeshChunk.target_sizes values the stream brings
+  // header.mesh.fields, carried onto the output (core/field_transfer.h); their values are filled in by
+  // RequestAssembler::Finish.
+  std::vector<core::Field> fields;
+  uint64_t field_value_count = 0;  // MeshChunk.field_values values the stream brings
   size_t max_chunk_bytes = wire::kDefaultChunkBytes;
   core::MeshSets sets;  // header.mesh.sets
 };
@@ -58,8 +62,9 @@ class RequestAssembler {
   bool has_header() const { return spec_.has_value(); }
   const CoarsenSpec& spec() const { return *spec_; }
   // The mesh, at the end of the stream: INVALID_ARGUMENT ("truncated stream") if the header or data are
-  // missing, or for a target size that is not finite and positive (wire::CheckTargetSizes). Moves the
-  // target sizes into spec().size_field.
+  // missing, for a target size that is not finite and positive (wire::CheckTargetSizes) or a field value
+  // that is not finite (naming the field and the node or cell). Moves the target sizes into
+  // spec().size_field and the field values into spec().fields.
   absl::StatusOr<core::Mesh> Finish();
 
  private:

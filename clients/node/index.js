@@ -28,6 +28,8 @@ const DEFAULT_CHUNK_BYTES = 1 << 20;
 const MIN_CHUNK_BYTES = 1024;
 // Tag, length and offset fields of a chunk inside its CoarsenRequest at their largest (mesh_wire.cc).
 const CHUNK_FRAMING = 128;
+// A FieldSlice's tag, length, field index, offset and packed-array header, at most (mesh_wire.cc).
+const SLICE_FRAMING = 32;
 const VERTS_PER_CELL = { QUAD4: 4, HEX8: 8 };
 const CELL_TYPE_NUMBER = { QUAD4: 1, HEX8: 2 };
 const STAGES = {
@@ -92,16 +94,19 @@ const int32VarintSize = (v) => (v < 0 ? 10 : varintSize(v));
 // per-cell size field (Float64Array, optional), in order, several arrays per chunk where one ends, each
 // chunk's CoarsenRequest at most maxChunkBytes. Each chunk carries `valuesDone`, the values cut so far
 // (a non-enumerable property, not sent).
-function* chunks(mesh, maxChunkBytes, targetSizes) {
+function* chunks(mesh, maxChunkBytes, targetSizes, fieldValues = []) {
   const payload = Math.max(maxChunkBytes, MIN_CHUNK_BYTES) - CHUNK_FRAMING;
   const arrays = [mesh.coords, mesh.cells, mesh.blockIds, targetSizes || new Float64Array(0)];
   const sizeOf = [null, varintSize, int32VarintSize, null];
   const fields = ['coordinates', 'connectivity', 'block_ids', 'target_sizes'];
   const done = [0, 0, 0, 0];
   let sequence = 0;
-  while (done.some((d, a) => d < arrays[a].length)) {
+  const fieldDone = fieldValues.map(() => 0);
+  const fieldsLeft = () => fieldDone.some((d, f) => d < fieldValues[f].length);
+  while (done.some((d, a) => d < arrays[a].length) || fieldsLeft()) {
     const chunk = { sequence: sequence++ };
     let budget = payload;
+    let full = false;
     for (let a = 0; a < 4; a++) {
       const values = arrays[a];
       if (done[a] >= values.length) continue;
@@ -122,9 +127,27 @@ function* chunks(mesh, maxChunkBytes, targetSizes) {
         chunk[fields[a]] = Array.from(values.subarray(done[a], end));
         done[a] = end;
       }
-      if (done[a] < values.length) break;
+      if (done[a] < values.length) {
+        full = true;
+        break;
+      }
     }
-    Object.defineProperty(chunk, 'valuesDone', { value: done.reduce((x, y) => x + y, 0) });
+    // Field values (MeshHeader.fields order) last, one FieldSlice per field per chunk.
+    for (let f = 0; !full && f < fieldValues.length; f++) {
+      const values = fieldValues[f];
+      if (fieldDone[f] >= values.length) continue;
+      if (budget < SLICE_FRAMING + 8) break;
+      budget -= SLICE_FRAMING;
+      const n = Math.min(values.length - fieldDone[f], Math.floor(budget / 8));
+      if (!chunk.field_values) chunk.field_values = [];
+      chunk.field_values.push({ field: f, offset: fieldDone[f], values: Array.from(values.subarray(fieldDone[f], fieldDone[f] + n)) });
+      fieldDone[f] += n;
+      budget -= 8 * n;
+      if (fieldDone[f] < values.length) break;
+    }
+    Object.defineProperty(chunk, 'valuesDone', {
+      value: done.reduce((x, y) => x + y, 0) + fieldDone.reduce((x, y) => x + y, 0),
+    });
     yield chunk;
   }
 }
@@ -193,6 +216,38 @@ function sizeFieldProto(field) {
   else if (p.box) t.box = corners(p.box, `${what}.box`);
   else t.side_set_id = Number(p.sideSetId);
   return { threshold: t };
+}
+
+// pointData / cellData: {name: flat array of n * k values (k components per node or cell, 1 to 9)}; the names
+// in `categorical` are cell fields moved by majority (material ids). Fills header.fields; returns the values
+// in that order (Float64Array) for the chunker.
+function fieldsToHeader({ pointData, cellData, categorical }, mesh, header) {
+  const nodes = mesh.coords.length / 3;
+  const ncells = mesh.blockIds.length;
+  const cat = new Set(categorical || []);
+  const values = [];
+  header.fields = [];
+  for (const [data, association, count, what] of [[pointData, 'FIELD_ASSOCIATION_POINT', nodes, 'node'],
+    [cellData, 'FIELD_ASSOCIATION_CELL', ncells, 'cell']]) {
+    for (const [name, array] of Object.entries(data || {})) {
+      const v = Float64Array.from(array);
+      const components = v.length / count;
+      if (!Number.isInteger(components) || components < 1 || components > 9) {
+        throw new TypeError(`field '${name}': ${v.length} values for ${count} ${what}s; give 1 to 9 per ${what}`);
+      }
+      if (header.fields.some((f) => f.name === name)) throw new TypeError(`field '${name}' is given twice`);
+      if (cat.has(name) && association !== 'FIELD_ASSOCIATION_CELL') {
+        throw new TypeError(`field '${name}': categorical is for cellData`);
+      }
+      header.fields.push({ name, association, components,
+        kind: cat.has(name) ? 'FIELD_KIND_CATEGORICAL' : 'FIELD_KIND_UNSPECIFIED' });
+      values.push(v);
+    }
+  }
+  for (const name of cat) {
+    if (!header.fields.some((f) => f.name === name)) throw new TypeError(`categorical names no field: ${name}`);
+  }
+  return values;
 }
 
 // sets: {sideSets: [{id, name, cells, localFacets}], nodeSets: [{id, name, nodes}], blockNames: {id: name}}.
@@ -293,6 +348,12 @@ class Assembler {
     this.arrays = this.total.map((n, a) => new types[a](n));
     this.size = [0, 0, 0, 0, 0];
     this.nextSequence = 0;
+    // Fields: name, association, components; values as they arrive.
+    this.fields = (header.fields || []).map((f) => {
+      const components = Math.max(1, f.components || 0);
+      const count = f.association === 'FIELD_ASSOCIATION_POINT' ? header.node_count : header.cell_count;
+      return { name: f.name, association: f.association, components, values: new Float64Array(components * count), size: 0 };
+    });
   }
 
   add(chunk) {
@@ -316,13 +377,27 @@ class Assembler {
       this.arrays[a].set(values, this.size[a]);
       this.size[a] += values.length;
     });
+    for (const s of chunk.field_values || []) {
+      const f = this.fields[s.field];
+      if (!f) throw new Error(`chunk ${seq} carries values of field ${s.field}; the header announces ${this.fields.length}`);
+      if (s.offset !== f.size) {
+        throw new Error(`chunk ${seq} has field '${f.name}' at offset ${s.offset} but ${f.size} values have arrived`);
+      }
+      if (s.values.length > f.values.length - f.size) {
+        throw new Error(`chunk ${seq} brings field '${f.name}' past the ${f.values.length} values the header announces`);
+      }
+      f.values.set(s.values, f.size);
+      f.size += s.values.length;
+      carried += s.values.length;
+    }
     if (carried === 0) throw new Error(`chunk ${seq} carries no values`);
   }
 
   // The share of the announced values that has arrived.
   fraction() {
-    const total = this.total.reduce((x, y) => x + y, 0);
-    return total === 0 ? 1 : this.size.reduce((x, y) => x + y, 0) / total;
+    const total = this.total.reduce((x, y) => x + y, 0) + this.fields.reduce((x, f) => x + f.values.length, 0);
+    const size = this.size.reduce((x, y) => x + y, 0) + this.fields.reduce((x, f) => x + f.size, 0);
+    return total === 0 ? 1 : size / total;
   }
 
   take() {
@@ -337,7 +412,14 @@ class Assembler {
       oldToNew = Int32Array.from({ length: this.inputNodes }, (_, i) => i);
       newToOld = Int32Array.from({ length: this.cellCount }, (_, i) => i);
     }
-    return { cellType: this.cellType, cells, coords, blockIds, oldNodesToNewNodes: oldToNew, newCellsToOldCells: newToOld };
+    const pointData = {};
+    const cellData = {};
+    for (const f of this.fields) {
+      if (f.size !== f.values.length) throw new Error(`truncated: ${f.size} of ${f.values.length} values of field '${f.name}'`);
+      (f.association === 'FIELD_ASSOCIATION_POINT' ? pointData : cellData)[f.name] = f.values;
+    }
+    return { cellType: this.cellType, cells, coords, blockIds, oldNodesToNewNodes: oldToNew, newCellsToOldCells: newToOld,
+      pointData, cellData };
   }
 }
 
@@ -435,6 +517,7 @@ class Client {
       header.region = region(options);
     }
     if (options.sets) header.mesh.sets = setsProto(options.sets);
+    const fieldValues = fieldsToHeader(options, mesh, header.mesh);
     const call = this.stub.Coarsen(this.deadline());
     const reply = new Promise((resolve, reject) => {
       let assembler = null;
@@ -493,7 +576,8 @@ class Client {
         }
         summary.output_sha256 = digest.toString('hex');
         resolve({ ...out, diagnostics: diagnostics.coarsen, warnings: diagnostics.warnings, summary,
-          sha256: summary.output_sha256, sets: outSets });
+          sha256: summary.output_sha256, sets: outSets,
+          fieldTransfers: Object.fromEntries((diagnostics.coarsen.field_transfers || []).map((r) => [r.name, r])) });
       });
     });
     // Writes respect flow control; a write after the server has failed the call is dropped (its status says why).
@@ -501,8 +585,9 @@ class Client {
       const write = (message) =>
         call.write(message) ? Promise.resolve() : new Promise((resolve) => call.once('drain', resolve));
       await write({ header });
-      const values = mesh.coords.length + mesh.cells.length + mesh.blockIds.length + (targetSizes ? targetSizes.length : 0);
-      for (const chunk of chunks(mesh, this.chunkBytes, targetSizes)) {
+      const values = mesh.coords.length + mesh.cells.length + mesh.blockIds.length + (targetSizes ? targetSizes.length : 0) +
+        fieldValues.reduce((x, v) => x + v.length, 0);
+      for (const chunk of chunks(mesh, this.chunkBytes, targetSizes, fieldValues)) {
         // The share of the request's values handed to gRPC (each write waits for flow control), drawn before
         // the write so 100% comes before the server can have the whole mesh and answer 'queued'.
         if (options.onProgress && values > 0) options.onProgress('uploading', chunk.valuesDone / values);

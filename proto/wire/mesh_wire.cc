@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <numeric>
+#include <set>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -20,6 +21,8 @@ namespace {
 // Tag, length and offset fields of a MeshChunk inside its CoarsenRequest / CoarsenResponse, at their largest:
 // wrapper tag + length (6), sequence (11), six offsets (66), six packed-field tags + lengths (36).
 constexpr size_t kChunkFraming = 160;
+// A FieldSlice's tag, length, field index, offset and packed-array header, at most.
+constexpr size_t kSliceFraming = 32;
 
 size_t VarintSize(uint64_t v) {
   size_t n = 1;
@@ -68,10 +71,12 @@ v1::MeshHeader MakeMeshHeader(const core::Mesh& mesh) {
 }
 
 MeshChunker::MeshChunker(const core::Mesh* mesh, size_t max_chunk_bytes, const Provenance* provenance,
-                         const std::vector<double>* target_sizes)
+                         const std::vector<double>* target_sizes, const std::vector<core::Field>* fields)
     : mesh_(mesh),
       provenance_(provenance),
       target_sizes_(target_sizes),
+      fields_(fields != nullptr && !fields->empty() ? fields : nullptr),
+      field_done_(fields_ != nullptr ? fields_->size() : 0, 0),
       payload_bytes_(std::max(max_chunk_bytes, kMinChunkBytes) - kChunkFraming) {}
 
 namespace {
@@ -96,6 +101,9 @@ bool MeshChunker::Done() const {
                                  target_sizes_ ? target_sizes_->size() : 0};
   for (int a = 0; a < kArrays; ++a) {
     if (done_[a] != sizes[a]) return false;
+  }
+  for (size_t f = 0; fields_ != nullptr && f < fields_->size(); ++f) {
+    if (field_done_[f] != (*fields_)[f].values.size()) return false;
   }
   return true;
 }
@@ -160,7 +168,37 @@ void MeshChunker::Next(v1::MeshChunk* chunk) {
       if (sizes < target_sizes_->size()) return;
     }
   }
-  if (provenance_ == nullptr) return;
+  if (provenance_ != nullptr && !NextProvenance(chunk, budget)) return;
+  if (fields_ == nullptr) return;
+  for (size_t f = 0; f < fields_->size(); ++f) {
+    const std::vector<double>& values = (*fields_)[f].values;
+    size_t& done = field_done_[f];
+    if (done >= values.size()) continue;
+    if (budget < kSliceFraming + sizeof(double)) return;
+    budget -= kSliceFraming;
+    const size_t n = std::min(values.size() - done, budget / sizeof(double));
+    v1::FieldSlice* slice = chunk->add_field_values();
+    slice->set_field(static_cast<uint32_t>(f));
+    slice->set_offset(done);
+    slice->mutable_values()->Add(values.begin() + static_cast<std::ptrdiff_t>(done),
+                                 values.begin() + static_cast<std::ptrdiff_t>(done + n));
+    done += n;
+    budget -= n * sizeof(double);
+    if (done < values.size()) return;
+  }
+}
+
+bool MeshChunker::NextProvenance(v1::MeshChunk* chunk, size_t& budget) {
+  auto take = [&budget](const auto& values, size_t begin, auto size_of) {
+    size_t end = begin;
+    while (end < values.size()) {
+      const size_t size = size_of(values[end]);
+      if (size > budget) break;
+      budget -= size;
+      ++end;
+    }
+    return end;
+  };
   size_t& old2new = done_[kOld2New];
   const std::vector<core::Id>& o2n = provenance_->old_verts2new_verts;
   if (old2new < o2n.size()) {
@@ -171,7 +209,7 @@ void MeshChunker::Next(v1::MeshChunk* chunk) {
                                                    o2n.begin() + static_cast<std::ptrdiff_t>(end));
       old2new = end;
     }
-    if (old2new < o2n.size()) return;
+    if (old2new < o2n.size()) return false;
   }
   size_t& new2old = done_[kNew2Old];
   const std::vector<core::Id>& n2o = provenance_->new_cells2old_cells;
@@ -183,6 +221,80 @@ void MeshChunker::Next(v1::MeshChunk* chunk) {
                                                    n2o.begin() + static_cast<std::ptrdiff_t>(end));
       new2old = end;
     }
+  }
+  return new2old == n2o.size();
+}
+
+void FieldsToHeader(const std::vector<core::Field>& fields, v1::MeshHeader* header) {
+  header->clear_fields();
+  for (const core::Field& f : fields) {
+    v1::FieldHeader* h = header->add_fields();
+    h->set_name(f.name);
+    h->set_association(f.association == core::FieldAssociation::kPoint ? v1::FIELD_ASSOCIATION_POINT
+                                                                          : v1::FIELD_ASSOCIATION_CELL);
+    h->set_components(static_cast<uint32_t>(f.components));
+    h->set_kind(f.kind == core::CellFieldKind::kCategorical ? v1::FIELD_KIND_CATEGORICAL : v1::FIELD_KIND_UNSPECIFIED);
+  }
+}
+
+absl::StatusOr<std::vector<core::Field>> FieldsFromHeader(const v1::MeshHeader& header) {
+  std::vector<core::Field> fields;
+  std::set<std::string> names;
+  for (int i = 0; i < header.fields_size(); ++i) {
+    const v1::FieldHeader& h = header.fields(i);
+    const std::string where = absl::StrCat("header.mesh.fields[", i, "]");
+    if (h.name().empty()) return absl::InvalidArgumentError(absl::StrCat(where, ".name is empty"));
+    if (!names.insert(h.name()).second) {
+      return absl::InvalidArgumentError(absl::StrCat(where, ".name '", h.name(), "' is given twice"));
+    }
+    core::Field f;
+    f.name = h.name();
+    switch (h.association()) {
+      case v1::FIELD_ASSOCIATION_POINT:
+        f.association = core::FieldAssociation::kPoint;
+        break;
+      case v1::FIELD_ASSOCIATION_CELL:
+        f.association = core::FieldAssociation::kCell;
+        break;
+      default:
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, ".association is ", h.association(), " ('", h.name(), "'): give POINT or CELL"));
+    }
+    if (h.components() > 9) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ".components is ", h.components(), " ('", h.name(), "'); at most 9"));
+    }
+    f.components = h.components() == 0 ? 1 : static_cast<int>(h.components());
+    switch (h.kind()) {
+      case v1::FIELD_KIND_UNSPECIFIED:
+        break;
+      case v1::FIELD_KIND_CATEGORICAL:
+        if (f.association != core::FieldAssociation::kCell || f.components != 1) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(where, ".kind CATEGORICAL ('", h.name(), "') is for cell fields of one component"));
+        }
+        f.kind = core::CellFieldKind::kCategorical;
+        break;
+      default:
+        return absl::InvalidArgumentError(absl::StrCat(where, ".kind is ", h.kind(), " ('", h.name(), "')"));
+    }
+    fields.push_back(std::move(f));
+  }
+  return fields;
+}
+
+void FieldReportsToProto(const std::vector<core::Field>& fields, const std::vector<core::FieldTransferReport>& reports,
+                         v1::CoarsenDiagnostics* out) {
+  out->clear_field_transfers();
+  for (size_t i = 0; i < fields.size() && i < reports.size(); ++i) {
+    v1::FieldTransferReport* r = out->add_field_transfers();
+    r->set_name(fields[i].name);
+    r->set_integral_before(reports[i].integral_before);
+    r->set_integral_after(reports[i].integral_after);
+    r->set_max_change_unmoved(reports[i].max_change_unmoved);
+    r->set_extrapolated(reports[i].extrapolated);
+    r->set_volume_before(reports[i].volume_before);
+    r->set_volume_after(reports[i].volume_after);
   }
 }
 
@@ -222,6 +334,15 @@ absl::Status MeshAssembler::Start(const v1::MeshHeader& header, int64_t provenan
   mesh_.cell2verts.reserve(total_[kConn]);
   mesh_.cell_blocks.reserve(total_[kBlocks]);
   target_sizes_.reserve(total_[kSizes]);
+  absl::StatusOr<std::vector<core::Field>> fields = FieldsFromHeader(header);
+  if (!fields.ok()) return fields.status();
+  fields_ = *std::move(fields);
+  field_totals_.clear();
+  for (core::Field& f : fields_) {
+    field_totals_.push_back(static_cast<size_t>(f.components) *
+                            (f.association == core::FieldAssociation::kPoint ? nodes_ : cells_));
+    f.values.reserve(field_totals_.back());
+  }
   next_sequence_ = 0;
   return absl::OkStatus();
 }
@@ -288,7 +409,30 @@ absl::Status MeshAssembler::Add(const v1::MeshChunk& chunk) {
                                                      " values; the header announces ", total_[a]));
     }
   }
+  for (const v1::FieldSlice& slice : chunk.field_values()) {
+    if (slice.field() >= fields_.size()) {
+      return absl::InvalidArgumentError(absl::StrCat("chunk ", seq, " carries values of field ", slice.field(),
+                                                     "; the header announces ", fields_.size(), " fields"));
+    }
+    const core::Field& f = fields_[slice.field()];
+    const size_t have = f.values.size(), total = field_totals_[slice.field()];
+    if (slice.offset() != have) {
+      return absl::InvalidArgumentError(absl::StrCat("chunk out of order: chunk ", seq, " has field '", f.name,
+                                                     "' at offset ", slice.offset(), " but ", have,
+                                                     " values have arrived"));
+    }
+    if (static_cast<size_t>(slice.values_size()) > total - have) {
+      return absl::InvalidArgumentError(absl::StrCat("counts do not match the header: chunk ", seq,
+                                                     " brings field '", f.name, "' to ", have + slice.values_size(),
+                                                     " values; the header announces ", total));
+    }
+    carried += static_cast<size_t>(slice.values_size());
+  }
   if (carried == 0) return absl::InvalidArgumentError(absl::StrCat("chunk ", seq, " carries no values"));
+  for (const v1::FieldSlice& slice : chunk.field_values()) {
+    std::vector<double>& values = fields_[slice.field()].values;
+    values.insert(values.end(), slice.values().begin(), slice.values().end());
+  }
   mesh_.coords.insert(mesh_.coords.end(), chunk.coordinates().begin(), chunk.coordinates().end());
   const int k = core::VertsPerCell(mesh_.cell_type);
   for (int i = 0; i < chunk.connectivity_size(); ++i) {
@@ -313,6 +457,9 @@ bool MeshAssembler::Complete() const {
   for (int a = 0; a < kArrays; ++a) {
     if (Size(a) != total_[a]) return false;
   }
+  for (size_t f = 0; f < fields_.size(); ++f) {
+    if (fields_[f].values.size() != field_totals_[f]) return false;
+  }
   return true;
 }
 
@@ -322,6 +469,13 @@ absl::StatusOr<core::Mesh> MeshAssembler::Take(Provenance* provenance) {
     if (Size(a) != total_[a]) {
       return absl::InvalidArgumentError(absl::StrCat("truncated stream: it ended after ", Size(a), " of ", total_[a],
                                                      " ", kNames[a], " values (", next_sequence_, " chunks received)"));
+    }
+  }
+  for (size_t f = 0; f < fields_.size(); ++f) {
+    if (fields_[f].values.size() != field_totals_[f]) {
+      return absl::InvalidArgumentError(absl::StrCat("truncated stream: it ended after ", fields_[f].values.size(),
+                                                     " of ", field_totals_[f], " values of field '", fields_[f].name,
+                                                     "' (", next_sequence_, " chunks received)"));
     }
   }
   if (provenance != nullptr) {

@@ -12,6 +12,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/coarsen.h"
+#include "core/field_transfer.h"
 #include "core/mesh.h"
 #include "core/size_field.h"
 #include "meshadapt/v1/meshadapt.pb.h"
@@ -41,11 +42,11 @@ struct Provenance {
 // Cuts a mesh (and, given, its provenance) into MeshChunk messages, each serializing inside its
 // CoarsenRequest / CoarsenResponse to at most `max_chunk_bytes` (clamped to at least kMinChunkBytes):
 // coordinates, connectivity, block ids, then the target sizes (requests) or the provenance maps (responses),
-// several arrays per chunk where one ends. `mesh`, `provenance` and `target_sizes` must outlive the chunker.
+// then each field's values (MeshHeader.fields, see FieldsToHeader), several arrays per chunk where one ends. `mesh`, `provenance` and `target_sizes` must outlive the chunker.
 class MeshChunker {
  public:
   MeshChunker(const core::Mesh* mesh, size_t max_chunk_bytes, const Provenance* provenance = nullptr,
-              const std::vector<double>* target_sizes = nullptr);
+              const std::vector<double>* target_sizes = nullptr, const std::vector<core::Field>* fields = nullptr);
   bool Done() const;
   // Fills `chunk` (cleared first) with the next slice. Precondition: !Done().
   void Next(v1::MeshChunk* chunk);
@@ -54,7 +55,11 @@ class MeshChunker {
  private:
   const core::Mesh* mesh_;
   const Provenance* provenance_;
+  // Fills the provenance slices; false while they are not all sent.
+  bool NextProvenance(v1::MeshChunk* chunk, size_t& budget);
   const std::vector<double>* target_sizes_;
+  const std::vector<core::Field>* fields_;  // null when none
+  std::vector<size_t> field_done_;
   size_t payload_bytes_;  // value bytes per chunk, framing subtracted
   size_t done_[6] = {0, 0, 0, 0, 0, 0};
   uint64_t sequence_ = 0;
@@ -78,6 +83,9 @@ class MeshAssembler {
   absl::StatusOr<core::Mesh> Take(Provenance* provenance = nullptr);
   // The target sizes received (after Take).
   std::vector<double> TakeTargetSizes() { return std::move(target_sizes_); }
+  // The fields of header.fields with their values (after Take).
+  std::vector<core::Field> TakeFields() { return std::move(fields_); }
+  const std::vector<core::Field>& fields() const { return fields_; }
 
   core::CellType cell_type() const { return mesh_.cell_type; }
   uint64_t node_count() const { return nodes_; }
@@ -89,12 +97,23 @@ class MeshAssembler {
   core::Mesh mesh_;
   Provenance provenance_;
   std::vector<double> target_sizes_;
+  std::vector<core::Field> fields_;
+  std::vector<size_t> field_totals_;
   uint64_t nodes_ = 0, cells_ = 0;
   size_t total_[6] = {0, 0, 0, 0, 0, 0};
   bool has_provenance_ = false;
   int64_t provenance_nodes_ = -1;
   uint64_t next_sequence_ = 0;
 };
+
+// Solution fields on the wire: MeshHeader.fields (names, association, components, kind; values travel in
+// MeshChunk.field_values). FieldsFromHeader gives the fields without values, INVALID_ARGUMENT naming
+// header.mesh.fields[i] for an empty or repeated name, a bad association or kind, more than 9 components.
+void FieldsToHeader(const std::vector<core::Field>& fields, v1::MeshHeader* header);
+absl::StatusOr<std::vector<core::Field>> FieldsFromHeader(const v1::MeshHeader& header);
+// CoarsenDiagnostics.field_transfers, one per field.
+void FieldReportsToProto(const std::vector<core::Field>& fields, const std::vector<core::FieldTransferReport>& reports,
+                         v1::CoarsenDiagnostics* out);
 
 // A region on the wire. Cell lists go as ranges of consecutive ids, in the list's order, so long runs are
 // cheap and the expansion on the other side gives the same list.

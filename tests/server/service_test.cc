@@ -16,6 +16,7 @@
 #include "meshadapt_testing/reflection.pb.h"
 #include "proto/wire/mesh_wire.h"
 #include "tests/server/test_util.h"
+#include "tests/testing/coarsen_checks.h"
 #include "tests/testing/mesh_builders.h"
 #include "tests/testing/status_matchers.h"
 
@@ -185,6 +186,54 @@ TEST(ServiceTest, ClientLibraryMatchesInProcess) {
   EXPECT_EQ(info.workers, 2u);
   EXPECT_EQ(info.max_levels, 64);
   EXPECT_EQ(info.max_message_bytes, 4u << 20);
+}
+
+// Fields sent with the mesh come back carried onto the output exactly as core::TransferFields does it
+// in-process, with one transfer report each; a non-finite value is refused naming the field and node.
+TEST(ServiceTest, FieldsComeBackTransferredAsInProcess) {
+  TestServer server;
+  client::ClientOptions options;
+  options.target = server.address();
+  options.chunk_bytes = 4096;
+  ASSERT_OK_AND_ASSIGN(std::unique_ptr<client::CoarsenClient> client, client::CoarsenClient::Create(options));
+  core::Mesh mesh = testing::HexGrid(10, 10, 10, 0.1);
+  testing::SplitBlocks(&mesh, 0.5, 1, 2);
+  std::vector<core::Field> fields(3);
+  fields[0] = {"T", core::FieldAssociation::kPoint, 1, core::CellFieldKind::kConservative, {}};
+  fields[1] = {"density", core::FieldAssociation::kCell, 2, core::CellFieldKind::kConservative, {}};
+  fields[2] = {"material", core::FieldAssociation::kCell, 1, core::CellFieldKind::kCategorical, {}};
+  for (core::Id n = 0; n < mesh.nverts(); ++n) {
+    fields[0].values.push_back(1 + mesh.coords[3 * n] - 2 * mesh.coords[3 * n + 1] + 3 * mesh.coords[3 * n + 2]);
+  }
+  for (core::Id c = 0; c < mesh.ncells(); ++c) {
+    fields[1].values.push_back(std::sin(c * 0.1));
+    fields[1].values.push_back(2.0);
+    fields[2].values.push_back(mesh.cell_blocks[c]);
+  }
+  core::CoarsenOptions coarsen;
+  coarsen.region = testing::BoxRegion(0.0, 0.2, 0.2, 0.8, 0.8, 0.8);
+  const core::CoarsenResult expected = CoarsenInProcess(mesh, coarsen.region, 1);
+  ASSERT_LT(expected.mesh.ncells(), mesh.ncells());
+  ASSERT_OK_AND_ASSIGN(core::FieldTransfer transfer,
+                       core::FieldTransfer::Build(mesh, expected.mesh, expected.old_verts2new_verts,
+                                                  expected.new_cells2old_cells));
+  std::vector<core::FieldTransferReport> reports;
+  ASSERT_OK_AND_ASSIGN(std::vector<core::Field> moved, core::TransferFields(transfer, fields, &reports));
+  client::CallOptions call;
+  call.fields = &fields;
+  ASSERT_OK_AND_ASSIGN(client::CoarsenReply reply, client->Coarsen(mesh, coarsen, call));
+  EXPECT_EQ(reply.mesh, expected.mesh);
+  ASSERT_EQ(reply.fields.size(), 3u);
+  for (size_t f = 0; f < 3; ++f) {
+    EXPECT_EQ(reply.fields[f], moved[f]) << fields[f].name;  // bit for bit
+    EXPECT_EQ(reply.field_reports[f].integral_before, reports[f].integral_before);
+    EXPECT_EQ(reply.field_reports[f].integral_after, reports[f].integral_after);
+  }
+  EXPECT_NEAR(reports[1].integral_after, reports[1].integral_before, 1e-9 * std::abs(reports[1].integral_before));
+
+  fields[0].values[17] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(client->Coarsen(mesh, coarsen, call),
+              StatusIs(absl::StatusCode::kInvalidArgument, "field 'T': field value of node 17"));
 }
 
 TEST(ServiceTest, HexCoarseningEqualsTheCore) {

@@ -65,6 +65,62 @@ TEST(MeshWireTest, ChunksRespectTheSizeAndReassembleExactly) {
   }
 }
 
+// Fields travel after the other arrays, sliced like them, and come back equal (header and values).
+TEST(MeshWireTest, FieldsChunkAndReassembleExactly) {
+  const core::Mesh mesh = testing::Perturb(testing::QuadGrid(60, 40), 0.2, 5);
+  std::vector<core::Field> fields(3);
+  fields[0] = {"T", core::FieldAssociation::kPoint, 1, core::CellFieldKind::kConservative, {}};
+  fields[1] = {"u", core::FieldAssociation::kPoint, 3, core::CellFieldKind::kConservative, {}};
+  fields[2] = {"material", core::FieldAssociation::kCell, 1, core::CellFieldKind::kCategorical, {}};
+  for (core::Id n = 0; n < mesh.nverts(); ++n) {
+    fields[0].values.push_back(0.5 * n);
+    for (int k = 0; k < 3; ++k) fields[1].values.push_back(n + 0.25 * k);
+  }
+  for (core::Id c = 0; c < mesh.ncells(); ++c) fields[2].values.push_back(c % 3);
+  for (size_t max_bytes : {size_t{1024}, size_t{65536}, kDefaultChunkBytes}) {
+    SCOPED_TRACE(max_bytes);
+    MeshChunker chunker(&mesh, max_bytes, nullptr, nullptr, &fields);
+    v1::MeshHeader header = MakeMeshHeader(mesh);
+    FieldsToHeader(fields, &header);
+    MeshAssembler assembler;
+    ASSERT_OK(assembler.Start(header));
+    v1::CoarsenRequest request;
+    int chunks = 0;
+    while (!chunker.Done() && chunks < 100000) {
+      chunker.Next(request.mutable_chunk());
+      EXPECT_LE(request.ByteSizeLong(), max_bytes);
+      ASSERT_OK(assembler.Add(request.chunk()));
+      ++chunks;
+    }
+    ASSERT_OK_AND_ASSIGN(core::Mesh out, assembler.Take());
+    EXPECT_EQ(out, mesh);
+    EXPECT_EQ(assembler.TakeFields(), fields);
+  }
+  // A truncated field and bad headers are refused naming the field.
+  v1::MeshHeader header = MakeMeshHeader(mesh);
+  FieldsToHeader(fields, &header);
+  MeshAssembler assembler;
+  ASSERT_OK(assembler.Start(header));
+  MeshChunker chunker(&mesh, kDefaultChunkBytes);
+  v1::CoarsenRequest request;
+  while (!chunker.Done()) {
+    chunker.Next(request.mutable_chunk());
+    ASSERT_OK(assembler.Add(request.chunk()));
+  }
+  EXPECT_THAT(assembler.Take(), StatusIs(absl::StatusCode::kInvalidArgument, "0 of 2501 values of field 'T'"));
+  header.mutable_fields(1)->set_name("T");
+  EXPECT_THAT(assembler.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "fields[1].name 'T' is given twice"));
+  header.mutable_fields(1)->set_name("u");
+  header.mutable_fields(0)->set_association(v1::FIELD_ASSOCIATION_UNSPECIFIED);
+  EXPECT_THAT(assembler.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "fields[0].association"));
+  header.mutable_fields(0)->set_association(v1::FIELD_ASSOCIATION_POINT);
+  header.mutable_fields(1)->set_kind(v1::FIELD_KIND_CATEGORICAL);
+  EXPECT_THAT(assembler.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "fields[1].kind CATEGORICAL"));
+  header.mutable_fields(1)->set_kind(v1::FIELD_KIND_UNSPECIFIED);
+  header.mutable_fields(1)->set_components(12);
+  EXPECT_THAT(assembler.Start(header), StatusIs(absl::StatusCode::kInvalidArgument, "components is 12"));
+}
+
 TEST(MeshWireTest, AssemblerRefusesOutOfOrderOverlongAndTruncated) {
   const core::Mesh mesh = testing::QuadGrid(30, 30);
   MeshChunker chunker(&mesh, 4096);

@@ -135,6 +135,31 @@ describe('function API', () => {
     assert.ok(stages.includes('coarsening'));
   });
 
+  test('fields come back transferred: linear exact, integral kept, materials by majority', async () => {
+    const { cells, coords } = grid(24, 24);
+    const nodes = coords.length;
+    const T = coords.map(([x, y]) => 1 + 2 * x - 0.5 * y);
+    const blocks = cells.map((c) => (c.reduce((s, n) => s + coords[n][0], 0) / 4 >= 12 ? 2 : 1));
+    const rho = cells.map((c) => 2 + Math.sin(0.3 * (c.reduce((s, n) => s + coords[n][0], 0) / 4)));
+    const result = await ma.coarsen(cells, coords, {
+      box: [4, 4, 20, 20], levels: 2, blockIds: blocks, server: address,
+      pointData: { T }, cellData: { rho, material: blocks }, categorical: ['material'],
+    });
+    const ncells = result.blockIds.length;
+    assert.ok(ncells < 24 * 24);
+    assert.equal(result.pointData.T.length, result.coords.length / 3);
+    for (let n = 0; n < result.coords.length / 3; n++) {
+      const want = 1 + 2 * result.coords[3 * n] - 0.5 * result.coords[3 * n + 1];
+      assert.ok(Math.abs(result.pointData.T[n] - want) < 1e-9 * 50, `node ${n}`);
+    }
+    assert.deepEqual(Array.from(result.cellData.material), Array.from(result.blockIds));
+    const r = result.fieldTransfers.rho;
+    assert.ok(Math.abs(r.integral_after / r.integral_before - 1) < 1e-12);
+    assert.ok(nodes > 0);
+    await assert.rejects(ma.coarsen(cells, coords, { box: [4, 4, 20, 20], server: address, pointData: { T: T.slice(1) } }),
+      /field 'T': 624 values/);
+  });
+
   test('curved boundary options reach the server', async () => {
     // A polar grid (8 x 64, radii 1 and 2), a box through the wall.
     const nr = 8, nt = 64;

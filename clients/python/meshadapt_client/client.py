@@ -20,6 +20,8 @@ DEFAULT_CHUNK_BYTES = 1 << 20
 MIN_CHUNK_BYTES = 1024
 # Tag, length and offset fields of a chunk inside its CoarsenRequest at their largest (mesh_wire.cc).
 _CHUNK_FRAMING = 128
+# A FieldSlice's tag, length, field index, offset and packed-array header, at most (mesh_wire.cc).
+_SLICE_FRAMING = 32
 
 QUAD4 = pb2.CELL_TYPE_QUAD4
 HEX8 = pb2.CELL_TYPE_HEX8
@@ -65,6 +67,11 @@ class CoarsenResult:
     summary: Dict
     sha256: str
     sets: Dict = dataclasses.field(default_factory=dict)
+    # coarsen(point_data=, cell_data=) carried onto the output: name -> (n,) or (n, k) float64 arrays, and
+    # per field what the transfer did (integral_before / _after over the changed cells, max_change_unmoved).
+    point_data: Dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    cell_data: Dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    field_transfers: Dict[str, Dict] = dataclasses.field(default_factory=dict)
 
     def canonical_bytes(self) -> bytes:
         return canonical_bytes(self.cell_type, self.cells, self.coords, self.block_ids)
@@ -98,8 +105,12 @@ class _Chunker:
     """mesh_wire.cc's MeshChunker: coordinates, connectivity, block ids, in order, several arrays per chunk
     where one ends, each chunk's CoarsenRequest at most max_chunk_bytes."""
 
-    def __init__(self, cells: np.ndarray, coords: np.ndarray, blocks: np.ndarray, max_chunk_bytes: int, sizes=None):
+    def __init__(self, cells: np.ndarray, coords: np.ndarray, blocks: np.ndarray, max_chunk_bytes: int, sizes=None,
+                 fields=()):
         self.arrays = [coords.ravel(), cells.ravel(), blocks.ravel()]
+        # Field values (MeshHeader.fields order) come last, one FieldSlice per field per chunk.
+        self.fields = [np.asarray(f, dtype=np.float64).ravel() for f in fields]
+        self.fields_done = [0] * len(self.fields)
         # Target sizes (a node_values / cell_values size field) follow the block ids, 8 bytes each.
         self.sizes = np.zeros(0) if sizes is None else np.asarray(sizes, dtype=np.float64).ravel()
         self.sizes_done = 0
@@ -113,12 +124,14 @@ class _Chunker:
         self.sequence = 0
 
     def finished(self) -> bool:
-        return all(d == a.size for d, a in zip(self.done, self.arrays)) and self.sizes_done == self.sizes.size
+        return (all(d == a.size for d, a in zip(self.done, self.arrays)) and self.sizes_done == self.sizes.size
+                and all(d == f.size for d, f in zip(self.fields_done, self.fields)))
 
     def fraction(self) -> float:
         """Share of the values cut into chunks so far."""
-        total = sum(a.size for a in self.arrays) + self.sizes.size
-        return 1.0 if total == 0 else (sum(self.done) + self.sizes_done) / total
+        total = sum(a.size for a in self.arrays) + self.sizes.size + sum(f.size for f in self.fields)
+        done = sum(self.done) + self.sizes_done + sum(self.fields_done)
+        return 1.0 if total == 0 else done / total
 
     def _take(self, a: int, budget: int):
         cs = self.cumsum[a]
@@ -155,6 +168,22 @@ class _Chunker:
             chunk.target_sizes_offset = self.sizes_done
             chunk.target_sizes.extend(self.sizes[self.sizes_done : self.sizes_done + n].tolist())
             self.sizes_done += n
+            budget -= 8 * n
+            if self.sizes_done < self.sizes.size:
+                return chunk
+        for f, values in enumerate(self.fields):
+            done = self.fields_done[f]
+            if done >= values.size:
+                continue
+            if budget < _SLICE_FRAMING + 8:
+                return chunk
+            budget -= _SLICE_FRAMING
+            n = min(values.size - done, budget // 8)
+            chunk.field_values.add(field=f, offset=done, values=values[done : done + n].tolist())
+            self.fields_done[f] += n
+            budget -= 8 * n
+            if self.fields_done[f] < values.size:
+                return chunk
         return chunk
 
 
@@ -177,6 +206,12 @@ class _Assembler:
         self.parts: List[List] = [[] for _ in range(5)]
         self.size = [0] * 5
         self.next_sequence = 0
+        # Fields: (name, association, components), their announced totals, the slices received.
+        self.fields = [(f.name, f.association, max(1, f.components)) for f in header.fields]
+        self.field_total = [c * (self.nodes if a == pb2.FIELD_ASSOCIATION_POINT else self.cells)
+                            for _, a, c in self.fields]
+        self.field_parts: List[List] = [[] for _ in self.fields]
+        self.field_size = [0] * len(self.fields)
 
     def add(self, chunk) -> None:
         if chunk.sequence != self.next_sequence:
@@ -198,13 +233,39 @@ class _Assembler:
                 raise ValueError(f"chunk {seq} brings {name} past the {self.total[a]} values the header announces")
             self.parts[a].append(values)
             self.size[a] += len(values)
+        for s in chunk.field_values:
+            if s.field >= len(self.fields):
+                raise ValueError(f"chunk {seq} carries values of field {s.field}; the header announces {len(self.fields)}")
+            name = self.fields[s.field][0]
+            if s.offset != self.field_size[s.field]:
+                raise ValueError(f"chunk {seq} has field '{name}' at offset {s.offset} but "
+                                 f"{self.field_size[s.field]} values have arrived")
+            if len(s.values) > self.field_total[s.field] - self.field_size[s.field]:
+                raise ValueError(f"chunk {seq} brings field '{name}' past the {self.field_total[s.field]} values "
+                                 "the header announces")
+            self.field_parts[s.field].append(s.values)
+            self.field_size[s.field] += len(s.values)
+            carried += len(s.values)
         if carried == 0:
             raise ValueError(f"chunk {seq} carries no values")
 
     def fraction(self) -> float:
         """Share of the announced values that have arrived."""
-        total = sum(self.total)
-        return 1.0 if total == 0 else sum(self.size) / total
+        total = sum(self.total) + sum(self.field_total)
+        return 1.0 if total == 0 else (sum(self.size) + sum(self.field_size)) / total
+
+    def take_fields(self):
+        """(point_data, cell_data): name -> (n,) or (n, components) float64 arrays."""
+        point_data, cell_data = {}, {}
+        for f, (name, association, components) in enumerate(self.fields):
+            if self.field_size[f] != self.field_total[f]:
+                raise ValueError(f"truncated: {self.field_size[f]} of {self.field_total[f]} values of field '{name}'")
+            values = np.concatenate([np.asarray(p, dtype=np.float64) for p in self.field_parts[f]]) \
+                if self.field_parts[f] else np.zeros(0)
+            if components > 1:
+                values = values.reshape(-1, components)
+            (point_data if association == pb2.FIELD_ASSOCIATION_POINT else cell_data)[name] = values
+        return point_data, cell_data
 
     def take(self):
         for a, name in enumerate(self.NAMES):
@@ -360,6 +421,36 @@ def _size_field(field: Dict):
     return out
 
 
+def _fields_to_header(point_data, cell_data, categorical, nnodes: int, ncells: int, header) -> List[np.ndarray]:
+    """point_data / cell_data into header.fields; returns their values in that order for the chunker."""
+    values = []
+    categorical = set(categorical)
+    named = set()
+    for data, association, count, what in ((point_data, pb2.FIELD_ASSOCIATION_POINT, nnodes, "node"),
+                                           (cell_data, pb2.FIELD_ASSOCIATION_CELL, ncells, "cell")):
+        for name, array in (data or {}).items():
+            array = np.asarray(array, dtype=np.float64)
+            if array.ndim == 1:
+                array = array.reshape(-1, 1)
+            if array.ndim != 2 or array.shape[0] != count or not 1 <= array.shape[1] <= 9:
+                raise ValueError(f"field '{name}': shape {np.shape(array)}; want ({count},) or ({count}, k), k <= 9, "
+                                 f"one row per {what}")
+            if name in named:
+                raise ValueError(f"field '{name}' is given twice")
+            named.add(name)
+            kind = pb2.FIELD_KIND_UNSPECIFIED
+            if name in categorical:
+                if association != pb2.FIELD_ASSOCIATION_CELL:
+                    raise ValueError(f"field '{name}': categorical is for cell_data")
+                kind = pb2.FIELD_KIND_CATEGORICAL
+            header.fields.add(name=str(name), association=association, components=array.shape[1], kind=kind)
+            values.append(array.ravel())
+    unknown = categorical - named
+    if unknown:
+        raise ValueError(f"categorical names no field: {sorted(unknown)}")
+    return values
+
+
 def _sets_to_proto(sets: Dict, out) -> None:
     """coarsen(sets=) into a pb2.MeshSets; the server checks ids, cells, facets and nodes."""
     unknown = set(sets) - {"side_sets", "node_sets", "block_names"}
@@ -483,6 +574,9 @@ class Client:
         node_sizes=None,
         cell_sizes=None,
         sets: Optional[Dict] = None,
+        point_data: Optional[Dict] = None,
+        cell_data: Optional[Dict] = None,
+        categorical: Sequence[str] = (),
     ) -> CoarsenResult:
         """Coarsens the mesh inside the region (exactly one of box, sphere, cell_ids, blocks; see
         `meshadapt coarsen`). cells: (ncells, 4) QUAD4 or (ncells, 8) HEX8 node ids in Gmsh/VTK order;
@@ -497,6 +591,10 @@ class Client:
         sets: the mesh's side sets, node sets and block names ({"side_sets": [{"id", "name", "cells",
         "local_facets"}], "node_sets": [{"id", "name", "nodes"}], "block_names": {id: name}}), carried
         through and returned as result.sets.
+        point_data / cell_data: solution fields, name -> (nnodes,) / (ncells,) or (n, k) arrays (k <= 9),
+        carried onto the output (README "Field transfer"): point fields interpolated (linear fields exact),
+        cell fields conservative, or by majority for the names in `categorical` (material ids); returned
+        as result.point_data / result.cell_data with result.field_transfers.
         on_progress(stage, fraction): "uploading" as the request's chunks go out (from gRPC's sending
         thread), then the server's "queued", "validating", "coarsening", and "sending" as the output arrives.
         Raises MeshAdaptError with the server's status code, ValueError for bad arguments."""
@@ -507,6 +605,8 @@ class Client:
         header.mesh.cell_count = cells.shape[0]
         if sets is not None:
             _sets_to_proto(sets, header.mesh.sets)
+        field_values = _fields_to_header(point_data, cell_data, categorical, coords.shape[0], cells.shape[0],
+                                         header.mesh)
         sizes = None
         fields = [f for f in (size_field, node_sizes, cell_sizes) if f is not None]
         regions = [r for r in (box, sphere, cell_ids, blocks) if r is not None]
@@ -535,7 +635,7 @@ class Client:
 
         def requests():
             yield pb2.CoarsenRequest(header=header)
-            chunker = _Chunker(cells, coords, block_array, self.chunk_bytes, sizes)
+            chunker = _Chunker(cells, coords, block_array, self.chunk_bytes, sizes, field_values)
             while not chunker.finished():
                 message = pb2.CoarsenRequest(chunk=chunker.next())
                 # Drawn as the chunk is handed to gRPC (which asks for the next one once it has taken it),
@@ -575,6 +675,7 @@ class Client:
             )
         try:
             out_cells, out_coords, out_blocks, old2new, new2old = assembler.take()
+            out_point_data, out_cell_data = assembler.take_fields()
         except ValueError as e:
             raise MeshAdaptError(grpc.StatusCode.DATA_LOSS, f"bad reply from the server: {e}") from None
         digest = hashlib.sha256(canonical_bytes(assembler.cell_type, out_cells, out_coords, out_blocks)).digest()
@@ -594,6 +695,9 @@ class Client:
             summary=summary_dict,
             sha256=digest.hex(),
             sets=out_sets,
+            point_data=out_point_data,
+            cell_data=out_cell_data,
+            field_transfers={r.name: _message_to_dict(r) for r in diagnostics.coarsen.field_transfers},
         )
 
 

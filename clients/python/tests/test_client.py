@@ -174,6 +174,41 @@ class FunctionApiTest(ServerTest):
         self.assertEqual(stages[-1], "sending")
         self.assertIn("coarsening", stages)
 
+    def test_fields_are_transferred(self):
+        # A linear point field stays exact at every output node, a two-component cell density keeps its
+        # integral over the mesh, material ids follow the blocks, a constant stays constant.
+        cells, coords = grid(24, 24)
+        blocks = (coords[cells].mean(axis=1)[:, 0] >= 12).astype(np.int32) + 1
+        linear = 1.0 + 2.0 * coords[:, 0] - 0.5 * coords[:, 1]
+        centroid = coords[cells].mean(axis=1)
+        density = np.stack([np.sin(0.3 * centroid[:, 0]) + 2.0, np.full(len(cells), 4.0)], axis=1)
+        result = ma.coarsen(
+            cells, coords, box=(4, 4, 20, 20), levels=2, block_ids=blocks, server=self.address,
+            point_data={"T": linear, "one": np.ones(len(coords))},
+            cell_data={"rho": density, "material": blocks}, categorical=["material"],
+        )
+        self.assertLess(result.cells.shape[0], 24 * 24)
+        out_xy = result.coords[:, :2]
+        np.testing.assert_allclose(result.point_data["T"], 1.0 + 2.0 * out_xy[:, 0] - 0.5 * out_xy[:, 1],
+                                   rtol=0, atol=1e-9 * 50)
+        self.assertTrue(np.all(result.point_data["one"] == 1.0))
+        self.assertEqual(result.cell_data["rho"].shape, (result.cells.shape[0], 2))
+        self.assertTrue(np.all(result.cell_data["rho"][:, 1] == 4.0))
+
+        def area(cs, xy):
+            p = xy[cs]
+            x, y = p[..., 0], p[..., 1]
+            return 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1))
+
+        before = np.sum(density[:, 0] * area(cells, coords))
+        after = np.sum(result.cell_data["rho"][:, 0] * area(result.cells, out_xy))
+        self.assertAlmostEqual(after / before, 1.0, delta=1e-12)
+        np.testing.assert_array_equal(result.cell_data["material"], result.block_ids)
+        report = result.field_transfers["rho"]
+        self.assertAlmostEqual(report["integral_after"] / report["integral_before"], 1.0, delta=1e-12)
+        with self.assertRaisesRegex(ValueError, "field 'T': shape"):
+            ma.coarsen(cells, coords, box=(4, 4, 20, 20), server=self.address, point_data={"T": linear[:-1]})
+
     def test_curved_boundary_options(self):
         # A polar grid (8 x 64, radii 1 and 2): a box through the wall coarsens, the output boundary stays
         # within hausd of the input's, and a feature angle out of range is refused naming the field.
