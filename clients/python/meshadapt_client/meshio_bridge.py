@@ -8,6 +8,9 @@ lines, faces, points) are kept aside and follow their nodes through the coarseni
 (old_nodes_to_new_nodes): a cell whose nodes merged or vanished is dropped, the others keep their tag.
 meshio's point_sets are sent as node sets (ids 1, 2, ... in name order) and come back as point_sets of the
 coarsened mesh: the server keeps each one non-empty (a merged node is in the sets of both).
+point_data and cell_data (of the quad / hex blocks) travel as fields and come back transferred onto the
+coarse mesh (docs/coarsening.md, "Field transfer"): point fields interpolated, float cell fields
+conservative, integer cell fields (material ids) by majority; lower-dimensional blocks get zeros.
 """
 
 import os
@@ -71,7 +74,33 @@ def point_sets_to_sets(point_sets) -> dict:
     }
 
 
-def to_meshio(result: CoarsenResult, lower: Optional[List[Tuple[str, np.ndarray, np.ndarray]]] = None):
+def fields_of(mesh) -> Tuple[dict, dict, List[str], dict]:
+    """(point_data, cell_data, categorical, dtypes) of a meshio.Mesh as Client.coarsen takes them: numeric point
+    arrays, and the cell arrays of its quad / hex blocks concatenated (the block-id array excluded); integer
+    cell arrays are categorical."""
+    n = len(mesh.points)
+    point_data = {k: np.asarray(v) for k, v in mesh.point_data.items()
+                  if np.asarray(v).dtype.kind in "fiu" and len(v) == n and np.asarray(v).ndim <= 2}
+    dim = max(_cell_dim(block.type) for block in mesh.cells)
+    tag_name = next((t for t in _TAG_NAMES if t in mesh.cell_data), None)
+    cell_data, categorical, dtypes = {}, [], {}
+    for name, arrays in mesh.cell_data.items():
+        if name == tag_name:
+            continue
+        parts = [np.asarray(a) for a, block in zip(arrays, mesh.cells) if _cell_dim(block.type) == dim]
+        if not parts or any(p.dtype.kind not in "fiu" or p.ndim > 2 for p in parts):
+            continue
+        cell_data[name] = np.concatenate(parts)
+        dtypes[name] = parts[0].dtype
+        if parts[0].dtype.kind in "iu":
+            categorical.append(name)
+    for name, v in point_data.items():
+        dtypes[name] = v.dtype
+    return point_data, cell_data, categorical, dtypes
+
+
+def to_meshio(result: CoarsenResult, lower: Optional[List[Tuple[str, np.ndarray, np.ndarray]]] = None,
+              dtypes: Optional[dict] = None):
     """The coarsened mesh as a meshio.Mesh with cell data block_id; `lower` (from from_meshio) renumbered
     through result.old_nodes_to_new_nodes; result.sets' node sets as point_sets (by name, else by id)."""
     import meshio
@@ -92,14 +121,23 @@ def to_meshio(result: CoarsenResult, lower: Optional[List[Tuple[str, np.ndarray,
     point_sets = {
         s["name"] or str(s["id"]): np.asarray(s["nodes"], dtype=np.int64) for s in result.sets.get("node_sets", [])
     }
-    return meshio.Mesh(result.coords, blocks, cell_data={"block_id": block_ids}, point_sets=point_sets)
+    dtypes = dtypes or {}
+    cell_data = {"block_id": block_ids}
+    for name, values in result.cell_data.items():
+        parts = [values.astype(dtypes.get(name, values.dtype))]
+        for block in blocks[1:]:
+            parts.append(np.zeros((len(block.data),) + values.shape[1:], dtype=parts[0].dtype))
+        cell_data[name] = parts
+    point_data = {name: v.astype(dtypes.get(name, v.dtype)) for name, v in result.point_data.items()}
+    return meshio.Mesh(result.coords, blocks, point_data=point_data, cell_data=cell_data, point_sets=point_sets)
 
 
 def coarsen_mesh(mesh, *, server: Optional[str] = None, timeout: Optional[float] = None, tls_ca=None,
-                 tls_cert=None, tls_key=None, tls_server_name=None, **kwargs):
+                 tls_cert=None, tls_key=None, tls_server_name=None, transfer: bool = True, **kwargs):
     """Coarsens a meshio.Mesh, or a file path meshio can read; returns (meshio.Mesh, CoarsenResult).
     kwargs as Client.coarsen (box=, sphere=, cell_ids=, blocks=, levels=, size_field=, ...); the mesh's
-    point_sets travel as node sets unless sets= is given."""
+    point_sets travel as node sets unless sets= is given; its point_data and cell_data are transferred unless
+    transfer=False."""
     if isinstance(mesh, (str, os.PathLike)):
         import meshio
 
@@ -107,7 +145,11 @@ def coarsen_mesh(mesh, *, server: Optional[str] = None, timeout: Optional[float]
     cells, coords, block_ids, lower = from_meshio(mesh)
     if "sets" not in kwargs and getattr(mesh, "point_sets", None):
         kwargs["sets"] = point_sets_to_sets(mesh.point_sets)
+    dtypes = {}
+    if transfer and "point_data" not in kwargs and "cell_data" not in kwargs:
+        point_data, cell_data, categorical, dtypes = fields_of(mesh)
+        kwargs.update(point_data=point_data, cell_data=cell_data, categorical=categorical)
     with Client(server or default_server(), timeout=timeout, tls_ca=tls_ca, tls_cert=tls_cert, tls_key=tls_key,
                 tls_server_name=tls_server_name) as client:
         result = client.coarsen(cells, coords, block_ids=block_ids, **kwargs)
-    return to_meshio(result, lower), result
+    return to_meshio(result, lower, dtypes), result

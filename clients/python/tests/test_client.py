@@ -206,6 +206,15 @@ class FunctionApiTest(ServerTest):
         np.testing.assert_array_equal(result.cell_data["material"], result.block_ids)
         report = result.field_transfers["rho"]
         self.assertAlmostEqual(report["integral_after"] / report["integral_before"], 1.0, delta=1e-12)
+        # Through meshio: point_data and cell_data go and come back, integer cell data by majority.
+        mesh = meshio.Mesh(np.hstack([coords, np.zeros((len(coords), 1))]), [("quad", cells)],
+                           point_data={"T": linear}, cell_data={"rho": [density[:, 0]], "mat": [blocks]})
+        out, res = ma.coarsen_mesh(mesh, box=(4, 4, 20, 20), levels=2, server=self.address)
+        self.assertEqual(out.point_data["T"].shape, (len(out.points),))
+        np.testing.assert_allclose(out.point_data["T"], 1.0 + 2.0 * out.points[:, 0] - 0.5 * out.points[:, 1],
+                                   rtol=0, atol=1e-9 * 50)
+        self.assertEqual(out.cell_data["mat"][0].dtype, blocks.dtype)
+        self.assertEqual(len(out.cell_data["rho"][0]), len(res.cells))
         with self.assertRaisesRegex(ValueError, "field 'T': shape"):
             ma.coarsen(cells, coords, box=(4, 4, 20, 20), server=self.address, point_data={"T": linear[:-1]})
 
