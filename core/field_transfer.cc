@@ -214,6 +214,18 @@ class CellLocator {
       }
       size_sum += size;
     }
+    // Cell boxes, grown by a little, so most candidates are rejected without Newton.
+    boxes_.resize(cells.size());
+    for (size_t i = 0; i < cells.size(); ++i) {
+      auto& b = boxes[i];
+      double pad = 0;
+      for (int d = 0; d < dim_; ++d) pad = std::max(pad, b[3 + d] - b[d]);
+      pad *= 1e-6;
+      for (int d = 0; d < 3; ++d) {
+        boxes_[i][d] = d < dim_ ? b[d] - pad : -std::numeric_limits<double>::infinity();
+        boxes_[i][3 + d] = d < dim_ ? b[3 + d] + pad : std::numeric_limits<double>::infinity();
+      }
+    }
     const double h = std::max(size_sum / static_cast<double>(cells.size()), 1e-300);
     int64_t total = 1;
     for (int d = 0; d < 3; ++d) {
@@ -253,11 +265,36 @@ class CellLocator {
     for (size_t b = 1; b < offsets_.size(); ++b) offsets_[b] += offsets_[b - 1];
   }
 
-  // The cell containing q, or the one it is least outside of (extrapolated: inside = false).
-  void Locate(const double* q, Id* cell, double* xi, bool* inside) const {
+  // The cell containing q, or the one it is least outside of (extrapolated: inside = false). `hint`: an
+  // index into the cells to try first (the previous answer for a nearby point), updated; null for none.
+  void Locate(const double* q, Id* cell, double* xi, bool* inside, Id* hint = nullptr) const {
     *cell = kNone;
     *inside = false;
     if (cells_.empty()) return;
+    auto try_inside = [&](Id cell_index) {
+      const auto& b = boxes_[cell_index];
+      for (int d = 0; d < dim_; ++d) {
+        if (q[d] < b[d] || q[d] > b[3 + d]) return false;
+      }
+      double x[kMaxVerts][3], t[3];
+      CellCoords(mesh_, cells_[cell_index], dim_, x);
+      if (!InverseMap(dim_, nv_, x, q, t) || Outside(dim_, t) > 1e-9) return false;
+      *cell = cells_[cell_index];
+      for (int d = 0; d < 3; ++d) xi[d] = t[d];
+      *inside = true;
+      if (hint != nullptr) *hint = cell_index;
+      return true;
+    };
+    if (hint != nullptr && *hint != kNone && try_inside(*hint)) return;
+    {
+      // The point's own bin: the cells whose box holds it, in id order.
+      int c[3] = {0, 0, 0};
+      for (int d = 0; d < dim_; ++d) c[d] = Bin(d, q[d]);
+      const int64_t b = Flat(c[0], c[1], c[2]);
+      for (int64_t p = offsets_[b]; p < offsets_[b + 1]; ++p) {
+        if (try_inside(bin_cells_[p])) return;
+      }
+    }
     int c[3] = {0, 0, 0};
     for (int d = 0; d < dim_; ++d) c[d] = Bin(d, q[d]);
     double best = std::numeric_limits<double>::infinity();
@@ -312,6 +349,7 @@ class CellLocator {
   int n_[3] = {1, 1, 1};
   std::vector<int64_t> offsets_;
   std::vector<Id> bin_cells_;
+  std::vector<std::array<double, 6>> boxes_;  // per cell: lo, hi (padded)
 };
 
 bool SameBits(const double* a, const double* b, int n) {
@@ -436,10 +474,11 @@ absl::StatusOr<FieldTransfer> FieldTransfer::Build(const Mesh& input, const Mesh
   }
 
   const CellLocator locator(input, t.changed_in_);
+  Id hint = kNone;  // consecutive queries lie near each other: the last cell found is tried first
   for (Id n = 0; n < output.nverts(); ++n) {
     if (t.node_source_[n] != kNone) continue;
     Location at;
-    locator.Locate(&output.coords[3 * static_cast<int64_t>(n)], &at.cell, at.xi, &at.inside);
+    locator.Locate(&output.coords[3 * static_cast<int64_t>(n)], &at.cell, at.xi, &at.inside, &hint);
     if (at.cell == kNone) {
       return absl::InternalError(absl::StrFormat("field transfer: output node %d lies in no input cell", n));
     }
@@ -457,7 +496,7 @@ absl::StatusOr<FieldTransfer> FieldTransfer::Build(const Mesh& input, const Mesh
       double p[3] = {0, 0, 0}, j[3][3];
       QuadPoint qp;
       qp.weight = std::abs(MapAt(dim, nv, x, rule.xi[q].data(), p, j)) * rule.w[q];
-      locator.Locate(p, &qp.at.cell, qp.at.xi, &qp.at.inside);
+      locator.Locate(p, &qp.at.cell, qp.at.xi, &qp.at.inside, &hint);
       if (qp.at.cell == kNone) {
         return absl::InternalError(absl::StrFormat("field transfer: output cell %d lies in no input cell", c));
       }

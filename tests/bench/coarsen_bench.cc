@@ -3,9 +3,11 @@
 // (the cost should grow linearly with the region), and the figures on the test meshes.
 // Run: build/bin/meshadapt_coarsen_bench [--benchmark_repetitions=3]
 #include <algorithm>
+#include <chrono>
 
 #include "benchmark/benchmark.h"
 #include "core/coarsen.h"
+#include "core/field_transfer.h"
 #include "core/io/mesh_file.h"
 #include "tests/testing/gmsh_meshes.h"
 #include "tests/testing/mesh_builders.h"
@@ -77,6 +79,50 @@ void BM_CoarsenHex1M(benchmark::State& state) {
   Report(state, last);
 }
 BENCHMARK(BM_CoarsenHex1M)->Arg(20)->Arg(30)->Arg(40)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Field transfer after the BM_CoarsenHex1M coarsening of a central cube of side arg (one point field, one
+// conservative cell field, one categorical): the time of FieldTransfer::Build plus the three fields, against
+// the coarsening's (counter coarsen_ms, measured once).
+void BM_TransferHex1M(benchmark::State& state) {
+  const double half = static_cast<double>(state.range(0)) / 2;
+  core::CoarsenOptions options;
+  options.region.lo = {50 - half, 50 - half, 50 - half};
+  options.region.hi = {50 + half, 50 + half, 50 + half};
+  const core::Mesh& mesh = Hex1M();
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<core::CoarsenResult> r = core::Coarsen(mesh, options);
+  const double coarsen_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (!r.ok()) {
+    state.SkipWithError(std::string(r.status().message()).c_str());
+    return;
+  }
+  std::vector<core::Field> fields(3);
+  fields[0] = {"T", core::FieldAssociation::kPoint, 1, core::CellFieldKind::kConservative, {}};
+  fields[1] = {"rho", core::FieldAssociation::kCell, 1, core::CellFieldKind::kConservative, {}};
+  fields[2] = {"mat", core::FieldAssociation::kCell, 1, core::CellFieldKind::kCategorical, {}};
+  for (core::Id n = 0; n < mesh.nverts(); ++n) fields[0].values.push_back(mesh.coords[3 * n] + 2 * mesh.coords[3 * n + 1]);
+  for (core::Id c = 0; c < mesh.ncells(); ++c) {
+    fields[1].values.push_back(1.0 + 0.001 * (c % 1000));
+    fields[2].values.push_back(c % 3);
+  }
+  int64_t changed = 0;
+  for (auto _ : state) {
+    absl::StatusOr<core::FieldTransfer> t =
+        core::FieldTransfer::Build(mesh, r->mesh, r->old_verts2new_verts, r->new_cells2old_cells);
+    if (!t.ok()) {
+      state.SkipWithError(std::string(t.status().message()).c_str());
+      break;
+    }
+    absl::StatusOr<std::vector<core::Field>> moved = core::TransferFields(*t, fields);
+    benchmark::DoNotOptimize(moved);
+    changed = t->changed_output_cells();
+  }
+  state.counters["coarsen_ms"] = coarsen_ms;
+  state.counters["changed_out_cells"] = static_cast<double>(changed);
+  Report(state, r->diagnostics);
+}
+BENCHMARK(BM_TransferHex1M)->Arg(20)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // QUAD4 benchmarks take (levels, method): method 0 both (the default), 1 the dual pass only, 2 local
 // simplification only; the counter local_levels says how many levels kept the local result.
