@@ -29,14 +29,31 @@ add_library(meshadapt_health_client STATIC health_client.cc)
 target_compile_options(meshadapt_health_client PRIVATE ${MESHADAPT_WARNINGS})
 target_link_libraries(meshadapt_health_client PUBLIC meshadapt_client PRIVATE meshadapt_health_proto)
 
+# meshadapt_render: pictures of meshes and the quality histogram with cairo (`meshadapt render`,
+# `coarsen --report-plot`); kept out of core/, which is C++20 + Abseil only.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+add_library(meshadapt_render STATIC
+  cli/render/color_map.cc
+  cli/render/faces.cc
+  cli/render/histogram_plot.cc
+  cli/render/picture.cc
+  cli/render/surface.cc
+  cli/render/view.cc
+)
+target_include_directories(meshadapt_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(meshadapt_render PRIVATE ${MESHADAPT_WARNINGS})
+target_link_libraries(meshadapt_render PUBLIC meshadapt_core PkgConfig::CAIRO)
+
 # Command-line client `meshadapt`: runs the core in-process, or through the service with --server.
 add_executable(meshadapt
   cli/commands.cc
   cli/meshadapt_main.cc
+  cli/render_command.cc
 )
 target_compile_options(meshadapt PRIVATE ${MESHADAPT_WARNINGS})
 target_include_directories(meshadapt PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(meshadapt PRIVATE meshadapt_io meshadapt_client meshadapt_health_client CLI11::CLI11
+target_link_libraries(meshadapt PRIVATE meshadapt_io meshadapt_client meshadapt_health_client meshadapt_render CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 
 # Load generator `meshadapt-load` (ghz-style report; README "Load testing").

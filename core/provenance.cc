@@ -33,4 +33,25 @@ std::vector<Id> OutputNodeSources(const Mesh& input, const Mesh& output, const s
   return out;
 }
 
+std::vector<uint8_t> ChangedCells(const Mesh& input, const Mesh& output, const std::vector<Id>& old2new,
+                                  const std::vector<Id>& new_cells2old_cells) {
+  std::vector<uint8_t> changed(output.ncells(), 1);
+  const int k = output.verts_per_cell();
+  for (Id c = 0; c < output.ncells() && c < static_cast<Id>(new_cells2old_cells.size()); ++c) {
+    const Id old = new_cells2old_cells[c];
+    if (old < 0 || old >= input.ncells() || input.cell_type != output.cell_type) continue;
+    bool same = true;
+    for (int i = 0; i < k && same; ++i) {
+      const Id v = input.cell(old)[i];
+      const Id w = output.cell(c)[i];
+      same = v < static_cast<Id>(old2new.size()) && old2new[v] == w;
+      for (int d = 0; d < 3 && same; ++d) {
+        same = input.coords[3 * static_cast<int64_t>(v) + d] == output.coords[3 * static_cast<int64_t>(w) + d];
+      }
+    }
+    changed[c] = same ? 0 : 1;
+  }
+  return changed;
+}
+
 }  // namespace meshadapt::core

@@ -52,15 +52,18 @@ if(MESHADAPT_BUILD_TESTS)
   )
   target_compile_options(io_tests PRIVATE ${MESHADAPT_WARNINGS})
   target_compile_definitions(io_tests PRIVATE MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  target_link_libraries(io_tests PRIVATE meshadapt_io meshadapt_testing GTest::gmock_main)
+  target_include_directories(io_tests SYSTEM PRIVATE ${EXODUSII_INCLUDE_DIR})  # exodus_test reads variables
+  target_link_libraries(io_tests PRIVATE meshadapt_io meshadapt_testing GTest::gmock_main ${EXODUSII_LIBRARY})
   gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(cli_tests cli/cli_test.cc)
+  add_executable(cli_tests cli/cli_test.cc cli/render_test.cc)
   target_compile_options(cli_tests PRIVATE ${MESHADAPT_WARNINGS})
   target_compile_definitions(cli_tests PRIVATE
     MESHADAPT_CLI="$<TARGET_FILE:meshadapt>"
-    MESHADAPT_EXAMPLES="${PROJECT_SOURCE_DIR}/deploy/examples")
-  target_link_libraries(cli_tests PRIVATE meshadapt_io meshadapt_testing nlohmann_json::nlohmann_json GTest::gmock_main)
+    MESHADAPT_EXAMPLES="${PROJECT_SOURCE_DIR}/deploy/examples"
+    MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_link_libraries(cli_tests PRIVATE meshadapt_io meshadapt_testing meshadapt_render nlohmann_json::nlohmann_json
+                        GTest::gmock_main)
   add_dependencies(cli_tests meshadapt)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
   # Exodus files we write open in VTK's (ParaView's) vtkExodusIIReader with the report's counts.

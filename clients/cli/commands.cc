@@ -25,6 +25,8 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
+#include "clients/cli/render/histogram_plot.h"
+#include "clients/cli/render/surface.h"
 #include "clients/coarsen_client.h"
 #include "clients/health_client.h"
 #include "core/boundary_model.h"
@@ -632,6 +634,7 @@ int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& e
       return kExitInvalid;
     }
   }
+  if (options.quality_field) file->cell_data["scaled_jacobian"] = core::ScaledJacobians(file->mesh);
   const auto write_start = Clock::now();
   const absl::Status written = io::WriteMeshFile(options.out, *file, options.write);
   if (!written.ok()) {
@@ -740,6 +743,12 @@ nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
 int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err) {
   absl::StatusOr<io::FileFormat> format = OutputFormat(options.out, options.write, err);
   if (!format.ok()) return kExitUsage;
+  if (!options.report_plot.empty()) {
+    if (const absl::StatusOr<render::ImageFormat> plot = render::ImageFormatFromPath(options.report_plot); !plot.ok()) {
+      err << "meshadapt: --report-plot: " << plot.status().message() << "\n";
+      return kExitUsage;
+    }
+  }
   absl::StatusOr<RegionArg> arg = ParseRegionArg(options.region_option, options.region_value);
   if (!arg.ok()) {
     err << "meshadapt: " << arg.status().message() << "\n";
@@ -829,6 +838,14 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     written.input_node =
         core::OutputNodeSources(input, output, result->old_verts2new_verts, result->new_cells2old_cells);
   }
+  if (options.quality_field) {
+    const std::vector<uint8_t> changed =
+        core::ChangedCells(input, output, result->old_verts2new_verts, result->new_cells2old_cells);
+    written.cell_data["coarsened"] = std::vector<double>(changed.begin(), changed.end());
+    written.cell_data["scaled_jacobian"] = core::ScaledJacobians(output);
+  }
+  std::vector<double> quality_before;
+  if (!options.report_plot.empty()) quality_before = core::ScaledJacobians(input);
   file->mesh = core::Mesh();  // the input is not needed past here: one mesh less at the write's peak
   core::Id dropped = 0;
   written.lower = core::RenumberLowerCells(rest, result->old_verts2new_verts, &dropped);
@@ -857,6 +874,18 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     report.close();
     if (!report) {
       err << "meshadapt: " << options.report << ": cannot write the report\n";
+      return kExitInvalid;
+    }
+  }
+  if (!options.report_plot.empty()) {
+    const auto after = written.cell_data.find("scaled_jacobian");
+    std::vector<render::Series> series = {
+        {absl::StrCat("before (", d.input_cells, " cells)"), std::move(quality_before)},
+        {absl::StrCat("after (", d.output_cells, " cells)"),
+         after != written.cell_data.end() ? after->second : core::ScaledJacobians(output)}};
+    const absl::Status plotted = render::DrawHistogramPlot(options.report_plot, 900, 560, series);
+    if (!plotted.ok()) {
+      err << "meshadapt: " << plotted.message() << "\n";
       return kExitInvalid;
     }
   }

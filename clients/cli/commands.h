@@ -5,6 +5,7 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "core/coarsen.h"
 #include "core/io/mesh_file.h"
@@ -33,6 +34,7 @@ struct ConvertOptions {
   std::string out;
   io::WriteOptions write;
   bool validate = true;  // refuse to write an invalid mesh
+  bool quality_field = false;  // write cell data scaled_jacobian
 };
 // Reads `in`, validates it (a fully reversed mesh is written reoriented), writes `out` in the format of its
 // extension. kExitOk / kExitInvalid; kExitUsage for an unknown output extension.
@@ -49,6 +51,9 @@ struct CoarsenCommandOptions {
   double hausd = 0;               // core::CoarsenOptions::hausd (0: 0.1 x the local boundary edge length)
   std::string report;  // JSON report path; empty for none
   bool provenance = false;  // write cell data input_cell and point data input_node into `out`
+  // Write cell data scaled_jacobian and coarsened (1: the cell is not its input cell bit for bit).
+  bool quality_field = false;
+  std::string report_plot;  // .png / .svg / .pdf: scaled-Jacobian histogram before and after; empty for none
   io::WriteOptions write;
   // HOST:PORT of a meshadapt-server: the coarsening runs there instead of in-process; everything else
   // (reading, validation, the region checks, writing, the report) is the same code.
@@ -64,6 +69,19 @@ struct CoarsenCommandOptions {
 // region option, an unknown output extension or a 2D region on a HEX8 mesh; kExitInvalid for an unreadable or invalid
 // input, a region the core rejects (radius <= 0, cell id out of range, ...), a pipeline error or a failed write.
 int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err);
+
+struct RenderOptions {
+  std::vector<std::string> inputs;  // one mesh, or two drawn side by side ("before" / "after")
+  std::string out;                  // .png, .svg or .pdf
+  std::string color = "quality";    // quality, block or coarsened (cell data of meshadapt coarsen --quality-field)
+  std::string view;                 // iso, x, y or z; empty: z for QUAD4, iso for HEX8
+  std::string size;                 // WIDTHxHEIGHT; empty: 1200 wide (two inputs: 1600), as tall as the meshes need
+};
+// Draws the meshes with cairo (clients/cli/render). kExitUsage for a bad option or a missing input file,
+// kExitInvalid for an unreadable mesh or a failed write.
+int RunRender(const RenderOptions& options, std::ostream& out, std::ostream& err);
+// "WxH" -> width, height (64..16384); INVALID_ARGUMENT naming the text.
+absl::Status ParsePictureSize(const std::string& text, int* width, int* height);
 
 struct HealthOptions {
   std::string server;   // HOST:PORT (any target ClientOptions takes)

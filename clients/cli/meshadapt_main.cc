@@ -6,6 +6,7 @@
 #include <iostream>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/match.h"
@@ -67,6 +68,8 @@ int main(int argc, char** argv) {
       ->required();
   add_encoding(convert_cmd, &convert_encoding, &convert.write);
   convert_cmd->add_flag("--no-validate", no_validate, "Convert even if the mesh is invalid");
+  convert_cmd->add_flag("--quality-field", convert.quality_field,
+                        "Write cell data scaled_jacobian (VTU, VTK, Gmsh $ElementData, Exodus element variable)");
 
   cli::CoarsenCommandOptions coarsen;
   EncodingFlags coarsen_encoding;
@@ -116,6 +119,10 @@ int main(int argc, char** argv) {
   coarsen_cmd->add_option("--report", coarsen.report, "Write the diagnostics to this JSON file");
   coarsen_cmd->add_flag("--provenance", coarsen.provenance,
                         "Write cell data input_cell and point data input_node (an input cell / node per output one)");
+  coarsen_cmd->add_flag("--quality-field", coarsen.quality_field,
+                        "Write cell data scaled_jacobian and coarsened (1: a cell the coarsening changed, else 0)");
+  coarsen_cmd->add_option("--report-plot", coarsen.report_plot,
+                          "PLOT.png|.svg|.pdf: histogram of the scaled Jacobian before and after");
   add_encoding(coarsen_cmd, &coarsen_encoding, &coarsen.write);
   CLI::Option* server_opt = coarsen_cmd->add_option(
       "--server", coarsen.server, "HOST:PORT of a meshadapt-server: coarsen there (same output and report)");
@@ -135,6 +142,18 @@ int main(int argc, char** argv) {
 
   bool quiet = false;
   coarsen_cmd->add_flag("--quiet,-q", quiet, "No progress bar (drawn on a terminal stderr with --server)");
+
+  cli::RenderOptions render;
+  std::vector<std::string> render_files;
+  CLI::App* render_cmd =
+      app.add_subcommand("render", "Draw one mesh, or two side by side (before / after), to a PNG, SVG or PDF picture");
+  render_cmd->add_option("FILES", render_files, "IN [IN2] OUT.png|OUT.svg|OUT.pdf")->required()->expected(2, 3);
+  render_cmd->add_option("--color", render.color, "Colour the cells by quality (scaled Jacobian), block or coarsened")
+      ->capture_default_str();
+  render_cmd->add_option("--view", render.view, "iso, x, y or z (default: z for QUAD4 meshes, iso for HEX8)");
+  render_cmd->add_option(
+      "--size", render.size,
+      "WIDTHxHEIGHT in pixels (default: 1200 wide, 1600 for two inputs, as tall as the meshes need)");
 
   cli::HealthOptions health;
   CLI::App* health_cmd = app.add_subcommand(
@@ -181,6 +200,11 @@ int main(int argc, char** argv) {
     coarsen.write.encoding = encoding(coarsen_encoding);
     coarsen.progress = !quiet && !coarsen.server.empty() && isatty(STDERR_FILENO) == 1;
     return cli::RunCoarsen(coarsen, std::cout, std::cerr);
+  }
+  if (render_cmd->parsed()) {
+    render.out = render_files.back();
+    render.inputs.assign(render_files.begin(), render_files.end() - 1);
+    return cli::RunRender(render, std::cout, std::cerr);
   }
   if (health_cmd->parsed()) return cli::RunHealth(health, std::cout, std::cerr);
   return cli::kExitUsage;

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <map>
 #include <mutex>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/ascii.h"
@@ -286,6 +288,9 @@ absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t*
   size_t longest = 32;
   for (const auto& [id, name] : sets.block_names) longest = std::max(longest, name.size());
   for (const core::SideSet& s : sets.side_sets) longest = std::max(longest, s.name.size());
+  for (const auto* data : {&file.point_data, &file.cell_data}) {
+    for (const auto& [name, values] : *data) longest = std::max(longest, name.size());
+  }
   for (const core::NodeSet& s : sets.node_sets) longest = std::max(longest, s.name.size());
   ex_set_max_name_length(exo.id(), static_cast<int>(longest));
   RETURN_IF_ERROR(Check(ex_put_init(exo.id(), "meshadapt", ndim, mesh.nverts(), mesh.ncells(),
@@ -351,32 +356,44 @@ absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t*
     names.push_back(s.name);
   }
   RETURN_IF_ERROR(PutNames(exo.id(), EX_NODE_SET, names, path));
-  if (provenance_cells || provenance_nodes) {
+  // Nodal and element variables at one time step: the provenance arrays, then the named data arrays
+  // (MeshFile::point_data / cell_data).
+  std::vector<std::pair<std::string, std::vector<double>>> nodal, element;
+  if (provenance_nodes)
+    nodal.emplace_back("input_node", std::vector<double>(file.input_node.begin(), file.input_node.end()));
+  if (provenance_cells)
+    element.emplace_back("input_cell", std::vector<double>(file.input_cell.begin(), file.input_cell.end()));
+  for (const auto& [name, values] : file.point_data) nodal.emplace_back(name, values);
+  for (const auto& [name, values] : file.cell_data) element.emplace_back(name, values);
+  if (!nodal.empty() || !element.empty()) {
+    auto define = [&](ex_entity_type type, const auto& vars, const char* what) -> absl::Status {
+      if (vars.empty()) return absl::OkStatus();
+      std::vector<std::vector<char>> buf;
+      std::vector<char*> ptr;
+      for (const auto& [name, values] : vars) buf.emplace_back(name.begin(), name.end()).push_back('\0');
+      for (auto& b : buf) ptr.push_back(b.data());
+      const int n = static_cast<int>(vars.size());
+      RETURN_IF_ERROR(
+          Check(ex_put_variable_param(exo.id(), type, n), path, absl::StrCat("define ", what, " variables")));
+      return Check(ex_put_variable_names(exo.id(), type, n, ptr.data()), path,
+                   absl::StrCat("name ", what, " variables"));
+    };
+    RETURN_IF_ERROR(define(EX_NODAL, nodal, "nodal"));
+    RETURN_IF_ERROR(define(EX_ELEM_BLOCK, element, "element"));
     const double time = 0.0;
-    if (provenance_nodes) {
-      char name[] = "input_node";
-      char* vars[] = {name};
-      RETURN_IF_ERROR(Check(ex_put_variable_param(exo.id(), EX_NODAL, 1), path, "define nodal variables"));
-      RETURN_IF_ERROR(Check(ex_put_variable_names(exo.id(), EX_NODAL, 1, vars), path, "name nodal variables"));
-    }
-    if (provenance_cells) {
-      char name[] = "input_cell";
-      char* vars[] = {name};
-      RETURN_IF_ERROR(Check(ex_put_variable_param(exo.id(), EX_ELEM_BLOCK, 1), path, "define element variables"));
-      RETURN_IF_ERROR(Check(ex_put_variable_names(exo.id(), EX_ELEM_BLOCK, 1, vars), path, "name element variables"));
-    }
     RETURN_IF_ERROR(Check(ex_put_time(exo.id(), 1, &time), path, "write the time step"));
-    if (provenance_nodes) {
-      std::vector<double> vals(file.input_node.begin(), file.input_node.end());
-      RETURN_IF_ERROR(Check(ex_put_var(exo.id(), 1, EX_NODAL, 1, 1, mesh.nverts(), vals.data()), path,
-                            "write input_node"));
+    for (size_t i = 0; i < nodal.size(); ++i) {
+      RETURN_IF_ERROR(
+          Check(ex_put_var(exo.id(), 1, EX_NODAL, static_cast<int>(i) + 1, 1, mesh.nverts(), nodal[i].second.data()),
+                path, absl::StrCat("write ", nodal[i].first)));
     }
-    if (provenance_cells) {
+    for (size_t i = 0; i < element.size(); ++i) {
       for (int32_t b : blocks) {
         std::vector<double> vals;
-        for (core::Id c : block_cells[b]) vals.push_back(file.input_cell[c]);
-        RETURN_IF_ERROR(Check(ex_put_var(exo.id(), 1, EX_ELEM_BLOCK, 1, b, static_cast<int64_t>(vals.size()), vals.data()),
-                              path, "write input_cell"));
+        for (core::Id c : block_cells[b]) vals.push_back(element[i].second[c]);
+        RETURN_IF_ERROR(Check(ex_put_var(exo.id(), 1, EX_ELEM_BLOCK, static_cast<int>(i) + 1, b,
+                                         static_cast<int64_t>(vals.size()), vals.data()),
+                              path, absl::StrCat("write ", element[i].first)));
       }
     }
   }

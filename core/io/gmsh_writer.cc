@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -143,10 +144,14 @@ class Writer {
   void Nodes22();
   void Elements22();
   void PhysicalNames();
-  void Data(absl::string_view section, absl::string_view name, const std::vector<Id>& values);
+  template <typename T>
+  void Data(absl::string_view section, absl::string_view name, const std::vector<T>& values);
+  // Provenance, then the named arrays (MeshFile::point_data / cell_data; element tags 1..ncells are the cells).
   void Provenance() {
     if (file_.input_node.size() == static_cast<size_t>(mesh_.nverts())) Data("NodeData", "input_node", file_.input_node);
     if (file_.input_cell.size() == static_cast<size_t>(ncells_)) Data("ElementData", "input_cell", file_.input_cell);
+    for (const auto& [name, values] : file_.point_data) Data("NodeData", name, values);
+    for (const auto& [name, values] : file_.cell_data) Data("ElementData", name, values);
   }
 
   const MeshFile& file_;
@@ -262,7 +267,8 @@ void Writer::PhysicalNames() {
 }
 
 // One scalar per node / mesh cell, tags as written (1-based), at time step 0.
-void Writer::Data(absl::string_view section, absl::string_view name, const std::vector<Id>& values) {
+template <typename T>
+void Writer::Data(absl::string_view section, absl::string_view name, const std::vector<T>& values) {
   out_.Str(absl::StrCat("$", section, "\n1\n\"", name, "\"\n1\n0\n3\n0\n1\n", values.size(), "\n"));
   for (size_t i = 0; i < values.size(); ++i) {
     if (binary_) {
@@ -271,7 +277,11 @@ void Writer::Data(absl::string_view section, absl::string_view name, const std::
     } else {
       out_.Int(static_cast<int64_t>(i + 1));
       out_.Char(' ');
-      out_.Int(values[i]);
+      if constexpr (std::is_floating_point_v<T>) {
+        out_.Double(values[i]);
+      } else {
+        out_.Int(values[i]);
+      }
       out_.Char('\n');
     }
   }

@@ -27,6 +27,29 @@ bool IsKeptDataArray(absl::string_view name) {
   return false;
 }
 
+absl::Status CheckDataArrays(const MeshFile& file) {
+  for (const auto* data : {&file.point_data, &file.cell_data}) {
+    const bool cells = data == &file.cell_data;
+    const size_t want = cells ? file.mesh.ncells() : file.mesh.nverts();
+    for (const auto& [name, values] : *data) {
+      const char* what = cells ? "cell data" : "point data";
+      const bool word = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+      });
+      if (!word || name == "block_id" || name == "input_cell" || name == "input_node") {
+        return absl::InvalidArgumentError(absl::StrCat(what, " array '", name,
+                                                       "': not a name the writers take (letters, digits, _ - .; "
+                                                       "not block_id, input_cell or input_node)"));
+      }
+      if (values.size() != want) {
+        return absl::InvalidArgumentError(absl::StrCat(what, " array ", name, " has ", values.size(), " values for ",
+                                                       want, cells ? " cells" : " nodes"));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::string_view FileFormatName(FileFormat format) {
   switch (format) {
     case FileFormat::kGmsh:
@@ -151,6 +174,7 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
   if (options.encoding == Encoding::kBase64 && format != FileFormat::kVtu) {
     return absl::InvalidArgumentError("base64 encoding exists only for .vtu files");
   }
+  RETURN_IF_ERROR(CheckDataArrays(file));
   if (format == FileFormat::kExodus) {
     const TempPath tmp;
     if (tmp.path().empty()) return absl::InternalError("cannot create a scratch file for Exodus");
@@ -175,7 +199,10 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
 
 absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const WriteOptions& options) {
   ASSIGN_OR_RETURN(FileFormat format, FormatFromPath(path));
-  if (format == FileFormat::kExodus) return WriteExodus(path, file);
+  if (format == FileFormat::kExodus) {
+    RETURN_IF_ERROR(CheckDataArrays(file));
+    return WriteExodus(path, file);
+  }
   ASSIGN_OR_RETURN(std::string bytes, FormatMeshFile(file, format, options));
   return WriteFileBytes(path, bytes);
 }

@@ -28,16 +28,25 @@ struct MeshFile {
   // Optional provenance arrays, written as cell data `input_cell` and point data `input_node` (Exodus:
   // element and nodal variables at one time step); empty when absent.
   std::vector<core::Id> input_cell, input_node;
-  // Scalar point / cell data arrays named in kKeptDataArrays, by name: one value per node, one per mesh
-  // cell (those of lower-dimensional cells dropped). Read from VTU, VTK legacy and Gmsh ASCII
-  // $NodeData / $ElementData; not written.
+  // Scalar point / cell data arrays, by name: one value per node, one per mesh cell (those of
+  // lower-dimensional cells dropped). Read (those named in kKeptDataArrays) from VTU, VTK legacy and Gmsh
+  // ASCII $NodeData / $ElementData. Written by every writer as Float64 arrays: VTU / VTK <PointData> /
+  // <CellData> (NaN on the lower-dimensional cells), Gmsh $NodeData / $ElementData, Exodus nodal / element
+  // variables at one time step (CheckDataArrays says which names and sizes a writer takes).
   std::map<std::string, std::vector<double>> point_data, cell_data;
 };
 
 // The data arrays the readers keep (others are skipped, so big result files cost nothing extra):
 // `target_size`, a size field for `meshadapt coarsen --size-field`.
-inline constexpr absl::string_view kKeptDataArrays[] = {"target_size"};
+// `target_size`, a size field for `meshadapt coarsen --size-field`; `scaled_jacobian` and `coarsened`, the
+// cell arrays `--quality-field` writes (`meshadapt render --color coarsened` reads them back).
+inline constexpr absl::string_view kKeptDataArrays[] = {"target_size", "scaled_jacobian", "coarsened"};
 bool IsKeptDataArray(absl::string_view name);
+
+// INVALID_ARGUMENT naming the array unless every point_data array has nverts() values, every cell_data
+// array ncells(), and every name is a word all formats carry (letters, digits, '_', '-', '.'; not
+// block_id, input_cell or input_node, which the writers write themselves).
+absl::Status CheckDataArrays(const MeshFile& file);
 
 enum class FileFormat { kGmsh, kVtkLegacy, kVtu, kExodus };
 absl::string_view FileFormatName(FileFormat format);  // "gmsh" / "vtk" / "vtu" / "exodus"

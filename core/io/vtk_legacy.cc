@@ -697,12 +697,33 @@ absl::StatusOr<std::string> FormatVtkLegacy(const MeshFile& file, const WriteOpt
     AppendLine(&out, "LOOKUP_TABLE default");
     append_ints(input_cell);
   }
-  if (file.input_node.size() == static_cast<size_t>(file.mesh.nverts())) {
-    AppendLine(&out, absl::StrCat("POINT_DATA ", file.mesh.nverts()));
+  // Named data arrays (MeshFile::cell_data / point_data) as doubles.
+  auto append_doubles = [&](const std::string& name, const std::vector<double>& values) {
+    AppendLine(&out, absl::StrCat("SCALARS ", name, " double 1"));
+    AppendLine(&out, "LOOKUP_TABLE default");
+    if (binary) {
+      vtk::AppendRaw(&out, values.data(), values.size(), true);
+      out.push_back('\n');
+    } else {
+      for (double x : values) {
+        vtk::AppendDouble(&out, x);
+        out.push_back('\n');
+      }
+    }
+  };
+  for (const auto& [name, values] : file.cell_data) {
+    std::vector<double> all = values;
+    all.resize(ncells, std::numeric_limits<double>::quiet_NaN());  // NaN on the lower-dimensional cells
+    append_doubles(name, all);
+  }
+  const bool input_node = file.input_node.size() == static_cast<size_t>(file.mesh.nverts());
+  if (input_node || !file.point_data.empty()) AppendLine(&out, absl::StrCat("POINT_DATA ", file.mesh.nverts()));
+  if (input_node) {
     AppendLine(&out, "SCALARS input_node int 1");
     AppendLine(&out, "LOOKUP_TABLE default");
     append_ints(std::vector<int32_t>(file.input_node.begin(), file.input_node.end()));
   }
+  for (const auto& [name, values] : file.point_data) append_doubles(name, values);
   return out;
 }
 

@@ -1040,13 +1040,33 @@ absl::StatusOr<std::string> FormatVtu(const MeshFile& file, const WriteOptions& 
         "        ", "Int32", "input_cell", 1, [&] { int_lines(input_cell, 16); },
         [&] { return LittleEndianBytes(input_cell); }));
   }
+  // Named data arrays (MeshFile::cell_data / point_data) as Float64.
+  auto doubles = [&](absl::string_view name, const std::vector<double>& values) {
+    return array(
+        "        ", "Float64", name, 1,
+        [&] {
+          for (size_t i = 0; i < values.size(); ++i) {
+            vtk::AppendDouble(&out, values[i]);
+            out.push_back((i + 1) % 8 == 0 || i + 1 == values.size() ? '\n' : ' ');
+          }
+        },
+        [&] { return LittleEndianBytes(values); });
+  };
+  for (const auto& [name, values] : file.cell_data) {
+    std::vector<double> all = values;
+    all.resize(ncells, std::numeric_limits<double>::quiet_NaN());  // NaN on the lower-dimensional cells
+    RETURN_IF_ERROR(doubles(name, all));
+  }
   out.append("      </CellData>\n");
-  if (file.input_node.size() == static_cast<size_t>(npoints)) {
-    const std::vector<int32_t> input_node(file.input_node.begin(), file.input_node.end());
+  if (file.input_node.size() == static_cast<size_t>(npoints) || !file.point_data.empty()) {
     out.append("      <PointData>\n");
-    RETURN_IF_ERROR(array(
-        "        ", "Int32", "input_node", 1, [&] { int_lines(input_node, 16); },
-        [&] { return LittleEndianBytes(input_node); }));
+    if (file.input_node.size() == static_cast<size_t>(npoints)) {
+      const std::vector<int32_t> input_node(file.input_node.begin(), file.input_node.end());
+      RETURN_IF_ERROR(array(
+          "        ", "Int32", "input_node", 1, [&] { int_lines(input_node, 16); },
+          [&] { return LittleEndianBytes(input_node); }));
+    }
+    for (const auto& [name, values] : file.point_data) RETURN_IF_ERROR(doubles(name, values));
     out.append("      </PointData>\n");
   }
   out.append("    </Piece>\n  </UnstructuredGrid>\n");

@@ -7,6 +7,7 @@
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
 #include "core/io/mesh_file.h"
+#include "core/provenance.h"
 #include "core/quad_pass.h"
 #include "core/quality.h"
 #include "core/region.h"
@@ -53,6 +54,38 @@ TEST(CoarsenTest, Grid64CentralBoxTwoLevels) {
   EXPECT_GE(Drop(r.diagnostics), 0.79) << r.diagnostics.region_cells_after;  // measured -83.6%
   EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.3);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
+}
+
+// ChangedCells (cell data `coarsened`): every cell of the box is new, every cell more than the transition
+// layer away from it is its input cell, and the unchanged cells are exactly the ones kept bit for bit.
+TEST(CoarsenTest, ChangedCellsMarkTheCoarsenedPart) {
+  const Mesh mesh = testing::QuadGrid(64, 64);
+  const CoarsenResult r = CoarsenIn(mesh, Box(16, 16, 48, 48), 2);
+  const std::vector<uint8_t> changed = ChangedCells(mesh, r.mesh, r.old_verts2new_verts, r.new_cells2old_cells);
+  ASSERT_EQ(changed.size(), static_cast<size_t>(r.mesh.ncells()));
+  int64_t inside = 0, far = 0, unchanged = 0;
+  for (Id c = 0; c < r.mesh.ncells(); ++c) {
+    double x = 0, y = 0;
+    for (int i = 0; i < 4; ++i) {
+      x += r.mesh.coords[3 * static_cast<int64_t>(r.mesh.cell(c)[i])] / 4;
+      y += r.mesh.coords[3 * static_cast<int64_t>(r.mesh.cell(c)[i]) + 1] / 4;
+    }
+    const bool in_box = x > 16 && x < 48 && y > 16 && y < 48;
+    const bool away = x < 10 || x > 54 || y < 10 || y > 54;
+    if (in_box) {
+      inside += changed[c] == 1;
+      EXPECT_EQ(changed[c], 1) << "cell " << c << " at " << x << ", " << y;
+    }
+    if (away) {
+      far += changed[c] == 0;
+      EXPECT_EQ(changed[c], 0) << "cell " << c << " at " << x << ", " << y;
+    }
+    unchanged += changed[c] == 0;
+  }
+  EXPECT_GT(inside, 0);
+  EXPECT_GE(far, 64 * 64 - 44 * 44);
+  // Never more unchanged cells than the input had outside the region.
+  EXPECT_LE(unchanged, 64 * 64 - 32 * 32);
 }
 
 TEST(CoarsenTest, RegionTouchingTheBoundary) {

@@ -2,6 +2,8 @@
 // Exodus II reader and writer, and sets through Gmsh and VTU files.
 #include "core/io/exodus.h"
 
+#include <exodusII.h>
+
 #include <cmath>
 #include <cstdio>
 
@@ -68,6 +70,63 @@ std::vector<std::vector<std::vector<double>>> FacetGeometry(const MeshFile& f) {
     out.push_back(facets);
   }
   return out;
+}
+
+// MeshFile's named arrays become nodal / element variables, read back here with the Exodus library itself
+// (element values come in the file's block order: input_cell maps them to the written cells).
+TEST(ExodusTest, WritesTheDataArraysAsVariables) {
+  for (bool hex : {false, true}) {
+    SCOPED_TRACE(hex ? "HEX8" : "QUAD4");
+    MeshFile f = Fixture(hex);
+    f.input_cell.resize(f.mesh.ncells());
+    for (Id c = 0; c < f.mesh.ncells(); ++c) f.input_cell[c] = c;
+    std::vector<double> quality(f.mesh.ncells()), coarsened(f.mesh.ncells()), size(f.mesh.nverts());
+    for (Id c = 0; c < f.mesh.ncells(); ++c) quality[c] = 1.0 / (c + 3), coarsened[c] = c % 3 == 0;
+    for (Id v = 0; v < f.mesh.nverts(); ++v) size[v] = 0.1 * v;
+    f.cell_data = {{"scaled_jacobian", quality}, {"coarsened", coarsened}};
+    f.point_data = {{"target_size", size}};
+    const std::string path = TempFile("vars.exo");
+    ASSERT_OK(WriteMeshFile(path, f));
+    const absl::StatusOr<MeshFile> back = ReadMeshFile(path);
+    ASSERT_OK(back);
+    int cpu = 8, io = 8;
+    float version = 0;
+    const int exo = ex_open(path.c_str(), EX_READ, &cpu, &io, &version);
+    ASSERT_GE(exo, 0);
+    auto names = [&](ex_entity_type type) {
+      int n = 0;
+      ex_get_variable_param(exo, type, &n);
+      std::vector<std::vector<char>> buf(n, std::vector<char>(64, '\0'));
+      std::vector<char*> ptr;
+      for (auto& b : buf) ptr.push_back(b.data());
+      std::vector<std::string> out;
+      if (n > 0 && ex_get_variable_names(exo, type, n, ptr.data()) >= 0) {
+        for (auto& b : buf) out.emplace_back(b.data());
+      }
+      return out;
+    };
+    // std::map order: coarsened before scaled_jacobian.
+    EXPECT_THAT(names(EX_ELEM_BLOCK), ::testing::ElementsAre("input_cell", "coarsened", "scaled_jacobian"));
+    EXPECT_THAT(names(EX_NODAL), ::testing::ElementsAre("target_size"));
+    std::vector<double> nodal(f.mesh.nverts());
+    ASSERT_GE(ex_get_var(exo, 1, EX_NODAL, 1, 1, f.mesh.nverts(), nodal.data()), 0);
+    EXPECT_EQ(nodal, size);
+    for (int var : {2, 3}) {
+      const std::vector<double>& want = var == 2 ? coarsened : quality;
+      std::vector<double> got;
+      for (int32_t block : {3, 7}) {
+        int64_t n = 0;
+        for (Id c = 0; c < f.mesh.ncells(); ++c) n += f.mesh.cell_blocks[c] == block;
+        std::vector<double> vals(n);
+        ASSERT_GE(ex_get_var(exo, 1, EX_ELEM_BLOCK, var, block, n, vals.data()), 0);
+        got.insert(got.end(), vals.begin(), vals.end());
+      }
+      ASSERT_EQ(got.size(), back->input_cell.size());
+      for (size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k], want[back->input_cell[k]]) << "element " << k + 1;
+    }
+    ex_close(exo);
+    std::remove(path.c_str());
+  }
 }
 
 TEST(ExodusTest, RoundTripIsBitForBit) {

@@ -131,6 +131,53 @@ TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
   }
 }
 
+// The named data arrays (MeshFile::cell_data / point_data) are written by every writer and read back equal
+// (the readers keep kKeptDataArrays; Gmsh data is read from ASCII files only). Exodus: exodus_test.cc.
+TEST(MeshFileTest, EveryFormatWritesTheDataArrays) {
+  const std::vector<Encoded> encodings = {
+      {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "4.1"}, "msh41_ascii"},
+      {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "2.2"}, "msh22_ascii"},
+      {FileFormat::kVtkLegacy, {.encoding = Encoding::kAscii}, "vtk_ascii"},
+      {FileFormat::kVtkLegacy, {.encoding = Encoding::kBinary}, "vtk_binary"},
+      {FileFormat::kVtu, {.encoding = Encoding::kAscii}, "vtu_ascii"},
+      {FileFormat::kVtu, {.encoding = Encoding::kBase64}, "vtu_base64"},
+      {FileFormat::kVtu, {.encoding = Encoding::kBinary}, "vtu_appended"},
+      {FileFormat::kVtu, {.encoding = Encoding::kBinary, .vtu_compress = true}, "vtu_appended_zlib"},
+  };
+  for (bool hex : {false, true}) {
+    MeshFile file = SampleFile(hex);
+    std::vector<double> quality(file.mesh.ncells()), coarsened(file.mesh.ncells()), size(file.mesh.nverts());
+    for (core::Id c = 0; c < file.mesh.ncells(); ++c) {
+      quality[c] = 1.0 / (c + 3);  // not exact in decimal: the shortest round-trip form must be written
+      coarsened[c] = c % 2;
+    }
+    for (core::Id v = 0; v < file.mesh.nverts(); ++v) size[v] = 0.1 * v + 1e-17;
+    file.cell_data = {{"scaled_jacobian", quality}, {"coarsened", coarsened}};
+    file.point_data = {{"target_size", size}};
+    file.input_cell.assign(file.mesh.ncells(), 0);  // next to the provenance arrays
+    file.input_node.assign(file.mesh.nverts(), 0);
+    for (const Encoded& e : encodings) {
+      SCOPED_TRACE(std::string(e.name) + (hex ? " hex" : " quad"));
+      ASSERT_OK_AND_ASSIGN(std::string bytes, FormatMeshFile(file, e.format, e.options));
+      ASSERT_OK_AND_ASSIGN(MeshFile back, ParseMeshFile(bytes, e.name));
+      EXPECT_EQ(back.mesh, file.mesh);
+      EXPECT_EQ(back.lower, file.lower);
+      EXPECT_EQ(back.cell_data, file.cell_data) << ::testing::PrintToString(back.warnings);
+      EXPECT_EQ(back.point_data, file.point_data);
+    }
+  }
+  // A wrong size or a name some format cannot carry is refused, naming the array.
+  MeshFile file = SampleFile(false);
+  file.cell_data["scaled_jacobian"] = {1.0};
+  EXPECT_THAT(FormatMeshFile(file, FileFormat::kVtu, {}),
+              StatusIs(kInvalid, "cell data array scaled_jacobian has 1 values for 12 cells"));
+  file.cell_data = {{"two words", std::vector<double>(file.mesh.ncells())}};
+  EXPECT_THAT(FormatMeshFile(file, FileFormat::kVtkLegacy, {}), StatusIs(kInvalid, "'two words'"));
+  file.cell_data.clear();
+  file.point_data = {{"block_id", std::vector<double>(file.mesh.nverts())}};
+  EXPECT_THAT(FormatMeshFile(file, FileFormat::kGmsh, {}), StatusIs(kInvalid, "'block_id'"));
+}
+
 TEST(MeshFileTest, WriteAndReadThroughTheFileSystem) {
   const std::string path = (std::filesystem::temp_directory_path() / "meshadapt_mesh_file_test.vtu").string();
   const MeshFile file = SampleFile(true);
