@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -195,6 +197,21 @@ TEST_F(RenderTest, CoarsenedBeforeAfterAndReportPlot) {
   EXPECT_EQ(histogram.height, 560);
   EXPECT_TRUE(histogram.Has(render::CategoryColor(0)));  // before
   EXPECT_TRUE(histogram.Has(render::CategoryColor(1)));  // after
+}
+
+// Same mesh and options, same bytes, in every picture format (the PDF's creation date is fixed).
+TEST_F(RenderTest, PicturesAreDeterministic) {
+  for (const std::string ext : {".png", ".svg", ".pdf"}) {
+    SCOPED_TRACE(ext);
+    const std::string a = Path("a" + ext), b = Path("b" + ext);
+    ASSERT_EQ(Cli("render " + kBracket + " " + a + " --size 300x240").code, 0);
+    ASSERT_EQ(Cli("render " + kBracket + " " + b + " --size 300x240").code, 0);
+    std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+    const std::string bytes_a((std::istreambuf_iterator<char>(fa)), std::istreambuf_iterator<char>());
+    const std::string bytes_b((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
+    EXPECT_GT(bytes_a.size(), 1000u);
+    EXPECT_TRUE(bytes_a == bytes_b);
+  }
 }
 
 TEST_F(RenderTest, BadInputExitsTwo) {

@@ -36,8 +36,9 @@ absl::StatusOr<Canvas> Canvas::Create(const std::string& path, int width, int he
       break;
     case ImageFormat::kPdf:
       surface = cairo_pdf_surface_create(path.c_str(), width, height);
-      // No creation date: the same mesh gives the same bytes.
+      // A fixed creation date (cairo writes the clock's otherwise): the same mesh gives the same bytes.
       cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_CREATOR, "meshadapt render");
+      cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
       break;
   }
   if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
