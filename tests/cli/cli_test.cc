@@ -20,6 +20,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
+#include "tests/cli/cli_run.h"
 #include "tests/testing/mesh_builders.h"
 #include "tests/testing/set_checks.h"
 #include "tests/testing/status_matchers.h"
@@ -29,31 +30,11 @@ namespace {
 
 using ::testing::HasSubstr;
 
-struct CliRun {
-  int code;
-  std::string output;  // stdout and stderr together
-};
+using ::meshadapt::testing::Cli;
+using ::meshadapt::testing::CliRun;
 
-CliRun Cli(const std::string& args) {
-  const std::string command = std::string(MESHADAPT_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-class CliTest : public ::testing::Test {
+class CliTest : public ::meshadapt::testing::CliDirTest {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("meshadapt_cli_test_" + std::to_string(::getpid()) + "_" +
-                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   std::string Write(const std::string& name, const core::Mesh& mesh) {
     io::MeshFile file;
     file.mesh = mesh;
@@ -64,7 +45,6 @@ class CliTest : public ::testing::Test {
     std::ifstream in(Path(name));
     return nlohmann::json::parse(in);
   }
-  std::filesystem::path dir_;
 };
 
 TEST_F(CliTest, UsageErrorsExitTwo) {

@@ -3,9 +3,6 @@
 // exist, PNGs have the size asked for, show the mesh (not blank) and the legend's colours, SVGs are XML, bad
 // input is exit 2 with a message.
 #include <cairo.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,26 +17,15 @@
 #include "core/quality.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/cli/cli_run.h"
 
 namespace meshadapt {
 namespace {
 
 using ::testing::HasSubstr;
 
-struct CliResult {
-  int code;
-  std::string output;
-};
-
-CliResult Cli(const std::string& args) {
-  FILE* pipe = popen((std::string(MESHADAPT_CLI) + " " + args + " 2>&1").c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using ::meshadapt::testing::Cli;
+using CliResult = ::meshadapt::testing::CliRun;
 
 // A PNG read back with cairo: its size, and per pixel (r, g, b) in 0..255.
 struct Png {
@@ -95,17 +81,7 @@ bool IsXml(const std::string& path) {
   return std::system(command.c_str()) == 0;
 }
 
-class RenderTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("meshadapt_render_test_" + std::to_string(::getpid()) + "_" +
-                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::filesystem::path dir_;
-};
+using RenderTest = ::meshadapt::testing::CliDirTest;
 
 const std::string kPlate = std::string(MESHADAPT_EXAMPLES) + "/plate_with_hole.msh";
 const std::string kBracket = std::string(MESHADAPT_EXAMPLES) + "/bracket.msh";

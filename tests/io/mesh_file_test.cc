@@ -102,8 +102,8 @@ struct Encoded {
   const char* name;
 };
 
-TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
-  const std::vector<Encoded> encodings = {
+std::vector<Encoded> AllEncodings() {
+  return {
       {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "4.1"}, "msh41_ascii"},
       {FileFormat::kGmsh, {.encoding = Encoding::kBinary, .gmsh_version = "4.1"}, "msh41_binary"},
       {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "2.2"}, "msh22_ascii"},
@@ -116,14 +116,24 @@ TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
       {FileFormat::kVtu, {.encoding = Encoding::kBase64, .vtu_compress = true}, "vtu_base64_zlib"},
       {FileFormat::kVtu, {.encoding = Encoding::kBinary, .vtu_compress = true}, "vtu_appended_zlib"},
   };
+}
+
+// Writes `file` as `e`, reads it back into `back`: the mesh and the lower cells must be equal.
+void RoundTrip(const MeshFile& file, const Encoded& e, std::string* bytes, MeshFile* back) {
+  ASSERT_OK_AND_ASSIGN(*bytes, FormatMeshFile(file, e.format, e.options));
+  ASSERT_OK_AND_ASSIGN(*back, ParseMeshFile(*bytes, e.name));
+  EXPECT_EQ(back->mesh, file.mesh);
+  EXPECT_EQ(back->lower, file.lower);
+}
+
+TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
   for (bool hex : {false, true}) {
     const MeshFile file = SampleFile(hex);
-    for (const Encoded& e : encodings) {
+    for (const Encoded& e : AllEncodings()) {
       SCOPED_TRACE(std::string(e.name) + (hex ? " hex" : " quad"));
-      ASSERT_OK_AND_ASSIGN(std::string bytes, FormatMeshFile(file, e.format, e.options));
-      ASSERT_OK_AND_ASSIGN(MeshFile back, ParseMeshFile(bytes, e.name));
-      EXPECT_EQ(back.mesh, file.mesh);
-      EXPECT_EQ(back.lower, file.lower);
+      std::string bytes;
+      MeshFile back;
+      ASSERT_NO_FATAL_FAILURE(RoundTrip(file, e, &bytes, &back));
       // Deterministic: the same input gives the same bytes.
       ASSERT_OK_AND_ASSIGN(std::string again, FormatMeshFile(back, e.format, e.options));
       EXPECT_EQ(again, bytes);
@@ -134,16 +144,10 @@ TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
 // The named data arrays (MeshFile::cell_data / point_data) are written by every writer and read back equal
 // (the readers keep kKeptDataArrays; Gmsh data is read from ASCII files only). Exodus: exodus_test.cc.
 TEST(MeshFileTest, EveryFormatWritesTheDataArrays) {
-  const std::vector<Encoded> encodings = {
-      {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "4.1"}, "msh41_ascii"},
-      {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "2.2"}, "msh22_ascii"},
-      {FileFormat::kVtkLegacy, {.encoding = Encoding::kAscii}, "vtk_ascii"},
-      {FileFormat::kVtkLegacy, {.encoding = Encoding::kBinary}, "vtk_binary"},
-      {FileFormat::kVtu, {.encoding = Encoding::kAscii}, "vtu_ascii"},
-      {FileFormat::kVtu, {.encoding = Encoding::kBase64}, "vtu_base64"},
-      {FileFormat::kVtu, {.encoding = Encoding::kBinary}, "vtu_appended"},
-      {FileFormat::kVtu, {.encoding = Encoding::kBinary, .vtu_compress = true}, "vtu_appended_zlib"},
-  };
+  std::vector<Encoded> encodings;
+  for (const Encoded& e : AllEncodings()) {
+    if (e.format != FileFormat::kGmsh || e.options.encoding == Encoding::kAscii) encodings.push_back(e);
+  }
   for (bool hex : {false, true}) {
     MeshFile file = SampleFile(hex);
     std::vector<double> quality(file.mesh.ncells()), coarsened(file.mesh.ncells()), size(file.mesh.nverts());
@@ -158,10 +162,9 @@ TEST(MeshFileTest, EveryFormatWritesTheDataArrays) {
     file.input_node.assign(file.mesh.nverts(), 0);
     for (const Encoded& e : encodings) {
       SCOPED_TRACE(std::string(e.name) + (hex ? " hex" : " quad"));
-      ASSERT_OK_AND_ASSIGN(std::string bytes, FormatMeshFile(file, e.format, e.options));
-      ASSERT_OK_AND_ASSIGN(MeshFile back, ParseMeshFile(bytes, e.name));
-      EXPECT_EQ(back.mesh, file.mesh);
-      EXPECT_EQ(back.lower, file.lower);
+      std::string bytes;
+      MeshFile back;
+      ASSERT_NO_FATAL_FAILURE(RoundTrip(file, e, &bytes, &back));
       EXPECT_EQ(back.cell_data, file.cell_data) << ::testing::PrintToString(back.warnings);
       EXPECT_EQ(back.point_data, file.point_data);
     }
