@@ -155,8 +155,9 @@ TEST(ProcessTest, CliThroughTheServerMatchesInProcess) {
     std::string region;
     std::string ext;
   };
-  for (const Case& c : {Case{"--box 2.6,0.1,3.9,1.9 --levels 2", "vtu"}, Case{"--cells 100-900,1200 --levels 1", "msh"},
-                        Case{"--block 1", "vtk"}}) {
+  // --quality-field: the coarsened array comes from the provenance maps, which the server sends back.
+  for (const Case& c : {Case{"--box 2.6,0.1,3.9,1.9 --levels 2 --quality-field", "vtu"},
+                        Case{"--cells 100-900,1200 --levels 1", "msh"}, Case{"--block 1", "vtk"}}) {
     SCOPED_TRACE(c.region);
     std::string out_local, err_local, out_remote, err_remote;
     const std::string local = dir + "/local." + c.ext, remote = dir + "/remote." + c.ext;
