@@ -102,8 +102,8 @@ struct Encoded {
   const char* name;
 };
 
-TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
-  const std::vector<Encoded> encodings = {
+std::vector<Encoded> AllEncodings() {
+  return {
       {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "4.1"}, "msh41_ascii"},
       {FileFormat::kGmsh, {.encoding = Encoding::kBinary, .gmsh_version = "4.1"}, "msh41_binary"},
       {FileFormat::kGmsh, {.encoding = Encoding::kAscii, .gmsh_version = "2.2"}, "msh22_ascii"},
@@ -116,19 +116,69 @@ TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
       {FileFormat::kVtu, {.encoding = Encoding::kBase64, .vtu_compress = true}, "vtu_base64_zlib"},
       {FileFormat::kVtu, {.encoding = Encoding::kBinary, .vtu_compress = true}, "vtu_appended_zlib"},
   };
+}
+
+// Writes `file` as `e`, reads it back into `back`: the mesh and the lower cells must be equal.
+void RoundTrip(const MeshFile& file, const Encoded& e, std::string* bytes, MeshFile* back) {
+  ASSERT_OK_AND_ASSIGN(*bytes, FormatMeshFile(file, e.format, e.options));
+  ASSERT_OK_AND_ASSIGN(*back, ParseMeshFile(*bytes, e.name));
+  EXPECT_EQ(back->mesh, file.mesh);
+  EXPECT_EQ(back->lower, file.lower);
+}
+
+TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
   for (bool hex : {false, true}) {
     const MeshFile file = SampleFile(hex);
-    for (const Encoded& e : encodings) {
+    for (const Encoded& e : AllEncodings()) {
       SCOPED_TRACE(std::string(e.name) + (hex ? " hex" : " quad"));
-      ASSERT_OK_AND_ASSIGN(std::string bytes, FormatMeshFile(file, e.format, e.options));
-      ASSERT_OK_AND_ASSIGN(MeshFile back, ParseMeshFile(bytes, e.name));
-      EXPECT_EQ(back.mesh, file.mesh);
-      EXPECT_EQ(back.lower, file.lower);
+      std::string bytes;
+      MeshFile back;
+      ASSERT_NO_FATAL_FAILURE(RoundTrip(file, e, &bytes, &back));
       // Deterministic: the same input gives the same bytes.
       ASSERT_OK_AND_ASSIGN(std::string again, FormatMeshFile(back, e.format, e.options));
       EXPECT_EQ(again, bytes);
     }
   }
+}
+
+// The named data arrays (MeshFile::cell_data / point_data) are written by every writer and read back equal
+// (the readers keep kKeptDataArrays; Gmsh data is read from ASCII files only). Exodus: exodus_test.cc.
+TEST(MeshFileTest, EveryFormatWritesTheDataArrays) {
+  std::vector<Encoded> encodings;
+  for (const Encoded& e : AllEncodings()) {
+    if (e.format != FileFormat::kGmsh || e.options.encoding == Encoding::kAscii) encodings.push_back(e);
+  }
+  for (bool hex : {false, true}) {
+    MeshFile file = SampleFile(hex);
+    std::vector<double> quality(file.mesh.ncells()), coarsened(file.mesh.ncells()), size(file.mesh.nverts());
+    for (core::Id c = 0; c < file.mesh.ncells(); ++c) {
+      quality[c] = 1.0 / (c + 3);  // not exact in decimal: the shortest round-trip form must be written
+      coarsened[c] = c % 2;
+    }
+    for (core::Id v = 0; v < file.mesh.nverts(); ++v) size[v] = 0.1 * v + 1e-17;
+    file.cell_data = {{"scaled_jacobian", quality}, {"coarsened", coarsened}};
+    file.point_data = {{"target_size", size}};
+    file.input_cell.assign(file.mesh.ncells(), 0);  // next to the provenance arrays
+    file.input_node.assign(file.mesh.nverts(), 0);
+    for (const Encoded& e : encodings) {
+      SCOPED_TRACE(std::string(e.name) + (hex ? " hex" : " quad"));
+      std::string bytes;
+      MeshFile back;
+      ASSERT_NO_FATAL_FAILURE(RoundTrip(file, e, &bytes, &back));
+      EXPECT_EQ(back.cell_data, file.cell_data) << ::testing::PrintToString(back.warnings);
+      EXPECT_EQ(back.point_data, file.point_data);
+    }
+  }
+  // A wrong size or a name some format cannot carry is refused, naming the array.
+  MeshFile file = SampleFile(false);
+  file.cell_data["scaled_jacobian"] = {1.0};
+  EXPECT_THAT(FormatMeshFile(file, FileFormat::kVtu, {}),
+              StatusIs(kInvalid, "cell data array scaled_jacobian has 1 values for 12 cells"));
+  file.cell_data = {{"two words", std::vector<double>(file.mesh.ncells())}};
+  EXPECT_THAT(FormatMeshFile(file, FileFormat::kVtkLegacy, {}), StatusIs(kInvalid, "'two words'"));
+  file.cell_data.clear();
+  file.point_data = {{"block_id", std::vector<double>(file.mesh.nverts())}};
+  EXPECT_THAT(FormatMeshFile(file, FileFormat::kGmsh, {}), StatusIs(kInvalid, "'block_id'"));
 }
 
 TEST(MeshFileTest, WriteAndReadThroughTheFileSystem) {
