@@ -43,16 +43,22 @@ if(MESHADAPT_BUILD_TESTS)
   gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(io_tests
+    io/cgns_test.cc
     io/exodus_test.cc
     io/gmsh_test.cc
     io/io_util_test.cc
     io/mesh_file_test.cc
+    io/msh40_data_test.cc
     io/vtk_legacy_test.cc
     io/vtu_test.cc
   )
   target_compile_options(io_tests PRIVATE ${MESHADAPT_WARNINGS})
-  target_compile_definitions(io_tests PRIVATE MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  target_link_libraries(io_tests PRIVATE meshadapt_io meshadapt_testing GTest::gmock_main)
+  target_compile_definitions(io_tests PRIVATE MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                               MESHADAPT_EXAMPLES="${PROJECT_SOURCE_DIR}/deploy/examples")
+  # cgns_test / msh40_data_test write the files meshadapt refuses or reads with libcgns / libexodusii itself.
+  target_include_directories(io_tests SYSTEM PRIVATE ${CGNS_INCLUDE_DIR} ${EXODUSII_INCLUDE_DIR})
+  target_link_libraries(io_tests PRIVATE meshadapt_io meshadapt_testing GTest::gmock_main ${CGNS_LIBRARY}
+                                         ${EXODUSII_LIBRARY})
   gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(cli_tests cli/cli_test.cc)
@@ -68,6 +74,11 @@ if(MESHADAPT_BUILD_TESTS)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/exodus_vtk_check.py $<TARGET_FILE:meshadapt>
                    ${PROJECT_SOURCE_DIR}/deploy/examples ${CMAKE_CURRENT_BINARY_DIR}/exodus_vtk_check)
   set_tests_properties(exodus_vtk_reader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+  # CGNS files we write open in VTK's vtkCGNSReader with the counts `meshadapt info` gives.
+  add_test(NAME cgns_vtk_reader
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/cgns_vtk_check.py $<TARGET_FILE:meshadapt>
+                   ${PROJECT_SOURCE_DIR}/deploy/examples ${CMAKE_CURRENT_BINARY_DIR}/cgns_vtk_check)
+  set_tests_properties(cgns_vtk_reader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
   add_subdirectory(server)
   add_subdirectory(deploy)
 

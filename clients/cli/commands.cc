@@ -44,6 +44,7 @@ double Seconds(Clock::time_point since) { return std::chrono::duration<double>(C
 
 struct Info {
   io::MeshFile file;
+  core::MeshSets sets;  // io::CollectSets: Exodus sets and block names, Gmsh / VTK physical groups
   core::ValidationReport report;
   absl::Status validation;
   core::QualitySummary quality;
@@ -86,8 +87,18 @@ void PrintText(const std::string& path, const Info& info, std::ostream& out) {
   BoundingBox(mesh, lo, hi);
   out << absl::StrFormat("bounds:     [%g, %g] x [%g, %g] x [%g, %g]\n", lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]);
   out << "blocks:    ";
-  for (const auto& [block, n] : CountBy(mesh.cell_blocks)) out << " " << block << " (" << n << " cells)";
+  for (const auto& [block, n] : CountBy(mesh.cell_blocks)) {
+    const auto name = info.sets.block_names.find(block);
+    out << " " << block << (name == info.sets.block_names.end() ? "" : " \"" + name->second + "\"") << " (" << n
+        << " cells)";
+  }
   out << "\n";
+  for (const core::SideSet& s : info.sets.side_sets) {
+    out << "side set:   " << s.id << (s.name.empty() ? "" : " \"" + s.name + "\"") << " (" << s.size() << " facets)\n";
+  }
+  for (const core::NodeSet& s : info.sets.node_sets) {
+    out << "node set:   " << s.id << (s.name.empty() ? "" : " \"" + s.name + "\"") << " (" << s.size() << " nodes)\n";
+  }
   if (info.file.lower.ncells() > 0) {
     out << "lower-dim: ";
     for (const auto& [type, n] : LowerCounts(info.file.lower)) out << " " << n << " " << type;
@@ -124,8 +135,23 @@ void PrintJson(const std::string& path, const Info& info, std::ostream& out) {
   BoundingBox(mesh, lo, hi);
   j["bounds"] = {{"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}};
   nlohmann::ordered_json blocks = nlohmann::ordered_json::array();
-  for (const auto& [block, n] : CountBy(mesh.cell_blocks)) blocks.push_back({{"id", block}, {"cells", n}});
+  for (const auto& [block, n] : CountBy(mesh.cell_blocks)) {
+    nlohmann::ordered_json b = {{"id", block}};
+    if (const auto name = info.sets.block_names.find(block); name != info.sets.block_names.end()) b["name"] = name->second;
+    b["cells"] = n;
+    blocks.push_back(std::move(b));
+  }
   j["blocks"] = blocks;
+  nlohmann::ordered_json side_sets = nlohmann::ordered_json::array();
+  for (const core::SideSet& s : info.sets.side_sets) {
+    side_sets.push_back({{"id", s.id}, {"name", s.name}, {"facets", s.size()}});
+  }
+  j["side_sets"] = side_sets;
+  nlohmann::ordered_json node_sets = nlohmann::ordered_json::array();
+  for (const core::NodeSet& s : info.sets.node_sets) {
+    node_sets.push_back({{"id", s.id}, {"name", s.name}, {"nodes", s.size()}});
+  }
+  j["node_sets"] = node_sets;
   nlohmann::ordered_json lower = nlohmann::ordered_json::object();
   for (const auto& [type, n] : LowerCounts(info.file.lower)) lower[type] = n;
   j["lower_dim_cells"] = lower;
@@ -156,6 +182,7 @@ struct RegionArg {
   std::shared_ptr<core::SizeField> size;            // --size-box / --size-ball / --size-threshold / --size-field
   bool size_2d = false;                             // given in the x-y form (QUAD4 meshes only)
   std::string size_file;                            // --size-field: values read once the mesh is
+  std::string size_array = "target_size";           // --size-field FILE:NAME
   std::string size_side_set;                        // --size-threshold ...;sideset=NAME_OR_ID
 };
 
@@ -203,7 +230,7 @@ absl::StatusOr<std::vector<std::pair<int64_t, int64_t>>> ParseCellRanges(absl::s
 
 // --size-box X0,Y0[,Z0],X1,Y1[,Z1],VIN,VOUT,THICKNESS; --size-ball CX,CY[,CZ],R,VIN,VOUT,THICKNESS;
 // --size-threshold DIST_MIN,DIST_MAX,SIZE_MIN,SIZE_MAX;points=X,Y,Z[;X,Y,Z...] | ;box=X0,Y0,Z0,X1,Y1,Z1
-// | ;sideset=NAME_OR_ID [;sigmoid]; --size-field FILE (README "Size fields").
+// | ;sideset=NAME_OR_ID [;sigmoid]; --size-field FILE[:NAME] (README "Size fields").
 absl::Status ParseSizeArg(const std::string& option, const std::string& text, RegionArg* arg) {
   auto field = std::make_shared<core::SizeField>();
   if (option == "size-box" || option == "size-ball") {
@@ -300,6 +327,13 @@ absl::Status ParseSizeArg(const std::string& option, const std::string& text, Re
     // Per-node or per-cell values: the kind is known once the file is read.
     field->kind = core::SizeField::Kind::kNodeValues;
     arg->size_file = text;
+    // FILE:NAME, unless what follows the last ':' looks like part of a path.
+    const size_t colon = text.rfind(':');
+    if (colon != std::string::npos && colon > 0 && colon + 1 < text.size() &&
+        text.find('/', colon) == std::string::npos) {
+      arg->size_file = text.substr(0, colon);
+      arg->size_array = text.substr(colon + 1);
+    }
   }
   arg->size = std::move(field);
   return absl::OkStatus();
@@ -510,39 +544,34 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
 }
 
 // Completes the size field parts that need the mesh: --size-field's values (the file's point array
-// target_size, else its cell array) and --size-threshold's sideset=. Returns an exit code, or -1 to go on.
-int ResolveSizeField(const RegionArg& arg, const core::Mesh& input, const core::MeshSets& sets, std::ostream& err) {
+// NAME, default target_size, else its cell array; at --time-step) and --size-threshold's sideset=. Returns an exit code, or -1 to go on.
+int ResolveSizeField(const RegionArg& arg, int time_step, const core::Mesh& input, const core::MeshSets& sets,
+                     std::ostream& err) {
   core::SizeField& field = *arg.size;
   if (!arg.size_file.empty()) {
-    absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(arg.size_file);
+    io::ReadOptions read;
+    read.data_arrays = {arg.size_array};
+    read.time_step = time_step;
+    absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(arg.size_file, read);
     if (!file.ok()) {
       err << "meshadapt: --size-field: " << file.status().message() << "\n";
       return kExitInvalid;
     }
-    constexpr absl::string_view kArray = "target_size";
-    const auto point = file->point_data.find(std::string(kArray));
-    const auto cell = file->cell_data.find(std::string(kArray));
-    if (point != file->point_data.end()) {
-      if (point->second.size() != static_cast<size_t>(input.nverts())) {
-        err << "meshadapt: --size-field " << arg.size_file << ": point array " << kArray << " has "
-            << point->second.size() << " values, but the input mesh has " << input.nverts() << " nodes\n";
-        return kExitUsage;
-      }
-      field.kind = core::SizeField::Kind::kNodeValues;
-      field.values = point->second;
-    } else if (cell != file->cell_data.end()) {
-      if (cell->second.size() != static_cast<size_t>(input.ncells())) {
-        err << "meshadapt: --size-field " << arg.size_file << ": cell array " << kArray << " has "
-            << cell->second.size() << " values, but the input mesh has " << input.ncells() << " cells\n";
-        return kExitUsage;
-      }
-      field.kind = core::SizeField::Kind::kCellValues;
-      field.values = cell->second;
-    } else {
-      err << "meshadapt: --size-field " << arg.size_file << " has no point or cell array named " << kArray
-          << " (VTU, VTK legacy or Gmsh ASCII $NodeData / $ElementData)\n";
+    bool on_points = false;
+    absl::StatusOr<const std::vector<double>*> values = io::FindDataArray(*file, arg.size_array, &on_points);
+    if (!values.ok()) {
+      err << "meshadapt: --size-field " << arg.size_file << ": " << values.status().message() << "\n";
       return kExitUsage;
     }
+    const size_t want = on_points ? input.nverts() : input.ncells();
+    if ((*values)->size() != want) {
+      err << "meshadapt: --size-field " << arg.size_file << ": " << (on_points ? "point" : "cell") << " array "
+          << arg.size_array << " has " << (*values)->size() << " values, but the input mesh has " << want
+          << (on_points ? " nodes\n" : " cells\n");
+      return kExitUsage;
+    }
+    field.kind = on_points ? core::SizeField::Kind::kNodeValues : core::SizeField::Kind::kCellValues;
+    field.values = **values;
   }
   if (!arg.size_side_set.empty()) {
     int32_t id = 0;
@@ -584,6 +613,8 @@ int RunInfo(const InfoOptions& options, std::ostream& out, std::ostream& err) {
   Info info;
   info.file = *std::move(file);
   info.read_seconds = Seconds(start);
+  core::LowerDimCells rest;
+  info.sets = io::CollectSets(info.file, &rest);
   info.validation = core::Validate(&info.file.mesh, &info.report);
   if (info.validation.ok()) info.quality = core::Summarize(core::ScaledJacobians(info.file.mesh));
   if (options.json) {
@@ -633,7 +664,9 @@ int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& e
     }
   }
   const auto write_start = Clock::now();
-  const absl::Status written = io::WriteMeshFile(options.out, *file, options.write);
+  std::vector<std::string> write_warnings;
+  const absl::Status written = io::WriteMeshFile(options.out, *file, options.write, &write_warnings);
+  for (const std::string& w : write_warnings) err << "warning: " << w << "\n";
   if (!written.ok()) {
     err << "meshadapt: " << written.message() << "\n";
     return kExitInvalid;
@@ -783,7 +816,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     return kExitInvalid;
   }
   if (arg->size) {
-    if (const int code = ResolveSizeField(*arg, input, coarsen.sets, err); code >= 0) return code;
+    if (const int code = ResolveSizeField(*arg, options.time_step, input, coarsen.sets, err); code >= 0) return code;
   }
   coarsen.region = arg->region;
   coarsen.levels = options.levels;
@@ -840,7 +873,9 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
       if (!after.count(tag)) err << "warning: lower-dimensional set " << tag << " lost all its cells\n";
     }
   }
-  const absl::Status status = io::WriteMeshFile(options.out, written, options.write);
+  std::vector<std::string> write_warnings;
+  const absl::Status status = io::WriteMeshFile(options.out, written, options.write, &write_warnings);
+  for (const std::string& w : write_warnings) err << "warning: " << w << "\n";
   if (!status.ok()) {
     err << "meshadapt: " << status.message() << "\n";
     return kExitInvalid;

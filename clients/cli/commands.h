@@ -45,6 +45,7 @@ struct CoarsenCommandOptions {
   std::string region_option;
   std::string region_value;
   int levels = 1;
+  int time_step = -1;  // --time-step: of the --size-field file (Exodus from 1, Gmsh tag from 0); -1: last
   double feature_angle_deg = 45;  // core::CoarsenOptions::feature_angle_deg
   double hausd = 0;               // core::CoarsenOptions::hausd (0: 0.1 x the local boundary edge length)
   std::string report;  // JSON report path; empty for none

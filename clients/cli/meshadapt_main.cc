@@ -95,7 +95,13 @@ int main(int argc, char** argv) {
       "Threshold field");
   CLI::Option* size_field_opt = region->add_option(
       "--size-field", size_field,
-      "FILE: coarsen to the target sizes in FILE's point (or cell) array target_size, on the input's nodes (cells)");
+      "FILE[:NAME]: coarsen to the target sizes in FILE's point (or cell) array NAME (default target_size), on "
+      "the input's nodes (cells); VTU, VTK, Gmsh $NodeData / $ElementData or Exodus nodal / element variables");
+  coarsen_cmd
+      ->add_option("--time-step", coarsen.time_step,
+                   "N: the --size-field file's time step (Exodus: from 1; Gmsh: the time-step tag, from 0); "
+                   "default the last")
+      ->check(CLI::Range(0, 1 << 30));
   region->require_option(1);
   CLI::Option* levels_opt =
       coarsen_cmd

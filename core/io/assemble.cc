@@ -116,6 +116,8 @@ absl::StatusOr<MeshFile> AssembleMeshFile(absl::string_view name, std::vector<do
   mesh.cell_type = top_dim == 3 ? core::CellType::kHex8 : core::CellType::kQuad4;
   mesh.coords = std::move(coords);
   const int k = core::VertsPerCell(mesh.cell_type);
+  file.point_array_names.assign(data.point_names.begin(), data.point_names.end());
+  file.cell_array_names.assign(data.cell_names.begin(), data.cell_names.end());
   for (auto& [array, values] : data.point) {
     if (values.size() != static_cast<size_t>(nverts)) {
       file.warnings.push_back(absl::StrCat("point data ", array, " has ", values.size(), " values for ", nverts,

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -35,9 +36,11 @@ struct FileCells {
   void Reserve(size_t ncells, size_t nverts);
 };
 
-// Data arrays a reader kept (IsKeptDataArray), in file order: one value per node, one per file cell.
+// Data arrays a reader kept (ReadOptions::Keeps), in file order: one value per node, one per file cell;
+// and the names of all the point / cell arrays it saw.
 struct FileData {
   std::map<std::string, std::vector<double>> point, cell;
+  std::set<std::string> point_names, cell_names;
 };
 
 // The mesh is made of the cells of the highest dimension present: all QUAD4 (dimension 2) or all HEX8

@@ -4,13 +4,17 @@
 #include <exodusII.h>
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <mutex>
+#include <set>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/adjacency.h"
 #include "core/status_macros.h"
 
 namespace meshadapt::io {
@@ -70,6 +74,103 @@ absl::Status PutNames(int exo, ex_entity_type type, const std::vector<std::strin
   return Check(ex_put_names(exo, type, ptr.data()), path, "write names");
 }
 
+// Every facet of `mesh` (cell * facets-per-cell + local facet) by its sorted nodes; a key with two entries
+// is an interior facet.
+std::vector<std::pair<core::FacetKey, core::Id>> SortedFacets(const core::Mesh& mesh) {
+  const int nfacets = core::FacetsPerCell(mesh.cell_type);
+  const int per = mesh.cell_type == core::CellType::kHex8 ? 4 : 2;
+  std::vector<std::pair<core::FacetKey, core::Id>> facets;
+  facets.reserve(static_cast<size_t>(mesh.ncells()) * nfacets);
+  core::Id fv[4];
+  for (core::Id f = 0; f < mesh.ncells() * nfacets; ++f) {
+    core::FacetVerts(mesh, f, fv);
+    facets.emplace_back(core::SortedKey(fv, per), f);
+  }
+  std::sort(facets.begin(), facets.end());
+  return facets;
+}
+
+// The facets with the key `key` (one on the boundary, two inside).
+std::vector<core::Id> FacetsWithKey(const std::vector<std::pair<core::FacetKey, core::Id>>& facets,
+                                    const core::FacetKey& key) {
+  std::vector<core::Id> out;
+  auto it = std::lower_bound(facets.begin(), facets.end(), std::make_pair(key, core::Id{-1}));
+  for (; it != facets.end() && it->first == key; ++it) out.push_back(it->second);
+  return out;
+}
+
+// The names of the `type` variables (EX_NODAL, EX_ELEM_BLOCK).
+std::vector<std::string> VariableNames(int exo, ex_entity_type type, int name_len) {
+  int nvars = 0;
+  if (ex_get_variable_param(exo, type, &nvars) < 0 || nvars <= 0) return {};
+  std::vector<std::vector<char>> buf(nvars, std::vector<char>(name_len + 1, '\0'));
+  std::vector<char*> ptr(nvars);
+  for (int i = 0; i < nvars; ++i) ptr[i] = buf[i].data();
+  std::vector<std::string> out(nvars);
+  if (ex_get_variable_names(exo, type, nvars, ptr.data()) >= 0) {
+    for (int i = 0; i < nvars; ++i) out[i] = buf[i].data();
+  }
+  return out;
+}
+
+// Nodal and element variables at one time step: the provenance arrays and the ones `options` keeps (a
+// block the variable is not defined on gives NaN). The names of all of them go to *_array_names.
+absl::Status ReadVariables(int exo, const std::string& path, int name_len, const std::vector<int>& block_ids,
+                           const ReadOptions& options, MeshFile* file) {
+  const int steps = static_cast<int>(ex_inquire_int(exo, EX_INQ_TIME));
+  const std::vector<std::string> nodal = VariableNames(exo, EX_NODAL, name_len);
+  const std::vector<std::string> elem = VariableNames(exo, EX_ELEM_BLOCK, name_len);
+  file->point_array_names.assign(nodal.begin(), nodal.end());
+  file->cell_array_names.assign(elem.begin(), elem.end());
+  std::sort(file->point_array_names.begin(), file->point_array_names.end());
+  std::sort(file->cell_array_names.begin(), file->cell_array_names.end());
+  if (nodal.empty() && elem.empty()) return absl::OkStatus();
+  int step = steps;
+  if (options.time_step >= 0) {
+    if (options.time_step < 1 || options.time_step > steps) {
+      return absl::InvalidArgumentError(absl::StrCat(path, ": time step ", options.time_step,
+                                                     " does not exist; the file has time steps 1..", steps));
+    }
+    step = options.time_step;
+  }
+  if (step < 1) return absl::OkStatus();
+  const core::Mesh& mesh = file->mesh;
+  const int64_t nnodes = mesh.nverts();
+  for (size_t i = 0; i < nodal.size(); ++i) {
+    const bool provenance = nodal[i] == "input_node";
+    if (!provenance && !options.Keeps(nodal[i])) continue;
+    std::vector<double> vals(nnodes);
+    RETURN_IF_ERROR(Check(ex_get_var(exo, step, EX_NODAL, static_cast<int>(i) + 1, 1, nnodes, vals.data()), path,
+                          absl::StrCat("read nodal variable ", nodal[i])));
+    if (provenance) {
+      for (double v : vals) file->input_node.push_back(static_cast<core::Id>(v));
+    }
+    if (options.Keeps(nodal[i])) file->point_data[nodal[i]] = std::move(vals);
+  }
+  for (size_t i = 0; i < elem.size(); ++i) {
+    const bool provenance = elem[i] == "input_cell";
+    if (!provenance && !options.Keeps(elem[i])) continue;
+    std::vector<double> all;
+    all.reserve(mesh.ncells());
+    for (const int id : block_ids) {
+      char type[MAX_STR_LENGTH + 1] = {};
+      int n = 0, per = 0, nedges = 0, nfaces = 0, nattr = 0;
+      if (ex_get_block(exo, EX_ELEM_BLOCK, id, type, &n, &per, &nedges, &nfaces, &nattr) < 0 || n == 0) continue;
+      std::vector<double> vals(n, std::numeric_limits<double>::quiet_NaN());
+      if (ex_get_var(exo, step, EX_ELEM_BLOCK, static_cast<int>(i) + 1, id, n, vals.data()) < 0) {
+        std::fill(vals.begin(), vals.end(), std::numeric_limits<double>::quiet_NaN());
+      }
+      all.insert(all.end(), vals.begin(), vals.end());
+    }
+    if (all.size() != static_cast<size_t>(mesh.ncells())) continue;
+    if (provenance) {
+      for (double v : all) file->input_cell.push_back(v >= 0 ? static_cast<core::Id>(v) : -1);
+    }
+    if (options.Keeps(elem[i])) file->cell_data[elem[i]] = std::move(all);
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 bool LooksLikeNetcdf(absl::string_view head) {
@@ -77,7 +178,7 @@ bool LooksLikeNetcdf(absl::string_view head) {
          absl::StartsWith(head, absl::string_view("CDF\x05", 4)) || absl::StartsWith(head, "\x89HDF\r\n\x1a\n");
 }
 
-absl::StatusOr<MeshFile> ReadExodus(const std::string& path) {
+absl::StatusOr<MeshFile> ReadExodus(const std::string& path, const ReadOptions& options) {
   std::lock_guard<std::mutex> lock(ExodusMutex());
   ex_opts(EX_DEFAULT);  // errors come back as codes; we word them
   int comp_ws = 8, io_ws = 0;
@@ -160,6 +261,8 @@ absl::StatusOr<MeshFile> ReadExodus(const std::string& path) {
     side2facet[side] = lf;
   }
 
+  const bool hex_facets = mesh.cell_type == core::CellType::kHex8;
+  std::vector<std::pair<core::FacetKey, core::Id>> facets;  // built at the first side set entry
   std::vector<int> ids(nside_sets);
   if (nside_sets > 0) RETURN_IF_ERROR(Check(ex_get_ids(exo.id(), EX_SIDE_SET, ids.data()), path, "read side set ids"));
   std::vector<std::string> names = GetNames(exo.id(), EX_SIDE_SET, nside_sets, name_len);
@@ -175,15 +278,31 @@ absl::StatusOr<MeshFile> ReadExodus(const std::string& path) {
     core::SideSet set;
     set.id = ids[s];
     set.name = names[s];
+    std::set<core::FacetKey> interior_seen;
     for (int k = 0; k < n; ++k) {
       if (elems[k] < 1 || elems[k] > mesh.ncells() || sides[k] < 1 || sides[k] > nfacets) {
         return absl::InvalidArgumentError(absl::StrCat(path, ": side set ", ids[s], " entry ", k + 1, ": element ",
                                                        elems[k], " side ", sides[k], " out of range"));
       }
-      set.cells.push_back(elems[k] - 1);
-      set.local_facets.push_back(static_cast<int8_t>(side2facet[sides[k]]));
+      const core::Id cell = elems[k] - 1;
+      const int lf = side2facet[sides[k]];
+      // An interior facet (an interface line or face, written with both sides) is a lower-dimensional
+      // cell tagged with the set id, as Gmsh has it: side sets hold boundary facets only.
+      if (facets.empty()) facets = SortedFacets(mesh);
+      core::Id fv[4];
+      core::FacetVerts(mesh, cell * nfacets + lf, fv);
+      const core::FacetKey key = core::SortedKey(fv, hex_facets ? 4 : 2);
+      if (FacetsWithKey(facets, key).size() > 1) {
+        if (interior_seen.insert(key).second) {
+          file.lower.Add(hex_facets ? core::LowerCellType::kQuad : core::LowerCellType::kLine, fv, ids[s]);
+          if (!names[s].empty()) file.physical_names[{hex_facets ? 2 : 1, ids[s]}] = names[s];
+        }
+        continue;
+      }
+      set.cells.push_back(cell);
+      set.local_facets.push_back(static_cast<int8_t>(lf));
     }
-    file.sets.side_sets.push_back(std::move(set));
+    if (set.size() > 0 || interior_seen.empty()) file.sets.side_sets.push_back(std::move(set));
   }
   ids.assign(nnode_sets, 0);
   if (nnode_sets > 0) RETURN_IF_ERROR(Check(ex_get_ids(exo.id(), EX_NODE_SET, ids.data()), path, "read node set ids"));
@@ -210,53 +329,55 @@ absl::StatusOr<MeshFile> ReadExodus(const std::string& path) {
     file.sets.node_sets.push_back(std::move(set));
   }
 
-  // Provenance variables, when present, at the last time step.
-  const int steps = static_cast<int>(ex_inquire_int(exo.id(), EX_INQ_TIME));
-  auto find_var = [&](ex_entity_type type, const char* want) {
-    int nvars = 0;
-    if (steps < 1 || ex_get_variable_param(exo.id(), type, &nvars) < 0 || nvars <= 0) return 0;
-    const std::vector<std::string> vars = [&] {
-      std::vector<std::vector<char>> buf(nvars, std::vector<char>(name_len + 1, '\0'));
-      std::vector<char*> ptr(nvars);
-      for (int i = 0; i < nvars; ++i) ptr[i] = buf[i].data();
-      std::vector<std::string> out(nvars);
-      if (ex_get_variable_names(exo.id(), type, nvars, ptr.data()) >= 0) {
-        for (int i = 0; i < nvars; ++i) out[i] = buf[i].data();
-      }
-      return out;
-    }();
-    for (int i = 0; i < nvars; ++i) {
-      if (vars[i] == want) return i + 1;
-    }
-    return 0;
-  };
-  if (const int var = find_var(EX_NODAL, "input_node"); var > 0) {
-    std::vector<double> vals(nnodes);
-    if (ex_get_var(exo.id(), steps, EX_NODAL, var, 1, nnodes, vals.data()) >= 0) {
-      for (double v : vals) file.input_node.push_back(static_cast<core::Id>(v));
-    }
-  }
-  if (const int var = find_var(EX_ELEM_BLOCK, "input_cell"); var > 0) {
-    for (int b = 0; b < nblocks; ++b) {
-      char type[MAX_STR_LENGTH + 1] = {};
-      int n = 0, per = 0, nedges = 0, nfaces = 0, nattr = 0;
-      if (ex_get_block(exo.id(), EX_ELEM_BLOCK, block_ids[b], type, &n, &per, &nedges, &nfaces, &nattr) < 0 || n == 0)
-        continue;
-      std::vector<double> vals(n, -1);
-      ex_get_var(exo.id(), steps, EX_ELEM_BLOCK, var, block_ids[b], n, vals.data());
-      for (double v : vals) file.input_cell.push_back(static_cast<core::Id>(v));
-    }
-    if (file.input_cell.size() != static_cast<size_t>(mesh.ncells())) file.input_cell.clear();
-  }
+  RETURN_IF_ERROR(ReadVariables(exo.id(), path, name_len, block_ids, options, &file));
   return file;
 }
 
 absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t* dropped) {
   const core::Mesh& mesh = file.mesh;
   core::LowerDimCells rest;
-  const core::MeshSets sets = CollectSets(file, &rest);
-  if (dropped) *dropped = rest.ncells();
+  core::MeshSets sets = CollectSets(file, &rest);
   const bool hex = mesh.cell_type == core::CellType::kHex8;
+  // The other lower cells that are facets of the mesh (interface lines / faces) with a tag join the side
+  // set of their tag, with every side (Exodus readers take a side set as element sides; ReadExodus turns an
+  // interior facet back into one lower cell). The rest has no Exodus form: counted in `dropped`.
+  {
+    int64_t lost = 0;
+    const core::LowerCellType facet_type = hex ? core::LowerCellType::kQuad : core::LowerCellType::kLine;
+    std::vector<std::pair<core::FacetKey, core::Id>> facets;
+    std::map<int32_t, size_t> set_of_id;
+    for (size_t i = 0; i < sets.side_sets.size(); ++i) set_of_id.emplace(sets.side_sets[i].id, i);
+    const int nfacets = core::FacetsPerCell(mesh.cell_type);
+    for (core::Id c = 0; c < rest.ncells(); ++c) {
+      const int32_t tag = rest.tags[c];
+      const int n = rest.offsets[c + 1] - rest.offsets[c];
+      if (rest.types[c] != facet_type || tag == 0 || n != (hex ? 4 : 2)) {
+        ++lost;
+        continue;
+      }
+      if (facets.empty()) facets = SortedFacets(mesh);
+      const std::vector<core::Id> sides =
+          FacetsWithKey(facets, core::SortedKey(rest.verts.data() + rest.offsets[c], n));
+      if (sides.empty()) {
+        ++lost;
+        continue;
+      }
+      auto [it, inserted] = set_of_id.try_emplace(tag, sets.side_sets.size());
+      if (inserted) {
+        core::SideSet set;
+        set.id = tag;
+        const auto name = file.physical_names.find({hex ? 2 : 1, tag});
+        if (name != file.physical_names.end()) set.name = name->second;
+        sets.side_sets.push_back(std::move(set));
+      }
+      core::SideSet& set = sets.side_sets[it->second];
+      for (const core::Id f : sides) {
+        set.cells.push_back(f / nfacets);
+        set.local_facets.push_back(static_cast<int8_t>(f % nfacets));
+      }
+    }
+    if (dropped) *dropped = lost;
+  }
   const int ndim = hex ? 3 : 2;
   const int per = mesh.verts_per_cell();
   // Blocks in order of first appearance; the file's element order groups cells by block.

@@ -25,13 +25,16 @@ inline constexpr std::array<int, 6> kHexFacet2ExoSide = {5, 6, 1, 2, 3, 4};
 bool LooksLikeNetcdf(absl::string_view head);
 
 // Reads an Exodus file. Cells come block by block in the file's block order; block ids are the element
-// block ids. Errors: NOT_FOUND if it cannot be opened; INVALID_ARGUMENT naming the block, set or entry.
-absl::StatusOr<MeshFile> ReadExodus(const std::string& path);
+// block ids. Side-set entries on interior facets become lower cells tagged with the set id (once per facet);
+// the provenance variables and the nodal / element variables `options` keeps are read at its time step. Errors: NOT_FOUND if it cannot be opened; INVALID_ARGUMENT naming the block, set or entry.
+absl::StatusOr<MeshFile> ReadExodus(const std::string& path, const ReadOptions& options = {});
 
 // Writes `file` as Exodus II (classic netCDF, double coordinates, 2D for QUAD4, 3D for HEX8). Cells are
 // grouped into one block per block id, blocks in order of first appearance, cells in order inside a block
 // (so a file read with ReadExodus is written back in the same order). Lower-dimensional cells that are no
-// set are not written (`dropped`, if given, counts them).
+// set but facets of the mesh with a non-zero tag (interface lines / faces) join the side set of their tag
+// with both sides (ReadExodus gives them back as lower cells); the others (tag 0, not a facet, lines of a
+// hex mesh) are not written: `dropped`, if given, counts them.
 absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t* dropped = nullptr);
 
 }  // namespace meshadapt::io

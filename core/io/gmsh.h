@@ -13,7 +13,8 @@
 namespace meshadapt::io {
 
 // Parses a whole file; `name` prefixes error messages. INVALID_ARGUMENT for malformed input.
-absl::StatusOr<MeshFile> ParseGmsh(absl::string_view bytes, absl::string_view name);
+absl::StatusOr<MeshFile> ParseGmsh(absl::string_view bytes, absl::string_view name,
+                                   const ReadOptions& options = {});
 
 // Serialises `file`; INVALID_ARGUMENT for options the format does not have.
 absl::StatusOr<std::string> FormatGmsh(const MeshFile& file, const WriteOptions& options);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Gmsh MSH 2.2 / 4.1 reader, ASCII and binary. Section headers are text lines; in binary files their bodies
+// Gmsh MSH 2.2 / 4.0 / 4.1 reader, ASCII and binary. Section headers are text lines; in binary files their bodies
 // are raw bytes, so one position is shared by a TextCursor (headers, ASCII bodies) and BinaryCursors.
 #include <algorithm>
 #include <cstdint>
@@ -40,7 +40,8 @@ absl::string_view Clip(absl::string_view s) { return s.substr(0, 40); }
 
 class Parser {
  public:
-  Parser(absl::string_view bytes, absl::string_view name) : bytes_(bytes), name_(name), text_(bytes, name) {}
+  Parser(absl::string_view bytes, absl::string_view name, const ReadOptions& options)
+      : bytes_(bytes), name_(name), options_(options), text_(bytes, name) {}
 
   absl::StatusOr<MeshFile> Parse();
 
@@ -78,11 +79,15 @@ class Parser {
   absl::Status ReadNodes22();
   absl::Status ReadNodes41();
   absl::Status ReadNodes41Binary();
+  absl::Status ReadNodes40();
+  absl::Status ReadNodes40Binary();
   absl::Status FinishNodes(size_t at);
   absl::Status ReadElements22();
   absl::Status ReadElements22Binary();
   absl::Status ReadElements41();
   absl::Status ReadElements41Binary();
+  absl::Status ReadElements40();
+  absl::Status ReadElements40Binary();
   absl::Status UnknownType(size_t at, int64_t type, std::optional<int64_t> first_tag) const;
   absl::Status CheckElementTotal(uint64_t total, size_t at) const {
     if (total <= static_cast<uint64_t>(kMaxId)) return absl::OkStatus();
@@ -102,10 +107,11 @@ class Parser {
 
   absl::string_view bytes_;
   absl::string_view name_;
+  const ReadOptions& options_;
   TextCursor text_;
   bool binary_ = false;
   bool swap_ = false;
-  int version_ = 0;  // 22 or 41
+  int version_ = 0;  // 22, 40 or 41
   bool have_entities_ = false;
   std::map<std::pair<int, int>, int32_t> entity_physical_;  // (dim, entity tag) -> first physical tag
   std::set<std::pair<int, int>> missing_entities_;
@@ -158,9 +164,11 @@ absl::Status Parser::ReadMeshFormat() {
     version_ = 22;
   } else if (version == 4.1) {
     version_ = 41;
+  } else if (version == 4.0) {  // Gmsh 4.0 writes "4"
+    version_ = 40;
   } else {
     return ErrorAt(at, absl::StrCat("unsupported MSH version '", Clip(version_token),
-                                    "'; meshadapt reads versions 2.2 and 4.1 (Gmsh option Mesh.MshFileVersion)"));
+                                    "'; meshadapt reads versions 2.2, 4.0 and 4.1 (Gmsh option Mesh.MshFileVersion)"));
   }
   const size_t type_at = SkipSpace();
   int64_t file_type = 0, data_size = 0;
@@ -212,9 +220,10 @@ absl::Status Parser::ReadPhysicalNames() {
   return Expect("$EndPhysicalNames");
 }
 
-// $NodeData / $ElementData (ASCII): string tags (the first is the name), real tags, integer tags (time
-// step, components, count), then `tag value` lines. Only kept arrays (IsKeptDataArray) with one component
-// are read; entries the section does not list stay NaN (refused later as a size).
+// $NodeData / $ElementData: string tags (the first is the name), real tags, integer tags (time step,
+// components, count), always text; then `tag value` entries (binary files: a 4-byte tag and a double).
+// Only kept arrays (ReadOptions::Keeps) with one component are read, at the requested time step (else the
+// last section of that name wins); entries the section does not list stay NaN (refused later as a size).
 absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) {
   const size_t start = text_.pos();
   int64_t nstrings = 0;
@@ -226,7 +235,8 @@ absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) 
     if (rest.size() >= 2 && rest.front() == '"' && rest.back() == '"') rest = rest.substr(1, rest.size() - 2);
     if (i == 0) name = std::string(rest);
   }
-  if (!IsKeptDataArray(name)) {
+  (nodes ? data_.point_names : data_.cell_names).insert(name);
+  if (!options_.Keeps(name)) {
     text_.set_pos(start);
     return SkipSection(section, at);
   }
@@ -244,11 +254,15 @@ absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) 
     if (i < 16) ints[static_cast<size_t>(i)] = v;
   }
   if (ints.size() < 3) return ErrorAt(at, absl::StrCat(section, " ", name, ": expected 3 integer tags"));
+  if (options_.time_step >= 0 && ints[0] != options_.time_step) {
+    text_.set_pos(start);
+    return SkipSection(section, at);
+  }
   if (ints[1] != 1) {
     return ErrorAt(at, absl::StrCat(section, " ", name, ": ", ints[1], " components; expected 1"));
   }
   const int64_t count = ints[2];
-  if (count < 0 || static_cast<uint64_t>(count) > Remaining() / 4) {
+  if (count < 0 || static_cast<uint64_t>(count) > Remaining() / (binary_ ? 12 : 4)) {
     return ErrorAt(at, absl::StrCat(section, " ", name, ": ", count, " entries do not fit the file"));
   }
   if (nodes ? !nodes_ : !have_elements_) {
@@ -261,18 +275,35 @@ absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) 
   const NodeTagMap& map = nodes ? *nodes_ : *element_map;
   std::vector<double>& values = (nodes ? data_.point : data_.cell)[name];
   values.assign(nodes ? coords_.size() / 3 : cells_.ids.size(), std::numeric_limits<double>::quiet_NaN());
-  for (int64_t i = 0; i < count; ++i) {
-    const size_t tag_at = SkipSpace();
-    int64_t tag = 0;
-    double v = 0;
-    RETURN_IF_ERROR(Int(&tag, nodes ? "node tag" : "element tag"));
-    RETURN_IF_ERROR(Double(&v, "value"));
-    const core::Id index = map.Find(tag);
-    if (index == kNone) {
-      return ErrorAt(tag_at, absl::StrCat(section, " ", name, ": ", nodes ? "node" : "element", " tag ", tag,
-                                          " is not defined"));
+  const auto undefined = [&](size_t tag_at, int64_t tag) {
+    return ErrorAt(tag_at, absl::StrCat(section, " ", name, ": ", nodes ? "node" : "element", " tag ", tag,
+                                        " is not defined"));
+  };
+  if (binary_) {
+    RETURN_IF_ERROR(EndOfLine("the integer tags"));
+    BinaryCursor bin = Binary();
+    for (int64_t i = 0; i < count; ++i) {
+      const size_t tag_at = bin.pos();
+      int32_t tag = 0;
+      double v = 0;
+      RETURN_IF_ERROR(bin.Read(&tag, nodes ? "node tag" : "element tag"));
+      RETURN_IF_ERROR(bin.Read(&v, "value"));
+      const core::Id index = map.Find(tag);
+      if (index == kNone) return undefined(tag_at, tag);
+      values[static_cast<size_t>(index)] = v;
     }
-    values[static_cast<size_t>(index)] = v;
+    text_.set_pos(bin.pos());
+  } else {
+    for (int64_t i = 0; i < count; ++i) {
+      const size_t tag_at = SkipSpace();
+      int64_t tag = 0;
+      double v = 0;
+      RETURN_IF_ERROR(Int(&tag, nodes ? "node tag" : "element tag"));
+      RETURN_IF_ERROR(Double(&v, "value"));
+      const core::Id index = map.Find(tag);
+      if (index == kNone) return undefined(tag_at, tag);
+      values[static_cast<size_t>(index)] = v;
+    }
   }
   return Expect(absl::StrCat("$End", section.substr(1)));
 }
@@ -319,7 +350,10 @@ absl::Status Parser::ReadEntities() {
       const size_t at = SkipSpace();
       RETURN_IF_ERROR(Int(&tag, "entity tag"));
       if (tag < INT32_MIN || tag > INT32_MAX) return ErrorAt(at, absl::StrCat("entity tag ", tag, " is out of range"));
-      for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) RETURN_IF_ERROR(Double(&box, "entity bounding box coordinate"));
+      // MSH 4.1 gives a point its coordinates; 4.0 a (degenerate) box.
+      for (int k = 0; k < (dim == 0 && version_ == 41 ? 3 : 6); ++k) {
+        RETURN_IF_ERROR(Double(&box, "entity bounding box coordinate"));
+      }
       RETURN_IF_ERROR(Count(&nphys, "number of physical tags"));
       int32_t first = 0;
       for (int64_t k = 0; k < nphys; ++k) {
@@ -350,7 +384,7 @@ absl::Status Parser::ReadEntitiesBinary() {
       double box[6];
       uint64_t nphys = 0, nbound = 0;
       RETURN_IF_ERROR(bin.Read(&tag, "entity tag"));
-      RETURN_IF_ERROR(bin.ReadArray(box, dim == 0 ? 3 : 6, "entity bounding box"));
+      RETURN_IF_ERROR(bin.ReadArray(box, dim == 0 && version_ == 41 ? 3 : 6, "entity bounding box"));
       RETURN_IF_ERROR(bin.Read(&nphys, "number of physical tags"));
       if (nphys > 0) {
         RETURN_IF_ERROR(bin.Read(&first, "physical tag"));
@@ -811,6 +845,242 @@ absl::Status Parser::ReadElements41Binary() {
   return Expect("$EndElements");
 }
 
+// MSH 4.0: block headers are `entity-tag dim parametric|type count` (4.1: dim first), the section header
+// has no min / max tags, a node's tag and coordinates share a line, and binary tags are 4-byte ints.
+absl::Status Parser::ReadNodes40() {
+  const size_t at = text_.pos();
+  if (binary_) return ReadNodes40Binary();
+  int64_t nblocks = 0, total = 0;
+  RETURN_IF_ERROR(Count(&nblocks, "number of node blocks"));
+  const size_t total_at = SkipSpace();
+  RETURN_IF_ERROR(Count(&total, "number of nodes"));
+  if (static_cast<uint64_t>(total) > Remaining() / kMinAsciiNode) {
+    return ErrorAt(total_at, absl::StrCat("$Nodes says ", total, " nodes, more than the rest of the file can hold"));
+  }
+  node_tags_.reserve(total);
+  coords_.reserve(3 * total);
+  int64_t seen = 0;
+  for (int64_t b = 0; b < nblocks; ++b) {
+    const size_t block_at = SkipSpace();
+    int64_t entity = 0, dim = 0, parametric = 0, n = 0;
+    RETURN_IF_ERROR(Int(&entity, "node block entity tag"));
+    RETURN_IF_ERROR(Int(&dim, "node block entity dimension"));
+    RETURN_IF_ERROR(Int(&parametric, "node block parametric flag"));
+    RETURN_IF_ERROR(Count(&n, "number of nodes in the block"));
+    if (dim < 0 || dim > 3) return ErrorAt(block_at, absl::StrCat("node block entity dimension ", dim, " is not 0-3"));
+    if (parametric != 0 && parametric != 1) {
+      return ErrorAt(block_at, absl::StrCat("node block parametric flag is ", parametric, "; expected 0 or 1"));
+    }
+    if (n > total - seen) {
+      return ErrorAt(block_at, absl::StrCat("node block holds ", n, " nodes, but the $Nodes header says ", total,
+                                            " in all and ", seen, " came before"));
+    }
+    const int extra = parametric ? static_cast<int>(dim) : 0;
+    for (int64_t i = 0; i < n; ++i) {
+      int64_t tag = 0;
+      double xyz[3], uvw;
+      RETURN_IF_ERROR(Int(&tag, "node tag"));
+      RETURN_IF_ERROR(Double(&xyz[0], "node x coordinate"));
+      RETURN_IF_ERROR(Double(&xyz[1], "node y coordinate"));
+      RETURN_IF_ERROR(Double(&xyz[2], "node z coordinate"));
+      for (int k = 0; k < extra; ++k) RETURN_IF_ERROR(Double(&uvw, "node parametric coordinate"));
+      node_tags_.push_back(tag);
+      coords_.insert(coords_.end(), xyz, xyz + 3);
+    }
+    seen += n;
+  }
+  if (seen != total) NodeCountWarning(total, seen);
+  RETURN_IF_ERROR(Expect("$EndNodes"));
+  return FinishNodes(at);
+}
+
+absl::Status Parser::ReadNodes40Binary() {
+  const size_t at = text_.pos();
+  RETURN_IF_ERROR(EndOfLine("$Nodes"));
+  BinaryCursor bin = Binary();
+  const size_t header_at = bin.pos();
+  uint64_t header[2];  // blocks, nodes
+  RETURN_IF_ERROR(bin.ReadArray(header, 2, "the $Nodes header"));
+  const uint64_t nblocks = header[0], total = header[1];
+  constexpr size_t kBlockHeader = 3 * 4 + 8;
+  if (total > bin.remaining() / 28) {  // a 4-byte tag and three doubles per node
+    return bin.ErrorAt(header_at, absl::StrCat("$Nodes says ", total, " nodes, more than the ", bin.remaining(),
+                                               " bytes left can hold"));
+  }
+  if (nblocks > bin.remaining() / kBlockHeader) {
+    return bin.ErrorAt(header_at, absl::StrCat("$Nodes says ", nblocks, " blocks, more than the ", bin.remaining(),
+                                               " bytes left can hold"));
+  }
+  node_tags_.reserve(total);
+  coords_.reserve(3 * total);
+  uint64_t seen = 0;
+  for (uint64_t b = 0; b < nblocks; ++b) {
+    const size_t block_at = bin.pos();
+    int32_t head[3];  // entity tag, entity dim, parametric
+    uint64_t n = 0;
+    RETURN_IF_ERROR(bin.ReadArray(head, 3, "node block header"));
+    RETURN_IF_ERROR(bin.Read(&n, "number of nodes in the block"));
+    if (head[1] < 0 || head[1] > 3) {
+      return bin.ErrorAt(block_at, absl::StrCat("node block entity dimension ", head[1], " is not 0-3"));
+    }
+    if (head[2] != 0 && head[2] != 1) {
+      return bin.ErrorAt(block_at, absl::StrCat("node block parametric flag is ", head[2], "; expected 0 or 1"));
+    }
+    if (n > total - seen) {
+      return bin.ErrorAt(block_at, absl::StrCat("node block holds ", n, " nodes, but the $Nodes header says ", total,
+                                                " in all and ", seen, " came before"));
+    }
+    const size_t per_node = 3 + (head[2] ? static_cast<size_t>(head[1]) : 0);
+    const size_t node_bytes = 4 + 8 * per_node;
+    if (n > bin.remaining() / node_bytes) {
+      return bin.Error(absl::StrCat("file ends inside a node block: ", n, " nodes of ", node_bytes, " bytes each, ",
+                                    bin.remaining(), " bytes left"));
+    }
+    for (uint64_t i = 0; i < n; ++i) {
+      int32_t tag = 0;
+      double xyz[3];
+      RETURN_IF_ERROR(bin.Read(&tag, "node tag"));
+      RETURN_IF_ERROR(bin.ReadArray(xyz, 3, "node coordinates"));
+      RETURN_IF_ERROR(bin.Skip(8 * (per_node - 3), "node parametric coordinates"));
+      node_tags_.push_back(tag);
+      coords_.insert(coords_.end(), xyz, xyz + 3);
+    }
+    seen += n;
+  }
+  if (seen != total) NodeCountWarning(total, seen);
+  text_.set_pos(bin.pos());
+  RETURN_IF_ERROR(Expect("$EndNodes"));
+  return FinishNodes(at);
+}
+
+absl::Status Parser::ReadElements40() {
+  if (binary_) return ReadElements40Binary();
+  int64_t nblocks = 0, total = 0;
+  RETURN_IF_ERROR(Count(&nblocks, "number of element blocks"));
+  const size_t total_at = SkipSpace();
+  RETURN_IF_ERROR(Count(&total, "number of elements"));
+  if (static_cast<uint64_t>(total) > Remaining() / kMinAsciiElement) {
+    return ErrorAt(total_at,
+                   absl::StrCat("$Elements says ", total, " elements, more than the rest of the file can hold"));
+  }
+  RETURN_IF_ERROR(CheckElementTotal(total, total_at));
+  cells_.Reserve(total, 0);
+  int64_t seen = 0;
+  for (int64_t b = 0; b < nblocks; ++b) {
+    const size_t block_at = SkipSpace();
+    int64_t entity = 0, dim = 0, type = 0, n = 0;
+    RETURN_IF_ERROR(Int(&entity, "element block entity tag"));
+    RETURN_IF_ERROR(Int(&dim, "element block entity dimension"));
+    const size_t type_at = SkipSpace();
+    RETURN_IF_ERROR(Int(&type, "element type"));
+    RETURN_IF_ERROR(Count(&n, "number of elements in the block"));
+    const std::optional<ElementKind> kind = gmsh::KindOfType(type);
+    if (!kind) {
+      int64_t first = 0;
+      return UnknownType(type_at, type, n > 0 && Int(&first, "element tag").ok() ? std::optional(first) : std::nullopt);
+    }
+    if (n > total - seen) {
+      return ErrorAt(block_at, absl::StrCat("element block holds ", n, " elements, but the $Elements header says ",
+                                            total, " in all and ", seen, " came before"));
+    }
+    const int nv = ElementKindVerts(*kind);
+    if (static_cast<uint64_t>(n) > Remaining() / (2 * (1 + nv))) {
+      return ErrorAt(block_at, absl::StrCat("element block says ", n, " elements, more than the rest of the file can hold"));
+    }
+    const int32_t physical = EntityPhysical(dim, entity);
+    cells_.verts.reserve(cells_.verts.size() + static_cast<size_t>(n) * nv);
+    for (int64_t i = 0; i < n; ++i) {
+      int64_t id = 0, tag = 0;
+      RETURN_IF_ERROR(Int(&id, "element tag"));
+      for (int j = 0; j < nv; ++j) {
+        RETURN_IF_ERROR(Int(&tag, "element node tag"));
+        const Id v = nodes_->Find(tag);
+        if (v == kNone) return UndefinedNode(text_.pos() - 1, id, tag);
+        cells_.verts.push_back(v);
+      }
+      cells_.ids.push_back(id);
+    }
+    cells_.kinds.insert(cells_.kinds.end(), n, *kind);
+    cells_.tags.insert(cells_.tags.end(), n, physical);
+    seen += n;
+  }
+  if (seen != total) {
+    return ErrorAt(SkipSpace(),
+                   absl::StrCat("the $Elements header says ", total, " elements, but its blocks hold ", seen));
+  }
+  return Expect("$EndElements");
+}
+
+absl::Status Parser::ReadElements40Binary() {
+  RETURN_IF_ERROR(EndOfLine("$Elements"));
+  BinaryCursor bin = Binary();
+  const size_t header_at = bin.pos();
+  uint64_t header[2];  // blocks, elements
+  RETURN_IF_ERROR(bin.ReadArray(header, 2, "the $Elements header"));
+  const uint64_t nblocks = header[0], total = header[1];
+  constexpr size_t kBlockHeader = 3 * 4 + 8;
+  if (total > bin.remaining() / 8) {  // at least a tag and one node each
+    return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", total, " elements, more than the ", bin.remaining(),
+                                               " bytes left can hold"));
+  }
+  if (nblocks > bin.remaining() / kBlockHeader) {
+    return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", nblocks, " blocks, more than the ", bin.remaining(),
+                                               " bytes left can hold"));
+  }
+  RETURN_IF_ERROR(CheckElementTotal(total, header_at));
+  cells_.Reserve(total, 0);
+  std::vector<int32_t> buf;
+  uint64_t seen = 0;
+  for (uint64_t b = 0; b < nblocks; ++b) {
+    const size_t block_at = bin.pos();
+    int32_t head[3];  // entity tag, entity dim, element type
+    uint64_t n = 0;
+    RETURN_IF_ERROR(bin.ReadArray(head, 3, "element block header"));
+    RETURN_IF_ERROR(bin.Read(&n, "number of elements in the block"));
+    const std::optional<ElementKind> kind = gmsh::KindOfType(head[2]);
+    if (!kind) {
+      std::optional<int64_t> first;
+      int32_t tag;
+      if (n > 0 && bin.Read(&tag, "element tag").ok()) first = tag;
+      return UnknownType(block_at, head[2], first);
+    }
+    if (n > total - seen) {
+      return bin.ErrorAt(block_at, absl::StrCat("element block holds ", n, " elements, but the $Elements header says ",
+                                                total, " in all and ", seen, " came before"));
+    }
+    const size_t nv = ElementKindVerts(*kind);
+    const size_t per = 1 + nv;  // element tag, then its node tags, all 4-byte ints
+    if (n > bin.remaining() / (4 * per)) {
+      return bin.Error(absl::StrCat("file ends inside an element block: ", n, " elements of ", per * 4, " bytes each, ",
+                                    bin.remaining(), " bytes left"));
+    }
+    const int32_t physical = EntityPhysical(head[1], head[0]);
+    for (size_t start = 0; start < n; start += kChunk) {
+      const size_t k = std::min<size_t>(kChunk, n - start);
+      const size_t chunk_at = bin.pos();
+      buf.resize(k * per);
+      RETURN_IF_ERROR(bin.ReadArray(buf.data(), k * per, "element data"));
+      for (size_t e = 0; e < k; ++e) {
+        const int32_t* r = &buf[e * per];
+        for (size_t j = 0; j < nv; ++j) {
+          const Id v = nodes_->Find(r[1 + j]);
+          if (v == kNone) return UndefinedNode(chunk_at + 4 * (e * per + 1 + j), r[0], r[1 + j]);
+          cells_.verts.push_back(v);
+        }
+        cells_.ids.push_back(r[0]);
+      }
+    }
+    cells_.kinds.insert(cells_.kinds.end(), n, *kind);
+    cells_.tags.insert(cells_.tags.end(), n, physical);
+    seen += n;
+  }
+  if (seen != total) {
+    return bin.Error(absl::StrCat("the $Elements header says ", total, " elements, but its blocks hold ", seen));
+  }
+  text_.set_pos(bin.pos());
+  return Expect("$EndElements");
+}
+
 absl::StatusOr<MeshFile> Parser::Parse() {
   RETURN_IF_ERROR(ReadMeshFormat());
   while (!text_.AtEnd()) {
@@ -825,20 +1095,20 @@ absl::StatusOr<MeshFile> Parser::Parse() {
     if (section == "$MeshFormat") return ErrorAt(at, "second $MeshFormat section");
     if (section == "$Nodes") {
       if (nodes_) return ErrorAt(at, "second $Nodes section");
-      RETURN_IF_ERROR(version_ == 22 ? ReadNodes22() : ReadNodes41());
+      RETURN_IF_ERROR(version_ == 22 ? ReadNodes22() : version_ == 40 ? ReadNodes40() : ReadNodes41());
     } else if (section == "$Elements") {
       if (have_elements_) return ErrorAt(at, "second $Elements section");
       if (!nodes_) return ErrorAt(at, "$Elements comes before $Nodes, so its node tags cannot be resolved");
       have_elements_ = true;
-      RETURN_IF_ERROR(version_ == 22 ? ReadElements22() : ReadElements41());
-    } else if (section == "$Entities" && version_ == 41) {
+      RETURN_IF_ERROR(version_ == 22 ? ReadElements22() : version_ == 40 ? ReadElements40() : ReadElements41());
+    } else if (section == "$Entities" && version_ != 22) {
       RETURN_IF_ERROR(ReadEntities());
     } else if (section == "$PhysicalNames") {
       RETURN_IF_ERROR(ReadPhysicalNames());
-    } else if ((section == "$NodeData" || section == "$ElementData") && !binary_) {
+    } else if (section == "$NodeData" || section == "$ElementData") {
       RETURN_IF_ERROR(ReadData(section == "$NodeData", section, at));
     } else {
-      // $PartitionedEntities, $Periodic, $NodeData, ... carry nothing the mesh needs.
+      // $PartitionedEntities, $Periodic, $ElementNodeData, ... carry nothing the mesh needs.
       RETURN_IF_ERROR(SkipSection(section, at));
     }
   }
@@ -856,8 +1126,8 @@ absl::StatusOr<MeshFile> Parser::Parse() {
 
 }  // namespace
 
-absl::StatusOr<MeshFile> ParseGmsh(absl::string_view bytes, absl::string_view name) {
-  return Parser(bytes, name).Parse();
+absl::StatusOr<MeshFile> ParseGmsh(absl::string_view bytes, absl::string_view name, const ReadOptions& options) {
+  return Parser(bytes, name, options).Parse();
 }
 
 }  // namespace meshadapt::io

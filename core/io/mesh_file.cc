@@ -11,6 +11,8 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/io/cgns.h"
 #include "core/io/exodus.h"
 #include "core/io/gmsh.h"
 #include "core/io/io_util.h"
@@ -20,11 +22,32 @@
 
 namespace meshadapt::io {
 
-bool IsKeptDataArray(absl::string_view name) {
-  for (absl::string_view kept : kKeptDataArrays) {
-    if (name == kept) return true;
+bool ReadOptions::Keeps(absl::string_view name) const {
+  return std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end();
+}
+
+absl::StatusOr<const std::vector<double>*> FindDataArray(const MeshFile& file, absl::string_view name,
+                                                         bool* on_points) {
+  const std::string key(name);
+  if (const auto it = file.point_data.find(key); it != file.point_data.end()) {
+    *on_points = true;
+    return &it->second;
   }
-  return false;
+  if (const auto it = file.cell_data.find(key); it != file.cell_data.end()) {
+    *on_points = false;
+    return &it->second;
+  }
+  const auto list = [](const std::vector<std::string>& names) {
+    return names.empty() ? std::string("none") : absl::StrJoin(names, ", ");
+  };
+  const bool listed = std::find(file.point_array_names.begin(), file.point_array_names.end(), key) !=
+                          file.point_array_names.end() ||
+                      std::find(file.cell_array_names.begin(), file.cell_array_names.end(), key) !=
+                          file.cell_array_names.end();
+  return absl::InvalidArgumentError(absl::StrCat(
+      listed ? "the file's array " : "the file has no point or cell array ", name,
+      listed ? " is not a scalar with one value per node or mesh cell" : "", " (point arrays: ",
+      list(file.point_array_names), "; cell arrays: ", list(file.cell_array_names), ")"));
 }
 
 absl::string_view FileFormatName(FileFormat format) {
@@ -37,6 +60,8 @@ absl::string_view FileFormatName(FileFormat format) {
       return "vtu";
     case FileFormat::kExodus:
       return "exodus";
+    case FileFormat::kCgns:
+      return "cgns";
   }
   return "?";
 }
@@ -77,6 +102,12 @@ MeshFile Flatten(const MeshFile& file) {
   return out;
 }
 
+// Files a library reads by path: CGNS (ADF, or HDF5 with a CGNS tree) or Exodus (netCDF, netCDF-4).
+absl::StatusOr<MeshFile> ReadLibraryFile(const std::string& path, absl::string_view head, const ReadOptions& options) {
+  if (LooksLikeAdf(head) || (absl::StartsWith(head, "\x89HDF") && IsCgnsFile(path))) return ReadCgns(path);
+  return ReadExodus(path, options);
+}
+
 }  // namespace
 
 core::MeshSets CollectSets(const MeshFile& file, core::LowerDimCells* rest) {
@@ -114,23 +145,25 @@ absl::StatusOr<FileFormat> FormatFromPath(absl::string_view path) {
   if (ext == ".vtk") return FileFormat::kVtkLegacy;
   if (ext == ".vtu") return FileFormat::kVtu;
   if (ext == ".exo" || ext == ".e" || ext == ".ex2") return FileFormat::kExodus;
+  if (ext == ".cgns") return FileFormat::kCgns;
   return absl::InvalidArgumentError(
-      absl::StrCat(path, ": unknown file extension '", ext, "'; expected .msh, .vtk, .vtu or .exo"));
+      absl::StrCat(path, ": unknown file extension '", ext, "'; expected .msh, .vtk, .vtu, .exo or .cgns"));
 }
 
-absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_view name) {
+absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_view name,
+                                       const ReadOptions& options) {
   // Sniff the first non-blank bytes rather than trusting the extension.
   size_t start = 0;
   while (start < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[start]))) ++start;
   const absl::string_view head = bytes.substr(start, 256);
-  if (absl::StartsWith(head, "$MeshFormat")) return ParseGmsh(bytes, name);
-  if (absl::StartsWith(head, "# vtk DataFile")) return ParseVtkLegacy(bytes, name);
-  if (absl::StartsWith(head, "<?xml") || absl::StartsWith(head, "<VTKFile")) return ParseVtu(bytes, name);
-  if (LooksLikeNetcdf(bytes.substr(0, 8))) {
+  if (absl::StartsWith(head, "$MeshFormat")) return ParseGmsh(bytes, name, options);
+  if (absl::StartsWith(head, "# vtk DataFile")) return ParseVtkLegacy(bytes, name, options);
+  if (absl::StartsWith(head, "<?xml") || absl::StartsWith(head, "<VTKFile")) return ParseVtu(bytes, name, options);
+  if (LooksLikeNetcdf(bytes.substr(0, 8)) || LooksLikeAdf(bytes.substr(0, 64))) {
     const TempPath tmp;
-    if (tmp.path().empty()) return absl::InternalError("cannot create a scratch file for Exodus");
+    if (tmp.path().empty()) return absl::InternalError("cannot create a scratch file for Exodus / CGNS");
     RETURN_IF_ERROR(WriteFileBytes(tmp.path(), bytes));
-    absl::StatusOr<MeshFile> file = ReadExodus(tmp.path());
+    absl::StatusOr<MeshFile> file = ReadLibraryFile(tmp.path(), bytes.substr(0, 64), options);
     if (!file.ok()) return absl::Status(file.status().code(), absl::StrCat(name, ": ", file.status().message()));
     return file;
   }
@@ -141,20 +174,24 @@ absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_vie
       "for VTK legacy or '<VTKFile' for VTU)"));
 }
 
-absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path) {
+absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path, const ReadOptions& options) {
   ASSIGN_OR_RETURN(FileBytes bytes, FileBytes::Open(path));
-  if (LooksLikeNetcdf(bytes.view().substr(0, 8))) return ReadExodus(path);
-  return ParseMeshFile(bytes.view(), path);
+  const absl::string_view head = bytes.view().substr(0, 64);
+  if (LooksLikeNetcdf(head.substr(0, 8)) || LooksLikeAdf(head)) return ReadLibraryFile(path, head, options);
+  if (absl::StatusOr<FileFormat> format = FormatFromPath(path); format.ok() && *format == FileFormat::kCgns) {
+    return ReadCgns(path);
+  }
+  return ParseMeshFile(bytes.view(), path, options);
 }
 
 absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat format, const WriteOptions& options) {
   if (options.encoding == Encoding::kBase64 && format != FileFormat::kVtu) {
     return absl::InvalidArgumentError("base64 encoding exists only for .vtu files");
   }
-  if (format == FileFormat::kExodus) {
+  if (format == FileFormat::kExodus || format == FileFormat::kCgns) {
     const TempPath tmp;
-    if (tmp.path().empty()) return absl::InternalError("cannot create a scratch file for Exodus");
-    RETURN_IF_ERROR(WriteExodus(tmp.path(), file));
+    if (tmp.path().empty()) return absl::InternalError("cannot create a scratch file for Exodus / CGNS");
+    RETURN_IF_ERROR(format == FileFormat::kExodus ? WriteExodus(tmp.path(), file) : WriteCgns(tmp.path(), file));
     return ReadFileBytes(tmp.path());
   }
   if (!file.sets.side_sets.empty() || !file.sets.node_sets.empty() || !file.sets.block_names.empty()) {
@@ -168,14 +205,28 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
     case FileFormat::kVtu:
       return FormatVtu(file, options);
     case FileFormat::kExodus:
+    case FileFormat::kCgns:
       break;
   }
   return absl::InternalError("unknown format");
 }
 
-absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const WriteOptions& options) {
+absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const WriteOptions& options,
+                           std::vector<std::string>* warnings) {
   ASSIGN_OR_RETURN(FileFormat format, FormatFromPath(path));
-  if (format == FileFormat::kExodus) return WriteExodus(path, file);
+  if (format == FileFormat::kExodus || format == FileFormat::kCgns) {
+    int64_t dropped = 0;
+    RETURN_IF_ERROR(format == FileFormat::kExodus ? WriteExodus(path, file, &dropped) : WriteCgns(path, file, &dropped));
+    if (dropped > 0 && warnings) {
+      warnings->push_back(absl::StrCat(
+          path, ": ", dropped, " lower-dimensional cells not written (",
+          format == FileFormat::kExodus ? "Exodus has no form for cells with tag 0, cells that are no facet of the mesh, "
+                                          "or lines of a hex mesh"
+                                        : "CGNS sections hold only the mesh's facets here: lines of a hex mesh, triangles",
+          ")"));
+    }
+    return absl::OkStatus();
+  }
   ASSIGN_OR_RETURN(std::string bytes, FormatMeshFile(file, format, options));
   return WriteFileBytes(path, bytes);
 }

@@ -28,19 +28,33 @@ struct MeshFile {
   // Optional provenance arrays, written as cell data `input_cell` and point data `input_node` (Exodus:
   // element and nodal variables at one time step); empty when absent.
   std::vector<core::Id> input_cell, input_node;
-  // Scalar point / cell data arrays named in kKeptDataArrays, by name: one value per node, one per mesh
-  // cell (those of lower-dimensional cells dropped). Read from VTU, VTK legacy and Gmsh ASCII
-  // $NodeData / $ElementData; not written.
+  // Scalar point / cell data arrays named in ReadOptions::data_arrays, by name: one value per node, one per
+  // mesh cell (those of lower-dimensional cells dropped). Read from VTU, VTK legacy, Gmsh $NodeData /
+  // $ElementData and Exodus nodal / element variables; not written.
   std::map<std::string, std::vector<double>> point_data, cell_data;
+  // The names of every point / cell array (Exodus: nodal / element variable) the file has, kept or not,
+  // sorted: what a missing array's message lists.
+  std::vector<std::string> point_array_names, cell_array_names;
 };
 
-// The data arrays the readers keep (others are skipped, so big result files cost nothing extra):
-// `target_size`, a size field for `meshadapt coarsen --size-field`.
-inline constexpr absl::string_view kKeptDataArrays[] = {"target_size"};
-bool IsKeptDataArray(absl::string_view name);
+// What the readers keep beyond the mesh. Other data arrays are skipped, so big result files cost nothing extra.
+struct ReadOptions {
+  // Names of the scalar point / cell arrays to keep (`target_size`: a size field for `meshadapt coarsen
+  // --size-field`).
+  std::vector<std::string> data_arrays = {"target_size"};
+  // Exodus: the time step (1-based) whose variables are read; Gmsh: the $NodeData / $ElementData time-step
+  // tag (0-based) to keep. -1: the last.
+  int time_step = -1;
+  bool Keeps(absl::string_view name) const;
+};
 
-enum class FileFormat { kGmsh, kVtkLegacy, kVtu, kExodus };
-absl::string_view FileFormatName(FileFormat format);  // "gmsh" / "vtk" / "vtu" / "exodus"
+// The named point (else cell) array of `file` as read with `options`; INVALID_ARGUMENT naming the array and
+// listing the arrays the file has when it is missing. `*on_points` says which it was.
+absl::StatusOr<const std::vector<double>*> FindDataArray(const MeshFile& file, absl::string_view name,
+                                                         bool* on_points);
+
+enum class FileFormat { kGmsh, kVtkLegacy, kVtu, kExodus, kCgns };
+absl::string_view FileFormatName(FileFormat format);  // "gmsh" / "vtk" / "vtu" / "exodus" / "cgns"
 
 // Every side set, node set and block name of `file` in one form: file.sets plus the sets its lower cells
 // make (core::SetsFromLowerCells with file.physical_names; sets already in file.sets by id are kept). The
@@ -66,13 +80,16 @@ absl::StatusOr<FileFormat> FormatFromPath(absl::string_view path);
 // file still reads. Errors: NOT_FOUND if the file cannot be opened; INVALID_ARGUMENT for a malformed file,
 // naming the file, the line (text) or byte offset (binary) and what was expected. The mesh is not validated
 // here (core::Validate does that); ids are checked to be in range.
-absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path);
+absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path, const ReadOptions& options = {});
 
 // Parses a file's bytes; `name` is used in messages only.
-absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_view name);
+absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_view name,
+                                       const ReadOptions& options = {});
 
-// Writes `file` (mesh and lower cells) in the format the path's extension names.
-absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const WriteOptions& options = {});
+// Writes `file` (mesh and lower cells) in the format the path's extension names. What the format cannot
+// hold (Exodus: lower cells that are neither sets nor tagged facets) is said in `warnings`, if given.
+absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const WriteOptions& options = {},
+                           std::vector<std::string>* warnings = nullptr);
 
 // Serialises to bytes in `format`.
 absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat format, const WriteOptions& options);

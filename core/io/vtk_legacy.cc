@@ -70,7 +70,8 @@ struct BlockCandidate {
 
 class LegacyReader {
  public:
-  LegacyReader(absl::string_view bytes, absl::string_view name) : bytes_(bytes), name_(name), cur_(bytes, name) {}
+  LegacyReader(absl::string_view bytes, absl::string_view name, const ReadOptions& options)
+      : bytes_(bytes), name_(name), options_(options), cur_(bytes, name) {}
 
   absl::StatusOr<MeshFile> Parse() {
     RETURN_IF_ERROR(ParseHeader());
@@ -309,7 +310,8 @@ class LegacyReader {
       int64_t n = 0;
       RETURN_IF_ERROR(CountProduct(line, ntuples, per_tuple, &n));
       const std::string what = absl::StrCat(kw, " ", line.tokens[1]);
-      if (kw == "SCALARS" && section_ != Section::kNone && IsKeptDataArray(line.tokens[1])) {
+      if (section_ != Section::kNone) Saw(line.tokens[1]);
+      if (kw == "SCALARS" && section_ != Section::kNone && options_.Keeps(line.tokens[1])) {
         if (per_tuple != 1) return Err(line.pos, absl::StrCat(what, ": expected 1 component"));
         return ReadKept(type, static_cast<size_t>(n), line.tokens[1], what);
       }
@@ -325,7 +327,11 @@ class LegacyReader {
     return Err(line.pos, absl::StrCat("unknown keyword '", line.tokens[0].substr(0, 40), "'"));
   }
 
-  // A kept data array (IsKeptDataArray) of the current POINT_DATA / CELL_DATA section.
+  void Saw(absl::string_view name) {
+    (section_ == Section::kCell ? data_.cell_names : data_.point_names).emplace(name);
+  }
+
+  // A kept data array (ReadOptions::Keeps) of the current POINT_DATA / CELL_DATA section.
   absl::Status ReadKept(LegacyType type, size_t n, absl::string_view name, absl::string_view what) {
     auto& arrays = section_ == Section::kCell ? data_.cell : data_.point;
     return ReadNumbers(type, n, &arrays[std::string(name)], what, nullptr);
@@ -369,7 +375,8 @@ class LegacyReader {
       RETURN_IF_ERROR(CountProduct(arr, ncomp, ntuples, &n));
       const std::string what = absl::StrCat("FIELD array ", arr.tokens[0]);
       const int priority = vtk::BlockIdPriority(arr.tokens[0]);
-      if (section_ != Section::kNone && IsKeptDataArray(arr.tokens[0])) {
+      if (section_ != Section::kNone) Saw(arr.tokens[0]);
+      if (section_ != Section::kNone && options_.Keeps(arr.tokens[0])) {
         if (ncomp != 1) return Err(arr.pos, absl::StrCat(what, ": expected 1 component"));
         if (ntuples != section_count_) {
           return Err(arr.pos, absl::StrCat(what, ": ", ntuples, " tuples, but the section has ", section_count_));
@@ -581,6 +588,7 @@ class LegacyReader {
 
   absl::string_view bytes_;
   absl::string_view name_;
+  const ReadOptions& options_;
   TextCursor cur_;
   bool binary_ = false;
 
@@ -607,8 +615,8 @@ void AppendLine(std::string* out, absl::string_view a) {
 
 }  // namespace
 
-absl::StatusOr<MeshFile> ParseVtkLegacy(absl::string_view bytes, absl::string_view name) {
-  LegacyReader reader(bytes, name);
+absl::StatusOr<MeshFile> ParseVtkLegacy(absl::string_view bytes, absl::string_view name, const ReadOptions& options) {
+  LegacyReader reader(bytes, name, options);
   return reader.Parse();
 }
 

@@ -12,6 +12,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -432,7 +433,8 @@ struct ArrayInfo {
 
 class VtuReader {
  public:
-  VtuReader(absl::string_view bytes, absl::string_view name) : bytes_(bytes), name_(name), lines_(bytes, name) {}
+  VtuReader(absl::string_view bytes, absl::string_view name, const ReadOptions& options)
+      : bytes_(bytes), name_(name), options_(options), lines_(bytes, name) {}
 
   absl::StatusOr<MeshFile> Parse() {
     XmlScanner scanner(bytes_, name_);
@@ -754,15 +756,16 @@ class VtuReader {
     return absl::OkStatus();
   }
 
-  // The kept (IsKeptDataArray) scalar arrays of <PointData> / <CellData>, appended at `base` (an array some
+  // The kept (ReadOptions::Keeps) scalar arrays of <PointData> / <CellData>, appended at `base` (an array some
   // earlier piece lacked is left short, so AssembleMeshFile drops it).
   absl::Status ReadKeptArrays(const XmlElement* section, size_t n, absl::string_view why, size_t base,
-                              std::map<std::string, std::vector<double>>* out) {
+                              std::map<std::string, std::vector<double>>* out, std::set<std::string>* names) {
     if (!section) return absl::OkStatus();
     for (int c : section->children) {
       const XmlElement& e = doc_.elements[c];
       const std::string* name = e.Attr("Name");
-      if (e.name != "DataArray" || !name || !IsKeptDataArray(*name)) continue;
+      if (e.name == "DataArray" && name) names->insert(*name);
+      if (e.name != "DataArray" || !name || !options_.Keeps(*name)) continue;
       ASSIGN_OR_RETURN(ArrayInfo info, Info(e));
       if (info.ncomp != 1) {
         return Err(e.pos, absl::StrCat(info.what, ": NumberOfComponents=\"", info.ncomp, "\", expected 1"));
@@ -794,9 +797,9 @@ class VtuReader {
     RETURN_IF_ERROR(ReadArray(&pinfo, static_cast<size_t>(npoints) * 3, "NumberOfPoints x 3 components", coords,
                               static_cast<size_t>(point_base) * 3));
     RETURN_IF_ERROR(ReadKeptArrays(Child(piece, "PointData"), static_cast<size_t>(npoints), "NumberOfPoints",
-                                   static_cast<size_t>(point_base), &data->point));
+                                   static_cast<size_t>(point_base), &data->point, &data->point_names));
     RETURN_IF_ERROR(ReadKeptArrays(Child(piece, "CellData"), static_cast<size_t>(ncells), "NumberOfCells",
-                                   static_cast<size_t>(cell_base), &data->cell));
+                                   static_cast<size_t>(cell_base), &data->cell, &data->cell_names));
 
     // Cells.
     const XmlElement* cells_el = Child(piece, "Cells");
@@ -878,6 +881,7 @@ class VtuReader {
 
   absl::string_view bytes_;
   absl::string_view name_;
+  const ReadOptions& options_;
   TextCursor lines_;
   XmlDoc doc_;
   bool swap_ = false;
@@ -934,8 +938,8 @@ std::string LittleEndianBytes(const std::vector<T>& v) {
 
 }  // namespace
 
-absl::StatusOr<MeshFile> ParseVtu(absl::string_view bytes, absl::string_view name) {
-  VtuReader reader(bytes, name);
+absl::StatusOr<MeshFile> ParseVtu(absl::string_view bytes, absl::string_view name, const ReadOptions& options) {
+  VtuReader reader(bytes, name, options);
   return reader.Parse();
 }
 

@@ -132,7 +132,7 @@ TEST_F(CliTest, InfoTextOnTheBundledExamples) {
   run = Cli(std::string("info ") + MESHADAPT_EXAMPLES "/bracket.msh");
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_THAT(run.output, HasSubstr("cell type:  HEX8"));
-  EXPECT_THAT(run.output, HasSubstr("blocks:     1 ("));
+  EXPECT_THAT(run.output, HasSubstr("blocks:     1 \"foot\" ("));
 }
 
 TEST_F(CliTest, ConvertRoundTripsThroughEveryFormat) {
@@ -724,8 +724,58 @@ TEST_F(CliTest, CoarsenToASizeFieldFile) {
   }
   run = Cli("coarsen " + in + " " + Path("x.vtu") + " --size-field " + unnamed);
   EXPECT_EQ(run.code, 2) << run.output;
-  EXPECT_THAT(run.output, HasSubstr("no point or cell array named target_size"));
+  EXPECT_THAT(run.output, HasSubstr("no point or cell array target_size (point arrays: pressure; cell arrays: none)"));
   EXPECT_EQ(Cli("coarsen " + in + " " + Path("x.vtu") + " --size-field " + Path("missing.vtu")).code, 1);
+  // FILE:NAME reads the named array: the same field under another name gives the same output.
+  {
+    std::ofstream f(unnamed);
+    f << VtuWithArray(mesh, "pressure", nodes, true);
+  }
+  run = Cli("coarsen " + in + " " + Path("named.vtu") + " --size-field " + unnamed + ":pressure");
+  ASSERT_EQ(run.code, 0) << run.output;
+  {
+    std::ifstream a(Path("vtu.vtu"), std::ios::binary), b(Path("named.vtu"), std::ios::binary);
+    const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_EQ(sa, sb);
+  }
+  run = Cli("coarsen " + in + " " + Path("x.vtu") + " --size-field " + unnamed + ":density");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("no point or cell array density (point arrays: pressure;"));
+}
+
+TEST_F(CliTest, ExodusKeepsInterfaceLinesAndInfoListsSets) {
+  const std::string exo = Path("plate.exo");
+  CliRun run = Cli(std::string("convert ") + MESHADAPT_EXAMPLES "/plate_with_hole.msh " + exo);
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("328 lower-dimensional cells"));
+  EXPECT_THAT(run.output, ::testing::Not(HasSubstr("warning")));
+  run = Cli("convert " + exo + " " + Path("back.msh"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  run = Cli("info " + Path("back.msh"));
+  EXPECT_THAT(run.output, HasSubstr("328 LINE2 (tags: 10)"));
+  run = Cli("info --json " + exo);
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(run.output);
+  EXPECT_EQ(j["blocks"][0]["name"], "left");
+  EXPECT_EQ(j["blocks"][1]["name"], "right");
+  ASSERT_EQ(j["side_sets"].size(), 1u);
+  EXPECT_EQ(j["side_sets"][0]["id"], 10);
+  EXPECT_EQ(j["side_sets"][0]["name"], "boundary");
+  EXPECT_EQ(j["side_sets"][0]["facets"], 304);
+  EXPECT_EQ(j["lower_dim_cells"]["LINE2"], 24);
+  run = Cli("info " + exo);
+  EXPECT_THAT(run.output, HasSubstr("side set:   10 \"boundary\" (304 facets)"));
+  EXPECT_THAT(run.output, HasSubstr("blocks:     1 \"left\" (1772 cells) 2 \"right\" (1760 cells)"));
+  // CGNS too.
+  const std::string cgns = Path("plate.cgns");
+  run = Cli(std::string("convert ") + MESHADAPT_EXAMPLES "/plate_with_hole.msh " + cgns);
+  ASSERT_EQ(run.code, 0) << run.output;
+  run = Cli("info --json " + cgns);
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json c = nlohmann::json::parse(run.output);
+  EXPECT_EQ(c["cells"], 3532);
+  EXPECT_EQ(c["side_sets"][0]["facets"], 304);
+  EXPECT_EQ(c["blocks"][1]["name"], "right");
 }
 
 TEST_F(CliTest, SizeThresholdToASideSet) {

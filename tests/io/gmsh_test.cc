@@ -535,8 +535,8 @@ TEST(GmshReaderTest, HandBuiltBinaryMatchesAsciiInBothByteOrders) {
 TEST(GmshErrorTest, UnsupportedVersions) {
   EXPECT_THAT(ParseGmsh("$MeshFormat\n3.0 0 8\n$EndMeshFormat\n", "t.msh"),
               StatusIs(kInvalid, "t.msh:2: unsupported MSH version '3.0'"));
-  EXPECT_THAT(ParseGmsh("$MeshFormat\n4 0 8\n$EndMeshFormat\n", "t.msh"),
-              StatusIs(kInvalid, "t.msh:2: unsupported MSH version '4'"));
+  EXPECT_THAT(ParseGmsh("$MeshFormat\n4.2 0 8\n$EndMeshFormat\n", "t.msh"),
+              StatusIs(kInvalid, "t.msh:2: unsupported MSH version '4.2'; meshadapt reads versions 2.2, 4.0 and 4.1"));
   // MSH 1.0 has no $MeshFormat at all.
   EXPECT_THAT(ParseGmsh("$NOD\n1\n1 0 0 0\n$ENDNOD\n", "t.msh"),
               StatusIs(kInvalid, "t.msh:1: expected '$MeshFormat', found '$NOD'"));

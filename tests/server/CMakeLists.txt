@@ -66,10 +66,15 @@ if(MESHADAPT_BUILD_BENCH)
 endif()
 
 # libFuzzer target on request decoding and mesh validation (clang only; deploy/run-fuzz.sh).
-option(MESHADAPT_FUZZ "Build the libFuzzer target request_fuzzer (clang)" OFF)
+option(MESHADAPT_FUZZ "Build the libFuzzer targets request_fuzzer and mesh_file_fuzzer (clang)" OFF)
 if(MESHADAPT_FUZZ)
   add_executable(request_fuzzer fuzz/request_fuzzer.cc)
   target_compile_options(request_fuzzer PRIVATE ${MESHADAPT_WARNINGS} -fsanitize=fuzzer,address,undefined)
   target_link_options(request_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(request_fuzzer PRIVATE meshadapt_server_lib meshadapt_testing)
+  # Mesh file readers (MSH 2.2 / 4.0 / 4.1, VTK, VTU, Exodus and CGNS through a scratch file).
+  add_executable(mesh_file_fuzzer fuzz/mesh_file_fuzzer.cc)
+  target_compile_options(mesh_file_fuzzer PRIVATE ${MESHADAPT_WARNINGS} -fsanitize=fuzzer,address,undefined)
+  target_link_options(mesh_file_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(mesh_file_fuzzer PRIVATE meshadapt_io meshadapt_testing)
 endif()
