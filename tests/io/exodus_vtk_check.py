@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: Apache-2.0
 """Exodus files meshadapt writes open in VTK's vtkExodusIIReader (ParaView's reader) with the counts the
-report gives: cells, nodes, element blocks (with names), side sets and node sets, and the provenance
-variables. Usage: exodus_vtk_check.py MESHADAPT EXAMPLES_DIR WORK_DIR. Exit 77 (skipped) without VTK."""
+report gives: cells, nodes, element blocks (with names), side sets (boundary facets plus both sides of the
+interface lines) and node sets, and the provenance variables. Usage: exodus_vtk_check.py MESHADAPT EXAMPLES_DIR WORK_DIR. Exit 77 (skipped) without VTK."""
 import json
 import os
 import subprocess
@@ -42,7 +42,12 @@ def check(name, mesh, box):
     assert cells == rep["output"]["cells"], (cells, rep["output"]["cells"])
     assert r.GetNumberOfNodesInFile() == rep["output"]["nodes"]
     sides = [r.GetNumberOfEntriesInObject(r.SIDE_SET, i) for i in range(r.GetNumberOfObjects(r.SIDE_SET))]
-    assert sides == [s["facets_after"] for s in rep["side_sets"]], (sides, rep["side_sets"])
+    # A side set also holds both sides of each interface line of its tag (the plate's 24, after coarsening
+    # output.lower_dim_cells): all of the report's lower cells are such lines in these examples.
+    assert len(sides) == len(rep["side_sets"]), (sides, rep["side_sets"])
+    assert all(n >= s["facets_after"] for n, s in zip(sides, rep["side_sets"])), (sides, rep["side_sets"])
+    interface = rep["output"]["lower_dim_cells"]
+    assert sum(sides) == sum(s["facets_after"] for s in rep["side_sets"]) + 2 * interface, (sides, rep)
     nodes = [r.GetNumberOfEntriesInObject(r.NODE_SET, i) for i in range(r.GetNumberOfObjects(r.NODE_SET))]
     assert nodes == [s["nodes_after"] for s in rep["node_sets"]], (nodes, rep["node_sets"])
     assert all(n > 0 for n in sides + nodes)
