@@ -708,8 +708,10 @@ absl::Status Parser::ReadElements41() {
   RETURN_IF_ERROR(Count(&nblocks, "number of element blocks"));
   const size_t total_at = SkipSpace();
   RETURN_IF_ERROR(Count(&total, "number of elements"));
-  RETURN_IF_ERROR(Int(&min_tag, "minimum element tag"));
-  RETURN_IF_ERROR(Int(&max_tag, "maximum element tag"));
+  if (version_ == 41) {  // MSH 4.0 has no min / max tags
+    RETURN_IF_ERROR(Int(&min_tag, "minimum element tag"));
+    RETURN_IF_ERROR(Int(&max_tag, "maximum element tag"));
+  }
   if (static_cast<uint64_t>(total) > Remaining() / kMinAsciiElement) {
     return ErrorAt(total_at,
                    absl::StrCat("$Elements says ", total, " elements, more than the rest of the file can hold"));
@@ -720,8 +722,13 @@ absl::Status Parser::ReadElements41() {
   for (int64_t b = 0; b < nblocks; ++b) {
     const size_t block_at = SkipSpace();
     int64_t dim = 0, entity = 0, type = 0, n = 0;
-    RETURN_IF_ERROR(Int(&dim, "element block entity dimension"));
-    RETURN_IF_ERROR(Int(&entity, "element block entity tag"));
+    if (version_ == 41) {
+      RETURN_IF_ERROR(Int(&dim, "element block entity dimension"));
+      RETURN_IF_ERROR(Int(&entity, "element block entity tag"));
+    } else {  // MSH 4.0: tag first
+      RETURN_IF_ERROR(Int(&entity, "element block entity tag"));
+      RETURN_IF_ERROR(Int(&dim, "element block entity dimension"));
+    }
     const size_t type_at = SkipSpace();
     RETURN_IF_ERROR(Int(&type, "element type"));
     RETURN_IF_ERROR(Count(&n, "number of elements in the block"));
@@ -954,61 +961,8 @@ absl::Status Parser::ReadNodes40Binary() {
 }
 
 absl::Status Parser::ReadElements40() {
-  if (binary_) return ReadElements40Binary();
-  int64_t nblocks = 0, total = 0;
-  RETURN_IF_ERROR(Count(&nblocks, "number of element blocks"));
-  const size_t total_at = SkipSpace();
-  RETURN_IF_ERROR(Count(&total, "number of elements"));
-  if (static_cast<uint64_t>(total) > Remaining() / kMinAsciiElement) {
-    return ErrorAt(total_at,
-                   absl::StrCat("$Elements says ", total, " elements, more than the rest of the file can hold"));
-  }
-  RETURN_IF_ERROR(CheckElementTotal(total, total_at));
-  cells_.Reserve(total, 0);
-  int64_t seen = 0;
-  for (int64_t b = 0; b < nblocks; ++b) {
-    const size_t block_at = SkipSpace();
-    int64_t entity = 0, dim = 0, type = 0, n = 0;
-    RETURN_IF_ERROR(Int(&entity, "element block entity tag"));
-    RETURN_IF_ERROR(Int(&dim, "element block entity dimension"));
-    const size_t type_at = SkipSpace();
-    RETURN_IF_ERROR(Int(&type, "element type"));
-    RETURN_IF_ERROR(Count(&n, "number of elements in the block"));
-    const std::optional<ElementKind> kind = gmsh::KindOfType(type);
-    if (!kind) {
-      int64_t first = 0;
-      return UnknownType(type_at, type, n > 0 && Int(&first, "element tag").ok() ? std::optional(first) : std::nullopt);
-    }
-    if (n > total - seen) {
-      return ErrorAt(block_at, absl::StrCat("element block holds ", n, " elements, but the $Elements header says ",
-                                            total, " in all and ", seen, " came before"));
-    }
-    const int nv = ElementKindVerts(*kind);
-    if (static_cast<uint64_t>(n) > Remaining() / (2 * (1 + nv))) {
-      return ErrorAt(block_at, absl::StrCat("element block says ", n, " elements, more than the rest of the file can hold"));
-    }
-    const int32_t physical = EntityPhysical(dim, entity);
-    cells_.verts.reserve(cells_.verts.size() + static_cast<size_t>(n) * nv);
-    for (int64_t i = 0; i < n; ++i) {
-      int64_t id = 0, tag = 0;
-      RETURN_IF_ERROR(Int(&id, "element tag"));
-      for (int j = 0; j < nv; ++j) {
-        RETURN_IF_ERROR(Int(&tag, "element node tag"));
-        const Id v = nodes_->Find(tag);
-        if (v == kNone) return UndefinedNode(text_.pos() - 1, id, tag);
-        cells_.verts.push_back(v);
-      }
-      cells_.ids.push_back(id);
-    }
-    cells_.kinds.insert(cells_.kinds.end(), n, *kind);
-    cells_.tags.insert(cells_.tags.end(), n, physical);
-    seen += n;
-  }
-  if (seen != total) {
-    return ErrorAt(SkipSpace(),
-                   absl::StrCat("the $Elements header says ", total, " elements, but its blocks hold ", seen));
-  }
-  return Expect("$EndElements");
+  // ASCII 4.0 differs from 4.1 only in its headers, which ReadElements41 reads per version.
+  return binary_ ? ReadElements40Binary() : ReadElements41();
 }
 
 absl::Status Parser::ReadElements40Binary() {

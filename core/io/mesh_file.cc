@@ -105,6 +105,8 @@ MeshFile Flatten(const MeshFile& file) {
 // Files a library reads by path: CGNS (ADF, or HDF5 with a CGNS tree) or Exodus (netCDF, netCDF-4).
 absl::StatusOr<MeshFile> ReadLibraryFile(const std::string& path, absl::string_view head, const ReadOptions& options) {
   if (LooksLikeAdf(head) || (absl::StartsWith(head, "\x89HDF") && IsCgnsFile(path))) return ReadCgns(path);
+  // A .cgns name on an HDF5 file without a CGNS tree: libcgns says what is wrong, not libexodus.
+  if (absl::StartsWith(head, "\x89HDF") && absl::EndsWithIgnoreCase(path, ".cgns")) return ReadCgns(path);
   return ReadExodus(path, options);
 }
 
