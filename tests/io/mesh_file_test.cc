@@ -142,7 +142,7 @@ TEST(MeshFileTest, EveryFormatAndEncodingRoundTripsBitForBit) {
 }
 
 // The named data arrays (MeshFile::cell_data / point_data) are written by every writer and read back equal
-// (the readers keep kKeptDataArrays; Gmsh data is read from ASCII files only). Exodus: exodus_test.cc.
+// (the readers keep ReadOptions::data_arrays; Gmsh data is read from ASCII files only). Exodus: exodus_test.cc.
 TEST(MeshFileTest, EveryFormatWritesTheDataArrays) {
   std::vector<Encoded> encodings;
   for (const Encoded& e : AllEncodings()) {
