@@ -80,7 +80,8 @@ struct RenderOptions {
 // Draws the meshes with cairo (clients/cli/render). kExitUsage for a bad option or a missing input file,
 // kExitInvalid for an unreadable mesh or a failed write.
 int RunRender(const RenderOptions& options, std::ostream& out, std::ostream& err);
-// "WxH" -> width, height (64..16384); INVALID_ARGUMENT naming the text.
+// "WxH" -> width, height (160..16384: room for a title, two panels and the legend); INVALID_ARGUMENT naming
+// the text.
 absl::Status ParsePictureSize(const std::string& text, int* width, int* height);
 
 struct HealthOptions {

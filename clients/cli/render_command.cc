@@ -22,10 +22,10 @@ namespace meshadapt::cli {
 
 absl::Status ParsePictureSize(const std::string& text, int* width, int* height) {
   const std::vector<std::string> parts = absl::StrSplit(text, 'x');
-  if (parts.size() != 2 || !absl::SimpleAtoi(parts[0], width) || !absl::SimpleAtoi(parts[1], height) || *width < 64 ||
-      *height < 64 || *width > 16384 || *height > 16384) {
+  if (parts.size() != 2 || !absl::SimpleAtoi(parts[0], width) || !absl::SimpleAtoi(parts[1], height) || *width < 160 ||
+      *height < 160 || *width > 16384 || *height > 16384) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--size: '", text, "' is not WIDTHxHEIGHT with each in 64..16384 (e.g. 1200x800)"));
+        absl::StrCat("--size: '", text, "' is not WIDTHxHEIGHT with each in 160..16384 (e.g. 1200x800)"));
   }
   return absl::OkStatus();
 }
@@ -154,7 +154,7 @@ int RunRender(const RenderOptions& options, std::ostream& out, std::ostream& err
       render::DrawMeshPicture(options.out, width, height, panels, legend, render::CameraFor(chosen), &height);
   if (!drawn.ok()) {
     err << "meshadapt: " << drawn.message() << "\n";
-    return absl::IsInvalidArgument(drawn) ? kExitUsage : kExitInvalid;
+    return kExitInvalid;  // the sizes ParsePictureSize takes always leave room: a mesh or file problem
   }
   out << options.out << ": " << width << "x" << height << ", " << options.color << ", " << panels[0].title;
   if (panels.size() == 2) out << " | " << panels[1].title;

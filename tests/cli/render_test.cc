@@ -3,6 +3,7 @@
 // exist, PNGs have the size asked for, show the mesh (not blank) and the legend's colours, SVGs are XML, bad
 // input is exit 2 with a message.
 #include <cairo.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -91,10 +92,11 @@ const std::string kHexPlate = std::string(MESHADAPT_TEST_DATA) + "/coarsen/plate
 TEST_F(RenderTest, BundledExamplesToPngAndSvg) {
   struct Case {
     std::string in, name;
-    double min_coverage;  // measured share of non-background pixels less 5 points
+    double min_coverage[2];  // share of non-background pixels (quality, block): the measured less 5 points
   };
   // Measured (quality / block): plate 0.584 / 0.569, bracket 0.271 / 0.257, HEX8 plate 0.363 / 0.348.
-  for (const Case& c : {Case{kPlate, "plate", 0.52}, Case{kBracket, "bracket", 0.21}, Case{kHexPlate, "hex", 0.30}}) {
+  for (const Case& c : {Case{kPlate, "plate", {0.534, 0.519}}, Case{kBracket, "bracket", {0.221, 0.207}},
+                        Case{kHexPlate, "hex", {0.313, 0.298}}}) {
     for (const std::string color : {"quality", "block"}) {
       SCOPED_TRACE(c.name + " " + color);
       const std::string png = Path(c.name + "_" + color + ".png"), svg = Path(c.name + "_" + color + ".svg");
@@ -104,7 +106,7 @@ TEST_F(RenderTest, BundledExamplesToPngAndSvg) {
       EXPECT_EQ(image.width, 640);
       EXPECT_EQ(image.height, 480);
       std::printf("%s %s: %.3f of the pixels drawn\n", c.name.c_str(), color.c_str(), image.Coverage(0, 640));
-      EXPECT_GE(image.Coverage(0, 640), c.min_coverage);
+      EXPECT_GE(image.Coverage(0, 640), c.min_coverage[color == "quality" ? 0 : 1]);
       if (color == "quality") {
         EXPECT_TRUE(image.Has(render::QualityColor(0)));  // the colour bar's ends
         EXPECT_TRUE(image.Has(render::QualityColor(1)));
@@ -148,7 +150,7 @@ TEST_F(RenderTest, CoarsenedBeforeAfterAndReportPlot) {
   int64_t changed = 0;
   for (double x : coarse.cell_data.at("coarsened")) changed += x == 1;
   std::printf("%lld of %d cells coarsened\n", static_cast<long long>(changed), coarse.mesh.ncells());
-  EXPECT_GT(changed, 0);
+  EXPECT_GE(changed, 276);  // measured 291 (the 178 region cells and the transition) less 5%
   EXPECT_LT(changed, coarse.mesh.ncells());
 
   run = Cli("render " + kPlate + " " + out + " " + pair + " --color coarsened --size 1200x500");
@@ -198,7 +200,7 @@ TEST_F(RenderTest, BadInputExitsTwo) {
   run = Cli("render " + kPlate + " " + png + " --view diagonal");
   EXPECT_EQ(run.code, 2);
   EXPECT_THAT(run.output, HasSubstr("unknown view 'diagonal' (expected iso, x, y or z)"));
-  for (const std::string size : {"640", "0x480", "640x", "axb", "100000x10"}) {
+  for (const std::string size : {"640", "0x480", "640x", "axb", "100000x10", "159x480"}) {
     run = Cli("render " + kPlate + " " + png + " --size " + size);
     EXPECT_EQ(run.code, 2) << size;
     EXPECT_THAT(run.output, HasSubstr("--size: '" + size + "' is not WIDTHxHEIGHT"));
