@@ -76,9 +76,12 @@ Png ReadPng(const std::string& path) {
   return png;
 }
 
-bool IsXml(const std::string& path) {
-  const std::string command =
-      "/usr/bin/python3 -c 'import sys, xml.dom.minidom; xml.dom.minidom.parse(sys.argv[1])' " + path;
+// Whether every file parses as XML (one Python for all of them).
+bool AreXml(const std::vector<std::string>& paths) {
+  std::string command =
+      "/usr/bin/python3 -c 'import sys, xml.dom.minidom; [xml.dom.minidom.parse(p) for p in sys.argv[1:]]'";
+  for (const std::string& p : paths) command += " " + p;
+  command += " 2>/dev/null";
   return std::system(command.c_str()) == 0;
 }
 
@@ -94,6 +97,7 @@ TEST_F(RenderTest, BundledExamplesToPngAndSvg) {
     std::string in, name;
     double min_coverage[2];  // share of non-background pixels (quality, block): the measured less 5 points
   };
+  std::vector<std::string> svgs;
   // Measured (quality / block): plate 0.584 / 0.569, bracket 0.271 / 0.257, HEX8 plate 0.363 / 0.348.
   for (const Case& c : {Case{kPlate, "plate", {0.534, 0.519}}, Case{kBracket, "bracket", {0.221, 0.207}},
                         Case{kHexPlate, "hex", {0.313, 0.298}}}) {
@@ -115,9 +119,11 @@ TEST_F(RenderTest, BundledExamplesToPngAndSvg) {
       }
       run = Cli("render " + c.in + " " + svg + " --color " + color);
       ASSERT_EQ(run.code, 0) << run.output;
-      EXPECT_TRUE(IsXml(svg));
+      svgs.push_back(svg);
     }
   }
+  EXPECT_TRUE(AreXml(svgs));
+  EXPECT_FALSE(AreXml({Path("plate_quality.png")}));  // the check can fail
 }
 
 // convert --quality-field writes scaled_jacobian in every format with cell data; the readers give it back.
