@@ -11,6 +11,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/provenance.h"
 
 namespace meshadapt::core {
 namespace {
@@ -439,20 +440,13 @@ absl::StatusOr<FieldTransfer> FieldTransfer::Build(const Mesh& input, const Mesh
       t.node_source_[n] = i;
     }
   }
-  // Unchanged cells: every node the unmoved image of the source cell's node, in order.
+  // Unchanged cells (core::ChangedCells, what --quality-field marks): copied from their source cell.
+  const std::vector<uint8_t> changed = ChangedCells(input, output, old_verts2new_verts, new_cells2old_cells);
   t.cell_source_.assign(output.ncells(), kNone);
   std::vector<uint8_t> input_kept(input.ncells(), 0);
   for (Id c = 0; c < output.ncells(); ++c) {
     const Id s = new_cells2old_cells[c];
-    const Id* ov = output.cell(c);
-    const Id* iv = input.cell(s);
-    bool same = !input_kept[s];
-    for (int a = 0; a < nv && same; ++a) {
-      same = old_verts2new_verts[iv[a]] == ov[a] &&
-             SameBits(&input.coords[3 * static_cast<int64_t>(iv[a])], &output.coords[3 * static_cast<int64_t>(ov[a])],
-                      dim);
-    }
-    if (same) {
+    if (!changed[c] && !input_kept[s]) {
       t.cell_source_[c] = s;
       input_kept[s] = 1;
     } else {

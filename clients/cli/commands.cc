@@ -30,6 +30,7 @@
 #include "clients/coarsen_client.h"
 #include "clients/health_client.h"
 #include "core/boundary_model.h"
+#include "core/field_transfer.h"
 #include "core/provenance.h"
 #include "core/quality.h"
 #include "core/region.h"
@@ -512,7 +513,9 @@ class ProgressBar {
 
 // The same job on a meshadapt-server: the reply's mesh and diagnostics stand in for core::Coarsen's.
 absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions& options, const core::Mesh& mesh,
-                                                    const core::CoarsenOptions& coarsen, std::ostream& err) {
+                                                    const core::CoarsenOptions& coarsen, std::ostream& err,
+                                                    std::vector<core::Field>* fields,
+                                                    std::vector<core::FieldTransferReport>* field_reports) {
   client::ClientOptions client_options;
   client_options.target = options.server;
   client_options.tls_ca_file = options.tls_ca;
@@ -525,6 +528,7 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
   {
     std::optional<ProgressBar> bar;
     client::CallOptions call;
+    if (!fields->empty()) call.fields = fields;
     if (options.progress) {
       bar.emplace(&err);
       call.on_progress = [&bar](const std::string& stage, double fraction) { bar->Update(stage, fraction); };
@@ -542,7 +546,51 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
   result.old_verts2new_verts = std::move(reply->old_verts2new_verts);
   result.new_cells2old_cells = std::move(reply->new_cells2old_cells);
   result.sets = std::move(reply->sets);
+  if (!fields->empty()) {
+    *fields = std::move(reply->fields);
+    *field_reports = std::move(reply->field_reports);
+  }
   return result;
+}
+
+// The input file's point and cell arrays --transfer names (all but the --quality-field ones when none are
+// named), as fields; INVALID_ARGUMENT naming an array the file lacks or a --categorical name that is no
+// cell array.
+absl::StatusOr<std::vector<core::Field>> FieldsToTransfer(const CoarsenCommandOptions& options,
+                                                          const io::MeshFile& file) {
+  std::vector<core::Field> fields;
+  if (!options.transfer) {
+    if (!options.categorical.empty()) return absl::InvalidArgumentError("--categorical needs --transfer");
+    return fields;
+  }
+  std::vector<std::string> names = options.transfer_names;
+  if (names.empty()) {
+    for (const auto* data : {&file.point_data, &file.cell_data}) {
+      for (const auto& [name, values] : *data) {
+        if (name != "scaled_jacobian" && name != "coarsened") names.push_back(name);
+      }
+    }
+  }
+  for (const std::string& name : names) {
+    bool on_points = false;
+    absl::StatusOr<const std::vector<double>*> values = io::FindDataArray(file, name, &on_points);
+    if (!values.ok()) return absl::InvalidArgumentError(absl::StrCat("--transfer: ", values.status().message()));
+    core::Field f;
+    f.name = name;
+    f.association = on_points ? core::FieldAssociation::kPoint : core::FieldAssociation::kCell;
+    f.values = **values;
+    if (std::find(options.categorical.begin(), options.categorical.end(), name) != options.categorical.end()) {
+      if (on_points) return absl::InvalidArgumentError(absl::StrCat("--categorical: ", name, " is a point array"));
+      f.kind = core::CellFieldKind::kCategorical;
+    }
+    fields.push_back(std::move(f));
+  }
+  for (const std::string& name : options.categorical) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      return absl::InvalidArgumentError(absl::StrCat("--categorical: ", name, " is not among the arrays transferred"));
+    }
+  }
+  return fields;
 }
 
 // Completes the size field parts that need the mesh: --size-field's values (the file's point array
@@ -788,12 +836,23 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     return absl::IsInvalidArgument(arg.status()) ? kExitUsage : kExitInvalid;
   }
   const auto start = Clock::now();
-  absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(options.in);
+  io::ReadOptions read;
+  if (options.transfer) {
+    read.all_data_arrays = options.transfer_names.empty();
+    read.data_arrays.insert(read.data_arrays.end(), options.transfer_names.begin(), options.transfer_names.end());
+  }
+  absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(options.in, read);
   if (!file.ok()) {
     err << "meshadapt: " << file.status().message() << "\n";
     return kExitInvalid;
   }
   for (const std::string& w : file->warnings) err << "warning: " << w << "\n";
+  absl::StatusOr<std::vector<core::Field>> fields = FieldsToTransfer(options, *file);
+  if (!fields.ok()) {
+    err << "meshadapt: " << fields.status().message() << "\n";
+    return kExitInvalid;
+  }
+  std::vector<core::FieldTransferReport> field_reports;
   core::ValidationReport validation;
   validation.keep_facet2opp = options.server.empty();  // for the boundary model, below
   const absl::Status valid = core::Validate(&file->mesh, &validation);
@@ -851,8 +910,20 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   }
   const auto coarsen_start = Clock::now();
   absl::StatusOr<core::CoarsenResult> result =
-      on_server ? CoarsenOnServer(options, input, coarsen, err) : core::Coarsen(input, coarsen);
+      on_server ? CoarsenOnServer(options, input, coarsen, err, &*fields, &field_reports) : core::Coarsen(input, coarsen);
   const double coarsen_ms = 1000 * Seconds(coarsen_start);
+  if (result.ok() && !on_server && !fields->empty()) {
+    // The server transfers the fields itself; in-process the same core code runs here.
+    absl::StatusOr<core::FieldTransfer> transfer =
+        core::FieldTransfer::Build(input, result->mesh, result->old_verts2new_verts, result->new_cells2old_cells);
+    absl::StatusOr<std::vector<core::Field>> moved =
+        transfer.ok() ? core::TransferFields(*transfer, *fields, &field_reports) : transfer.status();
+    if (!moved.ok()) {
+      err << "meshadapt: " << moved.status().message() << "\n";
+      return kExitInvalid;
+    }
+    *fields = *std::move(moved);
+  }
   coarsen.boundary_model.reset();  // not needed for writing: its memory goes before the output's buffer comes
   if (!result.ok()) {
     err << "meshadapt: " << result.status().message() << "\n";
@@ -870,6 +941,10 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     written.input_cell = result->new_cells2old_cells;
     written.input_node =
         core::OutputNodeSources(input, output, result->old_verts2new_verts, result->new_cells2old_cells);
+  }
+  for (core::Field& f : *fields) {
+    (f.association == core::FieldAssociation::kPoint ? written.point_data : written.cell_data)[f.name] =
+        std::move(f.values);
   }
   if (options.quality_field) {
     const std::vector<uint8_t> changed =
@@ -904,6 +979,22 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     j["output"]["lower_dim_cells"] = written.lower.ncells();
     j["region"]["kind"] = arg->size ? options.region_option : std::string(RegionKindName(coarsen.region.kind));
     j["levels_requested"] = options.levels;
+    if (!fields->empty()) {
+      nlohmann::ordered_json moved = nlohmann::ordered_json::array();
+      for (size_t i = 0; i < fields->size() && i < field_reports.size(); ++i) {
+        const core::FieldTransferReport& r = field_reports[i];
+        moved.push_back({{"name", (*fields)[i].name},
+                         {"association", (*fields)[i].association == core::FieldAssociation::kPoint ? "point" : "cell"},
+                         {"kind", (*fields)[i].kind == core::CellFieldKind::kCategorical ? "categorical" : "conservative"},
+                         {"integral_before", r.integral_before},
+                         {"integral_after", r.integral_after},
+                         {"volume_before", r.volume_before},
+                         {"volume_after", r.volume_after},
+                         {"max_change_unmoved", r.max_change_unmoved},
+                         {"extrapolated", r.extrapolated}});
+      }
+      j["field_transfers"] = std::move(moved);
+    }
     std::ofstream report(options.report, std::ios::binary | std::ios::trunc);
     report << j.dump(2) << "\n";
     report.close();
@@ -925,6 +1016,18 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     }
   }
   for (const std::string& note : d.notes) out << "note: " << note << "\n";
+  if (!fields->empty()) {
+    out << "fields:";
+    for (size_t i = 0; i < fields->size(); ++i) {
+      out << (i ? ", " : " ") << (*fields)[i].name;
+      if (i < field_reports.size() && (*fields)[i].association == core::FieldAssociation::kCell &&
+          (*fields)[i].kind == core::CellFieldKind::kConservative) {
+        const core::FieldTransferReport& r = field_reports[i];
+        out << absl::StrFormat(" (integral %.9g -> %.9g)", r.integral_before, r.integral_after);
+      }
+    }
+    out << " transferred\n";
+  }
   if (!d.side_sets.empty() || !d.node_sets.empty() || d.blocks.size() > 1) {
     auto line = [&out](absl::string_view what, absl::string_view unit, const std::vector<core::CoarsenDiagnostics::Count>& counts) {
       if (counts.empty()) return;

@@ -55,6 +55,12 @@ struct CoarsenCommandOptions {
   // Write cell data scaled_jacobian and coarsened (1: the cell is not its input cell bit for bit).
   bool quality_field = false;
   std::string report_plot;  // .png / .svg / .pdf: scaled-Jacobian histogram before and after; empty for none
+  // --transfer [NAME,...]: carry the input's point and cell arrays onto the output (core/field_transfer.h);
+  // `transfer_names` empty: every array but scaled_jacobian and coarsened. --categorical: the cell arrays
+  // moved by majority (material ids) instead of conservatively.
+  bool transfer = false;
+  std::vector<std::string> transfer_names;
+  std::vector<std::string> categorical;
   io::WriteOptions write;
   // HOST:PORT of a meshadapt-server: the coarsening runs there instead of in-process; everything else
   // (reading, validation, the region checks, writing, the report) is the same code.

@@ -127,6 +127,15 @@ int main(int argc, char** argv) {
                         "Write cell data input_cell and point data input_node (an input cell / node per output one)");
   coarsen_cmd->add_flag("--quality-field", coarsen.quality_field,
                         "Write cell data scaled_jacobian and coarsened (1: a cell the coarsening changed, else 0)");
+  CLI::Option* transfer_opt =
+      coarsen_cmd
+          ->add_option("--transfer", coarsen.transfer_names,
+                       "[NAME,...]: carry the input's point / cell arrays onto the output (default: all of them)")
+          ->expected(0, 1)
+          ->delimiter(',');
+  coarsen_cmd->add_option("--categorical", coarsen.categorical,
+                          "NAME,...: cell arrays of integer labels (material ids), moved by majority")
+      ->delimiter(',');
   coarsen_cmd->add_option("--report-plot", coarsen.report_plot,
                           "PLOT.png|.svg|.pdf: histogram of the scaled Jacobian before and after");
   add_encoding(coarsen_cmd, &coarsen_encoding, &coarsen.write);
@@ -205,6 +214,7 @@ int main(int argc, char** argv) {
     if (absl::StartsWith(coarsen.region_option, "size-") && levels_opt->count() == 0) coarsen.levels = 8;
     coarsen.write.encoding = encoding(coarsen_encoding);
     coarsen.progress = !quiet && !coarsen.server.empty() && isatty(STDERR_FILENO) == 1;
+    coarsen.transfer = transfer_opt->count() > 0;
     return cli::RunCoarsen(coarsen, std::cout, std::cerr);
   }
   if (render_cmd->parsed()) {

@@ -23,7 +23,7 @@
 namespace meshadapt::io {
 
 bool ReadOptions::Keeps(absl::string_view name) const {
-  return std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end();
+  return all_data_arrays || std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end();
 }
 
 absl::StatusOr<const std::vector<double>*> FindDataArray(const MeshFile& file, absl::string_view name,

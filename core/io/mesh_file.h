@@ -54,6 +54,8 @@ struct ReadOptions {
   // Exodus: the time step (1-based) whose variables are read; Gmsh: the $NodeData / $ElementData time-step
   // tag (0-based) to keep. -1: the last.
   int time_step = -1;
+  // Keep every scalar point and cell array (`meshadapt coarsen --transfer`).
+  bool all_data_arrays = false;
   bool Keeps(absl::string_view name) const;
 };
 

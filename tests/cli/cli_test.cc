@@ -615,6 +615,65 @@ std::string VtuWithArray(const core::Mesh& mesh, const std::string& name, const 
   return x;
 }
 
+// coarsen --transfer: the input's point and cell arrays come out on the coarse mesh, in every format that
+// carries data arrays: a linear point field exact at every node, a cell density's integral kept (the
+// report says so), material ids by majority equal to the blocks the coarsening kept.
+TEST_F(CliTest, CoarsenTransfersFields) {
+  core::Mesh mesh = testing::Perturb(testing::QuadGrid(32, 32), 0.15, 11);
+  testing::SplitBlocks(&mesh, 16, 1, 2);
+  io::MeshFile file;
+  file.mesh = mesh;
+  auto& T = file.point_data["T"];
+  for (core::Id n = 0; n < mesh.nverts(); ++n) T.push_back(3 + 2 * mesh.coords[3 * n] - mesh.coords[3 * n + 1]);
+  auto& rho = file.cell_data["rho"];
+  auto& mat = file.cell_data["mat"];
+  for (core::Id c = 0; c < mesh.ncells(); ++c) {
+    rho.push_back(1 + std::sin(0.2 * c));
+    mat.push_back(mesh.cell_blocks[c]);
+  }
+  for (const std::string ext : {".vtu", ".vtk", ".msh", ".exo"}) {
+    SCOPED_TRACE(ext);
+    ASSERT_OK(io::WriteMeshFile(Path("in" + ext), file));
+    const CliRun run = Cli("coarsen " + Path("in" + ext) + " " + Path("out" + ext) +
+                           " --box 4,4,28,28 --levels 2 --transfer --categorical mat --report " + Path("r.json"));
+    ASSERT_EQ(run.code, 0) << run.output;
+    EXPECT_THAT(run.output, HasSubstr("fields: "));
+    io::ReadOptions read;
+    read.all_data_arrays = true;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out" + ext), read));
+    ASSERT_LT(back.mesh.ncells(), mesh.ncells());
+    ASSERT_EQ(back.point_data.count("T"), 1u);
+    const std::vector<double>& t = back.point_data.at("T");
+    double worst = 0;
+    for (core::Id n = 0; n < back.mesh.nverts(); ++n) {
+      worst = std::max(worst, std::abs(t[n] - (3 + 2 * back.mesh.coords[3 * n] - back.mesh.coords[3 * n + 1])));
+    }
+    EXPECT_LE(worst, 1e-9 * 100) << "a linear field must stay exact";
+    const std::vector<double>& m = back.cell_data.at("mat");
+    for (core::Id c = 0; c < back.mesh.ncells(); ++c) ASSERT_EQ(m[c], back.mesh.cell_blocks[c]) << c;
+    const nlohmann::json j = ReadJson("r.json");
+    ASSERT_EQ(j["field_transfers"].size(), 3u) << j.dump();
+    for (const auto& f : j["field_transfers"]) {
+      EXPECT_EQ(f["max_change_unmoved"], 0.0);
+      if (f["name"] == "rho") {
+        const double before = f["integral_before"], after = f["integral_after"];
+        EXPECT_NEAR(after, before, 1e-9 * std::abs(before));
+      }
+    }
+  }
+  // Only the arrays named; one the file lacks is an error naming it.
+  ASSERT_EQ(Cli("coarsen " + Path("in.vtu") + " " + Path("t.vtu") + " --box 4,4,28,28 --transfer T").code, 0);
+  io::ReadOptions read;
+  read.all_data_arrays = true;
+  ASSERT_OK_AND_ASSIGN(io::MeshFile only, io::ReadMeshFile(Path("t.vtu"), read));
+  EXPECT_EQ(only.point_data.count("T"), 1u);
+  EXPECT_EQ(only.cell_data.count("rho"), 0u);
+  const CliRun missing = Cli("coarsen " + Path("in.vtu") + " " + Path("t.vtu") + " --box 4,4,28,28 --transfer nope");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_THAT(missing.output, HasSubstr("--transfer: "));
+  EXPECT_THAT(missing.output, HasSubstr("nope"));
+}
+
 TEST_F(CliTest, CoarsenToASizeFieldFile) {
   const core::Mesh mesh = testing::QuadGrid(48, 48);
   const std::string in = Write("grid.msh", mesh);

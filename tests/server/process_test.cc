@@ -177,6 +177,25 @@ TEST(ProcessTest, CliThroughTheServerMatchesInProcess) {
     EXPECT_EQ(err_local, err_remote);
   }
   {
+    // --transfer: the fields travel to the server and back; the output is the in-process file byte for byte.
+    std::string out_local, err_local, out_remote, err_remote;
+    ASSERT_EQ(Cli(dir, "convert " + plate + " " + dir + "/q.vtu --quality-field", &out_local, &err_local), 0) << err_local;
+    const std::string region = " --box 2.6,0.1,3.9,1.9 --levels 2 --transfer scaled_jacobian --report ";
+    ASSERT_EQ(Cli(dir, "coarsen " + dir + "/q.vtu " + dir + "/t1.vtu" + region + dir + "/t1.json", &out_local,
+                  &err_local),
+              0)
+        << err_local;
+    ASSERT_EQ(Cli(dir,
+                  "coarsen " + dir + "/q.vtu " + dir + "/t2.vtu" + region + dir + "/t2.json --server " +
+                      server.address(),
+                  &out_remote, &err_remote),
+              0)
+        << err_remote;
+    EXPECT_THAT(out_local, HasSubstr("fields: scaled_jacobian"));
+    EXPECT_EQ(ReadFileOrEmpty(dir + "/t1.vtu"), ReadFileOrEmpty(dir + "/t2.vtu"));
+    EXPECT_EQ(Comparable(dir + "/t1.json"), Comparable(dir + "/t2.json"));
+  }
+  {
     // A region that selects nothing: a note and exit 0 on both paths, the mesh written unchanged.
     std::string out_local, err_local, out_remote, err_remote;
     const std::string region = " --box 100,100,200,200 --report ";

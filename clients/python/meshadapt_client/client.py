@@ -593,7 +593,7 @@ class Client:
         "local_facets"}], "node_sets": [{"id", "name", "nodes"}], "block_names": {id: name}}), carried
         through and returned as result.sets.
         point_data / cell_data: solution fields, name -> (nnodes,) / (ncells,) or (n, k) arrays (k <= 9),
-        carried onto the output (README "Field transfer"): point fields interpolated (linear fields exact),
+        carried onto the output (docs/coarsening.md "Field transfer"): point fields interpolated (linear fields exact),
         cell fields conservative, or by majority for the names in `categorical` (material ids); returned
         as result.point_data / result.cell_data with result.field_transfers.
         on_progress(stage, fraction): "uploading" as the request's chunks go out (from gRPC's sending
