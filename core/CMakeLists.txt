@@ -8,7 +8,6 @@ add_library(meshadapt_core
   grid.cc
   hex_doublet.cc
   hex_dual.cc
-  hex_ops.cc
   hex_pass.cc
   level_progress.cc
   mesh.cc

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <set>
 
-#include "core/hex_ops.h"
 #include "core/io/mesh_file.h"
 #include "core/validate.h"
 #include "gtest/gtest.h"
@@ -132,64 +131,6 @@ TEST(HexDualTest, SheetsAndColumnsOfAGmshMeshAreClosedUnderAdjacency) {
       }
     }
   }
-}
-
-int64_t Euler(const Mesh& mesh) {
-  const std::vector<Id> facet2opp = BuildFacetAdjacency(mesh).value();
-  const int64_t boundary = std::count(facet2opp.begin(), facet2opp.end(), kNone);
-  const int64_t faces = (static_cast<int64_t>(facet2opp.size()) + boundary) / 2;
-  return mesh.nverts() - BuildEdgeTable(mesh).nedges() + faces - mesh.ncells();
-}
-
-TEST(HexOpsTest, ExtractingAGridSheetRemovesTheLayer) {
-  const Mesh mesh = testing::HexGrid(4, 3, 2);
-  const Dual d(mesh);
-  const Sheet sheet = TraceSheet(mesh, d.facet2opp, d.edges, d.edge2cell_edges, 1, 0);  // the layer i = 1
-  ASSERT_OK_AND_ASSIGN(HexEdit edit, ExtractSheet(mesh, sheet, d.edges));
-  EXPECT_EQ(edit.mesh.ncells(), 18);
-  EXPECT_EQ(edit.mesh.nverts(), 4 * 4 * 3);
-  EXPECT_OK(CheckValid(edit.mesh));
-  EXPECT_NEAR(testing::Measure(edit.mesh), 24.0, 1e-12);
-  for (Id c = 0; c < edit.mesh.ncells(); ++c) EXPECT_NE(edit.new_cells2old_cells[c] % 4, 1);
-  // Nodes of the two faces of the layer merge pairwise.
-  EXPECT_EQ(edit.old_verts2new_verts[1], edit.old_verts2new_verts[2]);
-}
-
-TEST(HexOpsTest, ExtractingAClosedSheet) {
-  const Mesh mesh = HexRing(12, 2);
-  const Dual d(mesh);
-  const Sheet band = TraceSheet(mesh, d.facet2opp, d.edges, d.edge2cell_edges, 0, 3);
-  ASSERT_OK_AND_ASSIGN(HexEdit edit, ExtractSheet(mesh, band, d.edges));
-  EXPECT_EQ(edit.mesh.ncells(), 12);
-  EXPECT_OK(CheckValid(edit.mesh));
-}
-
-TEST(HexOpsTest, ExtractingEverythingIsRefused) {
-  const Mesh mesh = testing::HexGrid(1, 1, 1);
-  const Dual d(mesh);
-  const Sheet all = TraceSheet(mesh, d.facet2opp, d.edges, d.edge2cell_edges, 0, 0);
-  EXPECT_THAT(ExtractSheet(mesh, all, d.edges), testing::StatusIs(absl::StatusCode::kFailedPrecondition, "whole mesh"));
-}
-
-TEST(HexOpsTest, CollapsingAColumnKeepsTheMeshConforming) {
-  const Mesh mesh = testing::HexGrid(3, 3, 3);
-  const Dual d(mesh);
-  const Column column = TraceColumn(mesh, d.facet2opp, 4, 0);  // the vertical column through the centre
-  ASSERT_EQ(column.steps.size(), 3u);
-  for (int diagonal : {0, 1}) {
-    ASSERT_OK_AND_ASSIGN(HexEdit edit, CollapseColumn(mesh, column, diagonal));
-    EXPECT_EQ(edit.mesh.ncells(), 24);
-    EXPECT_EQ(edit.mesh.nverts(), 64 - 4);
-    EXPECT_EQ(Euler(edit.mesh), Euler(mesh));
-  }
-  // A closed column around a ring.
-  const Mesh ring = HexRing(12, 3);
-  const Dual r(ring);
-  const Column around = TraceColumn(ring, r.facet2opp, 12 + 3, 3);
-  ASSERT_TRUE(around.closed);
-  ASSERT_OK_AND_ASSIGN(HexEdit edit, CollapseColumn(ring, around, 0));
-  EXPECT_EQ(edit.mesh.ncells(), 24);
-  EXPECT_EQ(Euler(edit.mesh), Euler(ring));
 }
 
 }  // namespace
