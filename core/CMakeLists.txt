@@ -13,6 +13,7 @@ add_library(meshadapt_core
   mesh.cc
   mesh_sets.cc
   orient.cc
+  pass_common.cc
   pillow.cc
   provenance.cc
   quad_dual.cc

@@ -11,9 +11,11 @@
 #include <vector>
 
 #include "core/mesh.h"
-#include "core/quad_pass.h"
+#include "core/pass_common.h"
 
 namespace meshadapt::core {
+
+class BoundaryModel;  // core/boundary_model.h
 
 struct HexDoublet {
   Id a = 0, b = 0;  // a < b

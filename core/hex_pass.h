@@ -9,7 +9,7 @@
 
 #include "core/coarsen.h"
 #include "core/mesh.h"
-#include "core/quad_pass.h"
+#include "core/pass_common.h"
 
 namespace meshadapt::core {
 

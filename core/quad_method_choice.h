@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/mesh.h"
-#include "core/quad_pass.h"
+#include "core/pass_common.h"
 
 namespace meshadapt::core {
 

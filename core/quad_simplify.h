@@ -15,7 +15,7 @@
 #include "core/boundary_model.h"
 #include "core/coarsen.h"
 #include "core/mesh.h"
-#include "core/quad_pass.h"
+#include "core/pass_common.h"
 
 namespace meshadapt::core {
 
@@ -35,7 +35,7 @@ struct QuadSimplifyOptions {
 // boundary, the region's border, an interface) can absorb a movable one across a diagonal, at its own
 // place; so every cell with no movable node keeps its nodes and coordinates, and the boundary and the
 // interfaces are unchanged. Each level's cell targets are four times the cells' areas at its start. The
-// result follows PassResult's contract (quad_pass.h): maps to the input nodes and cells, roles carried, one
+// result follows PassResult's contract (pass_common.h): maps to the input nodes and cells, roles carried, one
 // pair_nodes entry per collapse; a note gives the counts (collapses, doublets, rotations, undone by reason)
 // and doublets go to diag->doublets_removed.
 // With options.boundary, a boundary node of a smooth part (BoundaryModel::Classify: kSmooth) that is not

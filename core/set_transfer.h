@@ -22,7 +22,7 @@
 #include "core/ids.h"
 #include "core/mesh.h"
 #include "core/mesh_sets.h"
-#include "core/quad_pass.h"
+#include "core/pass_common.h"
 #include "core/submesh.h"
 
 namespace meshadapt::core {
