@@ -889,7 +889,102 @@ bool LineSearchAlong(const Problem& p, V d, V* x, double* f, double* h) {
   return false;
 }
 
-class NodeProblem {
+bool IsZero(Vec2 d) { return d.x == 0 && d.y == 0; }
+bool IsZero(Vec3 d) { return d.x == 0 && d.y == 0 && d.z == 0; }
+
+// The search shared by the QUAD4 and HEX8 node problems (CRTP): Derived supplies Objective, Project,
+// AscentDirection, length(), FirstGuess (the Laplacian point), PollDirections (at most kMaxPollDirs), and for
+// SteepestOverActive the gradient restricted to the node's line or plane (Tangent) and the min-norm point of
+// the active gradients (MinNorm).
+template <typename Derived, typename V>
+class NodeSearch {
+ public:
+  static constexpr int kMaxPollDirs = 14;
+
+  bool LineSearch(V d, V* x, double* f, double* h) const { return LineSearchAlong(self(), d, x, f, h); }
+
+  // Compass poll around x, for kinks the active set misjudged. Takes the best improving point.
+  bool Poll(V* x, double* f, double* h) const {
+    V dirs[kMaxPollDirs];
+    const int ndirs = self().PollDirections(dirs);
+    for (double t = *h; t >= 1e-4 * *h; t *= 0.1) {
+      V best = *x;
+      double fbest = *f;
+      for (int k = 0; k < ndirs; ++k) {
+        const V y = self().Project(*x + t * dirs[k]);
+        const double fy = self().Objective(y);
+        if (fy > fbest) {
+          best = y;
+          fbest = fy;
+        }
+      }
+      if (fbest > *f) {
+        *x = best;
+        *f = fbest;
+        *h = t;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // Local max-min search from x0: the Laplacian point as a first guess, then active-set steepest ascent
+  // with a poll when that stalls. Returns the best point and its objective.
+  V Optimize(V x0, double* f_out) {
+    Derived& d_self = static_cast<Derived&>(*this);
+    V x = x0;
+    double f = d_self.Objective(x0);
+    const V guess = d_self.FirstGuess(x0);
+    if (const double fl = d_self.Objective(guess); fl > f) {
+      x = guess;
+      f = fl;
+    }
+    double h = 0.05 * d_self.length();
+    for (int it = 0; it < kMaxIters; ++it) {
+      bool moved = false, stationary = false;
+      for (const double active : {1e-6, 1e-2}) {
+        const V d = d_self.AscentDirection(x, active);
+        if (IsZero(d)) {
+          stationary = true;
+          break;
+        }
+        if (LineSearch(d, &x, &f, &h)) {
+          moved = true;
+          break;
+        }
+      }
+      if (stationary) break;
+      if (!moved && !Poll(&x, &f, &h)) break;
+    }
+    *f_out = f;
+    return x;
+  }
+
+ protected:
+  // The unit min-norm direction (or zero) of the gradients in grads_ whose values_ are within `active` of
+  // the minimum, each restricted to the node's line or plane.
+  V SteepestOverActive(double active) {
+    Derived& d_self = static_cast<Derived&>(*this);
+    const double vmin = *std::min_element(values_.begin(), values_.end());
+    active_.clear();
+    for (size_t k = 0; k < values_.size(); ++k) {
+      if (values_[k] > vmin + active) continue;
+      const V g = grads_[k];
+      active_.push_back(d_self.Tangent(g));
+    }
+    const V d = d_self.MinNorm(active_);
+    const double len = std::sqrt(Dot(d, d));
+    return len > 0 ? (1.0 / len) * d : V{};
+  }
+
+  std::vector<double> values_;
+  std::vector<V> grads_, active_;
+
+ private:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
+
+class NodeProblem : public NodeSearch<NodeProblem, Vec2> {
  public:
   using Vec = Vec2;
   static Vec Get(const Mesh& mesh, Id v) { return Pos(mesh, v); }
@@ -973,77 +1068,25 @@ class NodeProblem {
                     {(1.0 / (ln * lp)) * gv + fv * ((1.0 / ln2) * vn + (1.0 / lp2) * vp),
                      (1.0 / (c.lon * ln)) * gn - (fn / ln2) * nx, (1.0 / (lp * c.lop)) * gp - (fp / lp2) * px});
     }
-    const double vmin = *std::min_element(values_.begin(), values_.end());
-    active_.clear();
-    for (size_t k = 0; k < values_.size(); ++k) {
-      if (values_[k] > vmin + active) continue;
-      const Vec2 g = grads_[k];
-      active_.push_back(slide_ ? Dot(g, dir_) * dir_ : g);
-    }
-    const Vec2 d = MinNormPoint(active_);
-    const double len = std::sqrt(Dot(d, d));
-    return len > 0 ? (1.0 / len) * d : Vec2{};
+    return SteepestOverActive(active);
   }
 
-  bool LineSearch(Vec2 d, Vec2* x, double* f, double* h) const { return LineSearchAlong(*this, d, x, f, h); }
+  Vec2 FirstGuess(Vec2 x0) const { return LaplacianPoint(x0); }
+  Vec2 Tangent(Vec2 g) const { return slide_ ? Dot(g, dir_) * dir_ : g; }
+  Vec2 MinNorm(const std::vector<Vec2>& g) const { return MinNormPoint(g); }
 
-  // Compass poll around x (both ways along the segment for a boundary node), for kinks the active set
-  // misjudged. Takes the best improving point.
-  bool Poll(Vec2* x, double* f, double* h) const {
+  // Both ways along the segment for a boundary node, else the eight compass directions.
+  int PollDirections(Vec2* dirs) const {
     static constexpr double kDiag = 0.70710678118654752;
     static constexpr Vec2 kDirs[8] = {{1, 0},  {kDiag, kDiag},   {0, 1},  {-kDiag, kDiag},
                                       {-1, 0}, {-kDiag, -kDiag}, {0, -1}, {kDiag, -kDiag}};
-    for (double t = *h; t >= 1e-4 * *h; t *= 0.1) {
-      Vec2 best = *x;
-      double fbest = *f;
-      for (int k = 0; k < (slide_ ? 2 : 8); ++k) {
-        const Vec2 d = slide_ ? (k == 0 ? dir_ : -1.0 * dir_) : kDirs[k];
-        const Vec2 y = Project(*x + t * d);
-        const double fy = Objective(y);
-        if (fy > fbest) {
-          best = y;
-          fbest = fy;
-        }
-      }
-      if (fbest > *f) {
-        *x = best;
-        *f = fbest;
-        *h = t;
-        return true;
-      }
+    if (slide_) {
+      dirs[0] = dir_;
+      dirs[1] = -1.0 * dir_;
+      return 2;
     }
-    return false;
-  }
-
-  // Local max-min search from x0: the Laplacian point as a first guess, then active-set steepest ascent
-  // with a poll when that stalls. Returns the best point and its objective.
-  Vec2 Optimize(Vec2 x0, double* f_out) {
-    Vec2 x = x0;
-    double f = Objective(x0);
-    const Vec2 lap = LaplacianPoint(x0);
-    if (const double fl = Objective(lap); fl > f) {
-      x = lap;
-      f = fl;
-    }
-    double h = 0.05 * length();
-    for (int it = 0; it < kMaxIters; ++it) {
-      bool moved = false, stationary = false;
-      for (const double active : {1e-6, 1e-2}) {
-        const Vec2 d = AscentDirection(x, active);
-        if (d.x == 0 && d.y == 0) {
-          stationary = true;
-          break;
-        }
-        if (LineSearch(d, &x, &f, &h)) {
-          moved = true;
-          break;
-        }
-      }
-      if (stationary) break;
-      if (!moved && !Poll(&x, &f, &h)) break;
-    }
-    *f_out = f;
-    return x;
+    std::copy(kDirs, kDirs + 8, dirs);
+    return 8;
   }
 
  private:
@@ -1056,14 +1099,12 @@ class NodeProblem {
   bool slide_ = false;
   Segment<Vec2> seg_;
   Vec2 dir_;
-  std::vector<double> values_;
-  std::vector<Vec2> grads_, active_;
 };
 
 // One free HEX8 node with its hexes frozen around it: the max-min objective over the corner Jacobians that
 // depend on it (its own corner and the three that use it in their frame, per hex) and each hex's centre
 // Jacobian, as core::ScaledJacobian measures them.
-class HexNodeProblem {
+class HexNodeProblem : public NodeSearch<HexNodeProblem, Vec3> {
  public:
   using Vec = Vec3;
   static Vec Get(const Mesh& mesh, Id v) { return Pos3(mesh, v); }
@@ -1166,25 +1207,18 @@ class HexNodeProblem {
     }
     unnormalised_.clear();
     ugrads_.clear();
-    const double vmin = *std::min_element(values_.begin(), values_.end());
-    active_.clear();
-    for (size_t k = 0; k < values_.size(); ++k) {
-      if (values_[k] > vmin + active) continue;
-      const Vec3 g = grads_[k];
-      active_.push_back(kind_ == Kind::kPlane ? InPlane(g, e1_, e2_) : kind_ == Kind::kSlide ? Dot(g, e1_) * e1_ : g);
-    }
-    const Vec3 d = solver_.Solve(active_);
-    const double len = std::sqrt(Dot(d, d));
-    return len > 0 ? (1.0 / len) * d : Vec3{};
+    return SteepestOverActive(active);
   }
 
-  bool LineSearch(Vec3 d, Vec3* x, double* f, double* h) const { return LineSearchAlong(*this, d, x, f, h); }
+  Vec3 FirstGuess(Vec3) const { return laplacian_; }
+  Vec3 Tangent(Vec3 g) const {
+    return kind_ == Kind::kPlane ? InPlane(g, e1_, e2_) : kind_ == Kind::kSlide ? Dot(g, e1_) * e1_ : g;
+  }
+  Vec3 MinNorm(const std::vector<Vec3>& g) { return solver_.Solve(g); }
 
-  // Compass poll around x (axes and cube diagonals; in-plane axes and diagonals; both ways along a line),
-  // for kinks the active set misjudged. Takes the best improving point.
-  bool Poll(Vec3* x, double* f, double* h) const {
+  // Axes and cube diagonals; in-plane axes and diagonals; both ways along a line.
+  int PollDirections(Vec3* dirs) const {
     static constexpr double kD2 = 0.70710678118654752, kD3 = 0.57735026918962576;
-    Vec3 dirs[14];
     int ndirs = 0;
     if (kind_ == Kind::kSlide) {
       dirs[ndirs++] = e1_;
@@ -1206,55 +1240,7 @@ class HexNodeProblem {
         }
       }
     }
-    for (double t = *h; t >= 1e-4 * *h; t *= 0.1) {
-      Vec3 best = *x;
-      double fbest = *f;
-      for (int k = 0; k < ndirs; ++k) {
-        const Vec3 y = Project(*x + t * dirs[k]);
-        const double fy = Objective(y);
-        if (fy > fbest) {
-          best = y;
-          fbest = fy;
-        }
-      }
-      if (fbest > *f) {
-        *x = best;
-        *f = fbest;
-        *h = t;
-        return true;
-      }
-    }
-    return false;
-  }
-
-  // Local max-min search from x0: the Laplacian point as a first guess, then active-set steepest ascent
-  // with a poll when that stalls. Returns the best point and its objective.
-  Vec3 Optimize(Vec3 x0, double* f_out) {
-    Vec3 x = x0;
-    double f = Objective(x0);
-    if (const double fl = Objective(laplacian_); fl > f) {
-      x = laplacian_;
-      f = fl;
-    }
-    double h = 0.05 * length();
-    for (int it = 0; it < kMaxIters; ++it) {
-      bool moved = false, stationary = false;
-      for (const double active : {1e-6, 1e-2}) {
-        const Vec3 d = AscentDirection(x, active);
-        if (d.x == 0 && d.y == 0 && d.z == 0) {
-          stationary = true;
-          break;
-        }
-        if (LineSearch(d, &x, &f, &h)) {
-          moved = true;
-          break;
-        }
-      }
-      if (stationary) break;
-      if (!moved && !Poll(&x, &f, &h)) break;
-    }
-    *f_out = f;
-    return x;
+    return ndirs;
   }
 
  private:
@@ -1299,8 +1285,8 @@ class HexNodeProblem {
   Segment<Vec3> seg_;
   double scale2_ = 0;
   MinNormSolver solver_;
-  std::vector<double> values_, unnormalised_;
-  std::vector<Vec3> grads_, ugrads_, active_;
+  std::vector<double> unnormalised_;
+  std::vector<Vec3> ugrads_;
 };
 
 // Gauss-Seidel max-min sweeps in node order over the free nodes of poor cells. A node is revisited only
