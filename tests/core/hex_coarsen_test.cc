@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // HEX8 coarsening: targets on grids, regions on the mesh boundary, unstructured gmsh meshes, properties.
 #include <algorithm>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -9,6 +10,7 @@
 #include "core/region.h"
 #include "gtest/gtest.h"
 #include "tests/testing/coarsen_checks.h"
+#include "tests/testing/gmsh_meshes.h"
 #include "tests/testing/mesh_builders.h"
 #include "tests/testing/status_matchers.h"
 
@@ -251,6 +253,52 @@ TEST(HexCoarsenTest, TetSubdividedHexes) {
     EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
     EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
   }
+}
+
+// A unit cube meshed by gmsh as tetrahedra split into hexes (SubdivisionAlgorithm 2, h 0.2: 4500 hexes), an
+// interior box of 844 of them: no sheet family pays for its pillow, so the mesh comes back unchanged and
+// the notes say why with the numbers. Measured (gmsh 4.8.4): the three families would remove about 326,
+// 185 and 109 cells against a pillow of 478 (the region's 844 cells have 478 boundary faces: a pillow costs
+// 57% of the region before any pair forms, and only one hex in about 2.6 lies on a sheet the family can
+// extract).
+TEST(HexCoarsenTest, TetSubdividedBoxSaysWhyNothingPays) {
+  const absl::StatusOr<Mesh> mesh = testing::MeshWithGmsh("tet_subdivided_cube", R"(
+SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 1, 1, 1};
+Mesh.CharacteristicLengthMax = 0.2;
+Mesh.SubdivisionAlgorithm = 2;
+)",
+                                                          3);
+  ASSERT_TRUE(mesh.ok()) << mesh.status();
+  const Region region = Box3(0.2, 0.2, 0.2, 0.8, 0.8, 0.8);
+  const CoarsenResult r = CoarsenIn(*mesh, region);
+  EXPECT_LE(r.mesh.ncells(), mesh->ncells());
+  EXPECT_LE(r.diagnostics.region_cells_after, r.diagnostics.region_cells_before);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(*mesh, r.mesh, Selected(*mesh, region)));
+  // Every family tried was skipped for its pillow, and the note gives both figures.
+  int skipped = 0;
+  int64_t best_gain = 0, pillow = 0;
+  for (const std::string& note : r.diagnostics.notes) {
+    const size_t at = note.find("pass skipped: it would remove about ");
+    if (at == std::string::npos) continue;
+    long long gain = 0, cost = 0;
+    ASSERT_EQ(std::sscanf(note.c_str() + at, "pass skipped: it would remove about %lld cells but its pillow adds %lld",
+                          &gain, &cost),
+              2)
+        << note;
+    EXPECT_LT(gain, cost) << note;
+    best_gain = std::max<int64_t>(best_gain, gain);
+    pillow = cost;
+    ++skipped;
+  }
+  EXPECT_EQ(skipped, 3);
+  EXPECT_EQ(r.diagnostics.passes_skipped, 3);
+  EXPECT_GT(best_gain, 0);
+  EXPECT_GT(pillow, best_gain);
+  std::printf("[ figures ] tet-subdivided cube: region %lld -> %lld, best family removes about %lld, pillow %lld\n",
+              static_cast<long long>(r.diagnostics.region_cells_before),
+              static_cast<long long>(r.diagnostics.region_cells_after), static_cast<long long>(best_gain),
+              static_cast<long long>(pillow));
 }
 
 TEST(HexCoarsenTest, Deterministic) {
