@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <set>
@@ -149,6 +150,8 @@ struct WorkState {
   // Work cells a committed pass handed back (any of their nodes may have moved); the others are input cells
   // as they were, so their quality and measure are the input's.
   std::vector<uint8_t> touched;
+  // HEX8: of the passes the last dual level skipped for their pillow, the largest planned gain / pillow.
+  double closest_miss = 0;
 };
 
 // What every pass of a run shares.
@@ -281,6 +284,7 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
   const CoarsenOptions& options = ctx.options;
   StageTimer& timer = *ctx.timer;
   bool any = false;
+  s->closest_miss = 0;
   int family_rank = 0;  // a hex pass that changed nothing makes the next one try another family
   const int families = mesh.cell_type == CellType::kHex8 ? 3 : 2;  // one pass per direction
   for (int family = 0; family < families; ++family) {
@@ -374,6 +378,10 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
         continue;
       }
       if (!pass.changed) {
+        if (pass.skipped_pillow > 0) {
+          s->closest_miss = std::max(s->closest_miss, static_cast<double>(pass.skipped_gain) /
+                                                          static_cast<double>(pass.skipped_pillow));
+        }
         for (std::string& note : pass.notes) {
           diag.notes.push_back(absl::StrCat("level ", level + 1, " pass ", family + 1, ": ", note));
         }
@@ -493,6 +501,92 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
     ctx.progress->Step(ctx.dual_share * (family + 1) / families);
   }
   return any;
+}
+
+// HEX8 region trimming: a thin layer of region cells along one side of the region (a layer of another cell
+// size, transition templates cut by the region's edge) adds pillow faces its sheets do not pay back, and
+// can keep every family of the region from paying. When a level removed less than kTrimBelow of its region
+// cells and a skipped family came within kTrimMiss of paying, the level is run again with one or two layers
+// of region cells peeled off each of the six sides (two even where one did not help: on the octree box of
+// HexRegionTest.OctreeTransitionMesh the first coarse layer alone gains little, both together most); the
+// run removing the most cells is kept. Peeled cells stay as they are (outside for the later levels too), so
+// locality holds for the region coarsened. Only regions up to kTrimMaxRegion cells are tried (the trials
+// cost up to twelve more levels, and the level keeps a copy of the work state to restart from).
+constexpr double kTrimBelow = 0.3, kTrimMiss = 0.75;
+constexpr int64_t kTrimMaxRegion = 20000;
+
+// The region cells of `s` in the first `layers` layers on one side (axis 0-2, side 0: low, 1: high): cells
+// with a node on the extreme plane of the region's nodes, repeatedly.
+std::vector<Id> PeelLayers(const WorkState& s, int axis, int side, int layers) {
+  const Mesh& m = s.work;
+  std::vector<uint8_t> in(m.ncells());
+  for (Id c = 0; c < m.ncells(); ++c) in[c] = s.roles[c] == CellRole::kRegion;
+  auto coord = [&](Id v) { return m.coords[3 * static_cast<int64_t>(v) + axis] * (side == 0 ? -1.0 : 1.0); };
+  std::vector<Id> peeled;
+  for (int layer = 0; layer < layers; ++layer) {
+    double ext = -std::numeric_limits<double>::infinity(), lo = std::numeric_limits<double>::infinity();
+    for (Id c = 0; c < m.ncells(); ++c) {
+      if (!in[c]) continue;
+      for (int k = 0; k < 8; ++k) {
+        ext = std::max(ext, coord(m.cell(c)[k]));
+        lo = std::min(lo, coord(m.cell(c)[k]));
+      }
+    }
+    if (!(ext > lo)) break;
+    const double tol = 1e-9 * (ext - lo);
+    for (Id c = 0; c < m.ncells(); ++c) {
+      if (!in[c]) continue;
+      bool touches = false;
+      for (int k = 0; k < 8; ++k) touches |= coord(m.cell(c)[k]) >= ext - tol;
+      if (touches) {
+        in[c] = 0;
+        peeled.push_back(c);
+      }
+    }
+  }
+  return peeled;
+}
+
+// Runs the trims after a HEX8 level left `*s` (from `start`, with `start_diag`); replaces *s and *diag
+// with the best trimmed run when it removes more cells. Returns whether the kept level changed anything.
+absl::StatusOr<bool> TryTrimmedLevels(const RunContext& ctx, int level, const WorkState& start,
+                                      const CoarsenDiagnostics& start_diag, bool any, WorkState* s,
+                                      CoarsenDiagnostics* diag) {
+  const int64_t region = std::count(start.roles.begin(), start.roles.end(), CellRole::kRegion);
+  const Id removed = start.work.ncells() - s->work.ncells();
+  if (region == 0 || s->closest_miss < kTrimMiss || removed >= kTrimBelow * static_cast<double>(region)) return any;
+  static constexpr const char* kSides[3][2] = {{"low x", "high x"}, {"low y", "high y"}, {"low z", "high z"}};
+  std::optional<WorkState> best;
+  std::optional<CoarsenDiagnostics> best_diag;
+  Id best_removed = removed;
+  std::string best_what;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      for (int layers = 1; layers <= 2; ++layers) {
+        const std::vector<Id> peeled = PeelLayers(start, axis, side, layers);
+        if (peeled.empty() || static_cast<int64_t>(peeled.size()) >= region) continue;
+        WorkState trial = start;
+        for (Id c : peeled) trial.roles[c] = CellRole::kOutside;
+        CoarsenDiagnostics trial_diag = start_diag;
+        ASSIGN_OR_RETURN(const bool trial_any, RunDualLevel(ctx, level, &trial, trial_diag));
+        const Id trial_removed = start.work.ncells() - trial.work.ncells();
+        if (!trial_any || trial_removed <= best_removed) continue;
+        best_removed = trial_removed;
+        best_what = absl::StrCat(layers, layers == 1 ? " layer" : " layers", " of ", peeled.size(),
+                                 " region cells at its ", kSides[axis][side], " side");
+        best = std::move(trial);
+        best_diag = std::move(trial_diag);
+      }
+    }
+  }
+  if (!best) return any;
+  std::vector<StageTime> timing = std::move(diag->timing);  // the timer writes to *diag's
+  *s = *std::move(best);
+  *diag = *std::move(best_diag);
+  diag->timing = std::move(timing);
+  diag->notes.push_back(absl::StrCat("level ", level + 1, ": region trimmed by ", best_what, ": ", best_removed,
+                                     " cells removed against ", removed, " untrimmed"));
+  return true;
 }
 
 // One level of local quad simplification (core/quad_simplify.h): one pass, the driver's smoothing and the
@@ -750,7 +844,18 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     for (int level = 0; level < options.levels; ++level) {
       progress.StartLevel();
       if (mesh.cell_type == CellType::kHex8) {
-        ASSIGN_OR_RETURN(const bool any, RunDualLevel(ctx, level, &state, diag));
+        const bool may_trim =
+            std::count(state.roles.begin(), state.roles.end(), CellRole::kRegion) <= kTrimMaxRegion;
+        std::optional<WorkState> start;
+        std::optional<CoarsenDiagnostics> start_diag;
+        if (may_trim) {
+          start = state;
+          start_diag = diag;
+        }
+        ASSIGN_OR_RETURN(bool any, RunDualLevel(ctx, level, &state, diag));
+        if (may_trim) {
+          ASSIGN_OR_RETURN(any, TryTrimmedLevels(ctx, level, *start, *start_diag, any, &state, &diag));
+        }
         if (!any) break;
         ++diag.levels_run;
         progress.LevelDone();

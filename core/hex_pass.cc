@@ -669,6 +669,8 @@ PassResult HexPass::Run() {
     none.notes.push_back(
         absl::StrCat("pass skipped: it would remove about ", best.gain, " cells but its pillow adds ", npillow_));
     ++diag_->passes_skipped;
+    none.skipped_gain = best.gain;
+    none.skipped_pillow = npillow_;
     return none;
   }
   const FamilyPlan& plan = best;

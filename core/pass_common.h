@@ -41,6 +41,8 @@ struct PassResult {
   // whether a lower-ranked family exists (the driver tries it when far fewer cells went).
   int64_t planned_net = 0;
   bool other_families = false;
+  // HEX8, unchanged because no family pays for the pillow: the best family's planned removal and the pillow.
+  int64_t skipped_gain = 0, skipped_pillow = 0;
   int pairs = 0;
   int64_t doublets_removed = 0;  // HEX8: doublets the pass pillowed (counted when the driver keeps the pass)
   std::vector<Id> doublet_nodes;  // HEX8: their nodes (for the gate's reason)

@@ -112,17 +112,19 @@ TEST(HexRegionTest, QuadtreeTemplateMesh) {
 // remove about 388 cells but its pillow adds 636", as the issue measured on third-party octree meshes):
 // the templates' U-turning sheets leave side pieces in the pillow between a family's rings. Measured now
 // (one level): across both template layers and into both parts -42.6% (before 0%); the templates and a
-// layer either side -2.8% (before 0%: two passes run, removing 15 cells net; the third would remove about
-// 208 cells for a pillow of 256); the coarse part and the first template -28.3% (unchanged); the fine part
-// -72.0% (unchanged). Min scaled Jacobian 0.24-0.49.
+// layer either side -32.4% (-2.8% untrimmed: two passes removed 15 cells net and the third would remove
+// about 208 cells for a pillow of 256; the two coarse layers below the templates cost more pillow than
+// their sheets give back, and the level rerun without them removes 132 cells instead of 56); the coarse
+// part and the first template -41.7% (-28.3% untrimmed; rerun without the 36 cells touching its top);
+// the fine part -72.0% (unchanged). Min scaled Jacobian 0.24-0.49.
 TEST(HexRegionTest, OctreeTransitionMesh) {
   const Mesh mesh = testing::OctreeTransitionHex(4, 4, 4, 8);
   ASSERT_TRUE(CheckValid(mesh).ok());
   EXPECT_EQ(mesh.ncells(), 2880);
   EXPECT_NEAR(testing::Measure(mesh), 16.0 * 16 * 20, 1e-9 * 16 * 16 * 20);
   ExpectDrops(mesh, {{BoxRegion(2, 2, 3, 14, 14, 17), 0.37},
-                     {BoxRegion(2, 2, 5, 14, 14, 13), 0.0},
-                     {BoxRegion(2, 2, 0.5, 14, 14, 9), 0.23},
+                     {BoxRegion(2, 2, 5, 14, 14, 13), 0.30},
+                     {BoxRegion(2, 2, 0.5, 14, 14, 9), 0.37},
                      {BoxRegion(2, 2, 11, 14, 14, 19), 0.67}});
 }
 
