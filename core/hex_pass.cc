@@ -188,6 +188,11 @@ class HexPass {
   std::vector<int> BandNodes(const FamilyPlan& plan, int k, int k2) const;
   FamilyPlan PlanFamily(const std::vector<int>& family, const std::vector<int32_t>& owner) const;
   PassResult RunPillowFree(PassResult none);
+  // The stages of Run, in order (defined beside it).
+  void FindCandidates();
+  std::vector<FamilyPlan> PlanFamilies(std::vector<int32_t>* owner) const;
+  std::vector<Id> StepCells(const FamilyPlan& plan, const std::vector<int32_t>& owner) const;
+  int ApplyPlan(const FamilyPlan& plan, const std::vector<int32_t>& owner);
   // The gate's name for the pair over slots k < k2: its kind and its first ring's first pillow hex.
   PairKey KeyOf(const FamilyPlan& plan, int k, int k2) const {
     const int m = static_cast<int>(plan.family.size());
@@ -596,59 +601,9 @@ PassResult HexPass::Run() {
   for (int32_t b : mesh_.cell_blocks) ++block_cells_[b];
   if (npillow_ == 0) return RunPillowFree(std::move(none));
 
-  // Candidates: every ring of the pillow, once.
-  std::vector<uint8_t> ring_seen(mesh_.ncells(), 0);
-  const Id first_pillow = mesh_.ncells() - npillow_;
-  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
-    for (int8_t face : {int8_t{3}, int8_t{2}}) {
-      if (ring_seen[h] & FaceParityBit(face)) continue;
-      Candidate cand;
-      std::string why;
-      ++diag_->chords_considered;
-      if (TraceCandidate(h, face, &ring_seen, &cand, &why)) {
-        cands_.push_back(std::move(cand));
-      } else {
-        Reject(why);
-      }
-    }
-  }
-  // Families: up to three, each a maximal set of mutually disjoint candidates (largest first) among those
-  // no earlier family took; on a grid they are the three sheet directions. The pass runs, among the
-  // families that pay for the pillow, the one with the most sheets: the finest direction, so a level
-  // coarsens each direction once instead of the same one three times.
-  std::vector<int> order(cands_.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return cands_[a].inside.size() > cands_[b].inside.size(); });
-  std::vector<uint8_t> taken(cands_.size(), 0);
+  FindCandidates();
   std::vector<int32_t> owner(mesh_.ncells(), -1);
-  std::vector<FamilyPlan> plans;
-  for (int f = 0; f < 3; ++f) {
-    std::vector<int> family;
-    for (int i : order) {
-      if (taken[i]) continue;
-      bool clash = false;
-      for (const SheetCell& sc : cands_[i].inside) clash |= owner[sc.cell] >= 0;
-      for (Id h : cands_[i].ring) clash |= owner[h] >= 0;
-      if (clash) continue;
-      for (const SheetCell& sc : cands_[i].inside) owner[sc.cell] = i;
-      for (Id h : cands_[i].ring) owner[h] = i;
-      family.push_back(i);
-    }
-    if (family.empty()) break;
-    for (int i : family) taken[i] = 1;
-    if (family.size() >= 3) plans.push_back(PlanFamily(family, owner));
-    for (int i : family) {
-      for (const SheetCell& sc : cands_[i].inside) owner[sc.cell] = -1;
-      for (Id h : cands_[i].ring) owner[h] = -1;
-    }
-  }
-  std::stable_sort(plans.begin(), plans.end(), [&](const FamilyPlan& a, const FamilyPlan& b) {
-    const bool pa = a.gain > npillow_, pb = b.gain > npillow_;
-    if (pa != pb) return pa;
-    if (pa && a.family.size() != b.family.size()) return a.family.size() > b.family.size();
-    return a.gain > b.gain;
-  });
+  std::vector<FamilyPlan> plans = PlanFamilies(&owner);
   if (family_rank_ >= static_cast<int>(plans.size())) {
     none.notes.push_back(plans.empty() ? "too few parallel sheets in the region to form a pair"
                                        : "no other sheet family to try");
@@ -678,28 +633,115 @@ PassResult HexPass::Run() {
     for (const SheetCell& sc : cands_[i].inside) owner[sc.cell] = i;
     for (Id h : cands_[i].ring) owner[h] = i;
   }
-  const int m = static_cast<int>(plan.family.size());
-  const Id first_pillow_cell = mesh_.ncells() - npillow_;
   if (report_steps_) {
     // A band holding pillow pieces other than its rings and caps (a staircase region's steps) leaves
     // U-turns that smoothing often cannot make valid: report the region cells under them instead.
-    std::vector<uint8_t> step_node(plan.node_size.size(), 0);
-    for (const auto& [k, k2] : plan.pairs) {
-      const int cap_a = plan.path[plan.slots[k]], cap_b = plan.path[plan.slots[k2]];
-      for (int x : BandNodes(plan, k, k2)) step_node[x] = x >= m && x != cap_a && x != cap_b;
-    }
-    for (Id h = first_pillow_cell; h < mesh_.ncells(); ++h) {
-      if (owner[h] < 0 && step_node[m + plan.comp[h]]) {
-        none.step_cells.push_back(pillow2facet_[h - first_pillow_cell] / 6);
-      }
-    }
+    none.step_cells = StepCells(plan, owner);
     if (!none.step_cells.empty()) {
-      std::sort(none.step_cells.begin(), none.step_cells.end());
-      none.step_cells.erase(std::unique(none.step_cells.begin(), none.step_cells.end()), none.step_cells.end());
       none.notes.push_back("the region is a staircase across the family's bands");
       return none;
     }
   }
+  const int accepted = ApplyPlan(plan, owner);
+  if (accepted == 0) {
+    none.notes.push_back("every pair was backed out");
+    none.try_next_family = more_families;
+    return none;
+  }
+  PassResult out = Compact();
+  out.doublets_removed = PillowHexDoublets(&out, boundary_);
+  out.changed = true;
+  out.pairs = accepted;
+  out.planned_net = plan.gain - npillow_;
+  out.other_families = more_families;
+  return out;
+}
+
+// Stage 1, candidates: every ring of the pillow, once.
+void HexPass::FindCandidates() {
+  std::vector<uint8_t> ring_seen(mesh_.ncells(), 0);
+  const Id first_pillow = mesh_.ncells() - npillow_;
+  for (Id h = first_pillow; h < mesh_.ncells(); ++h) {
+    for (int8_t face : {int8_t{3}, int8_t{2}}) {
+      if (ring_seen[h] & FaceParityBit(face)) continue;
+      Candidate cand;
+      std::string why;
+      ++diag_->chords_considered;
+      if (TraceCandidate(h, face, &ring_seen, &cand, &why)) {
+        cands_.push_back(std::move(cand));
+      } else {
+        Reject(why);
+      }
+    }
+  }
+}
+
+// Stage 2, planning: up to three families, each planned (PlanFamily) and ranked. `owner` (all -1 on entry
+// and on return) is scratch: the candidate owning each hex.
+std::vector<HexPass::FamilyPlan> HexPass::PlanFamilies(std::vector<int32_t>* owner) const {
+  // Families: up to three, each a maximal set of mutually disjoint candidates (largest first) among those
+  // no earlier family took; on a grid they are the three sheet directions. The pass runs, among the
+  // families that pay for the pillow, the one with the most sheets: the finest direction, so a level
+  // coarsens each direction once instead of the same one three times.
+  std::vector<int> order(cands_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return cands_[a].inside.size() > cands_[b].inside.size(); });
+  std::vector<uint8_t> taken(cands_.size(), 0);
+  std::vector<FamilyPlan> plans;
+  for (int f = 0; f < 3; ++f) {
+    std::vector<int> family;
+    for (int i : order) {
+      if (taken[i]) continue;
+      bool clash = false;
+      for (const SheetCell& sc : cands_[i].inside) clash |= (*owner)[sc.cell] >= 0;
+      for (Id h : cands_[i].ring) clash |= (*owner)[h] >= 0;
+      if (clash) continue;
+      for (const SheetCell& sc : cands_[i].inside) (*owner)[sc.cell] = i;
+      for (Id h : cands_[i].ring) (*owner)[h] = i;
+      family.push_back(i);
+    }
+    if (family.empty()) break;
+    for (int i : family) taken[i] = 1;
+    if (family.size() >= 3) plans.push_back(PlanFamily(family, *owner));
+    for (int i : family) {
+      for (const SheetCell& sc : cands_[i].inside) (*owner)[sc.cell] = -1;
+      for (Id h : cands_[i].ring) (*owner)[h] = -1;
+    }
+  }
+  std::stable_sort(plans.begin(), plans.end(), [&](const FamilyPlan& a, const FamilyPlan& b) {
+    const bool pa = a.gain > npillow_, pb = b.gain > npillow_;
+    if (pa != pb) return pa;
+    if (pa && a.family.size() != b.family.size()) return a.family.size() > b.family.size();
+    return a.gain > b.gain;
+  });
+  return plans;
+}
+
+// With report_steps: the region cells under pillow pieces inside the plan's bands other than its rings
+// and caps (a staircase region's steps), sorted.
+std::vector<Id> HexPass::StepCells(const FamilyPlan& plan, const std::vector<int32_t>& owner) const {
+  const int m = static_cast<int>(plan.family.size());
+  const Id first_pillow_cell = mesh_.ncells() - npillow_;
+  std::vector<Id> cells;
+  std::vector<uint8_t> step_node(plan.node_size.size(), 0);
+  for (const auto& [k, k2] : plan.pairs) {
+    const int cap_a = plan.path[plan.slots[k]], cap_b = plan.path[plan.slots[k2]];
+    for (int x : BandNodes(plan, k, k2)) step_node[x] = x >= m && x != cap_a && x != cap_b;
+  }
+  for (Id h = first_pillow_cell; h < mesh_.ncells(); ++h) {
+    if (owner[h] < 0 && step_node[m + plan.comp[h]]) cells.push_back(pillow2facet_[h - first_pillow_cell] / 6);
+  }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  return cells;
+}
+
+// Stage 3, collapse and extraction: each pair of the plan in turn, one transaction each (ApplyPair).
+// `owner`: the candidate owning each hex of the plan's family. Returns the pairs accepted.
+int HexPass::ApplyPlan(const FamilyPlan& plan, const std::vector<int32_t>& owner) {
+  const int m = static_cast<int>(plan.family.size());
+  const Id first_pillow_cell = mesh_.ncells() - npillow_;
   dead_.assign(mesh_.ncells(), 0);
   uf_ = std::make_unique<UndoableUnionFind>(mesh_.nverts());
   toward_.assign(mesh_.ncells(), -1);
@@ -745,18 +787,7 @@ PassResult HexPass::Run() {
       diag_->chords_paired += (ca >= 0) + (cb >= 0);
     }
   }
-  if (accepted == 0) {
-    none.notes.push_back("every pair was backed out");
-    none.try_next_family = more_families;
-    return none;
-  }
-  PassResult out = Compact();
-  out.doublets_removed = PillowHexDoublets(&out, boundary_);
-  out.changed = true;
-  out.pairs = accepted;
-  out.planned_net = plan.gain - npillow_;
-  out.other_families = more_families;
-  return out;
+  return accepted;
 }
 
 std::vector<int> HexPass::BandNodes(const FamilyPlan& plan, int k, int k2) const {
