@@ -187,6 +187,15 @@ class Pass {
     int32_t near_a, near_b, far_a, far_b;  // crossing positions; far_* = -1 for boundary-ended chords
     PairKey key;
   };
+  // The stages of Run after pillowing and candidates (defined beside it).
+  struct ChainPlan {
+    int piece;
+    int32_t cut;
+    std::vector<int> chain;
+  };
+  std::vector<ChainPlan> PlanChains();
+  int64_t PlanPairs(const std::vector<ChainPlan>& plans, std::vector<PairPlan>* pairs) const;
+  PassResult RunAlone(PassResult none);
   bool ApplyPair(const PairPlan& plan);
   bool Commit(bool ok, std::string why, size_t uf_mark, const std::vector<Id>& killed, const std::vector<Id>& touched,
               PairKey key);
@@ -881,6 +890,133 @@ bool Pass::ExtractAlone(int index) {
   return Commit(true, "", uf_mark, killed, touched, PairKey{-1, index});
 }
 
+// Planning, chains: one per piece, the longest (2-crossing chords) or, on open pieces, the longer of that and
+// the boundary-ended chords in order; chords sharing a quad with an earlier one dropped. Fills owner_.
+std::vector<Pass::ChainPlan> Pass::PlanChains() {
+  std::vector<ChainPlan> plans;
+  for (int p = 0; p < static_cast<int>(pieces_.size()); ++p) {
+    std::vector<int> two, one;
+    for (int i = 0; i < static_cast<int>(cands_.size()); ++i) {
+      if (cands_[i].piece != p) continue;
+      (cands_[i].boundary_end ? one : two).push_back(i);
+    }
+    auto [cut, chain] = LongestChain(two, p);
+    if (!pieces_[p].closed && !one.empty()) {
+      // Boundary-ended chords in pillow order; a run ends where a chord crosses one of the run (it belongs to
+      // another family). Take the longest run.
+      std::sort(one.begin(), one.end(), [&](int x, int y) { return cands_[x].s < cands_[y].s; });
+      std::vector<int> run, best_run;
+      int32_t run_id = 0;
+      for (int i : one) {
+        bool clash = false;
+        for (const ChordStep& st : cands_[i].inside) clash |= run_stamp_[st.cell] == run_id;
+        if (clash) {
+          if (run.size() > best_run.size()) best_run = run;
+          run.clear();
+          ++run_id;
+        }
+        for (const ChordStep& st : cands_[i].inside) run_stamp_[st.cell] = run_id;
+        run.push_back(i);
+      }
+      if (run.size() > best_run.size()) best_run = run;
+      if (best_run.size() > chain.size()) {
+        chain = std::move(best_run);
+        cut = 0;
+      }
+      std::fill(run_stamp_.begin(), run_stamp_.end(), -1);
+    }
+    diag_->chords_rejected["not in the chosen family"] +=
+        static_cast<int64_t>(two.size() + one.size() - chain.size());
+    // Drop chords that share a quad with an earlier one (possible on unstructured meshes).
+    std::vector<int> clean;
+    for (int i : chain) {
+      bool clash = false;
+      for (const ChordStep& st : cands_[i].inside) clash |= owner_[st.cell] >= 0;
+      if (clash) {
+        Reject("crosses a chord of the chosen family");
+        continue;
+      }
+      for (const ChordStep& st : cands_[i].inside) owner_[st.cell] = i;
+      clean.push_back(i);
+    }
+    plans.push_back({p, cut, std::move(clean)});
+  }
+  return plans;
+}
+
+// Planning, pairs: (k, k+2) with one spacer between pairs, per chain; the phase with the largest estimated
+// gain (cells a pair removes: both chords' region quads, the bridges and its collapsed crossings). Appends
+// the pairs not banned to *pairs; returns the estimated gain.
+int64_t Pass::PlanPairs(const std::vector<ChainPlan>& plans, std::vector<PairPlan>* pairs) const {
+  int64_t est_gain = 0;
+  for (const ChainPlan& plan : plans) {
+    const int m = static_cast<int>(plan.chain.size());
+    const Piece& piece = pieces_[plan.piece];
+    const int32_t len = static_cast<int32_t>(piece.cells.size());
+    auto lohi = [&](const Candidate& c) {
+      if (c.boundary_end) return std::pair<int32_t, int32_t>(c.s, -1);
+      int32_t x = (c.s - plan.cut + len) % len, y = (c.t - plan.cut + len) % len;
+      if (x > y) std::swap(x, y);
+      return std::pair<int32_t, int32_t>((x + plan.cut) % len, (y + plan.cut) % len);
+    };
+    auto inner = [&](int32_t p) { return piece.closed || (p > 0 && p < len - 1); };
+    int best_phase = -1;
+    int64_t best = 0;
+    for (int phase = 0; phase < 4; ++phase) {
+      int64_t gain = 0;
+      for (int k = phase; k + 2 < m; k += 4) {
+        const Candidate& a = cands_[plan.chain[k]];
+        const Candidate& b = cands_[plan.chain[k + 2]];
+        const auto [na, fa] = lohi(a);
+        const auto [nb, fb] = lohi(b);
+        if (!inner(na) || !inner(nb) || (fa >= 0 && (!inner(fa) || !inner(fb)))) continue;
+        gain += static_cast<int64_t>(a.inside.size() + b.inside.size()) + (a.boundary_end ? 3 : 6);
+      }
+      if (gain > best) {
+        best = gain;
+        best_phase = phase;
+      }
+    }
+    if (best_phase < 0) continue;
+    est_gain += best;
+    for (int k = best_phase; k + 2 < m; k += 4) {
+      const Candidate& a = cands_[plan.chain[k]];
+      const Candidate& b = cands_[plan.chain[k + 2]];
+      const auto [na, fa] = lohi(a);
+      const auto [nb, fb] = lohi(b);
+      if (!inner(na) || !inner(nb) || (fa >= 0 && (!inner(fa) || !inner(fb)))) continue;
+      const PairKey key = {plan.piece, na};
+      if (banned_.count(key)) {
+        ++diag_->backed_out["left inverted cells after smoothing"];
+        continue;
+      }
+      pairs->push_back({plan.chain[k], plan.chain[k + 2], plan.piece, na, nb, fa, fb, key});
+    }
+  }
+  return est_gain;
+}
+
+// Pillow-free extraction of the chords from boundary to boundary (FindBoundaryChords), on the plain mesh.
+PassResult Pass::RunAlone(PassResult none) {
+  SetupPlain();
+  FindBoundaryChords();
+  InitEdit();
+  int accepted = 0;
+  for (int i = 0; i < static_cast<int>(alone_.size()); ++i) {
+    if (banned_.count(PairKey{-1, i})) {
+      ++diag_->backed_out["left inverted cells after smoothing"];
+      continue;
+    }
+    accepted += ExtractAlone(i);
+  }
+  diag_->chords_paired += accepted;
+  if (accepted == 0) {
+    none.notes.push_back("every boundary-to-boundary chord was backed out");
+    return none;
+  }
+  return Finish(accepted);
+}
+
 PassResult Pass::Run() {
   PassResult none = UnchangedPass(in_, in_roles_, in_locked_);
   if (!SetupPlain()) {
@@ -908,130 +1044,13 @@ PassResult Pass::Run() {
     FindCandidates();
     owner_.assign(mesh_.ncells(), -1);
     run_stamp_.assign(mesh_.ncells(), -1);
-    // One chain per piece, the longest (2-crossing chords) or, on open pieces, the longer of that and the
-    // boundary-ended chords in order.
-    struct Plan {
-      int piece;
-      int32_t cut;
-      std::vector<int> chain;
-    };
-    std::vector<Plan> plans;
-    for (int p = 0; p < static_cast<int>(pieces_.size()); ++p) {
-      std::vector<int> two, one;
-      for (int i = 0; i < static_cast<int>(cands_.size()); ++i) {
-        if (cands_[i].piece != p) continue;
-        (cands_[i].boundary_end ? one : two).push_back(i);
-      }
-      auto [cut, chain] = LongestChain(two, p);
-      if (!pieces_[p].closed && !one.empty()) {
-        // Boundary-ended chords in pillow order; a run ends where a chord crosses one of the run (it belongs to
-        // another family). Take the longest run.
-        std::sort(one.begin(), one.end(), [&](int x, int y) { return cands_[x].s < cands_[y].s; });
-        std::vector<int> run, best_run;
-        int32_t run_id = 0;
-        for (int i : one) {
-          bool clash = false;
-          for (const ChordStep& st : cands_[i].inside) clash |= run_stamp_[st.cell] == run_id;
-          if (clash) {
-            if (run.size() > best_run.size()) best_run = run;
-            run.clear();
-            ++run_id;
-          }
-          for (const ChordStep& st : cands_[i].inside) run_stamp_[st.cell] = run_id;
-          run.push_back(i);
-        }
-        if (run.size() > best_run.size()) best_run = run;
-        if (best_run.size() > chain.size()) {
-          chain = std::move(best_run);
-          cut = 0;
-        }
-        std::fill(run_stamp_.begin(), run_stamp_.end(), -1);
-      }
-      diag_->chords_rejected["not in the chosen family"] +=
-          static_cast<int64_t>(two.size() + one.size() - chain.size());
-      // Drop chords that share a quad with an earlier one (possible on unstructured meshes).
-      std::vector<int> clean;
-      for (int i : chain) {
-        bool clash = false;
-        for (const ChordStep& st : cands_[i].inside) clash |= owner_[st.cell] >= 0;
-        if (clash) {
-          Reject("crosses a chord of the chosen family");
-          continue;
-        }
-        for (const ChordStep& st : cands_[i].inside) owner_[st.cell] = i;
-        clean.push_back(i);
-      }
-      plans.push_back({p, cut, std::move(clean)});
-    }
-
+    const std::vector<ChainPlan> plans = PlanChains();
     InitEdit();
-
-    // Pairs (k, k+2) with one spacer between pairs; the phase with the largest estimated gain (cells a pair
-    // removes: both chords' region quads, the bridges and its collapsed crossings).
-    for (const Plan& plan : plans) {
-      const int m = static_cast<int>(plan.chain.size());
-      const Piece& piece = pieces_[plan.piece];
-      const int32_t len = static_cast<int32_t>(piece.cells.size());
-      auto lohi = [&](const Candidate& c) {
-        if (c.boundary_end) return std::pair<int32_t, int32_t>(c.s, -1);
-        int32_t x = (c.s - plan.cut + len) % len, y = (c.t - plan.cut + len) % len;
-        if (x > y) std::swap(x, y);
-        return std::pair<int32_t, int32_t>((x + plan.cut) % len, (y + plan.cut) % len);
-      };
-      auto inner = [&](int32_t p) { return piece.closed || (p > 0 && p < len - 1); };
-      int best_phase = -1;
-      int64_t best = 0;
-      for (int phase = 0; phase < 4; ++phase) {
-        int64_t gain = 0;
-        for (int k = phase; k + 2 < m; k += 4) {
-          const Candidate& a = cands_[plan.chain[k]];
-          const Candidate& b = cands_[plan.chain[k + 2]];
-          const auto [na, fa] = lohi(a);
-          const auto [nb, fb] = lohi(b);
-          if (!inner(na) || !inner(nb) || (fa >= 0 && (!inner(fa) || !inner(fb)))) continue;
-          gain += static_cast<int64_t>(a.inside.size() + b.inside.size()) + (a.boundary_end ? 3 : 6);
-        }
-        if (gain > best) {
-          best = gain;
-          best_phase = phase;
-        }
-      }
-      if (best_phase < 0) continue;
-      est_gain += best;
-      for (int k = best_phase; k + 2 < m; k += 4) {
-        const Candidate& a = cands_[plan.chain[k]];
-        const Candidate& b = cands_[plan.chain[k + 2]];
-        const auto [na, fa] = lohi(a);
-        const auto [nb, fb] = lohi(b);
-        if (!inner(na) || !inner(nb) || (fa >= 0 && (!inner(fa) || !inner(fb)))) continue;
-        const PairKey key = {plan.piece, na};
-        if (banned_.count(key)) {
-          ++diag_->backed_out["left inverted cells after smoothing"];
-          continue;
-        }
-        pairs.push_back({plan.chain[k], plan.chain[k + 2], plan.piece, na, nb, fa, fb, key});
-      }
-    }
+    est_gain = PlanPairs(plans, &pairs);
   }
   // Pillow-free extraction wins when it removes at least what the pairs would net after their pillow.
   if (alone_gain > 0 && (pairs.empty() || alone_gain >= est_gain - npillow_)) {
-    SetupPlain();
-    FindBoundaryChords();
-    InitEdit();
-    int accepted = 0;
-    for (int i = 0; i < static_cast<int>(alone_.size()); ++i) {
-      if (banned_.count(PairKey{-1, i})) {
-        ++diag_->backed_out["left inverted cells after smoothing"];
-        continue;
-      }
-      accepted += ExtractAlone(i);
-    }
-    diag_->chords_paired += accepted;
-    if (accepted == 0) {
-      none.notes.push_back("every boundary-to-boundary chord was backed out");
-      return none;
-    }
-    return Finish(accepted);
+    return RunAlone(std::move(none));
   }
   if (!pillowed) {
     none.notes.push_back("the region has no interior boundary to pillow and no chord across it");
