@@ -9,12 +9,12 @@ add_library(meshadapt_core
   grid.cc
   hex_doublet.cc
   hex_dual.cc
-  hex_ops.cc
   hex_pass.cc
   level_progress.cc
   mesh.cc
   mesh_sets.cc
   orient.cc
+  pass_common.cc
   pillow.cc
   provenance.cc
   quad_dual.cc
