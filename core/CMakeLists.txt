@@ -14,6 +14,7 @@ add_library(meshadapt_core
   mesh.cc
   mesh_sets.cc
   orient.cc
+  parallel.cc
   pillow.cc
   provenance.cc
   quad_dual.cc
@@ -31,7 +32,7 @@ add_library(meshadapt_core
 )
 target_include_directories(meshadapt_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_core PRIVATE ${MESHADAPT_WARNINGS})
-target_link_libraries(meshadapt_core PUBLIC absl::status absl::statusor absl::strings absl::str_format absl::span
-                      absl::flat_hash_map)
+target_link_libraries(meshadapt_core PUBLIC Threads::Threads absl::status absl::statusor absl::strings absl::str_format
+                      absl::span absl::flat_hash_map)
 
 add_subdirectory(io)

@@ -18,6 +18,7 @@
 #include "core/coincident.h"
 #include "core/hex_pass.h"
 #include "core/level_progress.h"
+#include "core/parallel.h"
 #include "core/quad_method_choice.h"
 #include "core/quad_pass.h"
 #include "core/quad_simplify.h"
@@ -71,13 +72,13 @@ class StageTimer {
 // input's), and for explicit cell lists the coarsened cells (survivors and transition) plus the listed
 // cells left as they were (dropped by shaping or trimmed from a pass: `listed`, by input cell).
 Id CountRegionCells(const Mesh& mesh, const Region& region, const std::vector<CellRole>& roles,
-                    const std::vector<uint8_t>& listed, const std::vector<Id>& cell2input) {
+                    const std::vector<uint8_t>& listed, const std::vector<Id>& cell2input, int threads) {
   if (region.kind == Region::Kind::kCells) {
     Id n = 0;
     for (Id c = 0; c < mesh.ncells(); ++c) n += roles[c] != CellRole::kOutside || listed[cell2input[c]];
     return n;
   }
-  const absl::StatusOr<std::vector<uint8_t>> mask = SelectRegion(mesh, region);
+  const absl::StatusOr<std::vector<uint8_t>> mask = SelectRegion(mesh, region, threads);
   return mask.ok() ? static_cast<Id>(std::count(mask->begin(), mask->end(), 1)) : 0;
 }
 
@@ -149,6 +150,9 @@ struct WorkState {
   // Work cells a committed pass handed back (any of their nodes may have moved); the others are input cells
   // as they were, so their quality and measure are the input's.
   std::vector<uint8_t> touched;
+  // The last neighbourhood cut out of `work`, while no pass has been committed since: regions only shrink
+  // between commits, so the next cut is taken out of this one instead of the whole mesh.
+  std::shared_ptr<const Submesh> last_cut;
 };
 
 // What every pass of a run shares.
@@ -161,18 +165,41 @@ struct RunContext {
   const BoundaryModel& boundary;  // the input's boundary: dual passes may move boundary nodes within it
   LevelProgress* progress;
   double dual_share;  // of a level's work, the dual pass's (QUAD4 kAuto also runs local simplification)
+  int threads;        // ResolveThreads(options.threads)
 };
 
 // The region and the cells around it, with their roles and locks: every cost of a pass follows its size.
-Submesh ExtractRegion(const WorkState& s, std::vector<CellRole>* sub_roles, std::vector<uint8_t>* sub_locked) {
-  std::vector<uint8_t> seed(s.work.ncells(), 0);
-  for (Id c = 0; c < s.work.ncells(); ++c) seed[c] = s.roles[c] == CellRole::kRegion;
-  Submesh sub = ExtractNeighbourhood(s.work, seed);
+// Every region cell is in s.last_cut (if set): every cell sharing a node with one is in it too, and a node
+// is cut if a cell outside the inner cut uses it, inside the outer cut or beyond it, so the result is the
+// one a cut out of the whole mesh gives (same cells and nodes, in the same order).
+std::shared_ptr<const Submesh> ExtractRegion(WorkState* s, int threads, std::vector<CellRole>* sub_roles, std::vector<uint8_t>* sub_locked) {
+  Submesh sub;
+  if (s->last_cut) {
+    const Submesh& outer = *s->last_cut;
+    std::vector<uint8_t> seed(outer.mesh.ncells(), 0);
+    for (Id c = 0; c < outer.mesh.ncells(); ++c) seed[c] = s->roles[outer.sub2full_cell[c]] == CellRole::kRegion;
+    sub = ExtractNeighbourhood(outer.mesh, seed, threads);
+    for (Id& c : sub.sub2full_cell) c = outer.sub2full_cell[c];
+    for (Id v = 0; v < sub.mesh.nverts(); ++v) {
+      const Id o = sub.sub2full_vert[v];
+      sub.vert_is_cut[v] |= outer.vert_is_cut[o];
+      sub.sub2full_vert[v] = outer.sub2full_vert[o];
+    }
+  } else {
+    std::vector<uint8_t> seed(s->work.ncells(), 0);
+    ParallelFor(s->work.ncells(), threads, [&](int64_t c) { seed[c] = s->roles[c] == CellRole::kRegion; });
+    sub = ExtractNeighbourhood(s->work, seed, threads);
+  }
+  const WorkState& state = *s;
   sub_roles->resize(sub.mesh.ncells());
-  for (Id c = 0; c < sub.mesh.ncells(); ++c) (*sub_roles)[c] = s.roles[sub.sub2full_cell[c]];
+  for (Id c = 0; c < sub.mesh.ncells(); ++c) (*sub_roles)[c] = state.roles[sub.sub2full_cell[c]];
   sub_locked->resize(sub.mesh.nverts());
-  for (Id v = 0; v < sub.mesh.nverts(); ++v) (*sub_locked)[v] = s.locked[sub.sub2full_vert[v]] || sub.vert_is_cut[v];
-  return sub;
+  for (Id v = 0; v < sub.mesh.nverts(); ++v) {
+    (*sub_locked)[v] = state.locked[sub.sub2full_vert[v]] || sub.vert_is_cut[v];
+  }
+  auto cut = std::make_shared<const Submesh>(std::move(sub));
+  s->last_cut = cut;
+  return cut;
 }
 
 // Puts an accepted pass's result back into the work mesh, with provenance, roles, locks and sets. The same
@@ -257,13 +284,15 @@ void CommitPass(const Submesh& sub, const PassResult& pass, std::optional<PassSe
     }
   }
   if (carried) s->sets = FinishPassSets(std::move(*carried), full2out, result2out);
+  s->last_cut.reset();
 }
 
 // No growth: cells outside the requested region that share no node with it must stay untouched.
-absl::Status ShapeInitialRegion(WorkState* s) {
+absl::Status ShapeInitialRegion(WorkState* s, int threads) {
   std::vector<CellRole> sub_roles;
   std::vector<uint8_t> sub_locked;
-  const Submesh sub = ExtractRegion(*s, &sub_roles, &sub_locked);
+  const std::shared_ptr<const Submesh> cut = ExtractRegion(s, threads, &sub_roles, &sub_locked);
+  const Submesh& sub = *cut;
   std::vector<uint8_t> sub_mask(sub.mesh.ncells());
   for (Id c = 0; c < sub.mesh.ncells(); ++c) sub_mask[c] = sub_roles[c] == CellRole::kRegion;
   ASSIGN_OR_RETURN(std::vector<Id> facet2opp, BuildFacetAdjacency(sub.mesh));
@@ -288,7 +317,8 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
     if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
     std::vector<CellRole> sub_roles;
     std::vector<uint8_t> sub_locked;
-    const Submesh sub = ExtractRegion(*s, &sub_roles, &sub_locked);
+    const std::shared_ptr<const Submesh> cut = ExtractRegion(s, ctx.threads, &sub_roles, &sub_locked);
+    const Submesh& sub = *cut;
     timer.Lap("extract");
     // No growth: cells outside the requested region that share no node with it must stay untouched.
     // `global`: the cells dropped leave the region of the later passes too.
@@ -384,6 +414,7 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       SmoothOptions smooth;
       smooth.should_stop = options.should_stop;
       smooth.boundary = &boundary;
+      smooth.threads = ctx.threads;
       // HEX8: the optimiser works on cells worse than (about) the input's worst, not on every poor input
       // cell of a poor mesh (gmsh's tet-to-hex subdivision has a mean of 0.5).
       if (mesh.cell_type == CellType::kHex8) {
@@ -397,8 +428,9 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       // the pass rerun.
       std::vector<uint8_t> bad_node(pass.mesh.nverts(), 0);
       bool inverted = false;
+      const std::vector<double> pass_quality = ScaledJacobians(pass.mesh, ctx.threads);
       for (Id c = 0; c < pass.mesh.ncells(); ++c) {
-        if (ScaledJacobian(pass.mesh, c) > quality_floor) continue;
+        if (pass_quality[c] > quality_floor) continue;
         inverted = true;
         for (int i = 0; i < pass.mesh.verts_per_cell(); ++i) bad_node[pass.mesh.cell(c)[i]] = 1;
       }
@@ -504,7 +536,8 @@ absl::StatusOr<bool> RunLocalLevel(const RunContext& ctx, int level, WorkState* 
   if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
   std::vector<CellRole> sub_roles;
   std::vector<uint8_t> sub_locked;
-  const Submesh sub = ExtractRegion(*s, &sub_roles, &sub_locked);
+  const std::shared_ptr<const Submesh> cut = ExtractRegion(s, ctx.threads, &sub_roles, &sub_locked);
+  const Submesh& sub = *cut;
   timer.Lap("extract");
   QuadSimplifyOptions simplify;
   simplify.should_stop = options.should_stop;
@@ -520,6 +553,7 @@ absl::StatusOr<bool> RunLocalLevel(const RunContext& ctx, int level, WorkState* 
   SmoothOptions smooth;
   smooth.should_stop = options.should_stop;
   smooth.boundary = &ctx.boundary;
+  smooth.threads = ctx.threads;
   const std::vector<uint8_t> free_nodes = FreeNodes(pass.mesh, pass.cell_roles, pass.vert_locked);
   Smooth(&pass.mesh, free_nodes, smooth);
   if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
@@ -559,10 +593,16 @@ int64_t CountNonOutside(const std::vector<CellRole>& roles) {
   return std::count_if(roles.begin(), roles.end(), [](CellRole r) { return r != CellRole::kOutside; });
 }
 
-double MinQuality(const Mesh& mesh) {
-  double q = 1.0;
-  for (Id c = 0; c < mesh.ncells(); ++c) q = std::min(q, ScaledJacobian(mesh, c));
-  return q;
+// The worst cell a pass handed back (1 if none). Only compared with a threshold at most the input's worst
+// cell, which the other (input) cells cannot be below, so the decision is that of the whole mesh's minimum.
+double MinQuality(const WorkState& s, int threads) {
+  std::vector<double> chunk_min(NumChunks(s.work.ncells()), 1.0);
+  ParallelForChunks(s.work.ncells(), threads, [&](int64_t chunk, int64_t begin, int64_t end) {
+    for (int64_t c = begin; c < end; ++c) {
+      if (s.touched[c]) chunk_min[chunk] = std::min(chunk_min[chunk], ScaledJacobian(s.work, static_cast<Id>(c)));
+    }
+  });
+  return chunk_min.empty() ? 1.0 : *std::min_element(chunk_min.begin(), chunk_min.end());
 }
 
 // kAuto, QUAD4: on an unstructured region (core/quad_method_choice.h) local simplification runs alone: there
@@ -579,7 +619,7 @@ absl::StatusOr<bool> RunLocalFirst(const RunContext& ctx, int level, double acce
   WorkState local_state = *s;
   CoarsenDiagnostics local_diag = diag;
   ASSIGN_OR_RETURN(const bool any, RunLocalLevel(ctx, level, &local_state, local_diag));
-  if (!any || MinQuality(local_state.work) < acceptable) return false;
+  if (!any || MinQuality(local_state, ctx.threads) < acceptable) return false;
   std::vector<StageTime> timing = std::move(diag.timing);
   diag = std::move(local_diag);
   diag.timing = std::move(timing);
@@ -667,7 +707,20 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
   }
   LevelProgress progress(options.on_progress, options.levels);
-  if (!options.input_validated) RETURN_IF_ERROR(CheckValid(mesh));
+  const int threads = ResolveThreads(options.threads);
+  if (!options.input_validated) {
+    ValidationReport check;
+    check.threads = threads;
+    RETURN_IF_ERROR(CheckValid(mesh, &check));
+  }
+  // What the caller's Validate computed already, when it is this mesh's.
+  const ValidationReport* validation =
+      options.input_validated && options.validation &&
+              options.validation->cell_quality.size() == static_cast<size_t>(mesh.ncells()) &&
+              (options.validation->coincident.pairs == 0 ||
+               options.validation->coincident.vert_is_coincident.size() == static_cast<size_t>(mesh.nverts()))
+          ? options.validation.get()
+          : nullptr;
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
   std::optional<BoundaryModel> own_model;
   if (!options.boundary_model) {
@@ -675,7 +728,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
                                                             .hausd = options.hausd}));
   }
   const BoundaryModel& boundary = options.boundary_model ? *options.boundary_model : *own_model;
-  ASSIGN_OR_RETURN(std::vector<uint8_t> mask, SelectRegion(mesh, options.region));
+  ASSIGN_OR_RETURN(std::vector<uint8_t> mask, SelectRegion(mesh, options.region, threads));
   diag.input_cells = mesh.ncells();
   diag.input_nodes = mesh.nverts();
   WorkState state;
@@ -687,7 +740,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   // Every kind: the selection itself (CountRegionCells on the input, roles as the mask).
   diag.region_cells_before = static_cast<Id>(std::count(mask.begin(), mask.end(), 1));
   // Once per input cell: the output's cells no pass touched are input cells, with this quality.
-  std::vector<double> input_quality = ScaledJacobians(mesh);
+  std::vector<double> own_quality;
+  if (!validation) own_quality = ScaledJacobians(mesh, threads);
+  const std::vector<double>& input_quality = validation ? validation->cell_quality : own_quality;
   {
     const QualitySummary q = Summarize(input_quality);
     diag.min_scaled_jacobian_before = q.min;
@@ -698,7 +753,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   {
     // A seam of coincident nodes (a crack, parts meshed separately) is not an interface the passes know:
     // coarsening one side would leave nodes on the other without a partner. Its cells stay as they are.
-    const CoincidentNodes coincident = FindCoincidentNodes(mesh);
+    std::optional<CoincidentNodes> own_coincident;
+    if (!validation) own_coincident = FindCoincidentNodes(mesh, threads);
+    const CoincidentNodes& coincident = validation ? validation->coincident : *own_coincident;
     if (coincident.pairs > 0) {
       const std::vector<uint8_t> near = CellsNearSeam(mesh, coincident);
       int64_t left_out = 0;
@@ -728,7 +785,8 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   state.touched.assign(mesh.ncells(), 0);
   const bool auto_quad =
       mesh.cell_type == CellType::kQuad4 && options.quad_method == CoarsenOptions::QuadMethod::kAuto;
-  const RunContext ctx{mesh, options, has_sets, set_geometry, &timer, boundary, &progress, auto_quad ? 0.5 : 1.0};
+  const RunContext ctx{mesh,      options,  has_sets, set_geometry, &timer, boundary, &progress, auto_quad ? 0.5 : 1.0,
+                       threads};
   if (std::count(mask.begin(), mask.end(), 1) == 0) {
     diag.notes.push_back("the region selects no cells");
   } else {
@@ -742,7 +800,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       const std::vector<uint8_t> ends = SetBoundaryNodes(mesh, state.sets);
       for (Id v = 0; v < mesh.nverts(); ++v) state.locked[v] |= ends[v];
     }
-    RETURN_IF_ERROR(ShapeInitialRegion(&state));
+    RETURN_IF_ERROR(ShapeInitialRegion(&state, threads));
     timer.Lap("shape");
     progress.SetupDone();
     // Below this the local engine's output is not acceptable; the dual pass's result is judged the same way.
@@ -806,9 +864,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
           local_text = local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(state.work.ncells()))
                                  : std::string("local simplification (nothing)");
           // The dual pass's output is more regular (grids stay grids): the local engine must remove clearly more.
-          const bool dual_ok = dual_any && MinQuality(dual_state.work) >= acceptable;
+          const bool dual_ok = dual_any && MinQuality(dual_state, ctx.threads) >= acceptable;
           if (dual_any && !dual_ok) dual_text += " (poor cells)";
-          const bool local_ok = local_any && MinQuality(state.work) >= acceptable;
+          const bool local_ok = local_any && MinQuality(state, ctx.threads) >= acceptable;
           const int64_t local_removed = cells_before - state.work.ncells();
           local_wins = local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11);
           std::vector<StageTime> timing = std::move(diag.timing);
@@ -844,7 +902,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   // around them only (every facet, edge and node fan of a changed cell lies in that neighbourhood).
   std::vector<uint8_t> changed(work.ncells());
   for (Id c = 0; c < work.ncells(); ++c) changed[c] = state.touched[c] || roles[c] != CellRole::kOutside;
-  const Submesh around = ExtractNeighbourhood(work, changed);
+  const Submesh around = ExtractNeighbourhood(work, changed, threads);
   std::vector<uint8_t> around_region(around.mesh.ncells());
   std::vector<CellRole> around_roles(around.mesh.ncells());
   for (Id c = 0; c < around.mesh.ncells(); ++c) {
@@ -852,7 +910,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     around_region[c] = around_roles[c] != CellRole::kOutside;
   }
   if (around.mesh.ncells() > 0) {
-    const absl::Status valid = CheckValid(around.mesh);
+    ValidationReport check;
+    check.threads = threads;
+    const absl::Status valid = CheckValid(around.mesh, &check);
     if (!valid.ok()) {
       return absl::InternalError(absl::StrCat("coarsening produced an invalid mesh: ", valid.message(),
                                               " (ids of the changed part)"));
@@ -860,23 +920,22 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   }
   diag.conforming_after = true;
   std::vector<double> q(work.ncells());
-  for (Id c = 0; c < work.ncells(); ++c) {
-    q[c] = state.touched[c] ? ScaledJacobian(work, c) : input_quality[work2input_cell[c]];
-  }
+  ParallelFor(work.ncells(), threads, [&](int64_t c) {
+    q[c] = state.touched[c] ? ScaledJacobian(work, static_cast<Id>(c)) : input_quality[work2input_cell[c]];
+  });
   const QualitySummary summary = Summarize(q);
   diag.min_scaled_jacobian_after = summary.min;
   diag.mean_scaled_jacobian_after = summary.mean;
   diag.inverted_cells_after = static_cast<Id>(std::count_if(q.begin(), q.end(), [](double x) { return x <= 0; }));
   // Done with both: the report's peak is the work mesh, the input and what follows.
-  std::vector<double>().swap(q);
-  std::vector<double>().swap(input_quality);
+  std::vector<double>().swap(own_quality);
   diag.output_cells = work.ncells();
   diag.output_nodes = work.nverts();
   if (options.region.kind == Region::Kind::kCells) {
-    diag.region_cells_after = CountRegionCells(work, options.region, roles, selection, work2input_cell);
+    diag.region_cells_after = CountRegionCells(work, options.region, roles, selection, work2input_cell, threads);
   } else {
     // Untouched cells keep the input cell's centroid and block, so its selection.
-    ASSIGN_OR_RETURN(const std::vector<uint8_t> around_mask, SelectRegion(around.mesh, options.region));
+    ASSIGN_OR_RETURN(const std::vector<uint8_t> around_mask, SelectRegion(around.mesh, options.region, threads));
     Id n = 0;
     for (Id c = 0; c < work.ncells(); ++c) n += !state.touched[c] && selection[work2input_cell[c]];
     for (Id c = 0; c < around.mesh.ncells(); ++c) n += state.touched[around.sub2full_cell[c]] && around_mask[c];
@@ -904,13 +963,13 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     // Summed in cell order as MeshMeasure does, untouched cells with their input measure.
     std::array<double, 2> measures = {0, 0};
     std::vector<double> input_measure(mesh.ncells());
-    for (Id c = 0; c < mesh.ncells(); ++c) {
-      input_measure[c] = CellMeasure(mesh, c);
-      measures[0] += input_measure[c];
-    }
-    for (Id c = 0; c < work.ncells(); ++c) {
-      measures[1] += state.touched[c] ? CellMeasure(work, c) : input_measure[work2input_cell[c]];
-    }
+    ParallelFor(mesh.ncells(), threads, [&](int64_t c) { input_measure[c] = CellMeasure(mesh, static_cast<Id>(c)); });
+    for (Id c = 0; c < mesh.ncells(); ++c) measures[0] += input_measure[c];
+    // q's storage, free now: the output cells' measures, summed in order below.
+    ParallelFor(work.ncells(), threads, [&](int64_t c) {
+      q[c] = state.touched[c] ? CellMeasure(work, static_cast<Id>(c)) : input_measure[work2input_cell[c]];
+    });
+    for (Id c = 0; c < work.ncells(); ++c) measures[1] += q[c];
     ReportBoundaryImpl(boundary, mesh, work, input2work, &diag, &facet2opp, &around_region, &around.mesh,
                        &measures);
   }

@@ -31,8 +31,9 @@ struct Region {
   std::vector<int32_t> blocks;  // kBlocks
 };
 
-struct SizeField;      // core/size_field.h
-class BoundaryModel;   // core/boundary_model.h
+struct SizeField;         // core/size_field.h
+class BoundaryModel;      // core/boundary_model.h
+struct ValidationReport;  // core/validate.h
 
 struct CoarsenOptions {
   Region region;
@@ -69,6 +70,14 @@ struct CoarsenOptions {
   // The caller ran core::Validate on this very mesh (the CLI and the server do, to reorient and to report):
   // Coarsen skips its own full check of the input, so a request validates its input once.
   bool input_validated = false;
+  // With input_validated, may be set: that Validate's report (run with keep_quality): Coarsen takes the
+  // input's cell quality and coincident nodes from it instead of computing them again.
+  std::shared_ptr<const ValidationReport> validation;
+  // Threads for the stages that sweep the whole mesh (selection, quality, the coincident-node search,
+  // neighbourhood extraction, the report) and for the smoother's Laplacian (Jacobi) sweeps; its optimiser
+  // is Gauss-Seidel and stays serial. The output is byte-identical for any count (core/parallel.h). 0: one
+  // per hardware thread.
+  int threads = 1;
 };
 
 // How well the output fits a size field: achieved / target size per output cell (core/size_field.h).

@@ -7,21 +7,36 @@
 #include <tuple>
 #include <utility>
 
+#include "core/parallel.h"
+
 namespace meshadapt::core {
 
-CoincidentNodes FindCoincidentNodes(const Mesh& mesh) {
+CoincidentNodes FindCoincidentNodes(const Mesh& mesh, int threads) {
   CoincidentNodes out;
   const Id n = mesh.nverts();
   if (n < 2) return out;
+  // Bounds per chunk, merged in chunk order (min and max are exact: any order gives the same).
+  std::vector<std::array<double, 6>> chunk_box(NumChunks(n));
+  ParallelForChunks(n, threads, [&](int64_t chunk, int64_t begin, int64_t end) {
+    std::array<double, 6>& b = chunk_box[chunk];
+    for (int d = 0; d < 3; ++d) {
+      b[d] = std::numeric_limits<double>::infinity();
+      b[3 + d] = -std::numeric_limits<double>::infinity();
+    }
+    for (int64_t v = begin; v < end; ++v) {
+      for (int d = 0; d < 3; ++d) {
+        b[d] = std::min(b[d], mesh.coords[3 * v + d]);
+        b[3 + d] = std::max(b[3 + d], mesh.coords[3 * v + d]);
+      }
+    }
+  });
   double lo[3], hi[3];
   for (int d = 0; d < 3; ++d) {
     lo[d] = std::numeric_limits<double>::infinity();
     hi[d] = -std::numeric_limits<double>::infinity();
-  }
-  for (Id v = 0; v < n; ++v) {
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], mesh.coords[3 * v + d]);
-      hi[d] = std::max(hi[d], mesh.coords[3 * v + d]);
+    for (const std::array<double, 6>& b : chunk_box) {
+      lo[d] = std::min(lo[d], b[d]);
+      hi[d] = std::max(hi[d], b[3 + d]);
     }
   }
   const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
@@ -52,8 +67,10 @@ CoincidentNodes FindCoincidentNodes(const Mesh& mesh) {
     return h ^ (h >> 33);
   };
   std::vector<std::pair<uint64_t, Id>> order(static_cast<size_t>(n));
-  for (Id v = 0; v < n; ++v) order[static_cast<size_t>(v)] = {mix(quantize(v)), v};
-  std::sort(order.begin(), order.end());
+  ParallelFor(n, threads, [&](int64_t v) {
+    order[static_cast<size_t>(v)] = {mix(quantize(static_cast<Id>(v))), static_cast<Id>(v)};
+  });
+  ParallelSort(&order, threads);  // distinct elements: one sorted order, however it is found
   const auto same = [](const Key& a, const Key& b) { return a.q[0] == b.q[0] && a.q[1] == b.q[1] && a.q[2] == b.q[2]; };
   std::vector<Key> run;
   for (size_t i = 0; i < order.size();) {

@@ -28,8 +28,9 @@ struct CoincidentNodes {
 // Sort-based (O(n log n), no hashing): coordinates are rounded to a grid of kCoincidentTolerance times the
 // bounding-box diagonal and sorted with their ids; nodes with the same rounded point are coincident. Two
 // nodes within the tolerance that round to neighbouring grid points are not found (rare: it needs them to
-// straddle a grid line at 1e-10 of the diagonal). Unused nodes count too. Deterministic.
-CoincidentNodes FindCoincidentNodes(const Mesh& mesh);
+// straddle a grid line at 1e-10 of the diagonal). Unused nodes count too. Deterministic, and the same for
+// any number of threads (core/parallel.h).
+CoincidentNodes FindCoincidentNodes(const Mesh& mesh, int threads = 1);
 
 // The cells coarsening must not put in its region so that a seam stays matched: those with a node in a
 // cell that has a coincident node. The driver changes region cells and the cells sharing a node with them,

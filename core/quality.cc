@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/parallel.h"
 #include "core/reference_cell.h"
 
 namespace meshadapt::core {
@@ -57,6 +58,10 @@ void CornerScaledJacobians(const Mesh& mesh, Id c, double* out) {
 double ScaledJacobian(const Mesh& mesh, Id c) {
   double corners[8];
   CornerScaledJacobians(mesh, c, corners);
+  return ScaledJacobianFromCorners(mesh, c, corners);
+}
+
+double ScaledJacobianFromCorners(const Mesh& mesh, Id c, const double* corners) {
   double q = *std::min_element(corners, corners + mesh.verts_per_cell());
   if (mesh.cell_type == CellType::kHex8) {
     const Id* cell = mesh.cell(c);
@@ -67,9 +72,9 @@ double ScaledJacobian(const Mesh& mesh, Id c) {
   return std::clamp(q, -1.0, 1.0);
 }
 
-std::vector<double> ScaledJacobians(const Mesh& mesh) {
+std::vector<double> ScaledJacobians(const Mesh& mesh, int threads) {
   std::vector<double> q(mesh.ncells());
-  for (Id c = 0; c < mesh.ncells(); ++c) q[c] = ScaledJacobian(mesh, c);
+  ParallelFor(mesh.ncells(), threads, [&](int64_t c) { q[c] = ScaledJacobian(mesh, static_cast<Id>(c)); });
   return q;
 }
 

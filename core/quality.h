@@ -23,8 +23,12 @@ void CornerScaledJacobians(const Mesh& mesh, Id c, double* out);
 // collapsed cell never looks perfect.
 double ScaledJacobian(const Mesh& mesh, Id c);
 
-// ncells() values of ScaledJacobian. Precondition: vertex ids in range.
-std::vector<double> ScaledJacobians(const Mesh& mesh);
+// The same from the cell's CornerScaledJacobians, already computed (validation has them).
+double ScaledJacobianFromCorners(const Mesh& mesh, Id c, const double* corners);
+
+// ncells() values of ScaledJacobian, on up to `threads` threads (core/parallel.h: the same values for any
+// count). Precondition: vertex ids in range.
+std::vector<double> ScaledJacobians(const Mesh& mesh, int threads = 1);
 
 // Summary of per-cell values in [-1, 1]: min, mean, the cell holding the min, and a histogram of
 // kBins equal bins over [-1, 1] (bin i covers [-1 + i*w, -1 + (i+1)*w), the last bin includes 1).

@@ -13,6 +13,7 @@
 #include "absl/types/span.h"
 #include "core/adjacency.h"
 #include "core/csr.h"
+#include "core/parallel.h"
 #include "core/reference_cell.h"
 
 namespace meshadapt::core {
@@ -36,7 +37,7 @@ std::array<double, 3> Centroid(const Mesh& mesh, Id c) {
   return x;
 }
 
-absl::StatusOr<std::vector<uint8_t>> SelectBox(const Mesh& mesh, const Region& region) {
+absl::StatusOr<std::vector<uint8_t>> SelectBox(const Mesh& mesh, const Region& region, int threads) {
   const int axes = SpatialAxes(mesh);
   for (int k = 0; k < axes; ++k) {
     if (absl::Status s = CheckFinite("lo", k, region.lo[k]); !s.ok()) return s;
@@ -47,16 +48,16 @@ absl::StatusOr<std::vector<uint8_t>> SelectBox(const Mesh& mesh, const Region& r
     }
   }
   std::vector<uint8_t> mask(mesh.ncells(), 0);
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    const std::array<double, 3> x = Centroid(mesh, c);
+  ParallelFor(mesh.ncells(), threads, [&](int64_t c) {
+    const std::array<double, 3> x = Centroid(mesh, static_cast<Id>(c));
     bool inside = true;
     for (int k = 0; k < axes; ++k) inside = inside && x[k] >= region.lo[k] && x[k] <= region.hi[k];
     mask[c] = inside;
-  }
+  });
   return mask;
 }
 
-absl::StatusOr<std::vector<uint8_t>> SelectSphere(const Mesh& mesh, const Region& region) {
+absl::StatusOr<std::vector<uint8_t>> SelectSphere(const Mesh& mesh, const Region& region, int threads) {
   const int axes = SpatialAxes(mesh);
   for (int k = 0; k < axes; ++k) {
     if (absl::Status s = CheckFinite("centre", k, region.centre[k]); !s.ok()) return s;
@@ -69,12 +70,12 @@ absl::StatusOr<std::vector<uint8_t>> SelectSphere(const Mesh& mesh, const Region
   }
   const double r2 = region.radius * region.radius;
   std::vector<uint8_t> mask(mesh.ncells(), 0);
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    const std::array<double, 3> x = Centroid(mesh, c);
+  ParallelFor(mesh.ncells(), threads, [&](int64_t c) {
+    const std::array<double, 3> x = Centroid(mesh, static_cast<Id>(c));
     double d2 = 0;
     for (int k = 0; k < axes; ++k) d2 += (x[k] - region.centre[k]) * (x[k] - region.centre[k]);
     mask[c] = d2 <= r2;
-  }
+  });
   return mask;
 }
 
@@ -361,12 +362,12 @@ class Shaper {
 
 }  // namespace
 
-absl::StatusOr<std::vector<uint8_t>> SelectRegion(const Mesh& mesh, const Region& region) {
+absl::StatusOr<std::vector<uint8_t>> SelectRegion(const Mesh& mesh, const Region& region, int threads) {
   switch (region.kind) {
     case Region::Kind::kBox:
-      return SelectBox(mesh, region);
+      return SelectBox(mesh, region, threads);
     case Region::Kind::kSphere:
-      return SelectSphere(mesh, region);
+      return SelectSphere(mesh, region, threads);
     case Region::Kind::kCells:
       return SelectCells(mesh, region);
     case Region::Kind::kBlocks:

@@ -17,7 +17,8 @@ namespace meshadapt::core {
 // listed. INVALID_ARGUMENT naming the field for a bad spec: box with lo > hi on an axis, radius <= 0 or
 // non-finite values, cell id out of range (naming it), an empty cell or block list. An empty selection is
 // not an error (all zeros).
-absl::StatusOr<std::vector<uint8_t>> SelectRegion(const Mesh& mesh, const Region& region);
+// Boxes and spheres test the centroids on up to `threads` threads (the same mask for any count).
+absl::StatusOr<std::vector<uint8_t>> SelectRegion(const Mesh& mesh, const Region& region, int threads = 1);
 
 // Makes a selection pillowable, in place, growing it by at most `max_growth` (a fraction of its size):
 //  1. closing: adds outside cells that share two or more edges with the selection (repeated), since

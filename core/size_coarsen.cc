@@ -161,6 +161,7 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
     one.on_progress = [&progress](double share) { progress.Step(share); };
     one.feature_angle_deg = options.feature_angle_deg;
     one.hausd = options.hausd;
+    one.threads = options.threads;
     one.boundary_model = shared_model;
     one.sets = sets;
     ASSIGN_OR_RETURN(CoarsenResult step, Coarsen(current, one));

@@ -9,6 +9,7 @@
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
 #include "core/csr.h"
+#include "core/parallel.h"
 #include "core/quality.h"
 #include "core/reference_cell.h"
 
@@ -335,7 +336,8 @@ void BuildHexNodes(const Mesh& mesh, const std::vector<Id>& facet2opp, const std
 }
 
 // The cells touching free nodes, their current quality, and each free node's kind.
-bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, const BoundaryModel* model, Local* local) {
+bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, const BoundaryModel* model, int threads,
+                Local* local) {
   absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(mesh);
   if (!facet2opp.ok()) return false;
   std::vector<BoundaryClass> mesh_cls;
@@ -383,7 +385,8 @@ bool BuildLocal(const Mesh& mesh, absl::Span<const uint8_t> vert_is_free, const 
     local->node_off.push_back(static_cast<Id>(local->slot_cell.size()));
   }
   local->sj.resize(local->ncells());
-  for (Id c = 0; c < local->ncells(); ++c) local->sj[c] = ScaledJacobian(mesh, local->cell2mesh[c]);
+  ParallelFor(local->ncells(), threads,
+              [&](int64_t c) { local->sj[c] = ScaledJacobian(mesh, local->cell2mesh[c]); });
 
   const Id nn = local->nnodes();
   local->kind.assign(nn, Kind::kFixed);
@@ -636,7 +639,7 @@ Vec3 OnModel(const Mesh&, const Local& local, Id i, Vec3 x) {
 // their node's minimum scaled Jacobian are undone, all at once and again until none is left, so the result
 // does not depend on the node order. Returns the number of sweeps that moved something.
 template <typename Geometry>
-int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
+int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps, int threads) {
   using Vec = typename Geometry::Vec;
   const Id nn = local->nnodes();
   const int nk = mesh->verts_per_cell();
@@ -646,6 +649,10 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
   std::vector<int> cell_stamp(local->ncells(), -1), node_stamp(nn, -1);
   int stamp = 0;
   std::vector<Id> movers, touched, work, failed;
+  std::vector<uint8_t> wants(nn, 0), fails(nn, 0);
+  // Every chunk reads only the previous sweep's positions and writes its own items: Jacobi, so the
+  // same targets on any number of threads.
+  const auto parallel = [threads](int64_t n, const auto& body) { ParallelFor(n, threads, body, 1024); };
 
   auto step_ok = [&](Id i) {
     // Strict: letting a step lower a good neighbourhood down to a floor (say 0.5) ends worse on grids.
@@ -661,15 +668,20 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
   int sweeps = 0;
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     movers.clear();
-    for (Id i = 0; i < nn; ++i) {
-      if (local->kind[i] == Kind::kFixed) continue;
+    parallel(nn, [&](int64_t i) {
+      wants[i] = 0;
+      if (local->kind[i] == Kind::kFixed) return;
       double scale2 = 0;
-      const Vec t = OnModel(*mesh, *local, i, Geometry::Target(*mesh, *local, i, &scale2));
+      const Id node = static_cast<Id>(i);
+      const Vec t = OnModel(*mesh, *local, node, Geometry::Target(*mesh, *local, node, &scale2));
       const Vec x = Geometry::Get(*mesh, local->node2vert[i]);
-      if (Dot(t - x, t - x) <= kTinyMove * kTinyMove * scale2) continue;
+      if (Dot(t - x, t - x) <= kTinyMove * kTinyMove * scale2) return;
       old_pos[i] = x;
       target[i] = t;
-      movers.push_back(i);
+      wants[i] = 1;
+    });
+    for (Id i = 0; i < nn; ++i) {
+      if (wants[i]) movers.push_back(i);
     }
     if (movers.empty()) break;
     ++sweeps;
@@ -685,14 +697,16 @@ int RunLaplacian(Mesh* mesh, Local* local, int max_sweeps) {
         if (cell_stamp[c] == stamp) continue;
         cell_stamp[c] = stamp;
         touched.push_back(c);
-        sj_new[c] = ScaledJacobian(*mesh, local->cell2mesh[c]);
       }
     }
+    parallel(static_cast<int64_t>(touched.size()),
+             [&](int64_t t) { sj_new[touched[t]] = ScaledJacobian(*mesh, local->cell2mesh[touched[t]]); });
     work = movers;
     while (!work.empty()) {
       failed.clear();
-      for (Id i : work) {
-        if (moving[i] && !step_ok(i)) failed.push_back(i);
+      parallel(static_cast<int64_t>(work.size()), [&](int64_t w) { fails[w] = moving[work[w]] && !step_ok(work[w]); });
+      for (size_t w = 0; w < work.size(); ++w) {
+        if (fails[w]) failed.push_back(work[w]);
       }
       for (Id i : failed) {
         Geometry::Put(mesh, local->node2vert[i], old_pos[i]);
@@ -1368,13 +1382,14 @@ SmoothStats Smooth(Mesh* mesh, absl::Span<const uint8_t> vert_is_free, const Smo
     return stats;
   }
   Local local;
-  if (!BuildLocal(*mesh, vert_is_free, options.boundary, &local)) return stats;
+  const int threads = ResolveThreads(options.threads);
+  if (!BuildLocal(*mesh, vert_is_free, options.boundary, threads, &local)) return stats;
   stats.min_before = local.MinQuality();
   if (mesh->cell_type == CellType::kQuad4) {
-    stats.laplacian_sweeps = RunLaplacian<QuadGeometry>(mesh, &local, options.laplacian_sweeps);
+    stats.laplacian_sweeps = RunLaplacian<QuadGeometry>(mesh, &local, options.laplacian_sweeps, threads);
     stats.optimize_sweeps = RunOptimizer<NodeProblem>(mesh, &local, options, &stats.moves);
   } else {
-    stats.laplacian_sweeps = RunLaplacian<HexGeometry>(mesh, &local, options.laplacian_sweeps);
+    stats.laplacian_sweeps = RunLaplacian<HexGeometry>(mesh, &local, options.laplacian_sweeps, threads);
     stats.optimize_sweeps = RunOptimizer<HexNodeProblem>(mesh, &local, options, &stats.moves);
   }
   stats.min_after = local.MinQuality();  // exact: every move updated its cells with ScaledJacobian

@@ -31,6 +31,9 @@ struct SmoothOptions {
   // neighbours along the feature; every such move is then projected onto the input boundary (its part or
   // curve). Corners, and nodes next to facets off the input boundary, stay.
   const BoundaryModel* boundary = nullptr;
+  // Threads for the Laplacian (Jacobi) sweeps and the quality updates (core/parallel.h: the same result for
+  // any count); the optimiser's Gauss-Seidel sweeps depend on the node order and stay serial.
+  int threads = 1;
 };
 
 struct SmoothStats {

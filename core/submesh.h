@@ -19,8 +19,9 @@ struct Submesh {
   std::vector<uint8_t> vert_is_cut;  // node also used by a cell outside the submesh: it must not change
 };
 
-// The cells with cell_is_seed set plus every cell sharing a node with one of them.
-Submesh ExtractNeighbourhood(const Mesh& mesh, const std::vector<uint8_t>& cell_is_seed);
+// The cells with cell_is_seed set plus every cell sharing a node with one of them. The sweeps over every
+// cell run on up to `threads` threads (the same submesh for any count).
+Submesh ExtractNeighbourhood(const Mesh& mesh, const std::vector<uint8_t>& cell_is_seed, int threads = 1);
 
 // Replaces the submesh's cells of `full` with `result`. result_vert2sub maps each result node to the
 // submesh node it continues (kNone for a new node); cut nodes must map to themselves and keep their

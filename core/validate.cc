@@ -9,6 +9,7 @@
 #include "core/adjacency.h"
 #include "core/coincident.h"
 #include "core/orient.h"
+#include "core/parallel.h"
 #include "core/quality.h"
 #include "core/status_macros.h"
 
@@ -36,24 +37,62 @@ absl::Status CheckArrays(const Mesh& mesh) {
   return absl::OkStatus();
 }
 
-absl::Status CheckCoords(const Mesh& mesh) {
+// The first chunk's error in chunk order (core/parallel.h): the error a serial sweep finds first.
+absl::Status FirstError(const std::vector<absl::Status>& per_chunk) {
+  for (const absl::Status& s : per_chunk) {
+    if (!s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckCoords(const Mesh& mesh, int threads) {
   static constexpr const char* kAxis[] = {"x", "y", "z"};
-  for (Id v = 0; v < mesh.nverts(); ++v) {
-    for (int d = 0; d < 3; ++d) {
-      const double x = mesh.coords[3 * static_cast<int64_t>(v) + d];
-      if (!std::isfinite(x)) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("node ", v, " has a non-finite coordinate: ", kAxis[d], " = ", x));
+  const double z0 = mesh.coords[2];
+  std::vector<absl::Status> errors(NumChunks(mesh.nverts()));
+  ParallelForChunks(mesh.nverts(), threads, [&](int64_t chunk, int64_t begin, int64_t end) {
+    for (Id v = static_cast<Id>(begin); v < end; ++v) {
+      for (int d = 0; d < 3; ++d) {
+        const double x = mesh.coords[3 * static_cast<int64_t>(v) + d];
+        if (!std::isfinite(x)) {
+          errors[chunk] = absl::InvalidArgumentError(
+              absl::StrCat("node ", v, " has a non-finite coordinate: ", kAxis[d], " = ", x));
+          return;
+        }
       }
     }
-  }
+  });
+  RETURN_IF_ERROR(FirstError(errors));
   if (mesh.cell_type == CellType::kQuad4) {
-    const double z0 = mesh.coords[2];
-    for (Id v = 1; v < mesh.nverts(); ++v) {
-      const double z = mesh.coords[3 * static_cast<int64_t>(v) + 2];
-      if (z != z0) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "node %d has z = %g but node 0 has z = %g: a QUAD4 mesh must lie in one plane z = const", v, z, z0));
+    ParallelForChunks(mesh.nverts(), threads, [&](int64_t chunk, int64_t begin, int64_t end) {
+      for (Id v = static_cast<Id>(std::max<int64_t>(begin, 1)); v < end; ++v) {
+        const double z = mesh.coords[3 * static_cast<int64_t>(v) + 2];
+        if (z != z0) {
+          errors[chunk] = absl::InvalidArgumentError(absl::StrFormat(
+              "node %d has z = %g but node 0 has z = %g: a QUAD4 mesh must lie in one plane z = const", v, z, z0));
+          return;
+        }
+      }
+    });
+    RETURN_IF_ERROR(FirstError(errors));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckOneCell(const Mesh& mesh, Id c) {
+  const int k = mesh.verts_per_cell();
+  const Id nverts = mesh.nverts();
+  const Id* cell = mesh.cell(c);
+  for (int i = 0; i < k; ++i) {
+    if (cell[i] < 0 || cell[i] >= nverts) {
+      return absl::InvalidArgumentError(absl::StrCat("cell ", c, " corner ", i, " references node ", cell[i],
+                                                     " but the mesh has ", nverts, " nodes (0..", nverts - 1, ")"));
+    }
+  }
+  for (int i = 0; i < k; ++i) {
+    for (int j = i + 1; j < k; ++j) {
+      if (cell[i] == cell[j]) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("cell ", c, " uses node ", cell[i], " twice (corners ", i, " and ", j, ")"));
       }
     }
   }
@@ -61,25 +100,12 @@ absl::Status CheckCoords(const Mesh& mesh) {
 }
 
 absl::Status CheckCellVerts(const Mesh& mesh, ValidationReport* report) {
-  const int k = mesh.verts_per_cell();
   const Id nverts = mesh.nverts();
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    const Id* cell = mesh.cell(c);
-    for (int i = 0; i < k; ++i) {
-      if (cell[i] < 0 || cell[i] >= nverts) {
-        return absl::InvalidArgumentError(absl::StrCat("cell ", c, " corner ", i, " references node ", cell[i],
-                                                       " but the mesh has ", nverts, " nodes (0..", nverts - 1, ")"));
-      }
-    }
-    for (int i = 0; i < k; ++i) {
-      for (int j = i + 1; j < k; ++j) {
-        if (cell[i] == cell[j]) {
-          return absl::InvalidArgumentError(
-              absl::StrCat("cell ", c, " uses node ", cell[i], " twice (corners ", i, " and ", j, ")"));
-        }
-      }
-    }
-  }
+  std::vector<absl::Status> errors(NumChunks(mesh.ncells()));
+  ParallelForChunks(mesh.ncells(), report->threads, [&](int64_t chunk, int64_t begin, int64_t end) {
+    for (Id c = static_cast<Id>(begin); c < end && errors[chunk].ok(); ++c) errors[chunk] = CheckOneCell(mesh, c);
+  });
+  RETURN_IF_ERROR(FirstError(errors));
   std::vector<uint8_t> vert_is_used(nverts, 0);
   for (Id v : mesh.cell2verts) vert_is_used[v] = 1;
   Id first_unused = kNone;
@@ -95,48 +121,62 @@ absl::Status CheckCellVerts(const Mesh& mesh, ValidationReport* report) {
   return absl::OkStatus();
 }
 
-// Non-positive corner Jacobians. Sets *all_inverted when every corner of every cell is negative.
-absl::Status CheckJacobians(const Mesh& mesh, bool* all_inverted) {
-  double corners[8];
+// Non-positive corner Jacobians. Sets *all_inverted when every corner of every cell is negative; quality
+// (may be null) receives every cell's ScaledJacobian when no corner is bad.
+absl::Status CheckJacobians(const Mesh& mesh, int threads, bool* all_inverted, std::vector<double>* quality) {
   const int k = mesh.verts_per_cell();
-  *all_inverted = true;
-  Id bad_cell = kNone;
-  int bad_corner = 0;
-  double bad_value = 0;
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    CornerScaledJacobians(mesh, c, corners);
-    const int lc = static_cast<int>(std::min_element(corners, corners + k) - corners);
-    if (*std::max_element(corners, corners + k) >= 0) *all_inverted = false;
-    if (corners[lc] <= 0 && bad_cell == kNone) {
-      bad_cell = c;
-      bad_corner = lc;
-      bad_value = corners[lc];
+  struct Bad {
+    Id cell = kNone;
+    int corner = 0;
+    double value = 0;
+    bool all_inverted = true;
+  };
+  std::vector<Bad> per_chunk(NumChunks(mesh.ncells()));
+  if (quality) quality->resize(mesh.ncells());
+  ParallelForChunks(mesh.ncells(), threads, [&](int64_t chunk, int64_t begin, int64_t end) {
+    Bad& bad = per_chunk[chunk];
+    double corners[8];
+    for (Id c = static_cast<Id>(begin); c < end; ++c) {
+      CornerScaledJacobians(mesh, c, corners);
+      const int lc = static_cast<int>(std::min_element(corners, corners + k) - corners);
+      if (*std::max_element(corners, corners + k) >= 0) bad.all_inverted = false;
+      if (corners[lc] <= 0 && bad.cell == kNone) bad = {c, lc, corners[lc], bad.all_inverted};
+      if (bad.cell != kNone && !bad.all_inverted) break;
+      if (quality) (*quality)[c] = ScaledJacobianFromCorners(mesh, c, corners);
     }
-    if (bad_cell != kNone && !*all_inverted) break;
+  });
+  *all_inverted = true;
+  Bad first;
+  for (const Bad& b : per_chunk) {
+    if (first.cell == kNone) first = b;
+    *all_inverted = *all_inverted && b.all_inverted;
   }
-  if (bad_cell == kNone) {
+  if (first.cell == kNone) {
     *all_inverted = false;
     return absl::OkStatus();
   }
+  if (quality) quality->clear();
   return absl::InvalidArgumentError(absl::StrFormat(
-      "cell %d is %s: scaled Jacobian %.6g at corner %d (node %d); every corner must be positive", bad_cell,
-      bad_value < 0 ? "inverted" : "degenerate", bad_value, bad_corner, mesh.cell(bad_cell)[bad_corner]));
+      "cell %d is %s: scaled Jacobian %.6g at corner %d (node %d); every corner must be positive", first.cell,
+      first.value < 0 ? "inverted" : "degenerate", first.value, first.corner, mesh.cell(first.cell)[first.corner]));
 }
 
 absl::Status Check(const Mesh& mesh, ValidationReport* report, bool* all_inverted) {
   RETURN_IF_ERROR(CheckArrays(mesh));
-  RETURN_IF_ERROR(CheckCoords(mesh));
+  RETURN_IF_ERROR(CheckCoords(mesh, report->threads));
   RETURN_IF_ERROR(CheckCellVerts(mesh, report));
   absl::StatusOr<std::vector<Id>> facet2opp = BuildFacetAdjacency(mesh);
   RETURN_IF_ERROR(facet2opp.status());
-  RETURN_IF_ERROR(CheckJacobians(mesh, all_inverted));
+  RETURN_IF_ERROR(
+      CheckJacobians(mesh, report->threads, all_inverted, report->keep_quality ? &report->cell_quality : nullptr));
   if (report->keep_facet2opp) report->facet2opp = *std::move(facet2opp);
   return absl::OkStatus();
 }
 
 // A warning, not an error: each side of the seam is a valid boundary, but the user probably wants to know.
 void ReportCoincident(const Mesh& mesh, ValidationReport* report) {
-  const CoincidentNodes coincident = FindCoincidentNodes(mesh);
+  report->coincident = FindCoincidentNodes(mesh, report->threads);
+  const CoincidentNodes& coincident = report->coincident;
   if (coincident.pairs == 0) return;
   report->coincident_pairs = coincident.pairs;
   report->first_coincident[0] = coincident.first[0];
@@ -173,7 +213,8 @@ absl::Status Validate(Mesh* mesh, ValidationReport* report) {
   if (status.ok() || !all_inverted) return status;
   FlipAllCells(mesh);
   report->facet2opp.clear();  // local facet numbers change with the flip
-  RETURN_IF_ERROR(CheckJacobians(*mesh, &all_inverted));
+  RETURN_IF_ERROR(
+      CheckJacobians(*mesh, report->threads, &all_inverted, report->keep_quality ? &report->cell_quality : nullptr));
   ReportCoincident(*mesh, report);
   report->reoriented = true;
   report->warnings.push_back(absl::StrCat("all ", mesh->ncells(), " cells were numbered ",

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/coincident.h"
 #include "core/ids.h"
 #include "core/mesh.h"
 
@@ -18,11 +19,19 @@ struct ValidationReport {
   bool reoriented = false;  // every cell was numbered with the opposite orientation and has been flipped
   // In: keep the facet adjacency the checks build (the caller needs it next, e.g. for a BoundaryModel).
   bool keep_facet2opp = false;
+  // In: keep each cell's ScaledJacobian (the Jacobian check computes most of it), for core::Coarsen.
+  bool keep_quality = false;
+  // In: threads for the checks (core/parallel.h: the same report and status for any count).
+  int threads = 1;
+  // Out, with keep_quality, for a valid mesh: ScaledJacobians(mesh) (after a reorientation); else empty.
+  std::vector<double> cell_quality;
   // Out, with keep_facet2opp, for a valid mesh not reoriented: BuildFacetAdjacency(mesh); else empty.
   std::vector<Id> facet2opp;
   // Coincident duplicate nodes (core/coincident.h; a warning): pairs, and the lowest pair's ids.
   int64_t coincident_pairs = 0;
   Id first_coincident[2] = {kNone, kNone};
+  // The search itself (FindCoincidentNodes), for a valid mesh: core::Coarsen reuses it.
+  CoincidentNodes coincident;
 };
 
 // Whether a mesh of this many nodes and cells fits 32-bit ids (cells * facets and cells * edges too).

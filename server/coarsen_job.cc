@@ -39,7 +39,8 @@ void DryRunDiagnostics(const core::Mesh& mesh, const std::vector<uint8_t>& selec
   d->notes.push_back("dry run: the mesh was validated and returned unchanged");
 }
 
-void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress, JobOutcome* out) {
+void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress, int threads,
+         JobOutcome* out) {
   auto stopped = [&] {
     if (!control->ShouldStop()) return false;
     out->status = control->StopStatus();
@@ -69,7 +70,11 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     resolved->threshold.facet_nodes = *std::move(facets);
     size_field = std::move(resolved);
   }
-  core::ValidationReport report;
+  // Shared with core::Coarsen, which takes the input's quality and coincident nodes from it.
+  auto report_ptr = std::make_shared<core::ValidationReport>();
+  core::ValidationReport& report = *report_ptr;
+  report.threads = threads;
+  report.keep_quality = !spec.dry_run;
   const absl::Status valid = core::Validate(&mesh, &report);
   if (!valid.ok()) {
     out->status = absl::InvalidArgumentError(absl::StrCat("invalid mesh: ", valid.message()));
@@ -78,7 +83,7 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
   out->warnings = report.warnings;
   std::vector<uint8_t> selected;
   if (spec.region.has_value()) {
-    absl::StatusOr<std::vector<uint8_t>> mask = core::SelectRegion(mesh, *spec.region);
+    absl::StatusOr<std::vector<uint8_t>> mask = core::SelectRegion(mesh, *spec.region, threads);
     if (!mask.ok()) {
       out->status = mask.status();  // INVALID_ARGUMENT naming the region field
       return;
@@ -118,6 +123,9 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     // By work done (core/level_progress.h): below 1 until core::Coarsen has returned.
     options.on_progress = [&progress](double share) { progress(v1::STAGE_COARSENING, share); };
     options.should_stop = [control] { return control->ShouldStop(); };
+    options.threads = threads;
+    options.input_validated = true;  // core::Validate above, on this very mesh
+    options.validation = std::move(report_ptr);
     absl::StatusOr<core::CoarsenResult> result = core::Coarsen(mesh, options);
     if (!result.ok()) {
       out->status = absl::IsCancelled(result.status()) && control->reason() != CallControl::Reason::kNone
@@ -163,10 +171,11 @@ absl::Status CallControl::StopStatus() const {
   return absl::CancelledError("stopped");
 }
 
-JobOutcome RunCoarsenJob(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress) {
+JobOutcome RunCoarsenJob(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress,
+                         int threads) {
   JobOutcome out;
   try {
-    Run(spec, std::move(mesh), control, progress, &out);
+    Run(spec, std::move(mesh), control, progress, std::max(threads, 1), &out);
   } catch (const std::exception& e) {
     out = JobOutcome{};
     out.status = absl::InternalError(absl::StrCat("the job failed: ", e.what()));

@@ -99,8 +99,10 @@ struct JobOutcome {
 // (core::CheckSizeField's, prefixed "header.") or a side set it names that is out of range; the core's own
 // status otherwise
 // (UNIMPLEMENTED for HEX8, INTERNAL for a bug); control->StopStatus() when stopped. Exceptions (bad_alloc)
-// become INTERNAL.
-JobOutcome RunCoarsenJob(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress);
+// become INTERNAL. threads: the request's budget (ServerOptions::threads_per_request) for validation and
+// the core (core::CoarsenOptions::threads); the result does not depend on it.
+JobOutcome RunCoarsenJob(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress,
+                         int threads = 1);
 
 }  // namespace meshadapt::server
 

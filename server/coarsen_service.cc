@@ -227,8 +227,9 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
   // On a worker. The call cannot finish while job_active_ holds, so `this` stays alive.
   void RunJob() {
     started_at_ = Clock::now();
-    JobOutcome outcome = RunCoarsenJob(assembler_.spec(), std::move(input_), control_.get(),
-                                       [this](v1::Stage stage, double fraction) { Progress(stage, fraction); });
+    JobOutcome outcome = RunCoarsenJob(
+        assembler_.spec(), std::move(input_), control_.get(),
+        [this](v1::Stage stage, double fraction) { Progress(stage, fraction); }, service_->options_.threads_per_request);
     input_ = core::Mesh{};
     finished_at_ = Clock::now();
     if (outcome.status.code() == absl::StatusCode::kInternal) {

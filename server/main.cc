@@ -25,7 +25,15 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "meshadapt-server " MESHADAPT_VERSION);
   app.add_option("--listen", options.listen, "HOST:PORT to serve gRPC on; port 0 picks a free one")
       ->capture_default_str();
-  app.add_option("--workers", options.workers, "Threads running the core (0: one per CPU)")->capture_default_str();
+  app.add_option("--workers", options.workers,
+                 "Requests running the core at once, each on its own worker thread (0: CPUs / --threads-per-request)")
+      ->capture_default_str();
+  app.add_option("--threads-per-request", options.threads_per_request,
+                 "Threads one request's validation and coarsening may use (the result is the same for any "
+                 "number); --workers x this must not exceed the CPUs unless --oversubscribe")
+      ->capture_default_str();
+  app.add_flag("--oversubscribe", options.oversubscribe,
+               "Allow --workers x --threads-per-request above the CPU count");
   app.add_option("--queue", options.queue,
                  "Requests admitted beyond --workers (receiving or waiting for a worker); more get "
                  "RESOURCE_EXHAUSTED")

@@ -58,7 +58,20 @@ int Milliseconds(double seconds) { return static_cast<int>(std::max<long long>(1
 }  // namespace
 
 absl::StatusOr<ServerOptions> ResolveOptions(ServerOptions options) {
-  if (options.workers == 0) options.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cpus = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (options.threads_per_request < 1 || options.threads_per_request > 1024) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--threads-per-request ", options.threads_per_request, ": give 1 to 1024"));
+  }
+  // The pool's budget: every worker may run a request on threads_per_request threads at once.
+  if (options.workers == 0) options.workers = std::max(1, cpus / options.threads_per_request);
+  // (With one thread per request, --workers above the CPU count stays allowed, as before.)
+  if (!options.oversubscribe && options.threads_per_request > 1 &&
+      static_cast<int64_t>(options.workers) * options.threads_per_request > cpus) {
+    return absl::InvalidArgumentError(absl::StrCat("--workers ", options.workers, " x --threads-per-request ",
+                                                   options.threads_per_request, " is more than the ", cpus,
+                                                   " CPUs; lower one, or pass --oversubscribe"));
+  }
   if (options.max_memory_bytes == 0) {
     const long pages = sysconf(_SC_PHYS_PAGES);
     const long page_size = sysconf(_SC_PAGE_SIZE);
@@ -158,6 +171,7 @@ absl::StatusOr<std::unique_ptr<MeshAdaptServer>> MeshAdaptServer::Start(const Se
             {"mtls", !options->tls.client_ca_file.empty()},
             {"metrics_port", static_cast<int64_t>(server->metrics_port_)},
             {"workers", static_cast<int64_t>(options->workers)},
+            {"threads_per_request", static_cast<int64_t>(options->threads_per_request)},
             {"queue", static_cast<int64_t>(options->queue)},
             {"max_cells", options->max_cells},
             {"max_request_bytes", options->max_request_bytes},

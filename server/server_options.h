@@ -20,7 +20,9 @@ struct TlsOptions {
 
 struct ServerOptions {
   std::string listen = "0.0.0.0:50051";          // HOST:PORT; port 0 picks a free one (see MeshAdaptServer::port)
-  int workers = 0;                               // threads running the core; 0: one per CPU
+  int workers = 0;                               // requests running the core at once; 0: CPUs / threads_per_request
+  int threads_per_request = 1;                   // threads one request's core run may use (core/parallel.h)
+  bool oversubscribe = false;                    // allow workers * threads_per_request above the CPU count
   int queue = 8;                                 // admitted requests beyond the running ones (receiving or waiting)
   int64_t max_cells = 20'000'000;                // per request
   int64_t max_request_bytes = int64_t{4} << 30;  // per request stream, all messages together

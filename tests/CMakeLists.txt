@@ -17,6 +17,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/adjacency_test.cc
     core/boundary_model_test.cc
     core/coarsen_test.cc
+    core/parallel_test.cc
     core/curved_coarsen_test.cc
     core/csr_test.cc
     core/hex_coarsen_test.cc

@@ -28,6 +28,7 @@
 #include "clients/coarsen_client.h"
 #include "clients/health_client.h"
 #include "core/boundary_model.h"
+#include "core/parallel.h"
 #include "core/provenance.h"
 #include "core/quality.h"
 #include "core/region.h"
@@ -594,13 +595,14 @@ int RunInfo(const InfoOptions& options, std::ostream& out, std::ostream& err) {
   return info.validation.ok() ? kExitOk : kExitInvalid;
 }
 
-int RunValidate(const std::string& path, std::ostream& out, std::ostream& err) {
+int RunValidate(const std::string& path, std::ostream& out, std::ostream& err, int threads) {
   absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(path);
   if (!file.ok()) {
     err << "meshadapt: " << file.status().message() << "\n";
     return kExitInvalid;
   }
   core::ValidationReport report;
+  report.threads = core::ResolveThreads(threads);
   const absl::Status status = core::Validate(&file->mesh, &report);
   for (const std::string& w : file->warnings) err << "warning: " << w << "\n";
   for (const std::string& w : report.warnings) err << "warning: " << w << "\n";
@@ -625,6 +627,7 @@ int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& e
   const double read_seconds = Seconds(start);
   if (options.validate) {
     core::ValidationReport report;
+    report.threads = core::ResolveThreads(options.threads);
     const absl::Status status = core::Validate(&file->mesh, &report);
     for (const std::string& w : report.warnings) err << "warning: " << w << "\n";
     if (!status.ok()) {
@@ -752,8 +755,12 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     return kExitInvalid;
   }
   for (const std::string& w : file->warnings) err << "warning: " << w << "\n";
-  core::ValidationReport validation;
+  // Shared with core::Coarsen, which takes the input's quality and coincident nodes from it.
+  auto validation_ptr = std::make_shared<core::ValidationReport>();
+  core::ValidationReport& validation = *validation_ptr;
   validation.keep_facet2opp = options.server.empty();  // for the boundary model, below
+  validation.keep_quality = options.server.empty();
+  validation.threads = core::ResolveThreads(options.threads);
   const absl::Status valid = core::Validate(&file->mesh, &validation);
   for (const std::string& w : validation.warnings) err << "warning: " << w << "\n";
   if (!valid.ok()) {
@@ -791,6 +798,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   coarsen.hausd = options.hausd;
   coarsen.size_field = arg->size;
   coarsen.input_validated = true;  // core::Validate above
+  coarsen.threads = options.threads;
   // The boundary model from the adjacency Validate built (a size field builds its own). When the options
   // are bad Build fails and Coarsen reports it, in its order of checks.
   if (!arg->size && !validation.facet2opp.empty()) {
@@ -799,6 +807,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     if (model.ok()) coarsen.boundary_model = std::make_shared<const core::BoundaryModel>(*std::move(model));
   }
   std::vector<core::Id>().swap(validation.facet2opp);  // freed, not just cleared
+  if (validation.keep_quality) coarsen.validation = std::move(validation_ptr);
   ExpandCells(arg->ranges, input.ncells(), &coarsen.region.cells);
   // A region that selects no cell is no work. In-process it is a note and the mesh written unchanged (exit 0);
   // the service refuses it (INVALID_ARGUMENT). The CLI gives the in-process answer on both paths.
@@ -812,6 +821,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
       on_server ? CoarsenOnServer(options, input, coarsen, err) : core::Coarsen(input, coarsen);
   const double coarsen_ms = 1000 * Seconds(coarsen_start);
   coarsen.boundary_model.reset();  // not needed for writing: its memory goes before the output's buffer comes
+  coarsen.validation.reset();
   if (!result.ok()) {
     err << "meshadapt: " << result.status().message() << "\n";
     return kExitInvalid;

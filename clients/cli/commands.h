@@ -26,13 +26,15 @@ struct InfoOptions {
 int RunInfo(const InfoOptions& options, std::ostream& out, std::ostream& err);
 
 // Validates; prints "valid" plus warnings or the error. kExitOk / kExitInvalid.
-int RunValidate(const std::string& path, std::ostream& out, std::ostream& err);
+// threads: for the checks (core::ValidationReport::threads; 0: one per hardware thread).
+int RunValidate(const std::string& path, std::ostream& out, std::ostream& err, int threads = 1);
 
 struct ConvertOptions {
   std::string in;
   std::string out;
   io::WriteOptions write;
   bool validate = true;  // refuse to write an invalid mesh
+  int threads = 1;       // for the validation (0: one per hardware thread)
 };
 // Reads `in`, validates it (a fully reversed mesh is written reoriented), writes `out` in the format of its
 // extension. kExitOk / kExitInvalid; kExitUsage for an unknown output extension.
@@ -49,6 +51,7 @@ struct CoarsenCommandOptions {
   double hausd = 0;               // core::CoarsenOptions::hausd (0: 0.1 x the local boundary edge length)
   std::string report;  // JSON report path; empty for none
   bool provenance = false;  // write cell data input_cell and point data input_node into `out`
+  int threads = 1;          // core::CoarsenOptions::threads, and the validation's (0: one per hardware thread)
   io::WriteOptions write;
   // HOST:PORT of a meshadapt-server: the coarsening runs there instead of in-process; everything else
   // (reading, validation, the region checks, writing, the report) is the same code.

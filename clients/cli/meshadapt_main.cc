@@ -39,6 +39,15 @@ int main(int argc, char** argv) {
   std::string validate_path;
   CLI::App* validate_cmd = app.add_subcommand("validate", "Check a mesh file; exit 0 if valid, 1 if not");
   validate_cmd->add_option("FILE", validate_path, "Mesh file")->required();
+  int validate_threads = 1;
+  // --threads on validate, convert and coarsen: the output never depends on it.
+  auto add_threads = [](CLI::App* cmd, int* threads) {
+    cmd->add_option("--threads", *threads,
+                    "N: threads for the stages that sweep the whole mesh (default 1; 0: one per CPU); the output "
+                    "is the same for any N")
+        ->check(CLI::Range(0, 1024));
+  };
+  add_threads(validate_cmd, &validate_threads);
 
   // The output-encoding flags convert and coarsen share.
   struct EncodingFlags {
@@ -67,6 +76,7 @@ int main(int argc, char** argv) {
       ->required();
   add_encoding(convert_cmd, &convert_encoding, &convert.write);
   convert_cmd->add_flag("--no-validate", no_validate, "Convert even if the mesh is invalid");
+  add_threads(convert_cmd, &convert.threads);
 
   cli::CoarsenCommandOptions coarsen;
   EncodingFlags coarsen_encoding;
@@ -114,6 +124,7 @@ int main(int argc, char** argv) {
       ->check(kFinite)
       ->check(CLI::NonNegativeNumber);
   coarsen_cmd->add_option("--report", coarsen.report, "Write the diagnostics to this JSON file");
+  add_threads(coarsen_cmd, &coarsen.threads);
   coarsen_cmd->add_flag("--provenance", coarsen.provenance,
                         "Write cell data input_cell and point data input_node (an input cell / node per output one)");
   add_encoding(coarsen_cmd, &coarsen_encoding, &coarsen.write);
@@ -159,7 +170,7 @@ int main(int argc, char** argv) {
     return code == 0 ? cli::kExitOk : cli::kExitUsage;
   }
   if (info_cmd->parsed()) return cli::RunInfo(info, std::cout, std::cerr);
-  if (validate_cmd->parsed()) return cli::RunValidate(validate_path, std::cout, std::cerr);
+  if (validate_cmd->parsed()) return cli::RunValidate(validate_path, std::cout, std::cerr, validate_threads);
   if (convert_cmd->parsed()) {
     convert.write.encoding = encoding(convert_encoding);
     convert.validate = !no_validate;

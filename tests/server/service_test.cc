@@ -212,6 +212,45 @@ TEST(ServiceTest, HexCoarseningEqualsTheCore) {
   }
 }
 
+// A per-request thread budget: the same bytes as the core on one thread. --workers x --threads-per-request
+// beyond the CPUs is refused unless --oversubscribe.
+TEST(ServiceTest, ThreadsPerRequestGivesTheSameResult) {
+  server::ServerOptions options = TestOptions();
+  options.workers = 1;
+  options.threads_per_request = 2;
+  options.oversubscribe = true;  // CI machines may have one CPU
+  TestServer server(options);
+  auto stub = server.Stub();
+  const core::Mesh mesh = HexGrid(34, 20, 30);  // more cells than one parallel chunk
+  core::Region region;
+  region.lo = {10, 5, 8};
+  region.hi = {24, 15, 22};
+  core::CoarsenOptions core_options;
+  core_options.region = region;
+  const absl::StatusOr<core::CoarsenResult> expected = core::Coarsen(mesh, core_options);
+  ASSERT_TRUE(expected.ok()) << expected.status();
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, &region, 1, false));
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_EQ(result.mesh, expected->mesh);
+  EXPECT_EQ(result.old2new, expected->old_verts2new_verts);
+  EXPECT_EQ(result.new2old, expected->new_cells2old_cells);
+  ExpectSameDiagnostics(wire::DiagnosticsFromProto(result.diagnostics()->coarsen()), expected->diagnostics);
+
+  server::ServerOptions bad = TestOptions();
+  bad.threads_per_request = 0;
+  EXPECT_THAT(server::ResolveOptions(bad).status().message(), HasSubstr("--threads-per-request"));
+  bad.threads_per_request = 2048;
+  EXPECT_THAT(server::ResolveOptions(bad).status().message(), HasSubstr("--threads-per-request"));
+  bad.threads_per_request = 2;
+  bad.workers = 4096;  // x 2 is beyond any machine's CPUs here... and beyond --workers' range
+  EXPECT_FALSE(server::ResolveOptions(bad).ok());
+  bad.workers = 0;  // derived: CPUs / threads per request, at least 1
+  bad.threads_per_request = 1;
+  const absl::StatusOr<server::ServerOptions> derived = server::ResolveOptions(bad);
+  ASSERT_TRUE(derived.ok()) << derived.status();
+  EXPECT_GE(derived->workers, 1);
+}
+
 TEST(ServiceTest, MeshOver20MegabytesRoundTrips) {
   TestServer server;
   auto stub = server.Stub();
