@@ -142,7 +142,11 @@ bool MarkDeviating(const BoundaryModel& model, const Mesh& mesh, const std::vect
 
 // The mesh being coarsened and what the driver carries through every committed pass.
 struct WorkState {
-  Mesh work;
+  // The mesh being coarsened: the input itself (`input`, not copied) until the first pass is committed,
+  // then `own`. So a pass's peak memory does not hold a second copy of the whole mesh before it has to.
+  const Mesh* input = nullptr;
+  Mesh own;
+  const Mesh& work() const { return input ? *input : own; }
   std::vector<CellRole> roles;
   std::vector<uint8_t> locked;  // nodes of no cell of the user's region, and set boundary nodes
   MeshSets sets;
@@ -186,9 +190,9 @@ std::shared_ptr<const Submesh> ExtractRegion(WorkState* s, int threads, std::vec
       sub.sub2full_vert[v] = outer.sub2full_vert[o];
     }
   } else {
-    std::vector<uint8_t> seed(s->work.ncells(), 0);
-    ParallelFor(s->work.ncells(), threads, [&](int64_t c) { seed[c] = s->roles[c] == CellRole::kRegion; });
-    sub = ExtractNeighbourhood(s->work, seed, threads);
+    std::vector<uint8_t> seed(s->work().ncells(), 0);
+    ParallelFor(s->work().ncells(), threads, [&](int64_t c) { seed[c] = s->roles[c] == CellRole::kRegion; });
+    sub = ExtractNeighbourhood(s->work(), seed, threads);
   }
   const WorkState& state = *s;
   sub_roles->resize(sub.mesh.ncells());
@@ -206,9 +210,18 @@ std::shared_ptr<const Submesh> ExtractRegion(WorkState* s, int threads, std::vec
 // numbering as Stitch (core/submesh.h: cells and nodes outside the submesh first, in their order, then the
 // pass's), done in place: the mesh is not copied, so a pass costs a few linear sweeps and no second mesh.
 void CommitPass(const Submesh& sub, const PassResult& pass, std::optional<PassSets> carried, WorkState* s) {
-  Mesh& work = s->work;
-  const int k = work.verts_per_cell();
-  const Id ncells = work.ncells(), nverts = work.nverts();
+  // Read from src, written to dst: the same mesh (in place: every write goes to an index at most the one
+  // read), or, at the first commit, the input and a new mesh.
+  const Mesh& src = s->work();
+  Mesh& dst = s->own;
+  if (s->input) {
+    dst.cell_type = src.cell_type;
+    dst.coords.resize(src.coords.size());
+    dst.cell2verts.resize(src.cell2verts.size());
+    dst.cell_blocks.resize(src.cell_blocks.size());
+  }
+  const int k = src.verts_per_cell();
+  const Id ncells = src.ncells(), nverts = src.nverts();
   // Locked marks nodes that belong to no cell of the user's region; cut nodes were locked only for this pass.
   std::vector<uint8_t> result_locked(pass.mesh.nverts());
   for (Id v = 0; v < pass.mesh.nverts(); ++v) {
@@ -223,20 +236,20 @@ void CommitPass(const Submesh& sub, const PassResult& pass, std::optional<PassSe
   std::vector<Id> full2out(nverts, kNone);
   for (Id c = 0; c < ncells; ++c) {
     if (in_sub[c]) continue;
-    for (int i = 0; i < k; ++i) full2out[work.cell(c)[i]] = 0;
+    for (int i = 0; i < k; ++i) full2out[src.cell(c)[i]] = 0;
   }
   Id n = 0;
   for (Id v = 0; v < nverts; ++v) {
     if (full2out[v] == kNone) continue;
     full2out[v] = n;
-    const auto from = work.coords.begin() + 3 * static_cast<int64_t>(v);
-    std::copy(from, from + 3, work.coords.begin() + 3 * static_cast<int64_t>(n));
+    const auto from = src.coords.begin() + 3 * static_cast<int64_t>(v);
+    std::copy(from, from + 3, dst.coords.begin() + 3 * static_cast<int64_t>(n));
     s->locked[n] = s->locked[v];
     ++n;
   }
   // Result nodes that continue a cut node take its id; the others are new.
   std::vector<Id> result2out(pass.mesh.nverts());
-  work.coords.resize(3 * static_cast<size_t>(n));
+  dst.coords.resize(3 * static_cast<size_t>(n));
   s->locked.resize(n);
   for (Id r = 0; r < pass.mesh.nverts(); ++r) {
     const Id o = pass.vert2input[r];
@@ -247,26 +260,27 @@ void CommitPass(const Submesh& sub, const PassResult& pass, std::optional<PassSe
     result2out[r] = n++;
     s->locked.push_back(result_locked[r]);
     const auto at = pass.mesh.coords.begin() + 3 * static_cast<int64_t>(r);
-    work.coords.insert(work.coords.end(), at, at + 3);
+    dst.coords.insert(dst.coords.end(), at, at + 3);
   }
   Id m = 0;
   for (Id c = 0; c < ncells; ++c) {
     if (in_sub[c]) continue;
-    for (int i = 0; i < k; ++i) work.cell2verts[k * static_cast<int64_t>(m) + i] = full2out[work.cell(c)[i]];
-    work.cell_blocks[m] = work.cell_blocks[c];
+    for (int i = 0; i < k; ++i) dst.cell2verts[k * static_cast<int64_t>(m) + i] = full2out[src.cell(c)[i]];
+    dst.cell_blocks[m] = src.cell_blocks[c];
     s->roles[m] = s->roles[c];
     s->work2input_cell[m] = s->work2input_cell[c];
     s->touched[m] = s->touched[c];
     ++m;
   }
-  work.cell2verts.resize(k * static_cast<size_t>(m));
-  work.cell_blocks.resize(m);
+  s->input = nullptr;  // src is no longer read
+  dst.cell2verts.resize(k * static_cast<size_t>(m));
+  dst.cell_blocks.resize(m);
   s->roles.resize(m);
   s->work2input_cell.resize(m);
   s->touched.resize(m);
   for (Id c = 0; c < pass.mesh.ncells(); ++c) {
-    for (int i = 0; i < k; ++i) work.cell2verts.push_back(result2out[pass.mesh.cell(c)[i]]);
-    work.cell_blocks.push_back(pass.mesh.cell_blocks[c]);
+    for (int i = 0; i < k; ++i) dst.cell2verts.push_back(result2out[pass.mesh.cell(c)[i]]);
+    dst.cell_blocks.push_back(pass.mesh.cell_blocks[c]);
     s->roles.push_back(pass.cell_roles[c]);
     s->work2input_cell.push_back(sub2input_cell[pass.cell2input[c]]);
     s->touched.push_back(1);
@@ -459,7 +473,7 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
       // The set guard: a pass that would empty a side set or node set has the pairs near it backed out.
       std::optional<PassSets> carried;
       if (!inverted && conforming && ctx.has_sets) {
-        carried = CarrySetsThroughPass(s->work, s->sets, sub, pass, *ctx.set_geometry);
+        carried = CarrySetsThroughPass(s->work(), s->sets, sub, pass, *ctx.set_geometry);
       }
       const bool sets_ok = !carried || carried->emptied.empty();
       if (!inverted && conforming && sets_ok) {
@@ -577,7 +591,7 @@ absl::StatusOr<bool> RunLocalLevel(const RunContext& ctx, int level, WorkState* 
     return false;
   }
   std::optional<PassSets> carried;
-  if (ctx.has_sets) carried = CarrySetsThroughPass(s->work, s->sets, sub, pass, *ctx.set_geometry);
+  if (ctx.has_sets) carried = CarrySetsThroughPass(s->work(), s->sets, sub, pass, *ctx.set_geometry);
   if (carried && !carried->emptied.empty()) {
     diag.notes.push_back(absl::StrCat(prefix, "undone, it would empty ", carried->emptied[0]));
     ++diag.set_guard_backouts;
@@ -596,10 +610,10 @@ int64_t CountNonOutside(const std::vector<CellRole>& roles) {
 // The worst cell a pass handed back (1 if none). Only compared with a threshold at most the input's worst
 // cell, which the other (input) cells cannot be below, so the decision is that of the whole mesh's minimum.
 double MinQuality(const WorkState& s, int threads) {
-  std::vector<double> chunk_min(NumChunks(s.work.ncells()), 1.0);
-  ParallelForChunks(s.work.ncells(), threads, [&](int64_t chunk, int64_t begin, int64_t end) {
+  std::vector<double> chunk_min(NumChunks(s.work().ncells()), 1.0);
+  ParallelForChunks(s.work().ncells(), threads, [&](int64_t chunk, int64_t begin, int64_t end) {
     for (int64_t c = begin; c < end; ++c) {
-      if (s.touched[c]) chunk_min[chunk] = std::min(chunk_min[chunk], ScaledJacobian(s.work, static_cast<Id>(c)));
+      if (s.touched[c]) chunk_min[chunk] = std::min(chunk_min[chunk], ScaledJacobian(s.work(), static_cast<Id>(c)));
     }
   });
   return chunk_min.empty() ? 1.0 : *std::min_element(chunk_min.begin(), chunk_min.end());
@@ -610,12 +624,12 @@ double MinQuality(const WorkState& s, int threads) {
 // Returns whether its result was kept (else the state is as it was, and the driver runs both methods).
 absl::StatusOr<bool> RunLocalFirst(const RunContext& ctx, int level, double acceptable, WorkState* s,
                                    CoarsenDiagnostics& diag) {
-  const RegionIrregularity irregular = MeasureRegionIrregularity(s->work, s->roles);
+  const RegionIrregularity irregular = MeasureRegionIrregularity(s->work(), s->roles);
   if (irregular.interior_nodes < kUnstructuredMinNodes || irregular.share() <= kUnstructuredIrregularShare) {
     return false;
   }
   const int64_t level_cells = CountNonOutside(s->roles);
-  const Id cells_before = s->work.ncells();
+  const Id cells_before = s->work().ncells();
   WorkState local_state = *s;
   CoarsenDiagnostics local_diag = diag;
   ASSIGN_OR_RETURN(const bool any, RunLocalLevel(ctx, level, &local_state, local_diag));
@@ -628,7 +642,7 @@ absl::StatusOr<bool> RunLocalFirst(const RunContext& ctx, int level, double acce
   diag.notes.push_back(absl::StrFormat(
       "level %d: local simplification (-%.0f%%); the dual pass not run (an unstructured region: %.0f%% of its "
       "interior nodes are irregular)",
-      level + 1, 100.0 * static_cast<double>(cells_before - s->work.ncells()) / static_cast<double>(level_cells),
+      level + 1, 100.0 * static_cast<double>(cells_before - s->work().ncells()) / static_cast<double>(level_cells),
       100 * irregular.share()));
   return true;
 }
@@ -773,7 +787,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   }
   timer.Lap("select");
 
-  state.work = mesh;
+  state.input = &mesh;
   state.sets = options.sets;
   const bool has_sets = !state.sets.side_sets.empty() || !state.sets.node_sets.empty();
   const std::optional<SetGeometry> set_geometry =
@@ -817,7 +831,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       // QUAD4: both methods on the same state; keep the one with fewer cells at acceptable quality.
       using Method = CoarsenOptions::QuadMethod;
       const int64_t level_cells = CountNonOutside(state.roles);
-      const Id cells_before = state.work.ncells();
+      const Id cells_before = state.work().ncells();
       const auto share = [&](Id cells_after) {
         return level_cells == 0 ? 0.0
                                 : static_cast<double>(cells_before - cells_after) / static_cast<double>(level_cells);
@@ -833,14 +847,14 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         if (dual_any) {
           diag.level_methods.push_back("dual");
           diag.notes.push_back(
-              absl::StrFormat("level %d: the dual pass (-%.0f%%)", level + 1, 100 * share(state.work.ncells())));
+              absl::StrFormat("level %d: the dual pass (-%.0f%%)", level + 1, 100 * share(state.work().ncells())));
         }
       } else if (options.quad_method == Method::kLocal) {
         ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &state, diag));
         if (local_any) {
           diag.level_methods.push_back("local");
           diag.notes.push_back(
-              absl::StrFormat("level %d: local simplification (-%.0f%%)", level + 1, 100 * share(state.work.ncells())));
+              absl::StrFormat("level %d: local simplification (-%.0f%%)", level + 1, 100 * share(state.work().ncells())));
         }
       } else {
         // The dual pass on a copy; the local engine (when it may win) on the state itself.
@@ -849,25 +863,25 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         ASSIGN_OR_RETURN(dual_any, RunDualLevel(ctx, level, &dual_state, dual_diag));
         // The local engine stops at kLocalRemoveFraction of the level's cells: where the dual pass already
         // removed so much that it cannot beat it by the margin below, it is not run (large boxes in grids).
-        const int64_t dual_removed = cells_before - dual_state.work.ncells();
+        const int64_t dual_removed = cells_before - dual_state.work().ncells();
         const bool local_can_win =
             dual_removed * 11 <
             static_cast<int64_t>(10 * (kLocalRemoveFraction * static_cast<double>(level_cells) + 8));
         bool local_wins = false;
         std::string dual_text = dual_any
-                                    ? absl::StrFormat("the dual pass (-%.0f%%)", 100 * share(dual_state.work.ncells()))
+                                    ? absl::StrFormat("the dual pass (-%.0f%%)", 100 * share(dual_state.work().ncells()))
                                     : std::string("the dual pass (nothing)");
         std::string local_text = "local simplification (not run: it could not remove clearly more)";
         if (local_can_win) {
           CoarsenDiagnostics local_diag = diag;
           ASSIGN_OR_RETURN(local_any, RunLocalLevel(ctx, level, &state, local_diag));
-          local_text = local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(state.work.ncells()))
+          local_text = local_any ? absl::StrFormat("local simplification (-%.0f%%)", 100 * share(state.work().ncells()))
                                  : std::string("local simplification (nothing)");
           // The dual pass's output is more regular (grids stay grids): the local engine must remove clearly more.
           const bool dual_ok = dual_any && MinQuality(dual_state, ctx.threads) >= acceptable;
           if (dual_any && !dual_ok) dual_text += " (poor cells)";
           const bool local_ok = local_any && MinQuality(state, ctx.threads) >= acceptable;
-          const int64_t local_removed = cells_before - state.work.ncells();
+          const int64_t local_removed = cells_before - state.work().ncells();
           local_wins = local_ok && (!dual_any || !dual_ok || local_removed * 10 > dual_removed * 11);
           std::vector<StageTime> timing = std::move(diag.timing);
           diag = std::move(local_wins ? local_diag : dual_diag);
@@ -892,7 +906,11 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
       progress.LevelDone();
     }
   }
-  Mesh& work = state.work;
+  if (state.input) {
+    state.own = mesh;  // nothing committed: the output is a copy of the input
+    state.input = nullptr;
+  }
+  Mesh& work = state.own;
   MeshSets& sets = state.sets;
   std::vector<Id>& input2work = state.input2work;
   std::vector<Id>& work2input_cell = state.work2input_cell;
