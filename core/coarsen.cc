@@ -946,6 +946,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   diag.mean_scaled_jacobian_after = summary.mean;
   diag.inverted_cells_after = static_cast<Id>(std::count_if(q.begin(), q.end(), [](double x) { return x <= 0; }));
   // Done with both: the report's peak is the work mesh, the input and what follows.
+  std::vector<double>().swap(q);
   std::vector<double>().swap(own_quality);
   diag.output_cells = work.ncells();
   diag.output_nodes = work.nverts();
@@ -983,11 +984,10 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     std::vector<double> input_measure(mesh.ncells());
     ParallelFor(mesh.ncells(), threads, [&](int64_t c) { input_measure[c] = CellMeasure(mesh, static_cast<Id>(c)); });
     for (Id c = 0; c < mesh.ncells(); ++c) measures[0] += input_measure[c];
-    // q's storage, free now: the output cells' measures, summed in order below.
-    ParallelFor(work.ncells(), threads, [&](int64_t c) {
-      q[c] = state.touched[c] ? CellMeasure(work, static_cast<Id>(c)) : input_measure[work2input_cell[c]];
-    });
-    for (Id c = 0; c < work.ncells(); ++c) measures[1] += q[c];
+    // In cell order, serial: only the changed cells are measured here.
+    for (Id c = 0; c < work.ncells(); ++c) {
+      measures[1] += state.touched[c] ? CellMeasure(work, c) : input_measure[work2input_cell[c]];
+    }
     ReportBoundaryImpl(boundary, mesh, work, input2work, &diag, &facet2opp, &around_region, &around.mesh,
                        &measures);
   }
