@@ -106,38 +106,15 @@ TEST(ParallelForTest, ResolveThreads) {
   EXPECT_EQ(ResolveThreads(5), 5);
 }
 
-// Everything a report shows but the timings.
-void ExpectSameDiagnostics(const CoarsenDiagnostics& a, const CoarsenDiagnostics& b) {
-  EXPECT_EQ(a.input_cells, b.input_cells);
-  EXPECT_EQ(a.output_cells, b.output_cells);
-  EXPECT_EQ(a.output_nodes, b.output_nodes);
-  EXPECT_EQ(a.region_cells_before, b.region_cells_before);
-  EXPECT_EQ(a.region_cells_after, b.region_cells_after);
-  EXPECT_EQ(a.levels_run, b.levels_run);
-  EXPECT_EQ(a.passes_run, b.passes_run);
-  EXPECT_EQ(a.passes_skipped, b.passes_skipped);
+// Everything a report shows but the timings: the service's fields and the core-only ones.
+void ExpectSameCoreDiagnostics(const CoarsenDiagnostics& a, const CoarsenDiagnostics& b) {
+  testing::ExpectSameDiagnostics(a, b);
   EXPECT_EQ(a.level_methods, b.level_methods);
-  EXPECT_EQ(a.chords_considered, b.chords_considered);
-  EXPECT_EQ(a.chords_paired, b.chords_paired);
-  EXPECT_EQ(a.chords_extracted, b.chords_extracted);
-  EXPECT_EQ(a.chords_rejected, b.chords_rejected);
-  EXPECT_EQ(a.operations_backed_out, b.operations_backed_out);
-  EXPECT_EQ(a.backed_out, b.backed_out);
-  EXPECT_EQ(a.doublets_removed, b.doublets_removed);
-  EXPECT_EQ(a.min_scaled_jacobian_before, b.min_scaled_jacobian_before);
-  EXPECT_EQ(a.mean_scaled_jacobian_before, b.mean_scaled_jacobian_before);
-  EXPECT_EQ(a.min_scaled_jacobian_after, b.min_scaled_jacobian_after);
-  EXPECT_EQ(a.mean_scaled_jacobian_after, b.mean_scaled_jacobian_after);
-  EXPECT_EQ(a.inverted_cells_after, b.inverted_cells_after);
-  EXPECT_EQ(a.transition_valence, b.transition_valence);
-  EXPECT_EQ(a.notes, b.notes);
   EXPECT_EQ(a.boundary.max_deviation, b.boundary.max_deviation);
   EXPECT_EQ(a.boundary.measure_before, b.boundary.measure_before);
   EXPECT_EQ(a.boundary.measure_after, b.boundary.measure_after);
   EXPECT_EQ(a.boundary.corners_kept, b.boundary.corners_kept);
   EXPECT_EQ(a.boundary.feature_nodes_kept, b.boundary.feature_nodes_kept);
-  ASSERT_EQ(a.timing.size(), b.timing.size());
-  for (size_t i = 0; i < a.timing.size(); ++i) EXPECT_EQ(a.timing[i].stage, b.timing[i].stage);
 }
 
 void ExpectSameResult(const CoarsenResult& a, const CoarsenResult& b) {
@@ -147,7 +124,7 @@ void ExpectSameResult(const CoarsenResult& a, const CoarsenResult& b) {
   EXPECT_EQ(a.mesh.cell_blocks, b.mesh.cell_blocks);
   EXPECT_EQ(a.old_verts2new_verts, b.old_verts2new_verts);
   EXPECT_EQ(a.new_cells2old_cells, b.new_cells2old_cells);
-  ExpectSameDiagnostics(a.diagnostics, b.diagnostics);
+  ExpectSameCoreDiagnostics(a.diagnostics, b.diagnostics);
 }
 
 // Threads 1, 2 and 3 on one mesh (`quick`: 1 and 3), with the caller's validation (as the CLI passes it)

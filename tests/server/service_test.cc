@@ -16,6 +16,7 @@
 #include "meshadapt_testing/reflection.pb.h"
 #include "proto/wire/mesh_wire.h"
 #include "tests/server/test_util.h"
+#include "tests/testing/coarsen_checks.h"
 #include "tests/testing/mesh_builders.h"
 #include "tests/testing/status_matchers.h"
 
@@ -34,35 +35,7 @@ double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::
     EXPECT_THAT((result).status.error_message(), HasSubstr(substring));                 \
   } while (0)
 
-// Diagnostics equal apart from wall times.
-void ExpectSameDiagnostics(const core::CoarsenDiagnostics& a, const core::CoarsenDiagnostics& b) {
-  EXPECT_EQ(a.input_cells, b.input_cells);
-  EXPECT_EQ(a.input_nodes, b.input_nodes);
-  EXPECT_EQ(a.output_cells, b.output_cells);
-  EXPECT_EQ(a.output_nodes, b.output_nodes);
-  EXPECT_EQ(a.region_cells_before, b.region_cells_before);
-  EXPECT_EQ(a.region_cells_after, b.region_cells_after);
-  EXPECT_EQ(a.levels_run, b.levels_run);
-  EXPECT_EQ(a.passes_run, b.passes_run);
-  EXPECT_EQ(a.passes_skipped, b.passes_skipped);
-  EXPECT_EQ(a.chords_considered, b.chords_considered);
-  EXPECT_EQ(a.chords_paired, b.chords_paired);
-  EXPECT_EQ(a.chords_extracted, b.chords_extracted);
-  EXPECT_EQ(a.chords_rejected, b.chords_rejected);
-  EXPECT_EQ(a.operations_backed_out, b.operations_backed_out);
-  EXPECT_EQ(a.backed_out, b.backed_out);
-  EXPECT_EQ(a.doublets_removed, b.doublets_removed);
-  EXPECT_EQ(a.min_scaled_jacobian_before, b.min_scaled_jacobian_before);
-  EXPECT_EQ(a.mean_scaled_jacobian_before, b.mean_scaled_jacobian_before);
-  EXPECT_EQ(a.min_scaled_jacobian_after, b.min_scaled_jacobian_after);
-  EXPECT_EQ(a.mean_scaled_jacobian_after, b.mean_scaled_jacobian_after);
-  EXPECT_EQ(a.inverted_cells_after, b.inverted_cells_after);
-  EXPECT_EQ(a.conforming_after, b.conforming_after);
-  EXPECT_EQ(a.transition_valence, b.transition_valence);
-  EXPECT_EQ(a.notes, b.notes);
-  ASSERT_EQ(a.timing.size(), b.timing.size());
-  for (size_t i = 0; i < a.timing.size(); ++i) EXPECT_EQ(a.timing[i].stage, b.timing[i].stage);
-}
+using ::meshadapt::testing::ExpectSameDiagnostics;
 
 std::string Sha(const core::Mesh& mesh) {
   const std::array<uint8_t, 32> sha = wire::MeshSha256(mesh);

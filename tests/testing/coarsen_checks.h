@@ -48,6 +48,9 @@ std::vector<uint8_t> Selected(const core::Mesh& mesh, const core::Region& region
 // 1 - region cells after / before.
 double Drop(const core::CoarsenDiagnostics& d);
 
+// Diagnostics equal apart from wall times (the fields the service carries: CoarsenDiagnostics over the wire).
+void ExpectSameDiagnostics(const core::CoarsenDiagnostics& a, const core::CoarsenDiagnostics& b);
+
 }  // namespace meshadapt::testing
 
 #endif  // MESHADAPT_TESTS_TESTING_COARSEN_CHECKS_H_
