@@ -35,35 +35,7 @@ double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::
     EXPECT_THAT((result).status.error_message(), HasSubstr(substring));                 \
   } while (0)
 
-// Diagnostics equal apart from wall times.
-void ExpectSameDiagnostics(const core::CoarsenDiagnostics& a, const core::CoarsenDiagnostics& b) {
-  EXPECT_EQ(a.input_cells, b.input_cells);
-  EXPECT_EQ(a.input_nodes, b.input_nodes);
-  EXPECT_EQ(a.output_cells, b.output_cells);
-  EXPECT_EQ(a.output_nodes, b.output_nodes);
-  EXPECT_EQ(a.region_cells_before, b.region_cells_before);
-  EXPECT_EQ(a.region_cells_after, b.region_cells_after);
-  EXPECT_EQ(a.levels_run, b.levels_run);
-  EXPECT_EQ(a.passes_run, b.passes_run);
-  EXPECT_EQ(a.passes_skipped, b.passes_skipped);
-  EXPECT_EQ(a.chords_considered, b.chords_considered);
-  EXPECT_EQ(a.chords_paired, b.chords_paired);
-  EXPECT_EQ(a.chords_extracted, b.chords_extracted);
-  EXPECT_EQ(a.chords_rejected, b.chords_rejected);
-  EXPECT_EQ(a.operations_backed_out, b.operations_backed_out);
-  EXPECT_EQ(a.backed_out, b.backed_out);
-  EXPECT_EQ(a.doublets_removed, b.doublets_removed);
-  EXPECT_EQ(a.min_scaled_jacobian_before, b.min_scaled_jacobian_before);
-  EXPECT_EQ(a.mean_scaled_jacobian_before, b.mean_scaled_jacobian_before);
-  EXPECT_EQ(a.min_scaled_jacobian_after, b.min_scaled_jacobian_after);
-  EXPECT_EQ(a.mean_scaled_jacobian_after, b.mean_scaled_jacobian_after);
-  EXPECT_EQ(a.inverted_cells_after, b.inverted_cells_after);
-  EXPECT_EQ(a.conforming_after, b.conforming_after);
-  EXPECT_EQ(a.transition_valence, b.transition_valence);
-  EXPECT_EQ(a.notes, b.notes);
-  ASSERT_EQ(a.timing.size(), b.timing.size());
-  for (size_t i = 0; i < a.timing.size(); ++i) EXPECT_EQ(a.timing[i].stage, b.timing[i].stage);
-}
+using ::meshadapt::testing::ExpectSameDiagnostics;
 
 std::string Sha(const core::Mesh& mesh) {
   const std::array<uint8_t, 32> sha = wire::MeshSha256(mesh);
@@ -259,6 +231,45 @@ TEST(ServiceTest, HexCoarseningEqualsTheCore) {
     EXPECT_EQ(static_cast<int>(result.status.error_code()), static_cast<int>(expected.status().code()));
     EXPECT_EQ(result.status.error_message(), expected.status().message());
   }
+}
+
+// A per-request thread budget: the same bytes as the core on one thread. --workers x --threads-per-request
+// beyond the CPUs is refused unless --oversubscribe.
+TEST(ServiceTest, ThreadsPerRequestGivesTheSameResult) {
+  server::ServerOptions options = TestOptions();
+  options.workers = 1;
+  options.threads_per_request = 2;
+  options.oversubscribe = true;  // CI machines may have one CPU
+  TestServer server(options);
+  auto stub = server.Stub();
+  const core::Mesh mesh = HexGrid(34, 20, 30);  // more cells than one parallel chunk
+  core::Region region;
+  region.lo = {10, 5, 8};
+  region.hi = {24, 15, 22};
+  core::CoarsenOptions core_options;
+  core_options.region = region;
+  const absl::StatusOr<core::CoarsenResult> expected = core::Coarsen(mesh, core_options);
+  ASSERT_TRUE(expected.ok()) << expected.status();
+  const CallResult result = RunCall(stub.get(), RequestStream(mesh, &region, 1, false));
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_EQ(result.mesh, expected->mesh);
+  EXPECT_EQ(result.old2new, expected->old_verts2new_verts);
+  EXPECT_EQ(result.new2old, expected->new_cells2old_cells);
+  ExpectSameDiagnostics(wire::DiagnosticsFromProto(result.diagnostics()->coarsen()), expected->diagnostics);
+
+  server::ServerOptions bad = TestOptions();
+  bad.threads_per_request = 0;
+  EXPECT_THAT(server::ResolveOptions(bad).status().message(), HasSubstr("--threads-per-request"));
+  bad.threads_per_request = 2048;
+  EXPECT_THAT(server::ResolveOptions(bad).status().message(), HasSubstr("--threads-per-request"));
+  bad.threads_per_request = 2;
+  bad.workers = 4096;  // x 2 is beyond any machine's CPUs here... and beyond --workers' range
+  EXPECT_FALSE(server::ResolveOptions(bad).ok());
+  bad.workers = 0;  // derived: CPUs / threads per request, at least 1
+  bad.threads_per_request = 1;
+  const absl::StatusOr<server::ServerOptions> derived = server::ResolveOptions(bad);
+  ASSERT_TRUE(derived.ok()) << derived.status();
+  EXPECT_GE(derived->workers, 1);
 }
 
 TEST(ServiceTest, MeshOver20MegabytesRoundTrips) {
