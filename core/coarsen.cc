@@ -564,7 +564,7 @@ constexpr int64_t kTrimMaxRegion = 20000;
 // The region cells of `s` in the first `layers` layers on one side (axis 0-2, side 0: low, 1: high): cells
 // with a node on the extreme plane of the region's nodes, repeatedly.
 std::vector<Id> PeelLayers(const WorkState& s, int axis, int side, int layers) {
-  const Mesh& m = s.work;
+  const Mesh& m = s.work();
   std::vector<uint8_t> in(m.ncells());
   for (Id c = 0; c < m.ncells(); ++c) in[c] = s.roles[c] == CellRole::kRegion;
   auto coord = [&](Id v) { return m.coords[3 * static_cast<int64_t>(v) + axis] * (side == 0 ? -1.0 : 1.0); };
@@ -599,7 +599,7 @@ absl::StatusOr<bool> TryTrimmedLevels(const RunContext& ctx, int level, const Wo
                                       const CoarsenDiagnostics& start_diag, bool any, WorkState* s,
                                       CoarsenDiagnostics* diag) {
   const int64_t region = std::count(start.roles.begin(), start.roles.end(), CellRole::kRegion);
-  const Id removed = start.work.ncells() - s->work.ncells();
+  const Id removed = start.work().ncells() - s->work().ncells();
   if (region == 0 || s->closest_miss < kTrimMiss || removed >= kTrimBelow * static_cast<double>(region)) return any;
   static constexpr const char* kSides[3][2] = {{"low x", "high x"}, {"low y", "high y"}, {"low z", "high z"}};
   std::optional<WorkState> best;
@@ -615,7 +615,7 @@ absl::StatusOr<bool> TryTrimmedLevels(const RunContext& ctx, int level, const Wo
         for (Id c : peeled) trial.roles[c] = CellRole::kOutside;
         CoarsenDiagnostics trial_diag = start_diag;
         ASSIGN_OR_RETURN(const bool trial_any, RunDualLevel(ctx, level, &trial, trial_diag));
-        const Id trial_removed = start.work.ncells() - trial.work.ncells();
+        const Id trial_removed = start.work().ncells() - trial.work().ncells();
         if (!trial_any || trial_removed <= best_removed) continue;
         best_removed = trial_removed;
         best_what = absl::StrCat(layers, layers == 1 ? " layer" : " layers", " of ", peeled.size(),
