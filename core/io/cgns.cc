@@ -4,11 +4,14 @@
 #include <cgnslib.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <set>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/match.h"
@@ -16,6 +19,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/adjacency.h"
 #include "core/io/assemble.h"
+#include "core/io/io_util.h"
 #include "core/status_macros.h"
 
 namespace meshadapt::io {
@@ -84,6 +88,108 @@ struct Section {
   ElementKind kind = ElementKind::kVertex;
   size_t first = 0;  // index of its first element in the FileCells
 };
+
+// HDF5's checksum (Bob Jenkins' lookup3 hashlittle, byte-wise, initial value 0).
+uint32_t Lookup3(const unsigned char* k, size_t length) {
+  auto rot = [](uint32_t x, int r) { return (x << r) | (x >> (32 - r)); };
+  uint32_t a, b, c;
+  a = b = c = 0xdeadbeef + static_cast<uint32_t>(length);
+  while (length > 12) {
+    a += k[0] + (uint32_t{k[1]} << 8) + (uint32_t{k[2]} << 16) + (uint32_t{k[3]} << 24);
+    b += k[4] + (uint32_t{k[5]} << 8) + (uint32_t{k[6]} << 16) + (uint32_t{k[7]} << 24);
+    c += k[8] + (uint32_t{k[9]} << 8) + (uint32_t{k[10]} << 16) + (uint32_t{k[11]} << 24);
+    a -= c; a ^= rot(c, 4); c += b;
+    b -= a; b ^= rot(a, 6); a += c;
+    c -= b; c ^= rot(b, 8); b += a;
+    a -= c; a ^= rot(c, 16); c += b;
+    b -= a; b ^= rot(a, 19); a += c;
+    c -= b; c ^= rot(b, 4); b += a;
+    length -= 12;
+    k += 12;
+  }
+  if (length == 0) return c;
+  uint32_t tail[3] = {0, 0, 0};
+  for (size_t i = 0; i < length; ++i) tail[i / 4] += uint32_t{k[i]} << (8 * (i % 4));
+  a += tail[0];
+  b += tail[1];
+  c += tail[2];
+  c ^= b; c -= rot(b, 14);
+  a ^= c; a -= rot(c, 11);
+  b ^= a; b -= rot(a, 25);
+  c ^= b; c -= rot(b, 16);
+  a ^= c; a -= rot(c, 4);
+  b ^= a; b -= rot(a, 14);
+  c ^= b; c -= rot(b, 24);
+  return c;
+}
+
+// HDF5 (as libcgns drives it) stamps each version-2 object header with its access / modification / change
+// / birth times, and libcgns leaves stray memory in its string attributes, so the same mesh would give other
+// bytes each run. Zero both and redo the checksums; a chunk whose checksum does not verify as found is left
+// alone.
+void ClearHdf5Times(std::string* bytes) {
+  unsigned char* d = reinterpret_cast<unsigned char*>(bytes->data());
+  const size_t n = bytes->size();
+  auto le = [&](size_t at, size_t width) {
+    uint64_t v = 0;
+    for (size_t i = 0; i < width; ++i) v |= uint64_t{d[at + i]} << (8 * i);
+    return v;
+  };
+  auto verified = [&](size_t from, size_t end) {  // the checksum at `end` covers [from, end)
+    return end + 4 <= n && Lookup3(d + from, end - from) == static_cast<uint32_t>(le(end, 4));
+  };
+  auto resum = [&](size_t from, size_t end) {
+    const uint32_t sum = Lookup3(d + from, end - from);
+    for (int i = 0; i < 4; ++i) d[end + i] = static_cast<unsigned char>(sum >> (8 * i));
+  };
+  // The messages in [begin, end): libcgns writes its fixed 33-byte name / label / type strings with whatever
+  // followed the terminator in memory, so zero that in their attribute messages (type 0x0C, version 3);
+  // continuation chunks (type 0x10: address, length) are collected.
+  std::vector<std::pair<uint64_t, uint64_t>> continuations;
+  auto clean = [&](size_t begin, size_t end, size_t head) {
+    for (size_t m = begin; m + head <= end;) {
+      const unsigned type = d[m];
+      const size_t size = static_cast<size_t>(le(m + 1, 2));
+      const size_t body = m + head;
+      if (body + size > end) break;
+      if (type == 0x10 && size == 16) continuations.emplace_back(le(body, 8), le(body + 8, 8));
+      if (type == 0x0C && size >= 9 && d[body] == 3) {
+        const size_t name_size = static_cast<size_t>(le(body + 2, 2));
+        const size_t data = body + 9 + name_size + static_cast<size_t>(le(body + 4, 2) + le(body + 6, 2));
+        const std::string name(reinterpret_cast<const char*>(d + body + 9), name_size > 0 ? name_size - 1 : 0);
+        if (data <= body + size && (name == "name" || name == "label" || name == "type")) {
+          unsigned char* nul = static_cast<unsigned char*>(std::memchr(d + data, 0, body + size - data));
+          if (nul) std::memset(nul, 0, static_cast<size_t>(d + body + size - nul));
+        }
+      }
+      m = body + size;
+    }
+  };
+  for (size_t at = bytes->find("OHDR"); at != std::string::npos; at = bytes->find("OHDR", at + 4)) {
+    if (at + 6 > n || d[at + 4] != 2) continue;
+    const unsigned flags = d[at + 5];
+    size_t p = at + 6 + ((flags & 0x20) ? 16 : 0) + ((flags & 0x10) ? 4 : 0);
+    const size_t width = size_t{1} << (flags & 3);
+    if (p + width > n) continue;
+    const uint64_t chunk = le(p, width);
+    p += width;
+    if (chunk > n || p + chunk + 4 > n || !verified(at, p + chunk)) continue;
+    if (flags & 0x20) std::memset(d + at + 6, 0, 16);
+    const size_t head = (flags & 0x04) ? 6 : 4;  // type, size, flags [, creation order]
+    continuations.clear();
+    clean(p, p + chunk, head);
+    resum(at, p + chunk);
+    // A continuation chunk may name further ones: a worklist, at most one visit per chunk of the file.
+    for (size_t k = 0; k < continuations.size() && k < n / 8; ++k) {
+      const auto [address, length] = continuations[k];
+      if (address + 8 > n || length < 8 || length > n - address) continue;
+      const size_t end = static_cast<size_t>(address + length - 4);
+      if (std::memcmp(d + address, "OCHK", 4) != 0 || !verified(address, end)) continue;
+      clean(static_cast<size_t>(address) + 4, end, head);
+      resum(address, end);
+    }
+  }
+}
 
 }  // namespace
 
@@ -425,13 +531,12 @@ absl::Status WriteCgns(const std::string& path, const MeshFile& file, int64_t* d
     const cgsize_t end = next + n - 1;
     RETURN_IF_ERROR(Check(cg_section_write(fn, B, Z, name.c_str(), facet_type, next, end, 0, conn.data(), &S), path,
                           absl::StrCat("write section ", name)));
-    std::vector<cgsize_t> elems(n);
-    for (cgsize_t k = 0; k < n; ++k) elems[k] = next + k;
+    const cgsize_t range[2] = {next, end};  // the section's elements, contiguous
     next = end + 1;
     if (!with_bc) return absl::OkStatus();
     const std::string bc_name = unique_name(&bc_names, set_name, fallback);
-    RETURN_IF_ERROR(Check(cg_boco_write(fn, B, Z, bc_name.c_str(), CGNS_ENUMV(BCGeneral), CGNS_ENUMV(PointList), n,
-                                        elems.data(), &BC),
+    RETURN_IF_ERROR(Check(cg_boco_write(fn, B, Z, bc_name.c_str(), CGNS_ENUMV(BCGeneral), CGNS_ENUMV(PointRange), 2,
+                                        range, &BC),
                           path, absl::StrCat("write BC ", bc_name)));
     RETURN_IF_ERROR(Check(cg_boco_gridlocation_write(fn, B, Z, BC, facet_location), path,
                           absl::StrCat("write the location of BC ", bc_name)));
@@ -462,7 +567,11 @@ absl::Status WriteCgns(const std::string& path, const MeshFile& file, int64_t* d
                           path, absl::StrCat("write BC ", bc_name)));
     RETURN_IF_ERROR(put_id(s.id, absl::StrCat("BC ", bc_name), "ZoneBC_t", 1, "BC_t", BC));
   }
-  return Check(cg_close(f.Release()), path, "close the file");
+  RETURN_IF_ERROR(Check(cg_close(f.Release()), path, "close the file"));
+  // Same mesh, same bytes: HDF5's object timestamps out.
+  ASSIGN_OR_RETURN(std::string bytes, ReadFileBytes(path));
+  ClearHdf5Times(&bytes);
+  return WriteFileBytes(path, bytes);
 }
 
 }  // namespace meshadapt::io

@@ -5,7 +5,9 @@
 
 #include <cgnslib.h>
 
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -123,6 +125,22 @@ TEST(CgnsTest, GmshMeshThroughCgnsKeepsEveryLowerCell) {
   ASSERT_EQ(b.side_sets.size(), a.side_sets.size());
   for (size_t i = 0; i < a.side_sets.size(); ++i) EXPECT_EQ(b.side_sets[i].size(), a.side_sets[i].size());
   EXPECT_EQ(rest_back.ncells(), rest.ncells());
+}
+
+TEST(CgnsTest, SameMeshSameBytes) {
+  // HDF5 stamps object headers with times in seconds and libcgns leaves stray bytes in its strings; the
+  // writer clears both, so writes a second apart are identical.
+  const MeshFile file = Sample(true);
+  absl::StatusOr<std::string> a = FormatMeshFile(file, FileFormat::kCgns, {});
+  ASSERT_OK(a.status());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  absl::StatusOr<std::string> b = FormatMeshFile(file, FileFormat::kCgns, {});
+  ASSERT_OK(b.status());
+  EXPECT_TRUE(*a == *b);
+  absl::StatusOr<MeshFile> back = ParseMeshFile(*a, "a.cgns");
+  ASSERT_OK(back.status());
+  EXPECT_EQ(back->mesh.coords, file.mesh.coords);
+  EXPECT_EQ(core::CountBlocks(back->mesh), core::CountBlocks(file.mesh));
 }
 
 TEST(CgnsTest, ExtensionAndContent) {
