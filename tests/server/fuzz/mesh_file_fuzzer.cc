@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: mesh file parsing (io::ParseMeshFile: every reader the content selects, the Gmsh MSH
 // 4.0 path and, through a scratch file, CGNS / Exodus), then validation of what parsed. Seeds (written where
-// MESHADAPT_FUZZ_SEEDS points): a quad grid as MSH 4.0 ASCII and binary, MSH 4.1 with $NodeData, and CGNS.
+// MESHADAPT_FUZZ_SEEDS points): a quad grid as MSH 4.0 ASCII (with $NodeData) and binary, MSH 4.1 ASCII, and CGNS.
 // deploy/run-fuzz.sh SECONDS mesh_file_fuzzer builds and runs it.
 #include <cstddef>
 #include <cstdint>
