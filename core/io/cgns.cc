@@ -358,7 +358,7 @@ absl::StatusOr<MeshFile> ReadCgns(const std::string& path) {
       warnings.push_back(absl::StrCat(where, ": point set type ", cg_PointSetTypeName(ptset), " not read"));
       continue;
     }
-    if (npnts < 0 || npnts > kMaxEntries || (range && npnts != 2)) {
+    if (npnts < 0 || static_cast<int64_t>(npnts) > kMaxEntries || (range && npnts != 2)) {
       return absl::InvalidArgumentError(absl::StrCat(where, ": ", npnts, " points"));
     }
     std::vector<cgsize_t> pnts(static_cast<size_t>(npnts));
@@ -368,7 +368,7 @@ absl::StatusOr<MeshFile> ReadCgns(const std::string& path) {
     }
     std::vector<cgsize_t> numbers;
     if (range) {
-      if (pnts[1] < pnts[0] || pnts[1] - pnts[0] >= kMaxEntries) {
+      if (pnts[1] < pnts[0] || static_cast<int64_t>(pnts[1]) - pnts[0] >= kMaxEntries) {
         return absl::InvalidArgumentError(absl::StrCat(where, ": bad range ", pnts[0], "-", pnts[1]));
       }
       for (cgsize_t p = pnts[0]; p <= pnts[1]; ++p) numbers.push_back(p);
