@@ -86,8 +86,6 @@ class Parser {
   absl::Status ReadElements22Binary();
   absl::Status ReadElements41();
   absl::Status ReadElements41Binary();
-  absl::Status ReadElements40();
-  absl::Status ReadElements40Binary();
   absl::Status UnknownType(size_t at, int64_t type, std::optional<int64_t> first_tag) const;
   absl::Status CheckElementTotal(uint64_t total, size_t at) const {
     if (total <= static_cast<uint64_t>(kMaxId)) return absl::OkStatus();
@@ -771,15 +769,19 @@ absl::Status Parser::ReadElements41() {
   return Expect("$EndElements");
 }
 
+// MSH 4.1 and 4.0 (binary): 4.0's header has no min / max tags, its block headers give the entity tag
+// before the dimension, and its element and node tags are 4-byte ints instead of size_t.
 absl::Status Parser::ReadElements41Binary() {
+  const bool v40 = version_ == 40;
+  const size_t tag_bytes = v40 ? 4 : 8;
   RETURN_IF_ERROR(EndOfLine("$Elements"));
   BinaryCursor bin = Binary();
   const size_t header_at = bin.pos();
-  uint64_t header[4];  // blocks, elements, min tag, max tag
-  RETURN_IF_ERROR(bin.ReadArray(header, 4, "the $Elements header"));
+  uint64_t header[4] = {0, 0, 0, 0};  // blocks, elements[, min tag, max tag]
+  RETURN_IF_ERROR(bin.ReadArray(header, v40 ? 2 : 4, "the $Elements header"));
   const uint64_t nblocks = header[0], total = header[1];
   constexpr size_t kBlockHeader = 3 * 4 + 8;
-  if (total > bin.remaining() / 16) {  // at least a tag and one node each
+  if (total > bin.remaining() / (2 * tag_bytes)) {  // at least a tag and one node each
     return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", total, " elements, more than the ", bin.remaining(),
                                                " bytes left can hold"));
   }
@@ -790,18 +792,23 @@ absl::Status Parser::ReadElements41Binary() {
   RETURN_IF_ERROR(CheckElementTotal(total, header_at));
   cells_.Reserve(total, 0);
   std::vector<uint64_t> buf;
+  std::vector<int32_t> buf40;
   uint64_t seen = 0;
   for (uint64_t b = 0; b < nblocks; ++b) {
     const size_t block_at = bin.pos();
-    int32_t head[3];  // entity dim, entity tag, element type
+    int32_t head[3];  // entity dim, entity tag (4.0: tag, dim), element type
     uint64_t n = 0;
     RETURN_IF_ERROR(bin.ReadArray(head, 3, "element block header"));
     RETURN_IF_ERROR(bin.Read(&n, "number of elements in the block"));
+    if (v40) std::swap(head[0], head[1]);
     const std::optional<ElementKind> kind = gmsh::KindOfType(head[2]);
     if (!kind) {
       std::optional<int64_t> first;
-      uint64_t tag;
-      if (n > 0 && bin.Read(&tag, "element tag").ok()) first = static_cast<int64_t>(tag);
+      uint64_t tag = 0;
+      int32_t tag40 = 0;
+      if (n > 0 && (v40 ? bin.Read(&tag40, "element tag") : bin.Read(&tag, "element tag")).ok()) {
+        first = v40 ? tag40 : static_cast<int64_t>(tag);
+      }
       return UnknownType(block_at, head[2], first);
     }
     if (n > total - seen) {
@@ -809,10 +816,10 @@ absl::Status Parser::ReadElements41Binary() {
                                                 total, " in all and ", seen, " came before"));
     }
     const size_t nv = ElementKindVerts(*kind);
-    const size_t per = 1 + nv;  // element tag, then its node tags, all size_t
-    if (n > bin.remaining() / (8 * per)) {
-      return bin.Error(absl::StrCat("file ends inside an element block: ", n, " elements of ", per * 8, " bytes each, ",
-                                    bin.remaining(), " bytes left"));
+    const size_t per = 1 + nv;  // element tag, then its node tags
+    if (n > bin.remaining() / (tag_bytes * per)) {
+      return bin.Error(absl::StrCat("file ends inside an element block: ", n, " elements of ", per * tag_bytes,
+                                    " bytes each, ", bin.remaining(), " bytes left"));
     }
     const int32_t physical = EntityPhysical(head[0], head[1]);
     const size_t first_cell = cells_.ids.size();
@@ -824,24 +831,29 @@ absl::Status Parser::ReadElements41Binary() {
     int64_t* ids = cells_.ids.data() + first_cell;
     Id* verts = cells_.verts.data() + first_vert;
     const NodeTagMap& map = *nodes_;
-    for (size_t start = 0; start < n; start += kChunk) {
-      const size_t k = std::min<size_t>(kChunk, n - start);
+    // One chunk of `k` records from element `start` on, read into `records` (uint64_t or int32_t).
+    auto read_chunk = [&](auto& records, size_t start, size_t k) -> absl::Status {
       const size_t chunk_at = bin.pos();
-      buf.resize(k * per);
-      RETURN_IF_ERROR(bin.ReadArray(buf.data(), k * per, "element data"));
-      const uint64_t* r = buf.data();
+      records.resize(k * per);
+      RETURN_IF_ERROR(bin.ReadArray(records.data(), k * per, "element data"));
+      const auto* r = records.data();
       for (size_t e = 0; e < k; ++e, r += per) {
         ids[start + e] = static_cast<int64_t>(r[0]);
         Id* out = verts + (start + e) * nv;
         for (size_t j = 0; j < nv; ++j) {
           const Id v = map.Find(static_cast<int64_t>(r[1 + j]));
           if (v == kNone) {
-            return UndefinedNode(chunk_at + 8 * (e * per + 1 + j), static_cast<int64_t>(r[0]),
+            return UndefinedNode(chunk_at + tag_bytes * (e * per + 1 + j), static_cast<int64_t>(r[0]),
                                  static_cast<int64_t>(r[1 + j]));
           }
           out[j] = v;
         }
       }
+      return absl::OkStatus();
+    };
+    for (size_t start = 0; start < n; start += kChunk) {
+      const size_t k = std::min<size_t>(kChunk, n - start);
+      RETURN_IF_ERROR(v40 ? read_chunk(buf40, start, k) : read_chunk(buf, start, k));
     }
     seen += n;
   }
@@ -960,81 +972,6 @@ absl::Status Parser::ReadNodes40Binary() {
   return FinishNodes(at);
 }
 
-absl::Status Parser::ReadElements40() {
-  // ASCII 4.0 differs from 4.1 only in its headers, which ReadElements41 reads per version.
-  return binary_ ? ReadElements40Binary() : ReadElements41();
-}
-
-absl::Status Parser::ReadElements40Binary() {
-  RETURN_IF_ERROR(EndOfLine("$Elements"));
-  BinaryCursor bin = Binary();
-  const size_t header_at = bin.pos();
-  uint64_t header[2];  // blocks, elements
-  RETURN_IF_ERROR(bin.ReadArray(header, 2, "the $Elements header"));
-  const uint64_t nblocks = header[0], total = header[1];
-  constexpr size_t kBlockHeader = 3 * 4 + 8;
-  if (total > bin.remaining() / 8) {  // at least a tag and one node each
-    return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", total, " elements, more than the ", bin.remaining(),
-                                               " bytes left can hold"));
-  }
-  if (nblocks > bin.remaining() / kBlockHeader) {
-    return bin.ErrorAt(header_at, absl::StrCat("$Elements says ", nblocks, " blocks, more than the ", bin.remaining(),
-                                               " bytes left can hold"));
-  }
-  RETURN_IF_ERROR(CheckElementTotal(total, header_at));
-  cells_.Reserve(total, 0);
-  std::vector<int32_t> buf;
-  uint64_t seen = 0;
-  for (uint64_t b = 0; b < nblocks; ++b) {
-    const size_t block_at = bin.pos();
-    int32_t head[3];  // entity tag, entity dim, element type
-    uint64_t n = 0;
-    RETURN_IF_ERROR(bin.ReadArray(head, 3, "element block header"));
-    RETURN_IF_ERROR(bin.Read(&n, "number of elements in the block"));
-    const std::optional<ElementKind> kind = gmsh::KindOfType(head[2]);
-    if (!kind) {
-      std::optional<int64_t> first;
-      int32_t tag;
-      if (n > 0 && bin.Read(&tag, "element tag").ok()) first = tag;
-      return UnknownType(block_at, head[2], first);
-    }
-    if (n > total - seen) {
-      return bin.ErrorAt(block_at, absl::StrCat("element block holds ", n, " elements, but the $Elements header says ",
-                                                total, " in all and ", seen, " came before"));
-    }
-    const size_t nv = ElementKindVerts(*kind);
-    const size_t per = 1 + nv;  // element tag, then its node tags, all 4-byte ints
-    if (n > bin.remaining() / (4 * per)) {
-      return bin.Error(absl::StrCat("file ends inside an element block: ", n, " elements of ", per * 4, " bytes each, ",
-                                    bin.remaining(), " bytes left"));
-    }
-    const int32_t physical = EntityPhysical(head[1], head[0]);
-    for (size_t start = 0; start < n; start += kChunk) {
-      const size_t k = std::min<size_t>(kChunk, n - start);
-      const size_t chunk_at = bin.pos();
-      buf.resize(k * per);
-      RETURN_IF_ERROR(bin.ReadArray(buf.data(), k * per, "element data"));
-      for (size_t e = 0; e < k; ++e) {
-        const int32_t* r = &buf[e * per];
-        for (size_t j = 0; j < nv; ++j) {
-          const Id v = nodes_->Find(r[1 + j]);
-          if (v == kNone) return UndefinedNode(chunk_at + 4 * (e * per + 1 + j), r[0], r[1 + j]);
-          cells_.verts.push_back(v);
-        }
-        cells_.ids.push_back(r[0]);
-      }
-    }
-    cells_.kinds.insert(cells_.kinds.end(), n, *kind);
-    cells_.tags.insert(cells_.tags.end(), n, physical);
-    seen += n;
-  }
-  if (seen != total) {
-    return bin.Error(absl::StrCat("the $Elements header says ", total, " elements, but its blocks hold ", seen));
-  }
-  text_.set_pos(bin.pos());
-  return Expect("$EndElements");
-}
-
 absl::StatusOr<MeshFile> Parser::Parse() {
   RETURN_IF_ERROR(ReadMeshFormat());
   while (!text_.AtEnd()) {
@@ -1054,7 +991,7 @@ absl::StatusOr<MeshFile> Parser::Parse() {
       if (have_elements_) return ErrorAt(at, "second $Elements section");
       if (!nodes_) return ErrorAt(at, "$Elements comes before $Nodes, so its node tags cannot be resolved");
       have_elements_ = true;
-      RETURN_IF_ERROR(version_ == 22 ? ReadElements22() : version_ == 40 ? ReadElements40() : ReadElements41());
+      RETURN_IF_ERROR(version_ == 22 ? ReadElements22() : ReadElements41());
     } else if (section == "$Entities" && version_ != 22) {
       RETURN_IF_ERROR(ReadEntities());
     } else if (section == "$PhysicalNames") {
