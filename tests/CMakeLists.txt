@@ -44,6 +44,7 @@ if(MESHADAPT_BUILD_TESTS)
 
   add_executable(io_tests
     io/exodus_test.cc
+    io/fem_formats_test.cc
     io/gmsh_test.cc
     io/io_util_test.cc
     io/mesh_file_test.cc

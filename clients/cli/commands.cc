@@ -413,7 +413,7 @@ nlohmann::ordered_json CountsToJson(const std::map<Key, int64_t>& counts) {
 
 // The output format from the path's extension, with the encoding checked against it; prints the problem.
 absl::StatusOr<io::FileFormat> OutputFormat(const std::string& path, const io::WriteOptions& write, std::ostream& err) {
-  absl::StatusOr<io::FileFormat> format = io::FormatFromPath(path);
+  absl::StatusOr<io::FileFormat> format = io::OutputFormatFromPath(path, write);
   if (!format.ok()) {
     err << "meshadapt: " << format.status().message() << "\n";
     return format;
@@ -633,15 +633,22 @@ int RunConvert(const ConvertOptions& options, std::ostream& out, std::ostream& e
     }
   }
   const auto write_start = Clock::now();
-  const absl::Status written = io::WriteMeshFile(options.out, *file, options.write);
+  std::vector<std::string> write_warnings;
+  io::WriteOptions write = options.write;
+  write.warnings = &write_warnings;
+  const absl::Status written = io::WriteMeshFile(options.out, *file, write);
   if (!written.ok()) {
     err << "meshadapt: " << written.message() << "\n";
     return kExitInvalid;
   }
+  for (const std::string& w : write_warnings) err << "warning: " << options.out << ": " << w << "\n";
   out << absl::StrFormat(
       "%s -> %s: %d %s cells, %d nodes, %d lower-dimensional cells; %s %s%s (read %.3f s, write %.3f s)\n", options.in,
       options.out, file->mesh.ncells(), core::CellTypeName(file->mesh.cell_type), file->mesh.nverts(),
-      file->lower.ncells(), io::FileFormatName(*format), io::EncodingName(options.write.encoding),
+      file->lower.ncells(), io::FileFormatName(*format),
+      *format == io::FileFormat::kMfem || *format == io::FileFormat::kMedit || *format == io::FileFormat::kAbaqus
+          ? "ascii"
+          : io::EncodingName(options.write.encoding),
       *format == io::FileFormat::kGmsh ? " " + options.write.gmsh_version : "", read_seconds, Seconds(write_start));
   return kExitOk;
 }
@@ -840,11 +847,15 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
       if (!after.count(tag)) err << "warning: lower-dimensional set " << tag << " lost all its cells\n";
     }
   }
-  const absl::Status status = io::WriteMeshFile(options.out, written, options.write);
+  std::vector<std::string> write_warnings;
+  io::WriteOptions write = options.write;
+  write.warnings = &write_warnings;
+  const absl::Status status = io::WriteMeshFile(options.out, written, write);
   if (!status.ok()) {
     err << "meshadapt: " << status.message() << "\n";
     return kExitInvalid;
   }
+  for (const std::string& w : write_warnings) err << "warning: " << options.out << ": " << w << "\n";
   if (!options.report.empty()) {
     nlohmann::ordered_json j = DiagnosticsToJson(d);
     j["input"]["path"] = options.in;

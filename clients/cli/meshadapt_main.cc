@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <string>
 #include <tuple>
 
@@ -33,7 +34,7 @@ int main(int argc, char** argv) {
 
   cli::InfoOptions info;
   CLI::App* info_cmd = app.add_subcommand("info", "Print counts, bounds, blocks, quality and validity of a mesh file");
-  info_cmd->add_option("FILE", info.path, "Mesh file (.msh, .vtk, .vtu, .exo)")->required();
+  info_cmd->add_option("FILE", info.path, "Mesh file (.msh, .vtk, .vtu, .exo, .mesh, .inp)")->required();
   info_cmd->add_flag("--json", info.json, "Print JSON instead of text");
 
   std::string validate_path;
@@ -53,6 +54,10 @@ int main(int argc, char** argv) {
     cmd->add_option("--msh-version", write->gmsh_version, "Gmsh format version: 4.1 or 2.2")
         ->check(CLI::IsMember({"4.1", "2.2"}));
     cmd->add_flag("--compress", write->vtu_compress, "zlib-compress .vtu binary arrays");
+    cmd->add_option("--mesh-format", write->mesh_format, "What a .mesh output is: medit (the default) or mfem")
+        ->transform(CLI::CheckedTransformer(
+            std::map<std::string, io::FileFormat>{{"medit", io::FileFormat::kMedit}, {"mfem", io::FileFormat::kMfem}},
+            CLI::ignore_case));
   };
   auto encoding = [](const EncodingFlags& flags) {
     return flags.ascii ? io::Encoding::kAscii : flags.base64 ? io::Encoding::kBase64 : io::Encoding::kBinary;
@@ -63,7 +68,7 @@ int main(int argc, char** argv) {
   bool no_validate = false;
   CLI::App* convert_cmd = app.add_subcommand("convert", "Convert between formats (chosen by the file extensions)");
   convert_cmd->add_option("IN", convert.in, "Input mesh file")->required();
-  convert_cmd->add_option("OUT", convert.out, "Output mesh file: .msh, .vtk, .vtu or .exo (.e, .ex2: Exodus II)")
+  convert_cmd->add_option("OUT", convert.out, "Output mesh file: .msh, .vtk, .vtu, .exo (.e, .ex2: Exodus II), .mesh (MEDIT; MFEM with --mesh-format mfem) or .inp (Abaqus)")
       ->required();
   add_encoding(convert_cmd, &convert_encoding, &convert.write);
   convert_cmd->add_flag("--no-validate", no_validate, "Convert even if the mesh is invalid");
@@ -73,7 +78,7 @@ int main(int argc, char** argv) {
   CLI::App* coarsen_cmd =
       app.add_subcommand("coarsen", "Coarsen a QUAD4 mesh inside a region, keeping it conforming and all-quad");
   coarsen_cmd->add_option("IN", coarsen.in, "Input mesh file")->required();
-  coarsen_cmd->add_option("OUT", coarsen.out, "Output mesh file: .msh, .vtk, .vtu or .exo (.e, .ex2: Exodus II)")
+  coarsen_cmd->add_option("OUT", coarsen.out, "Output mesh file: .msh, .vtk, .vtu, .exo (.e, .ex2: Exodus II), .mesh (MEDIT; MFEM with --mesh-format mfem) or .inp (Abaqus)")
       ->required();
   CLI::Option_group* region = coarsen_cmd->add_option_group("region", "Where to coarsen: exactly one of");
   std::string box, sphere, cells, blocks;

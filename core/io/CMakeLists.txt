@@ -1,12 +1,16 @@
 # meshadapt_io: file readers and writers; depends on meshadapt_core only (plus zlib for compressed VTU and
 # libexodusii for Exodus II).
 add_library(meshadapt_io
+  abaqus.cc
   assemble.cc
   exodus.cc
   gmsh_reader.cc
   gmsh_writer.cc
   io_util.cc
+  medit.cc
   mesh_file.cc
+  mfem.cc
+  text_mesh.cc
   vtk_common.cc
   vtk_legacy.cc
   vtu.cc

@@ -11,9 +11,12 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/io/abaqus.h"
 #include "core/io/exodus.h"
 #include "core/io/gmsh.h"
 #include "core/io/io_util.h"
+#include "core/io/medit.h"
+#include "core/io/mfem.h"
 #include "core/io/vtk_legacy.h"
 #include "core/io/vtu.h"
 #include "core/status_macros.h"
@@ -37,6 +40,12 @@ absl::string_view FileFormatName(FileFormat format) {
       return "vtu";
     case FileFormat::kExodus:
       return "exodus";
+    case FileFormat::kMfem:
+      return "mfem";
+    case FileFormat::kMedit:
+      return "medit";
+    case FileFormat::kAbaqus:
+      return "abaqus";
   }
   return "?";
 }
@@ -114,8 +123,21 @@ absl::StatusOr<FileFormat> FormatFromPath(absl::string_view path) {
   if (ext == ".vtk") return FileFormat::kVtkLegacy;
   if (ext == ".vtu") return FileFormat::kVtu;
   if (ext == ".exo" || ext == ".e" || ext == ".ex2") return FileFormat::kExodus;
-  return absl::InvalidArgumentError(
-      absl::StrCat(path, ": unknown file extension '", ext, "'; expected .msh, .vtk, .vtu or .exo"));
+  if (ext == ".mesh") return FileFormat::kMedit;
+  if (ext == ".inp") return FileFormat::kAbaqus;
+  return absl::InvalidArgumentError(absl::StrCat(path, ": unknown file extension '", ext,
+                                                 "'; expected .msh, .vtk, .vtu, .exo, .mesh or .inp"));
+}
+
+absl::StatusOr<FileFormat> OutputFormatFromPath(absl::string_view path, const WriteOptions& options) {
+  ASSIGN_OR_RETURN(FileFormat format, FormatFromPath(path));
+  if (format == FileFormat::kMedit) {
+    if (options.mesh_format != FileFormat::kMedit && options.mesh_format != FileFormat::kMfem) {
+      return absl::InvalidArgumentError(".mesh is written as MEDIT or MFEM only");
+    }
+    return options.mesh_format;
+  }
+  return format;
 }
 
 absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_view name) {
@@ -134,11 +156,20 @@ absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_vie
     if (!file.ok()) return absl::Status(file.status().code(), absl::StrCat(name, ": ", file.status().message()));
     return file;
   }
+  // .mesh is MFEM or MEDIT: the content decides; the first line tells.
+  if (LooksLikeMfem(head)) return ParseMfem(bytes, name);
+  if (LooksLikeMedit(bytes.substr(0, 4096))) return ParseMedit(bytes, name);
+  if (LooksLikeAbaqus(head)) return ParseAbaqus(bytes, name);
   if (bytes.empty()) return absl::InvalidArgumentError(absl::StrCat(name, ": the file is empty"));
+  // Content that matches nothing: the extension's reader words what is wrong.
+  const absl::StatusOr<FileFormat> by_name = FormatFromPath(name);
+  if (by_name.ok() && *by_name == FileFormat::kMedit) return ParseMedit(bytes, name);
+  if (by_name.ok() && *by_name == FileFormat::kAbaqus) return ParseAbaqus(bytes, name);
   return absl::InvalidArgumentError(absl::StrCat(
       name,
       ": byte offset 0: not a mesh file meshadapt reads (expected '$MeshFormat' for Gmsh, '# vtk DataFile' "
-      "for VTK legacy or '<VTKFile' for VTU)"));
+      "for VTK legacy, '<VTKFile' for VTU, 'MFEM mesh v1.0' for MFEM, 'MeshVersionFormatted' for MEDIT or an "
+      "Abaqus *keyword)"));
 }
 
 absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path) {
@@ -157,6 +188,10 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
     RETURN_IF_ERROR(WriteExodus(tmp.path(), file));
     return ReadFileBytes(tmp.path());
   }
+  // MFEM, MEDIT and Abaqus take the sets in any form (CollectSets).
+  if (format == FileFormat::kMfem) return FormatMfem(file, options.warnings);
+  if (format == FileFormat::kMedit) return FormatMedit(file, options.warnings);
+  if (format == FileFormat::kAbaqus) return FormatAbaqus(file, options.warnings);
   if (!file.sets.side_sets.empty() || !file.sets.node_sets.empty() || !file.sets.block_names.empty()) {
     return FormatMeshFile(Flatten(file), format, options);
   }
@@ -168,13 +203,16 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
     case FileFormat::kVtu:
       return FormatVtu(file, options);
     case FileFormat::kExodus:
+    case FileFormat::kMfem:
+    case FileFormat::kMedit:
+    case FileFormat::kAbaqus:
       break;
   }
   return absl::InternalError("unknown format");
 }
 
 absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const WriteOptions& options) {
-  ASSIGN_OR_RETURN(FileFormat format, FormatFromPath(path));
+  ASSIGN_OR_RETURN(FileFormat format, OutputFormatFromPath(path, options));
   if (format == FileFormat::kExodus) return WriteExodus(path, file);
   ASSIGN_OR_RETURN(std::string bytes, FormatMeshFile(file, format, options));
   return WriteFileBytes(path, bytes);

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Reading and writing mesh files: Gmsh MSH 2.2 / 4.1, VTK legacy (.vtk), VTK XML unstructured grid (.vtu).
+// Reading and writing mesh files: Gmsh MSH 2.2 / 4.1, VTK legacy (.vtk), VTK XML unstructured grid (.vtu),
+// Exodus II, MFEM and MEDIT (.mesh), Abaqus (.inp).
 #ifndef MESHADAPT_CORE_IO_MESH_FILE_H_
 #define MESHADAPT_CORE_IO_MESH_FILE_H_
 
@@ -39,8 +40,9 @@ struct MeshFile {
 inline constexpr absl::string_view kKeptDataArrays[] = {"target_size"};
 bool IsKeptDataArray(absl::string_view name);
 
-enum class FileFormat { kGmsh, kVtkLegacy, kVtu, kExodus };
-absl::string_view FileFormatName(FileFormat format);  // "gmsh" / "vtk" / "vtu" / "exodus"
+enum class FileFormat { kGmsh, kVtkLegacy, kVtu, kExodus, kMfem, kMedit, kAbaqus };
+// "gmsh" / "vtk" / "vtu" / "exodus" / "mfem" / "medit" / "abaqus"
+absl::string_view FileFormatName(FileFormat format);
 
 // Every side set, node set and block name of `file` in one form: file.sets plus the sets its lower cells
 // make (core::SetsFromLowerCells with file.physical_names; sets already in file.sets by id are kept). The
@@ -56,14 +58,22 @@ struct WriteOptions {
   Encoding encoding = Encoding::kBinary;
   std::string gmsh_version = "4.1";  // "4.1" or "2.2"
   bool vtu_compress = false;         // zlib-compress VTU binary arrays (vtkZLibDataCompressor)
+  // What a .mesh path is written as: kMedit (the default) or kMfem.
+  FileFormat mesh_format = FileFormat::kMedit;
+  // Where the writers of formats that cannot hold everything (MFEM, MEDIT, Abaqus) say what they left out;
+  // may be null.
+  std::vector<std::string>* warnings = nullptr;
 };
 
-// The format a path's extension names (.msh, .vtk, .vtu, .exo / .e / .ex2; case-insensitive),
-// INVALID_ARGUMENT otherwise.
+// The format a path's extension names (.msh, .vtk, .vtu, .exo / .e / .ex2, .mesh (kMedit), .inp;
+// case-insensitive), INVALID_ARGUMENT otherwise.
 absl::StatusOr<FileFormat> FormatFromPath(absl::string_view path);
+// The format WriteMeshFile writes `path` in: FormatFromPath, with .mesh as options.mesh_format says.
+absl::StatusOr<FileFormat> OutputFormatFromPath(absl::string_view path, const WriteOptions& options);
 
-// Reads a mesh file. The format is taken from the content (MSH, VTK legacy, VTU or netCDF header), so a misnamed
-// file still reads. Errors: NOT_FOUND if the file cannot be opened; INVALID_ARGUMENT for a malformed file,
+// Reads a mesh file. The format is taken from the content (MSH, VTK legacy, VTU or netCDF header; MFEM's
+// "MFEM ... mesh v1.0" first line, MEDIT's MeshVersionFormatted, an Abaqus *keyword or ** comment), so a
+// misnamed file still reads; content that matches none is given to the reader the extension names. Errors: NOT_FOUND if the file cannot be opened; INVALID_ARGUMENT for a malformed file,
 // naming the file, the line (text) or byte offset (binary) and what was expected. The mesh is not validated
 // here (core::Validate does that); ids are checked to be in range.
 absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path);
