@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
-# Builds the libFuzzer target request_fuzzer (request decoding + mesh validation; clang, ASan, UBSan) into
-# build-fuzz/ and runs it for a bounded time: deploy/run-fuzz.sh [SECONDS] (default 60). The corpus stays
-# in build-fuzz/corpus, seeded with valid quad and hex request streams; crashes land in build-fuzz/.
+# Builds a libFuzzer target (clang, ASan, UBSan) into build-fuzz/ and runs it for a bounded time:
+# deploy/run-fuzz.sh [SECONDS] [TARGET] (default 60 s, request_fuzzer: request decoding + mesh validation;
+# mfem_fuzzer, medit_fuzzer, abaqus_fuzzer: the file readers). The corpus stays in build-fuzz/corpus-TARGET
+# (build-fuzz/corpus for request_fuzzer), seeded with valid quad and hex inputs; crashes land in build-fuzz/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
+target=${2:-request_fuzzer}
 bash deploy/install-deps.sh --fuzz
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release \
@@ -13,10 +15,11 @@ cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g1" \
   > build-fuzz-configure.log 2>&1 || { cat build-fuzz-configure.log; exit 1; }
 rm -f build-fuzz-configure.log
-cmake --build build-fuzz -j "$jobs" --target request_fuzzer
+cmake --build build-fuzz -j "$jobs" --target "$target"
 corpus=build-fuzz/corpus
+[[ "$target" == request_fuzzer ]] || corpus=build-fuzz/corpus-$target
 mkdir -p "$corpus"
-MESHADAPT_FUZZ_SEEDS="$corpus" build-fuzz/bin/request_fuzzer -runs=0 "$corpus" > /dev/null 2>&1
+MESHADAPT_FUZZ_SEEDS="$corpus" "build-fuzz/bin/$target" -runs=0 "$corpus" > /dev/null 2>&1
 cd build-fuzz
-exec bin/request_fuzzer -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
-  -print_final_stats=1 corpus
+exec "bin/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  -print_final_stats=1 "${corpus#build-fuzz/}"

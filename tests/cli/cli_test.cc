@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <iostream>
+#include <map>
 #include <set>
 #include <string>
 #include <tuple>
@@ -781,6 +782,8 @@ TEST_F(CliTest, SizeThresholdKeepsEverySet) {
         })};
     ASSERT_OK(io::WriteMeshFile(Path("quads.msh"), quads));
     cases.push_back({Path("quads.msh"), Path("quads_out.msh"), "2,14,1,3;points=16,16,0"});
+    ASSERT_OK(io::WriteMeshFile(Path("quads.inp"), quads));  // Abaqus in and out
+    cases.push_back({Path("quads.inp"), Path("quads_out.inp"), "2,14,1,3;points=16,16,0"});
   }
   {
     io::MeshFile hexes;
@@ -799,6 +802,8 @@ TEST_F(CliTest, SizeThresholdKeepsEverySet) {
     ASSERT_OK(io::WriteMeshFile(Path("hexes.exo"), hexes));
     // A box-shaped marked set (a column through the interface), as the hex pipeline wants.
     cases.push_back({Path("hexes.exo"), Path("hexes_out.exo"), "0,2,2,1;box=-1,-1,-1,9,9,13"});
+    ASSERT_OK(io::WriteMeshFile(Path("hexes.inp"), hexes));
+    cases.push_back({Path("hexes.inp"), Path("hexes_out.inp"), "0,2,2,1;box=-1,-1,-1,9,9,13"});
   }
   for (const Case& c : cases) {
     SCOPED_TRACE(c.in);
@@ -846,6 +851,56 @@ TEST_F(CliTest, SizeThresholdKeepsEverySet) {
       EXPECT_GT(e["nodes_after"].get<int64_t>(), 0) << e.dump();
       EXPECT_EQ(e["nodes_after"].get<int64_t>(), out_sets.node_sets[s].size()) << e.dump();
     }
+  }
+}
+
+// `convert` from Abaqus to Gmsh, Exodus and MEDIT keeps the blocks and every set (names where the format
+// has them), and says what MEDIT cannot hold.
+TEST_F(CliTest, ConvertAbaqusKeepsBlocksAndSets) {
+  using P = std::array<double, 3>;
+  auto near = [](double a, double b) { return std::abs(a - b) < 1e-9; };
+  io::MeshFile hexes;
+  hexes.mesh = testing::HexGrid(6, 5, 4);
+  testing::SplitBlocks(&hexes.mesh, 3.0, 1, 2);
+  hexes.sets.block_names = {{1, "core"}, {2, "shell"}};
+  hexes.sets.side_sets = {testing::SideSetWhere(hexes.mesh, 1, "bottom", [&](const P& c) { return near(c[2], 0); }),
+                          testing::SideSetWhere(hexes.mesh, 2, "left", [&](const P& c) { return near(c[0], 0); })};
+  hexes.sets.node_sets = {
+      testing::NodeSetWhere(hexes.mesh, 1, "edge", [&](const P& x) { return near(x[0], 0) && near(x[1], 0); })};
+  ASSERT_OK(io::WriteMeshFile(Path("in.inp"), hexes));
+  ASSERT_OK_AND_ASSIGN(io::MeshFile input, io::ReadMeshFile(Path("in.inp")));
+  core::LowerDimCells rest;
+  const core::MeshSets want = io::CollectSets(input, &rest);
+  ASSERT_EQ(want, hexes.sets);
+  for (const std::string out : {"out.msh", "out.exo", "out.mesh"}) {
+    SCOPED_TRACE(out);
+    const CliRun run = Cli("convert " + Path("in.inp") + " " + Path(out));
+    ASSERT_EQ(run.code, 0) << run.output;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path(out)));
+    // Exodus and Gmsh group the cells by block: compare what does not depend on the cell order.
+    EXPECT_EQ(back.mesh.coords, input.mesh.coords);
+    EXPECT_EQ(core::CountBlocks(back.mesh), core::CountBlocks(input.mesh));
+    const core::MeshSets got = io::CollectSets(back, &rest);
+    EXPECT_EQ(rest.ncells(), 0);
+    const bool names = out != "out.mesh";
+    if (!names) {
+      EXPECT_THAT(run.output, HasSubstr("MEDIT cannot hold block or set names: 5 not written"));
+    }
+    const std::map<int32_t, std::string> no_names;
+    EXPECT_EQ(got.block_names, names ? want.block_names : no_names);
+    ASSERT_EQ(got.side_sets.size(), want.side_sets.size());
+    for (size_t i = 0; i < want.side_sets.size(); ++i) {
+      EXPECT_EQ(got.side_sets[i].id, want.side_sets[i].id);
+      EXPECT_EQ(got.side_sets[i].name, names ? want.side_sets[i].name : "");
+      EXPECT_EQ(got.side_sets[i].size(), want.side_sets[i].size());
+    }
+    ASSERT_EQ(got.node_sets.size(), want.node_sets.size());
+    for (size_t i = 0; i < want.node_sets.size(); ++i) {
+      EXPECT_EQ(got.node_sets[i].id, want.node_sets[i].id);
+      EXPECT_EQ(got.node_sets[i].name, names ? want.node_sets[i].name : "");
+      EXPECT_EQ(got.node_sets[i].nodes, want.node_sets[i].nodes);
+    }
+    EXPECT_OK(core::ValidateSets(back.mesh, got));
   }
 }
 
