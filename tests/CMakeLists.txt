@@ -7,6 +7,7 @@ add_library(meshadapt_testing STATIC
   testing/gmsh_meshes.cc
   testing/mesh_builders.cc
   testing/set_checks.cc
+  testing/shell.cc
 )
 target_include_directories(meshadapt_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_testing PRIVATE ${MESHADAPT_WARNINGS})

@@ -163,14 +163,18 @@ bool ParseDouble(absl::string_view t, double* out) {
   return ec == std::errc() && ptr == t.data() + t.size();
 }
 
-// The comma-separated fields of a data line, blanks dropped.
-std::vector<absl::string_view> Fields(absl::string_view line) {
-  std::vector<absl::string_view> out;
-  for (absl::string_view f : absl::StrSplit(line, ',')) {
-    f = absl::StripAsciiWhitespace(f);
-    if (!f.empty()) out.push_back(f);
+// The comma-separated fields of a data line, blanks dropped, into *out (reused: no allocation per line).
+const std::vector<absl::string_view>& Fields(absl::string_view line, std::vector<absl::string_view>* out) {
+  out->clear();
+  size_t start = 0;
+  while (start <= line.size()) {
+    size_t end = line.find(',', start);
+    if (end == absl::string_view::npos) end = line.size();
+    const absl::string_view f = absl::StripAsciiWhitespace(line.substr(start, end - start));
+    if (!f.empty()) out->push_back(f);
+    start = end + 1;
   }
-  return out;
+  return *out;
 }
 
 // A *ELSET / *NSET as written: ids, and the names of other sets it takes in.
@@ -284,6 +288,7 @@ class AbaqusReader {
   bool generate_ = false;
   Surface* current_surface_ = nullptr;
   std::vector<int64_t> pending_;  // fields of an element that continues on the next line
+  std::vector<absl::string_view> fields_;
   int pending_line_ = 0;
   // Parts and instances.
   int parts_ = 0, instances_ = 0, instance_lines_ = 0;
@@ -393,7 +398,7 @@ std::string AbaqusReader::Unprefixed(const std::string& upper) const {
 
 absl::Status AbaqusReader::SetData(RawSet* set, bool generate, const std::map<std::string, RawSet>& pool,
                                    absl::string_view data, int line) {
-  const std::vector<absl::string_view> f = Fields(data);
+  const std::vector<absl::string_view>& f = Fields(data, &fields_);
   if (generate) {
     if (f.size() < 2 || f.size() > 3) return Error(line, "GENERATE expects first, last[, step]");
     int64_t a = 0, b = 0, step = 1;
@@ -441,7 +446,7 @@ absl::Status AbaqusReader::OnData(absl::string_view data, int line) {
       return absl::OkStatus();
     case Mode::kInstance: {
       // Positioning lines: a translation, then a rotation.
-      const std::vector<absl::string_view> f = Fields(data);
+      const std::vector<absl::string_view>& f = Fields(data, &fields_);
       if (++instance_lines_ > 1) {
         return Error(line, "a rotated *INSTANCE: meshadapt applies a translation only");
       }
@@ -451,7 +456,7 @@ absl::Status AbaqusReader::OnData(absl::string_view data, int line) {
       return absl::OkStatus();
     }
     case Mode::kNode: {
-      const std::vector<absl::string_view> f = Fields(data);
+      const std::vector<absl::string_view>& f = Fields(data, &fields_);
       int64_t id = 0;
       if (f.empty() || !ParseInt(f[0], &id)) return Error(line, "expected a node: id, x[, y[, z]]");
       if (f.size() > 4) return Error(line, absl::StrCat("node ", id, ": more than 3 coordinates"));
@@ -469,7 +474,7 @@ absl::Status AbaqusReader::OnData(absl::string_view data, int line) {
     }
     case Mode::kElement: {
       if (pending_.empty()) pending_line_ = line;
-      for (absl::string_view t : Fields(data)) {
+      for (absl::string_view t : Fields(data, &fields_)) {
         int64_t v = 0;
         if (!ParseInt(t, &v)) return Error(line, absl::StrCat("expected an element id or node, found '", t.substr(0, 40), "'"));
         pending_.push_back(v);
@@ -499,7 +504,7 @@ absl::Status AbaqusReader::OnData(absl::string_view data, int line) {
     case Mode::kNset:
       return SetData(current_set_, generate_, nsets_, data, line);
     case Mode::kSurface: {
-      const std::vector<absl::string_view> f = Fields(data);
+      const std::vector<absl::string_view>& f = Fields(data, &fields_);
       if (f.empty()) return absl::OkStatus();
       SurfaceEntry e;
       e.line = line;

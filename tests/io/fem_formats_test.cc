@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // MFEM, MEDIT and Abaqus readers and writers: round trips, files made by meshio (an independent writer) from
 // gmsh meshes, our files read back by meshio, hand-written MFEM samples, and malformed or unsupported input.
-#include <sys/wait.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +22,7 @@
 #include "gtest/gtest.h"
 #include "tests/testing/mesh_builders.h"
 #include "tests/testing/set_checks.h"
+#include "tests/testing/shell.h"
 #include "tests/testing/status_matchers.h"
 
 namespace meshadapt::io {
@@ -296,21 +295,6 @@ TEST(FemFormatsTest, AbaqusRefusesWhatItCannotRead) {
 
 // --- meshio, an independent reader and writer ---
 
-struct ShellRun {
-  int code;
-  std::string output;
-};
-
-ShellRun Shell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
 // "key value" lines a script printed.
 std::map<std::string, int64_t> Counts(const std::string& output) {
   std::map<std::string, int64_t> out;
@@ -341,10 +325,10 @@ TEST(FemFormatsTest, MeshioFilesOfGmshMeshesRead) {
                "Physical Curve(\"bottom\", 1) = {1, 5};\n";
       }
     }
-    const ShellRun gmsh = Shell(absl::StrCat("gmsh -", hex ? 3 : 2, " '", base, ".geo' -format msh41 -o '", base, ".msh'"));
+    const testing::CommandResult gmsh = testing::RunCommand(absl::StrCat("gmsh -", hex ? 3 : 2, " '", base, ".geo' -format msh41 -o '", base, ".msh'"));
     ASSERT_EQ(gmsh.code, 0) << "gmsh must be on PATH: " << gmsh.output;
     const std::string top = hex ? "hexahedron" : "quad", facet = hex ? "quad" : "line";
-    const ShellRun meshio = Shell(absl::StrCat(
+    const testing::CommandResult meshio = testing::RunCommand(absl::StrCat(
         "/usr/bin/python3 -c '\nimport meshio\nm = meshio.read(\"", base, ".msh\")\nm.point_data = {}\n",
         "m.cell_data = {\"ref\": m.cell_data[\"gmsh:physical\"]}\n",
         "print(\"points\", len(m.points))\n",
@@ -392,7 +376,7 @@ TEST(FemFormatsTest, MeshioReadsOurFiles) {
     ASSERT_OK(WriteMeshFile(base + ".inp", f));
     ASSERT_OK(WriteMeshFile(base + ".mesh", f));
     const std::string top = hex ? "hexahedron" : "quad", facet = hex ? "quad" : "line";
-    const ShellRun meshio = Shell(absl::StrCat(
+    const testing::CommandResult meshio = testing::RunCommand(absl::StrCat(
         "/usr/bin/python3 -c '\nimport meshio\nfor ext in (\".inp\", \".mesh\"):\n",
         "  m = meshio.read(\"", base, "\" + ext)\n", "  print(ext + \"points\", len(m.points))\n",
         "  print(ext + \"cells\", sum(len(c.data) for c in m.cells if c.type == \"", top, "\"))\n",
