@@ -762,13 +762,14 @@ absl::StatusOr<MeshFile> AbaqusReader::Assemble() {
   return assembled;
 }
 
-// An Abaqus label: letters, digits and _ - . kept, others replaced by '_'; must not start with a digit.
+// An Abaqus label: letters, digits and _ - . kept, others replaced by '_'. It starts with a letter (a
+// label must not start with a digit, and the reader takes no block from a set whose name starts with '_').
 std::string Label(absl::string_view name) {
   std::string out;
   for (char c : name) {
     out += absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' ? c : '_';
   }
-  if (!out.empty() && absl::ascii_isdigit(static_cast<unsigned char>(out[0]))) out.insert(out.begin(), '_');
+  if (!out.empty() && !absl::ascii_isalpha(static_cast<unsigned char>(out[0]))) out.insert(0, "set");
   return out;
 }
 

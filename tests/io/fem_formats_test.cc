@@ -120,6 +120,19 @@ TEST(FemFormatsTest, MfemRoundTripKeepsBlocksAndSideSets) {
   }
 }
 
+// Names that are no Abaqus label are made one that still reads as a block (found by abaqus_fuzzer: a name
+// made "_..." was no block when read back).
+TEST(FemFormatsTest, AbaqusLabelsOfOddNames) {
+  MeshFile f = Fixture(true);
+  f.sets.block_names = {{3, "\xf9lock"}, {7, "2nd part"}};
+  ASSERT_OK_AND_ASSIGN(const std::string bytes, FormatMeshFile(f, FileFormat::kAbaqus, {}));
+  EXPECT_THAT(bytes, HasSubstr("*ELSET, ELSET=set_lock\n"));
+  EXPECT_THAT(bytes, HasSubstr("*ELSET, ELSET=set2nd_part\n"));
+  ASSERT_OK_AND_ASSIGN(const MeshFile back, ParseMeshFile(bytes, "x.inp"));
+  EXPECT_EQ(core::CountBlocks(back.mesh).size(), 2u);
+  EXPECT_EQ(back.physical_names.at({3, 1}), "set_lock");
+}
+
 TEST(FemFormatsTest, ExtensionsAndContentDecide) {
   EXPECT_EQ(FormatFromPath("a/b.MESH").value(), FileFormat::kMedit);
   EXPECT_EQ(FormatFromPath("b.inp").value(), FileFormat::kAbaqus);

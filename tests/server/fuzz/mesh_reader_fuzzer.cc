@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // libFuzzer targets for the text mesh readers: mfem_fuzzer, medit_fuzzer and abaqus_fuzzer are this file
 // built with MESHADAPT_FUZZ_READER = 1, 2 or 3. Input: the bytes of a file. What parses is validated,
-// its sets collected and written back in the same format, and that output must parse again.
+// written back in the same format, and that output must parse again to the same nodes and cells.
 // deploy/run-fuzz.sh SECONDS TARGET builds and runs one.
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +14,7 @@
 #include "core/io/medit.h"
 #include "core/io/mesh_file.h"
 #include "core/io/mfem.h"
+#include "core/mesh_sets.h"
 #include "core/validate.h"
 #include "tests/testing/mesh_builders.h"
 
@@ -83,7 +84,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!meshadapt::core::Validate(&mesh).ok()) return 0;
   const absl::StatusOr<std::string> again = meshadapt::io::FormatMeshFile(*file, kFormat, {});
   if (!again.ok()) return 0;
+  // What we write of a valid mesh reads back with the same nodes, cells and number of blocks (MFEM writes
+  // a block id <= 0 as another id, Abaqus a negative one).
   const absl::StatusOr<MeshFile> back = Parse(*again);
-  if (!back.ok() || !(back->mesh == file->mesh)) std::abort();  // what we write of a valid mesh reads back the same
+  if (!back.ok() || back->mesh.coords != file->mesh.coords || back->mesh.cell2verts != file->mesh.cell2verts ||
+      meshadapt::core::CountBlocks(back->mesh).size() != meshadapt::core::CountBlocks(file->mesh).size()) {
+    std::abort();
+  }
   return 0;
 }
