@@ -1,7 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
 // End-to-end tests of the `meshadapt` binary: exit codes, messages and outputs as a user sees them.
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +21,7 @@
 #include "nlohmann/json.hpp"
 #include "tests/testing/mesh_builders.h"
 #include "tests/testing/set_checks.h"
+#include "tests/testing/shell.h"
 #include "tests/testing/status_matchers.h"
 
 namespace meshadapt {
@@ -36,14 +35,8 @@ struct CliRun {
 };
 
 CliRun Cli(const std::string& args) {
-  const std::string command = std::string(MESHADAPT_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  testing::CommandResult run = testing::RunCommand(std::string(MESHADAPT_CLI) + " " + args);
+  return {run.code, std::move(run.output)};
 }
 
 class CliTest : public ::testing::Test {
