@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 # Builds a libFuzzer target (clang, ASan, UBSan) into build-fuzz/ and runs it for a bounded time:
 # deploy/run-fuzz.sh [SECONDS] [TARGET] (default 60 s, request_fuzzer: request decoding + mesh validation;
-# mesh_file_fuzzer: the mesh file readers). The corpus stays in build-fuzz/corpus (corpus-TARGET for other
-# targets), seeded with valid inputs; crashes land in build-fuzz/.
+# mesh_file_fuzzer: every mesh file reader; mfem_fuzzer, medit_fuzzer, abaqus_fuzzer: one reader each). The
+# corpus stays in build-fuzz/corpus (corpus-TARGET for other targets), seeded with valid inputs; crashes land
+# in build-fuzz/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}

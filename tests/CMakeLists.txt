@@ -7,6 +7,7 @@ add_library(meshadapt_testing STATIC
   testing/gmsh_meshes.cc
   testing/mesh_builders.cc
   testing/set_checks.cc
+  testing/shell.cc
 )
 target_include_directories(meshadapt_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_testing PRIVATE ${MESHADAPT_WARNINGS})
@@ -47,6 +48,7 @@ if(MESHADAPT_BUILD_TESTS)
   add_executable(io_tests
     io/cgns_test.cc
     io/exodus_test.cc
+    io/fem_formats_test.cc
     io/gmsh_test.cc
     io/io_util_test.cc
     io/mesh_file_test.cc

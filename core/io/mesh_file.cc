@@ -13,9 +13,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/io/cgns.h"
+#include "core/io/abaqus.h"
 #include "core/io/exodus.h"
 #include "core/io/gmsh.h"
 #include "core/io/io_util.h"
+#include "core/io/medit.h"
+#include "core/io/mfem.h"
 #include "core/io/vtk_legacy.h"
 #include "core/io/vtu.h"
 #include "core/status_macros.h"
@@ -85,6 +88,12 @@ absl::string_view FileFormatName(FileFormat format) {
       return "exodus";
     case FileFormat::kCgns:
       return "cgns";
+    case FileFormat::kMfem:
+      return "mfem";
+    case FileFormat::kMedit:
+      return "medit";
+    case FileFormat::kAbaqus:
+      return "abaqus";
   }
   return "?";
 }
@@ -171,8 +180,21 @@ absl::StatusOr<FileFormat> FormatFromPath(absl::string_view path) {
   if (ext == ".vtu") return FileFormat::kVtu;
   if (ext == ".exo" || ext == ".e" || ext == ".ex2") return FileFormat::kExodus;
   if (ext == ".cgns") return FileFormat::kCgns;
-  return absl::InvalidArgumentError(
-      absl::StrCat(path, ": unknown file extension '", ext, "'; expected .msh, .vtk, .vtu, .exo or .cgns"));
+  if (ext == ".mesh") return FileFormat::kMedit;
+  if (ext == ".inp") return FileFormat::kAbaqus;
+  return absl::InvalidArgumentError(absl::StrCat(path, ": unknown file extension '", ext,
+                                                 "'; expected .msh, .vtk, .vtu, .exo, .cgns, .mesh or .inp"));
+}
+
+absl::StatusOr<FileFormat> OutputFormatFromPath(absl::string_view path, const WriteOptions& options) {
+  ASSIGN_OR_RETURN(FileFormat format, FormatFromPath(path));
+  if (format == FileFormat::kMedit) {
+    if (options.mesh_format != FileFormat::kMedit && options.mesh_format != FileFormat::kMfem) {
+      return absl::InvalidArgumentError(".mesh is written as MEDIT or MFEM only");
+    }
+    return options.mesh_format;
+  }
+  return format;
 }
 
 absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_view name,
@@ -192,11 +214,20 @@ absl::StatusOr<MeshFile> ParseMeshFile(absl::string_view bytes, absl::string_vie
     if (!file.ok()) return absl::Status(file.status().code(), absl::StrCat(name, ": ", file.status().message()));
     return file;
   }
+  // .mesh is MFEM or MEDIT: the content decides; the first line tells.
+  if (LooksLikeMfem(head)) return ParseMfem(bytes, name);
+  if (LooksLikeMedit(bytes.substr(0, 4096))) return ParseMedit(bytes, name);
+  if (LooksLikeAbaqus(head)) return ParseAbaqus(bytes, name);
   if (bytes.empty()) return absl::InvalidArgumentError(absl::StrCat(name, ": the file is empty"));
+  // Content that matches nothing: the extension's reader words what is wrong.
+  const absl::StatusOr<FileFormat> by_name = FormatFromPath(name);
+  if (by_name.ok() && *by_name == FileFormat::kMedit) return ParseMedit(bytes, name);
+  if (by_name.ok() && *by_name == FileFormat::kAbaqus) return ParseAbaqus(bytes, name);
   return absl::InvalidArgumentError(absl::StrCat(
       name,
       ": byte offset 0: not a mesh file meshadapt reads (expected '$MeshFormat' for Gmsh, '# vtk DataFile' "
-      "for VTK legacy or '<VTKFile' for VTU)"));
+      "for VTK legacy, '<VTKFile' for VTU, 'MFEM mesh v1.0' for MFEM, 'MeshVersionFormatted' for MEDIT or an "
+      "Abaqus *keyword)"));
 }
 
 absl::StatusOr<MeshFile> ReadMeshFile(const std::string& path, const ReadOptions& options) {
@@ -220,6 +251,10 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
     RETURN_IF_ERROR(format == FileFormat::kExodus ? WriteExodus(tmp.path(), file) : WriteCgns(tmp.path(), file));
     return ReadFileBytes(tmp.path());
   }
+  // MFEM, MEDIT and Abaqus take the sets in any form (CollectSets).
+  if (format == FileFormat::kMfem) return FormatMfem(file, options.warnings);
+  if (format == FileFormat::kMedit) return FormatMedit(file, options.warnings);
+  if (format == FileFormat::kAbaqus) return FormatAbaqus(file, options.warnings);
   if (!file.sets.side_sets.empty() || !file.sets.node_sets.empty() || !file.sets.block_names.empty()) {
     return FormatMeshFile(Flatten(file), format, options);
   }
@@ -232,6 +267,9 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
       return FormatVtu(file, options);
     case FileFormat::kExodus:
     case FileFormat::kCgns:
+    case FileFormat::kMfem:
+    case FileFormat::kMedit:
+    case FileFormat::kAbaqus:
       break;
   }
   return absl::InternalError("unknown format");
@@ -239,13 +277,15 @@ absl::StatusOr<std::string> FormatMeshFile(const MeshFile& file, FileFormat form
 
 absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const WriteOptions& options,
                            std::vector<std::string>* warnings) {
-  ASSIGN_OR_RETURN(FileFormat format, FormatFromPath(path));
+  WriteOptions with = options;
+  if (warnings != nullptr) with.warnings = warnings;
+  ASSIGN_OR_RETURN(FileFormat format, OutputFormatFromPath(path, with));
   RETURN_IF_ERROR(CheckDataArrays(file));
   if (format == FileFormat::kExodus || format == FileFormat::kCgns) {
     int64_t dropped = 0;
     RETURN_IF_ERROR(format == FileFormat::kExodus ? WriteExodus(path, file, &dropped) : WriteCgns(path, file, &dropped));
-    if (dropped > 0 && warnings) {
-      warnings->push_back(absl::StrCat(
+    if (dropped > 0 && with.warnings != nullptr) {
+      with.warnings->push_back(absl::StrCat(
           path, ": ", dropped, " lower-dimensional cells not written (",
           format == FileFormat::kExodus ? "Exodus has no form for cells with tag 0, cells that are no facet of the mesh, "
                                           "or lines of a hex mesh"
@@ -254,7 +294,7 @@ absl::Status WriteMeshFile(const std::string& path, const MeshFile& file, const 
     }
     return absl::OkStatus();
   }
-  ASSIGN_OR_RETURN(std::string bytes, FormatMeshFile(file, format, options));
+  ASSIGN_OR_RETURN(std::string bytes, FormatMeshFile(file, format, with));
   return WriteFileBytes(path, bytes);
 }
 
