@@ -564,11 +564,18 @@ absl::StatusOr<std::vector<core::Field>> FieldsToTransfer(const CoarsenCommandOp
     if (!options.categorical.empty()) return absl::InvalidArgumentError("--categorical needs --transfer");
     return fields;
   }
-  std::vector<std::string> names = options.transfer_names;
+  std::vector<std::string> names;
+  for (const std::string& name : options.transfer_names) {
+    if (!name.empty()) names.push_back(name);  // a bare --transfer gives one empty value
+  }
   if (names.empty()) {
     for (const auto* data : {&file.point_data, &file.cell_data}) {
       for (const auto& [name, values] : *data) {
-        if (name != "scaled_jacobian" && name != "coarsened") names.push_back(name);
+        // Not the arrays the writers make themselves, nor --quality-field's, which describe the input mesh.
+        if (name != "scaled_jacobian" && name != "coarsened" && name != "block_id" && name != "input_cell" &&
+            name != "input_node") {
+          names.push_back(name);
+        }
       }
     }
   }
@@ -845,7 +852,8 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   const auto start = Clock::now();
   io::ReadOptions read;
   if (options.transfer) {
-    read.all_data_arrays = options.transfer_names.empty();
+    read.all_data_arrays = std::all_of(options.transfer_names.begin(), options.transfer_names.end(),
+                                       [](const std::string& name) { return name.empty(); });
     read.data_arrays.insert(read.data_arrays.end(), options.transfer_names.begin(), options.transfer_names.end());
   }
   absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(options.in, read);

@@ -12,13 +12,14 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "core/io/cgns.h"
 #include "core/io/abaqus.h"
+#include "core/io/cgns.h"
 #include "core/io/exodus.h"
 #include "core/io/gmsh.h"
 #include "core/io/io_util.h"
 #include "core/io/medit.h"
 #include "core/io/mfem.h"
+#include "core/io/vtk_common.h"
 #include "core/io/vtk_legacy.h"
 #include "core/io/vtu.h"
 #include "core/status_macros.h"
@@ -26,7 +27,9 @@
 namespace meshadapt::io {
 
 bool ReadOptions::Keeps(absl::string_view name) const {
-  return all_data_arrays || std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end();
+  if (std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end()) return true;
+  // Everything else with all_data_arrays, but the arrays the readers take blocks and provenance from.
+  return all_data_arrays && vtk::BlockIdPriority(name) < 0 && name != "input_cell" && name != "input_node";
 }
 
 absl::StatusOr<const std::vector<double>*> FindDataArray(const MeshFile& file, absl::string_view name,
