@@ -19,7 +19,9 @@ if [ ! -x "$bin" ]; then
   echo "make-pictures: $bin is not an executable (give the meshadapt binary as the first argument)" >&2
   exit 1
 fi
-if ! "$bin" coarsen --help 2>&1 | grep -q -- '--quality-field'; then
+# The help text is captured first: with pipefail, grep -q's early exit would fail the pipe (SIGPIPE).
+help_text=$("$bin" coarsen --help 2>&1 || true)
+if [[ "$help_text" != *--quality-field* ]]; then
   echo "make-pictures: $bin coarsen has no --quality-field (needed to colour by coarsened / quality)" >&2
   exit 1
 fi
