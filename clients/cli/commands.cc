@@ -554,11 +554,19 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
   return result;
 }
 
+// Where a transferred field goes in the output file: the array `name` at time step `step` (-1: the file's
+// only step, MeshFile::point_data / cell_data).
+struct FieldOrigin {
+  std::string name;
+  int step = -1;
+};
+
 // The input file's point and cell arrays --transfer names (all but the --quality-field ones when none are
-// named), as fields; INVALID_ARGUMENT naming an array the file lacks or a --categorical name that is no
-// cell array.
+// named), as fields; with several time steps (Exodus), one field per array and step, named NAME@STEP (from
+// 1), so one transfer (and one service call) moves them all. INVALID_ARGUMENT naming an array the file lacks
+// or a --categorical name that is no cell array.
 absl::StatusOr<std::vector<core::Field>> FieldsToTransfer(const CoarsenCommandOptions& options,
-                                                          const io::MeshFile& file) {
+                                                          const io::MeshFile& file, std::vector<FieldOrigin>* origin) {
   std::vector<core::Field> fields;
   if (!options.transfer) {
     if (!options.categorical.empty()) return absl::InvalidArgumentError("--categorical needs --transfer");
@@ -598,7 +606,24 @@ absl::StatusOr<std::vector<core::Field>> FieldsToTransfer(const CoarsenCommandOp
       return absl::InvalidArgumentError(absl::StrCat("--categorical: ", name, " is not among the arrays transferred"));
     }
   }
-  return fields;
+  origin->clear();
+  if (file.time_steps.size() < 2) {
+    for (const core::Field& f : fields) origin->push_back({f.name, -1});
+    return fields;
+  }
+  std::vector<core::Field> stepped;
+  for (size_t k = 0; k < file.time_steps.size(); ++k) {
+    const io::MeshFile::TimeStep& t = file.time_steps[k];
+    for (const core::Field& f : fields) {
+      const auto& data = f.association == core::FieldAssociation::kPoint ? t.point_data : t.cell_data;
+      core::Field g = f;
+      g.name = absl::StrCat(f.name, "@", k + 1);
+      if (const auto it = data.find(f.name); it != data.end()) g.values = it->second;
+      stepped.push_back(std::move(g));
+      origin->push_back({f.name, static_cast<int>(k)});
+    }
+  }
+  return stepped;
 }
 
 // Completes the size field parts that need the mesh: --size-field's values (the file's point array
@@ -855,6 +880,8 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     read.all_data_arrays = std::all_of(options.transfer_names.begin(), options.transfer_names.end(),
                                        [](const std::string& name) { return name.empty(); });
     read.data_arrays.insert(read.data_arrays.end(), options.transfer_names.begin(), options.transfer_names.end());
+    read.time_step = options.transfer_time_step;
+    read.all_time_steps = options.transfer_time_step < 0;  // every step, unless one is asked for
   }
   absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(options.in, read);
   if (!file.ok()) {
@@ -862,7 +889,8 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     return kExitInvalid;
   }
   for (const std::string& w : file->warnings) err << "warning: " << w << "\n";
-  absl::StatusOr<std::vector<core::Field>> fields = FieldsToTransfer(options, *file);
+  std::vector<FieldOrigin> field_origin;
+  absl::StatusOr<std::vector<core::Field>> fields = FieldsToTransfer(options, *file, &field_origin);
   if (!fields.ok()) {
     err << "meshadapt: " << fields.status().message() << "\n";
     return kExitInvalid;
@@ -964,9 +992,20 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     written.input_node =
         core::OutputNodeSources(input, output, result->old_verts2new_verts, result->new_cells2old_cells);
   }
-  for (core::Field& f : *fields) {
-    (f.association == core::FieldAssociation::kPoint ? written.point_data : written.cell_data)[f.name] =
-        std::move(f.values);
+  if (!file->time_steps.empty() && !fields->empty()) {
+    written.time_steps.resize(file->time_steps.size());
+    for (size_t k = 0; k < file->time_steps.size(); ++k) written.time_steps[k].time = file->time_steps[k].time;
+  }
+  for (size_t i = 0; i < fields->size(); ++i) {
+    core::Field& f = (*fields)[i];
+    const FieldOrigin& o = field_origin[i];
+    const bool point = f.association == core::FieldAssociation::kPoint;
+    if (o.step >= 0) {
+      io::MeshFile::TimeStep& t = written.time_steps[o.step];
+      (point ? t.point_data : t.cell_data)[o.name] = f.values;
+      if (o.step + 1 < static_cast<int>(written.time_steps.size())) continue;  // the last step also goes below
+    }
+    (point ? written.point_data : written.cell_data)[o.name] = std::move(f.values);
   }
   if (options.quality_field) {
     const std::vector<uint8_t> changed =
@@ -986,6 +1025,11 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     for (int32_t tag : before) {
       if (!after.count(tag)) err << "warning: lower-dimensional set " << tag << " lost all its cells\n";
     }
+  }
+  if (written.time_steps.size() > 1 && *format != io::FileFormat::kExodus) {
+    err << "warning: " << options.out << ": only the last of " << written.time_steps.size()
+        << " time steps written (this format holds one; write .exo for all)\n";
+    written.time_steps.clear();
   }
   std::vector<std::string> write_warnings;
   const absl::Status status = io::WriteMeshFile(options.out, written, options.write, &write_warnings);

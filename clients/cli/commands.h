@@ -62,6 +62,9 @@ struct CoarsenCommandOptions {
   // moved by majority (material ids) instead of conservatively.
   bool transfer = false;
   std::vector<std::string> transfer_names;
+  // --time-step with --transfer and no size field: that step of the input's arrays alone; -1: every step
+  // (Exodus), each carried onto the output and written at its time.
+  int transfer_time_step = -1;
   std::vector<std::string> categorical;
   int threads = 1;          // core::CoarsenOptions::threads, and the validation's (0: one per hardware thread)
   io::WriteOptions write;

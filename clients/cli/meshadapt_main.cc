@@ -231,6 +231,7 @@ int main(int argc, char** argv) {
     coarsen.write.encoding = encoding(coarsen_encoding);
     coarsen.progress = !quiet && !coarsen.server.empty() && isatty(STDERR_FILENO) == 1;
     coarsen.transfer = transfer_opt->count() > 0;
+    coarsen.transfer_time_step = coarsen.time_step;
     return cli::RunCoarsen(coarsen, std::cout, std::cerr);
   }
   if (render_cmd->parsed()) {

@@ -114,8 +114,52 @@ std::vector<std::string> VariableNames(int exo, ex_entity_type type, int name_le
   return out;
 }
 
-// Nodal and element variables at one time step: the provenance arrays and the ones `options` keeps (a
-// block the variable is not defined on gives NaN). The names of all of them go to *_array_names.
+// The kept variables (and, with `provenance`, input_node / input_cell into `file`) at time step `step`.
+absl::Status ReadStep(int exo, const std::string& path, int step, const std::vector<std::string>& nodal,
+                      const std::vector<std::string>& elem, const std::vector<int>& block_ids,
+                      const ReadOptions& options, bool provenance_too, MeshFile* file,
+                      std::map<std::string, std::vector<double>>* point_data,
+                      std::map<std::string, std::vector<double>>* cell_data) {
+  const core::Mesh& mesh = file->mesh;
+  const int64_t nnodes = mesh.nverts();
+  for (size_t i = 0; i < nodal.size(); ++i) {
+    const bool provenance = provenance_too && nodal[i] == "input_node";
+    if (!provenance && !options.Keeps(nodal[i])) continue;
+    std::vector<double> vals(nnodes);
+    RETURN_IF_ERROR(Check(ex_get_var(exo, step, EX_NODAL, static_cast<int>(i) + 1, 1, nnodes, vals.data()), path,
+                          absl::StrCat("read nodal variable ", nodal[i])));
+    if (provenance) {
+      for (double v : vals) file->input_node.push_back(static_cast<core::Id>(v));
+    }
+    if (options.Keeps(nodal[i])) (*point_data)[nodal[i]] = std::move(vals);
+  }
+  for (size_t i = 0; i < elem.size(); ++i) {
+    const bool provenance = provenance_too && elem[i] == "input_cell";
+    if (!provenance && !options.Keeps(elem[i])) continue;
+    std::vector<double> all;
+    all.reserve(mesh.ncells());
+    for (const int id : block_ids) {
+      char type[MAX_STR_LENGTH + 1] = {};
+      int n = 0, per = 0, nedges = 0, nfaces = 0, nattr = 0;
+      if (ex_get_block(exo, EX_ELEM_BLOCK, id, type, &n, &per, &nedges, &nfaces, &nattr) < 0 || n == 0) continue;
+      std::vector<double> vals(n, std::numeric_limits<double>::quiet_NaN());
+      if (ex_get_var(exo, step, EX_ELEM_BLOCK, static_cast<int>(i) + 1, id, n, vals.data()) < 0) {
+        std::fill(vals.begin(), vals.end(), std::numeric_limits<double>::quiet_NaN());
+      }
+      all.insert(all.end(), vals.begin(), vals.end());
+    }
+    if (all.size() != static_cast<size_t>(mesh.ncells())) continue;
+    if (provenance) {
+      for (double v : all) file->input_cell.push_back(v >= 0 ? static_cast<core::Id>(v) : -1);
+    }
+    if (options.Keeps(elem[i])) (*cell_data)[elem[i]] = std::move(all);
+  }
+  return absl::OkStatus();
+}
+
+// Nodal and element variables at one time step (the last, or options.time_step): the provenance arrays and
+// the ones `options` keeps (a block the variable is not defined on gives NaN); with options.all_time_steps,
+// every step's into file->time_steps. The names of all of them go to *_array_names.
 absl::Status ReadVariables(int exo, const std::string& path, int name_len, const std::vector<int>& block_ids,
                            const ReadOptions& options, MeshFile* file) {
   const int steps = static_cast<int>(ex_inquire_int(exo, EX_INQ_TIME));
@@ -135,39 +179,16 @@ absl::Status ReadVariables(int exo, const std::string& path, int name_len, const
     step = options.time_step;
   }
   if (step < 1) return absl::OkStatus();
-  const core::Mesh& mesh = file->mesh;
-  const int64_t nnodes = mesh.nverts();
-  for (size_t i = 0; i < nodal.size(); ++i) {
-    const bool provenance = nodal[i] == "input_node";
-    if (!provenance && !options.Keeps(nodal[i])) continue;
-    std::vector<double> vals(nnodes);
-    RETURN_IF_ERROR(Check(ex_get_var(exo, step, EX_NODAL, static_cast<int>(i) + 1, 1, nnodes, vals.data()), path,
-                          absl::StrCat("read nodal variable ", nodal[i])));
-    if (provenance) {
-      for (double v : vals) file->input_node.push_back(static_cast<core::Id>(v));
+  RETURN_IF_ERROR(ReadStep(exo, path, step, nodal, elem, block_ids, options, true, file, &file->point_data,
+                           &file->cell_data));
+  if (options.all_time_steps && options.time_step < 0 && steps > 1) {
+    for (int k = 1; k <= steps; ++k) {
+      MeshFile::TimeStep t;
+      RETURN_IF_ERROR(Check(ex_get_time(exo, k, &t.time), path, absl::StrCat("read time step ", k)));
+      RETURN_IF_ERROR(ReadStep(exo, path, k, nodal, elem, block_ids, options, false, file, &t.point_data,
+                               &t.cell_data));
+      file->time_steps.push_back(std::move(t));
     }
-    if (options.Keeps(nodal[i])) file->point_data[nodal[i]] = std::move(vals);
-  }
-  for (size_t i = 0; i < elem.size(); ++i) {
-    const bool provenance = elem[i] == "input_cell";
-    if (!provenance && !options.Keeps(elem[i])) continue;
-    std::vector<double> all;
-    all.reserve(mesh.ncells());
-    for (const int id : block_ids) {
-      char type[MAX_STR_LENGTH + 1] = {};
-      int n = 0, per = 0, nedges = 0, nfaces = 0, nattr = 0;
-      if (ex_get_block(exo, EX_ELEM_BLOCK, id, type, &n, &per, &nedges, &nfaces, &nattr) < 0 || n == 0) continue;
-      std::vector<double> vals(n, std::numeric_limits<double>::quiet_NaN());
-      if (ex_get_var(exo, step, EX_ELEM_BLOCK, static_cast<int>(i) + 1, id, n, vals.data()) < 0) {
-        std::fill(vals.begin(), vals.end(), std::numeric_limits<double>::quiet_NaN());
-      }
-      all.insert(all.end(), vals.begin(), vals.end());
-    }
-    if (all.size() != static_cast<size_t>(mesh.ncells())) continue;
-    if (provenance) {
-      for (double v : all) file->input_cell.push_back(v >= 0 ? static_cast<core::Id>(v) : -1);
-    }
-    if (options.Keeps(elem[i])) file->cell_data[elem[i]] = std::move(all);
   }
   return absl::OkStatus();
 }
@@ -500,20 +521,34 @@ absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t*
     };
     RETURN_IF_ERROR(define(EX_NODAL, nodal, "nodal"));
     RETURN_IF_ERROR(define(EX_ELEM_BLOCK, element, "element"));
-    const double time = 0.0;
-    RETURN_IF_ERROR(Check(ex_put_time(exo.id(), 1, &time), path, "write the time step"));
-    for (size_t i = 0; i < nodal.size(); ++i) {
-      RETURN_IF_ERROR(
-          Check(ex_put_var(exo.id(), 1, EX_NODAL, static_cast<int>(i) + 1, 1, mesh.nverts(), nodal[i].second.data()),
-                path, absl::StrCat("write ", nodal[i].first)));
-    }
-    for (size_t i = 0; i < element.size(); ++i) {
-      for (int32_t b : blocks) {
-        std::vector<double> vals;
-        for (core::Id c : block_cells[b]) vals.push_back(element[i].second[c]);
-        RETURN_IF_ERROR(Check(ex_put_var(exo.id(), 1, EX_ELEM_BLOCK, static_cast<int>(i) + 1, b,
-                                         static_cast<int64_t>(vals.size()), vals.data()),
-                              path, absl::StrCat("write ", element[i].first)));
+    // One step, or every one of file.time_steps (an array a step lacks: point_data / cell_data's).
+    const size_t nsteps = std::max<size_t>(1, file.time_steps.size());
+    for (size_t k = 0; k < nsteps; ++k) {
+      const int step = static_cast<int>(k) + 1;
+      const MeshFile::TimeStep* t = file.time_steps.empty() ? nullptr : &file.time_steps[k];
+      auto values = [&](const std::map<std::string, std::vector<double>>* data,
+                        const std::pair<std::string, std::vector<double>>& var) -> const std::vector<double>& {
+        if (data != nullptr) {
+          if (const auto it = data->find(var.first); it != data->end()) return it->second;
+        }
+        return var.second;
+      };
+      const double time = t != nullptr ? t->time : 0.0;
+      RETURN_IF_ERROR(Check(ex_put_time(exo.id(), step, &time), path, "write the time step"));
+      for (size_t i = 0; i < nodal.size(); ++i) {
+        const std::vector<double>& v = values(t != nullptr ? &t->point_data : nullptr, nodal[i]);
+        RETURN_IF_ERROR(Check(ex_put_var(exo.id(), step, EX_NODAL, static_cast<int>(i) + 1, 1, mesh.nverts(), v.data()),
+                              path, absl::StrCat("write ", nodal[i].first)));
+      }
+      for (size_t i = 0; i < element.size(); ++i) {
+        const std::vector<double>& v = values(t != nullptr ? &t->cell_data : nullptr, element[i]);
+        for (int32_t b : blocks) {
+          std::vector<double> vals;
+          for (core::Id c : block_cells[b]) vals.push_back(v[c]);
+          RETURN_IF_ERROR(Check(ex_put_var(exo.id(), step, EX_ELEM_BLOCK, static_cast<int>(i) + 1, b,
+                                           static_cast<int64_t>(vals.size()), vals.data()),
+                                path, absl::StrCat("write ", element[i].first)));
+        }
       }
     }
   }

@@ -76,6 +76,20 @@ absl::Status CheckDataArrays(const MeshFile& file) {
       }
     }
   }
+  // Each time step holds arrays of point_data / cell_data (the variables are defined from those), sized alike.
+  for (size_t k = 0; k < file.time_steps.size(); ++k) {
+    const MeshFile::TimeStep& t = file.time_steps[k];
+    for (const auto& [data, all] : {std::pair{&t.point_data, &file.point_data}, std::pair{&t.cell_data, &file.cell_data}}) {
+      for (const auto& [name, values] : *data) {
+        const auto it = all->find(name);
+        if (it == all->end() || values.size() != it->second.size()) {
+          return absl::InvalidArgumentError(absl::StrCat("time step ", k + 1, ": array ", name,
+                                                         " is not one of the mesh's data arrays or has ",
+                                                         values.size(), " values"));
+        }
+      }
+    }
+  }
   return absl::OkStatus();
 }
 

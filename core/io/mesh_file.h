@@ -36,6 +36,15 @@ struct MeshFile {
   // Exodus nodal / element variables at one time step (CheckDataArrays says which names and sizes a writer
   // takes).
   std::map<std::string, std::vector<double>> point_data, cell_data;
+  // Every time step of the kept arrays, read from Exodus with ReadOptions::all_time_steps when the file has
+  // more than one (point_data / cell_data then hold the last). The Exodus writer writes them all, step k + 1
+  // at time_steps[k].time, taking an array a step lacks from point_data / cell_data; the other writers write
+  // point_data / cell_data alone.
+  struct TimeStep {
+    double time = 0;
+    std::map<std::string, std::vector<double>> point_data, cell_data;
+  };
+  std::vector<TimeStep> time_steps;
   // The names of every point / cell array (Exodus: nodal / element variable) the file has, kept or not,
   // sorted: what a missing array's message lists.
   std::vector<std::string> point_array_names, cell_array_names;
@@ -57,6 +66,8 @@ struct ReadOptions {
   int time_step = -1;
   // Keep every scalar point and cell array (`meshadapt coarsen --transfer`).
   bool all_data_arrays = false;
+  // Exodus, with time_step -1: read the kept arrays of every time step into MeshFile::time_steps.
+  bool all_time_steps = false;
   bool Keeps(absl::string_view name) const;
 };
 

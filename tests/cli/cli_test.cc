@@ -674,6 +674,69 @@ TEST_F(CliTest, CoarsenTransfersFields) {
   EXPECT_THAT(missing.output, HasSubstr("nope"));
 }
 
+// Exodus with two time steps: --transfer carries every step (each its own linear field and cell density)
+// and writes them at their times; --time-step takes one; a one-step format says what it left out.
+TEST_F(CliTest, CoarsenTransfersEveryExodusTimeStep) {
+  const core::Mesh mesh = testing::HexGrid(10, 10, 10, 0.1);
+  io::MeshFile file;
+  file.mesh = mesh;
+  auto linear = [&](const core::Mesh& m, double t) {
+    std::vector<double> v;
+    for (core::Id n = 0; n < m.nverts(); ++n) {
+      v.push_back(t + (1 + t) * m.coords[3 * n] - 2 * m.coords[3 * n + 1] + t * m.coords[3 * n + 2]);
+    }
+    return v;
+  };
+  file.time_steps.resize(2);
+  for (int k = 0; k < 2; ++k) {
+    io::MeshFile::TimeStep& t = file.time_steps[k];
+    t.time = 0.5 * (k + 1);
+    t.point_data["T"] = linear(mesh, t.time);
+    for (core::Id c = 0; c < mesh.ncells(); ++c) t.cell_data["rho"].push_back(1 + t.time * std::sin(0.1 * c));
+  }
+  file.point_data = file.time_steps[1].point_data;
+  file.cell_data = file.time_steps[1].cell_data;
+  ASSERT_OK(io::WriteMeshFile(Path("in.exo"), file));
+  const CliRun run = Cli("coarsen " + Path("in.exo") + " " + Path("out.exo") +
+                         " --box 0,0.2,0.2,0.8,0.8,0.8 --transfer --report " + Path("r.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("T@1"));
+  io::ReadOptions read;
+  read.all_data_arrays = true;
+  read.all_time_steps = true;
+  ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.exo"), read));
+  ASSERT_LT(back.mesh.ncells(), mesh.ncells());
+  ASSERT_EQ(back.time_steps.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(back.time_steps[k].time, 0.5 * (k + 1));
+    const std::vector<double> want = linear(back.mesh, back.time_steps[k].time);
+    const std::vector<double>& got = back.time_steps[k].point_data.at("T");
+    for (core::Id n = 0; n < back.mesh.nverts(); ++n) ASSERT_NEAR(got[n], want[n], 1e-9 * 4) << n;
+    EXPECT_EQ(back.time_steps[k].cell_data.at("rho").size(), static_cast<size_t>(back.mesh.ncells()));
+  }
+  const nlohmann::json j = ReadJson("r.json");
+  ASSERT_EQ(j["field_transfers"].size(), 4u);
+  for (const auto& f : j["field_transfers"]) {
+    if (f["association"] == "cell") {
+      const double before = f["integral_before"], after = f["integral_after"];
+      EXPECT_NEAR(after, before, 1e-9 * std::abs(before)) << f.dump();
+    }
+  }
+  // One step asked for: that step alone.
+  ASSERT_EQ(Cli("coarsen " + Path("in.exo") + " " + Path("one.exo") +
+                " --box 0,0.2,0.2,0.8,0.8,0.8 --transfer T --time-step 1").code,
+            0);
+  ASSERT_OK_AND_ASSIGN(io::MeshFile one, io::ReadMeshFile(Path("one.exo"), read));
+  EXPECT_TRUE(one.time_steps.empty());
+  const std::vector<double> want = linear(one.mesh, 0.5);
+  for (core::Id n = 0; n < one.mesh.nverts(); ++n) ASSERT_NEAR(one.point_data.at("T")[n], want[n], 1e-9 * 4);
+  // A .vtu holds one step: the last, with a warning.
+  const CliRun vtu = Cli("coarsen " + Path("in.exo") + " " + Path("out.vtu") + " --box 0,0.2,0.2,0.8,0.8,0.8 --transfer");
+  ASSERT_EQ(vtu.code, 0) << vtu.output;
+  EXPECT_THAT(vtu.output, HasSubstr("only the last of 2 time steps written"));
+}
+
 TEST_F(CliTest, CoarsenToASizeFieldFile) {
   const core::Mesh mesh = testing::QuadGrid(48, 48);
   const std::string in = Write("grid.msh", mesh);
