@@ -84,8 +84,9 @@ double Invert(int dim, const double (*j)[3], double (*inv)[3]) {
   return det;
 }
 
-// Position and Jacobian of the cell map at xi; returns det J.
-double MapAt(int dim, int nv, const double (*x)[3], const double* xi, double* p, double (*j)[3]) {
+// Position and Jacobian of the cell map at xi (and the inverse Jacobian into `inv`, if given); returns det J.
+double MapAt(int dim, int nv, const double (*x)[3], const double* xi, double* p, double (*j)[3],
+             double (*inv)[3] = nullptr) {
   double n[kMaxVerts], dn[kMaxVerts][3];
   Shape(dim, xi, n, dn);
   for (int d = 0; d < dim; ++d) {
@@ -98,8 +99,8 @@ double MapAt(int dim, int nv, const double (*x)[3], const double* xi, double* p,
       for (int r = 0; r < dim; ++r) j[d][r] += dn[a][r] * x[a][d];
     }
   }
-  double inv[3][3];
-  return Invert(dim, j, inv);
+  double local[3][3];
+  return Invert(dim, j, inv != nullptr ? inv : local);
 }
 
 // Newton on the cell map: the reference coordinates of point q; false when it does not converge.
@@ -107,19 +108,7 @@ bool InverseMap(int dim, int nv, const double (*x)[3], const double* q, double* 
   for (int d = 0; d < 3; ++d) xi[d] = 0;
   for (int it = 0; it < 30; ++it) {
     double p[3], j[3][3], inv[3][3];
-    double n[kMaxVerts], dn[kMaxVerts][3];
-    Shape(dim, xi, n, dn);
-    for (int d = 0; d < dim; ++d) {
-      p[d] = 0;
-      for (int r = 0; r < dim; ++r) j[d][r] = 0;
-    }
-    for (int a = 0; a < nv; ++a) {
-      for (int d = 0; d < dim; ++d) {
-        p[d] += n[a] * x[a][d];
-        for (int r = 0; r < dim; ++r) j[d][r] += dn[a][r] * x[a][d];
-      }
-    }
-    if (Invert(dim, j, inv) == 0) return false;
+    if (MapAt(dim, nv, x, xi, p, j, inv) == 0) return false;
     double step = 0;
     for (int r = 0; r < dim; ++r) {
       double s = 0;

@@ -88,6 +88,19 @@ constexpr int kArrays = 6;
 constexpr const char* kArrayNames[kArrays] = {"coordinates",            "connectivity",           "block_ids",
                                               "old_nodes_to_new_nodes", "new_cells_to_old_cells", "target_sizes"};
 
+// The end of the values from `begin` whose varints fit in *budget (which they use up).
+template <typename Values, typename SizeOf>
+size_t TakeVarints(const Values& values, size_t begin, SizeOf size_of, size_t* budget) {
+  size_t end = begin;
+  while (end < values.size()) {
+    const size_t size = size_of(values[end]);
+    if (size > *budget) break;
+    *budget -= size;
+    ++end;
+  }
+  return end;
+}
+
 size_t ZigZagSize(int32_t v) { return VarintSize((static_cast<uint32_t>(v) << 1) ^ static_cast<uint32_t>(v >> 31)); }
 
 }  // namespace
@@ -112,16 +125,8 @@ void MeshChunker::Next(v1::MeshChunk* chunk) {
   chunk->Clear();
   chunk->set_sequence(sequence_++);
   size_t budget = payload_bytes_;
-  // Values of a varint array up to the budget, from `begin`.
   auto take = [&budget](const auto& values, size_t begin, auto size_of) {
-    size_t end = begin;
-    while (end < values.size()) {
-      const size_t size = size_of(values[end]);
-      if (size > budget) break;
-      budget -= size;
-      ++end;
-    }
-    return end;
+    return TakeVarints(values, begin, size_of, &budget);
   };
   size_t& coords = done_[kCoords];
   if (coords < mesh_->coords.size()) {
@@ -190,14 +195,7 @@ void MeshChunker::Next(v1::MeshChunk* chunk) {
 
 bool MeshChunker::NextProvenance(v1::MeshChunk* chunk, size_t& budget) {
   auto take = [&budget](const auto& values, size_t begin, auto size_of) {
-    size_t end = begin;
-    while (end < values.size()) {
-      const size_t size = size_of(values[end]);
-      if (size > budget) break;
-      budget -= size;
-      ++end;
-    }
-    return end;
+    return TakeVarints(values, begin, size_of, &budget);
   };
   size_t& old2new = done_[kOld2New];
   const std::vector<core::Id>& o2n = provenance_->old_verts2new_verts;
