@@ -31,6 +31,7 @@
 #include "clients/health_client.h"
 #include "core/boundary_model.h"
 #include "core/field_transfer.h"
+#include "core/io/vtk_common.h"
 #include "core/parallel.h"
 #include "core/provenance.h"
 #include "core/quality.h"
@@ -566,7 +567,8 @@ struct FieldOrigin {
 // 1), so one transfer (and one service call) moves them all. INVALID_ARGUMENT naming an array the file lacks
 // or a --categorical name that is no cell array.
 absl::StatusOr<std::vector<core::Field>> FieldsToTransfer(const CoarsenCommandOptions& options,
-                                                          const io::MeshFile& file, std::vector<FieldOrigin>* origin) {
+                                                          const io::MeshFile& file, std::vector<FieldOrigin>* origin,
+                                                          std::vector<std::string>* not_carried) {
   std::vector<core::Field> fields;
   if (!options.transfer) {
     if (!options.categorical.empty()) return absl::InvalidArgumentError("--categorical needs --transfer");
@@ -577,13 +579,21 @@ absl::StatusOr<std::vector<core::Field>> FieldsToTransfer(const CoarsenCommandOp
     if (!name.empty()) names.push_back(name);  // a bare --transfer gives one empty value
   }
   if (names.empty()) {
+    // Not the arrays the writers make themselves, nor --quality-field's, which describe the input mesh.
+    auto reserved = [](const std::string& name) {
+      return name == "scaled_jacobian" || name == "coarsened" || name == "block_id" || name == "input_cell" ||
+             name == "input_node" || io::vtk::BlockIdPriority(name) >= 0;
+    };
     for (const auto* data : {&file.point_data, &file.cell_data}) {
       for (const auto& [name, values] : *data) {
-        // Not the arrays the writers make themselves, nor --quality-field's, which describe the input mesh.
-        if (name != "scaled_jacobian" && name != "coarsened" && name != "block_id" && name != "input_cell" &&
-            name != "input_node") {
-          names.push_back(name);
-        }
+        if (!reserved(name)) names.push_back(name);
+      }
+    }
+    // Arrays the file has that the readers did not keep (several components): said, not silently lost.
+    for (const auto& [listed, data] : {std::pair{&file.point_array_names, &file.point_data},
+                                       std::pair{&file.cell_array_names, &file.cell_data}}) {
+      for (const std::string& name : *listed) {
+        if (!reserved(name) && !data->count(name)) not_carried->push_back(name);
       }
     }
   }
@@ -890,7 +900,12 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   }
   for (const std::string& w : file->warnings) err << "warning: " << w << "\n";
   std::vector<FieldOrigin> field_origin;
-  absl::StatusOr<std::vector<core::Field>> fields = FieldsToTransfer(options, *file, &field_origin);
+  std::vector<std::string> not_carried;
+  absl::StatusOr<std::vector<core::Field>> fields = FieldsToTransfer(options, *file, &field_origin, &not_carried);
+  for (const std::string& name : not_carried) {
+    err << "warning: --transfer: array " << name
+        << " is not carried (arrays of several components are not read from files yet)\n";
+  }
   if (!fields.ok()) {
     err << "meshadapt: " << fields.status().message() << "\n";
     return kExitInvalid;

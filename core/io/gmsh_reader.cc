@@ -257,6 +257,10 @@ absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) 
     return SkipSection(section, at);
   }
   if (ints[1] != 1) {
+    if (!options_.Named(name)) {  // kept only as "every array": scalars alone
+      text_.set_pos(start);
+      return SkipSection(section, at);
+    }
     return ErrorAt(at, absl::StrCat(section, " ", name, ": ", ints[1], " components; expected 1"));
   }
   const int64_t count = ints[2];

@@ -26,6 +26,10 @@
 
 namespace meshadapt::io {
 
+bool ReadOptions::Named(absl::string_view name) const {
+  return std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end();
+}
+
 bool ReadOptions::Keeps(absl::string_view name) const {
   if (std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end()) return true;
   // Everything else with all_data_arrays, but the arrays the readers take blocks and provenance from.

@@ -69,6 +69,9 @@ struct ReadOptions {
   // Exodus, with time_step -1: read the kept arrays of every time step into MeshFile::time_steps.
   bool all_time_steps = false;
   bool Keeps(absl::string_view name) const;
+  // Whether `name` is in data_arrays: an array asked for by name must be a scalar (else the read fails);
+  // one kept only by all_data_arrays is skipped when it has several components.
+  bool Named(absl::string_view name) const;
 };
 
 // The named point (else cell) array of `file` as read with `options`; INVALID_ARGUMENT naming the array and

@@ -311,7 +311,8 @@ class LegacyReader {
       RETURN_IF_ERROR(CountProduct(line, ntuples, per_tuple, &n));
       const std::string what = absl::StrCat(kw, " ", line.tokens[1]);
       if (section_ != Section::kNone) Saw(line.tokens[1]);
-      if (kw == "SCALARS" && section_ != Section::kNone && options_.Keeps(line.tokens[1])) {
+      if (kw == "SCALARS" && section_ != Section::kNone && options_.Keeps(line.tokens[1]) &&
+          (per_tuple == 1 || options_.Named(line.tokens[1]))) {  // "every array" keeps scalars alone
         if (per_tuple != 1) return Err(line.pos, absl::StrCat(what, ": expected 1 component"));
         return ReadKept(type, static_cast<size_t>(n), line.tokens[1], what);
       }
@@ -376,7 +377,7 @@ class LegacyReader {
       const std::string what = absl::StrCat("FIELD array ", arr.tokens[0]);
       const int priority = vtk::BlockIdPriority(arr.tokens[0]);
       if (section_ != Section::kNone) Saw(arr.tokens[0]);
-      if (section_ != Section::kNone && options_.Keeps(arr.tokens[0])) {
+      if (section_ != Section::kNone && options_.Keeps(arr.tokens[0]) && (ncomp == 1 || options_.Named(arr.tokens[0]))) {
         if (ncomp != 1) return Err(arr.pos, absl::StrCat(what, ": expected 1 component"));
         if (ntuples != section_count_) {
           return Err(arr.pos, absl::StrCat(what, ": ", ntuples, " tuples, but the section has ", section_count_));

@@ -768,6 +768,7 @@ class VtuReader {
       if (e.name != "DataArray" || !name || !options_.Keeps(*name)) continue;
       ASSIGN_OR_RETURN(ArrayInfo info, Info(e));
       if (info.ncomp != 1) {
+        if (!options_.Named(*name)) continue;  // kept only as "every array": scalars alone
         return Err(e.pos, absl::StrCat(info.what, ": NumberOfComponents=\"", info.ncomp, "\", expected 1"));
       }
       std::vector<double>& values = (*out)[*name];

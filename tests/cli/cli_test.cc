@@ -661,6 +661,28 @@ TEST_F(CliTest, CoarsenTransfersFields) {
       }
     }
   }
+  // A vector array (3 components) is not read from files yet: a bare --transfer says so and carries the rest;
+  // named, it is an error.
+  {
+    std::ofstream f(Path("vec.vtk"));
+    f << "# vtk DataFile Version 3.0\nv\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " << mesh.nverts() << " double\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) f << mesh.coords[3 * v] << " " << mesh.coords[3 * v + 1] << " 0\n";
+    f << "CELLS " << mesh.ncells() << " " << 5 * mesh.ncells() << "\n";
+    for (core::Id c = 0; c < mesh.ncells(); ++c) {
+      f << "4 " << mesh.cell(c)[0] << " " << mesh.cell(c)[1] << " " << mesh.cell(c)[2] << " " << mesh.cell(c)[3] << "\n";
+    }
+    f << "CELL_TYPES " << mesh.ncells() << "\n";
+    for (core::Id c = 0; c < mesh.ncells(); ++c) f << "9\n";
+    f << "POINT_DATA " << mesh.nverts() << "\nSCALARS u double 3\nLOOKUP_TABLE default\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) f << "1 2 3\n";
+    f << "SCALARS T double 1\nLOOKUP_TABLE default\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) f << T[v] << "\n";
+  }
+  const CliRun vec = Cli("coarsen " + Path("vec.vtk") + " " + Path("vec_out.vtu") + " --box 4,4,28,28 --transfer");
+  ASSERT_EQ(vec.code, 0) << vec.output;
+  EXPECT_THAT(vec.output, HasSubstr("warning: --transfer: array u is not carried"));
+  EXPECT_THAT(vec.output, HasSubstr("fields: T"));
+  EXPECT_EQ(Cli("coarsen " + Path("vec.vtk") + " " + Path("vec_out.vtu") + " --box 4,4,28,28 --transfer u").code, 1);
   // Only the arrays named; one the file lacks is an error naming it.
   ASSERT_EQ(Cli("coarsen " + Path("in.vtu") + " " + Path("t.vtu") + " --box 4,4,28,28 --transfer T").code, 0);
   io::ReadOptions read;
