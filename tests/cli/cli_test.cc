@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iterator>
 #include <iostream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -592,6 +594,22 @@ TEST_F(CliTest, CoarsenToSizeFields) {
   EXPECT_EQ(Cli("coarsen " + hexes + " " + out + " --size-box 0,0,1,1,2,1,0").code, 2);
 }
 
+// An ASCII VTK legacy file of `mesh` (QUAD4) with `point_data`, the text of its POINT_DATA section after the
+// header line (SCALARS ... blocks).
+std::string VtkLegacyWithPointData(const core::Mesh& mesh, const std::string& point_data) {
+  std::ostringstream f;
+  f << "# vtk DataFile Version 3.0\nmesh\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " << mesh.nverts() << " double\n";
+  for (core::Id v = 0; v < mesh.nverts(); ++v) f << mesh.coords[3 * v] << " " << mesh.coords[3 * v + 1] << " 0\n";
+  f << "CELLS " << mesh.ncells() << " " << 5 * mesh.ncells() << "\n";
+  for (core::Id c = 0; c < mesh.ncells(); ++c) {
+    f << "4 " << mesh.cell(c)[0] << " " << mesh.cell(c)[1] << " " << mesh.cell(c)[2] << " " << mesh.cell(c)[3] << "\n";
+  }
+  f << "CELL_TYPES " << mesh.ncells() << "\n";
+  for (core::Id c = 0; c < mesh.ncells(); ++c) f << "9\n";
+  f << "POINT_DATA " << mesh.nverts() << "\n" << point_data;
+  return f.str();
+}
+
 // An ASCII VTU of `mesh` (QUAD4) carrying `values` as the point (per_node) or cell array `name`.
 std::string VtuWithArray(const core::Mesh& mesh, const std::string& name, const std::vector<double>& values,
                          bool per_node) {
@@ -664,19 +682,12 @@ TEST_F(CliTest, CoarsenTransfersFields) {
   // A vector array (3 components) is not read from files yet: a bare --transfer says so and carries the rest;
   // named, it is an error.
   {
-    std::ofstream f(Path("vec.vtk"));
-    f << "# vtk DataFile Version 3.0\nv\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " << mesh.nverts() << " double\n";
-    for (core::Id v = 0; v < mesh.nverts(); ++v) f << mesh.coords[3 * v] << " " << mesh.coords[3 * v + 1] << " 0\n";
-    f << "CELLS " << mesh.ncells() << " " << 5 * mesh.ncells() << "\n";
-    for (core::Id c = 0; c < mesh.ncells(); ++c) {
-      f << "4 " << mesh.cell(c)[0] << " " << mesh.cell(c)[1] << " " << mesh.cell(c)[2] << " " << mesh.cell(c)[3] << "\n";
-    }
-    f << "CELL_TYPES " << mesh.ncells() << "\n";
-    for (core::Id c = 0; c < mesh.ncells(); ++c) f << "9\n";
-    f << "POINT_DATA " << mesh.nverts() << "\nSCALARS u double 3\nLOOKUP_TABLE default\n";
-    for (core::Id v = 0; v < mesh.nverts(); ++v) f << "1 2 3\n";
-    f << "SCALARS T double 1\nLOOKUP_TABLE default\n";
-    for (core::Id v = 0; v < mesh.nverts(); ++v) f << T[v] << "\n";
+    std::ostringstream data;
+    data << std::setprecision(17) << "SCALARS u double 3\nLOOKUP_TABLE default\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) data << "1 2 3\n";
+    data << "SCALARS T double 1\nLOOKUP_TABLE default\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) data << T[v] << "\n";
+    std::ofstream(Path("vec.vtk")) << VtkLegacyWithPointData(mesh, data.str());
   }
   const CliRun vec = Cli("coarsen " + Path("vec.vtk") + " " + Path("vec_out.vtu") + " --box 4,4,28,28 --transfer");
   ASSERT_EQ(vec.code, 0) << vec.output;
@@ -794,17 +805,9 @@ TEST_F(CliTest, CoarsenToASizeFieldFile) {
   // The same point array from a VTK legacy file and a Gmsh ASCII $NodeData gives the same output.
   ASSERT_EQ(Cli("coarsen " + in + " " + Path("vtu.vtu") + " --size-field " + Path("nodes.vtu")).code, 0);
   {
-    std::ofstream f(Path("nodes.vtk"));
-    f << "# vtk DataFile Version 3.0\nsizes\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " << mesh.nverts() << " double\n";
-    for (core::Id v = 0; v < mesh.nverts(); ++v) f << mesh.coords[3 * v] << " " << mesh.coords[3 * v + 1] << " 0\n";
-    f << "CELLS " << mesh.ncells() << " " << 5 * mesh.ncells() << "\n";
-    for (core::Id c = 0; c < mesh.ncells(); ++c) {
-      f << "4 " << mesh.cell(c)[0] << " " << mesh.cell(c)[1] << " " << mesh.cell(c)[2] << " " << mesh.cell(c)[3] << "\n";
-    }
-    f << "CELL_TYPES " << mesh.ncells() << "\n";
-    for (core::Id c = 0; c < mesh.ncells(); ++c) f << "9\n";
-    f << "POINT_DATA " << mesh.nverts() << "\nSCALARS target_size double 1\nLOOKUP_TABLE default\n";
-    for (double v : nodes) f << std::to_string(v) << "\n";
+    std::string data = "SCALARS target_size double 1\nLOOKUP_TABLE default\n";
+    for (double v : nodes) data += std::to_string(v) + "\n";
+    std::ofstream(Path("nodes.vtk")) << VtkLegacyWithPointData(mesh, data);
   }
   {
     std::ofstream f(Path("nodes.msh"));
