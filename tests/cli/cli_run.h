@@ -3,14 +3,13 @@
 #ifndef MESHADAPT_TESTS_CLI_CLI_RUN_H_
 #define MESHADAPT_TESTS_CLI_CLI_RUN_H_
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "gtest/gtest.h"
+#include "tests/testing/shell.h"
 
 namespace meshadapt::testing {
 
@@ -20,14 +19,8 @@ struct CliRun {
 };
 
 inline CliRun Cli(const std::string& args) {
-  const std::string command = std::string(MESHADAPT_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  CommandResult run = RunCommand(std::string(MESHADAPT_CLI) + " " + args);
+  return {run.code, std::move(run.output)};
 }
 
 // A fresh folder per test (named by the process and the test), removed afterwards.
