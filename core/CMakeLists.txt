@@ -23,6 +23,8 @@ add_library(meshadapt_core
   quad_pass.cc
   quad_simplify.cc
   quality.cc
+  refine_hex.cc
+  refine_quad.cc
   region.cc
   set_transfer.cc
   size_coarsen.cc
