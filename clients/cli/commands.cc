@@ -589,7 +589,8 @@ absl::StatusOr<std::vector<core::Field>> FieldsToTransfer(const CoarsenCommandOp
         if (!reserved(name)) names.push_back(name);
       }
     }
-    // Arrays the file has that the readers did not keep (several components): said, not silently lost.
+    // Arrays the file has that the readers did not keep (no numeric array of 1 to 9 components per node or
+    // cell): said, not silently lost.
     for (const auto& [listed, data] : {std::pair{&file.point_array_names, &file.point_data},
                                        std::pair{&file.cell_array_names, &file.cell_data}}) {
       for (const std::string& name : *listed) {
@@ -599,14 +600,19 @@ absl::StatusOr<std::vector<core::Field>> FieldsToTransfer(const CoarsenCommandOp
   }
   for (const std::string& name : names) {
     bool on_points = false;
-    absl::StatusOr<const std::vector<double>*> values = io::FindDataArray(file, name, &on_points);
+    int components = 1;
+    absl::StatusOr<const std::vector<double>*> values = io::FindDataArray(file, name, &on_points, &components);
     if (!values.ok()) return absl::InvalidArgumentError(absl::StrCat("--transfer: ", values.status().message()));
     core::Field f;
     f.name = name;
     f.association = on_points ? core::FieldAssociation::kPoint : core::FieldAssociation::kCell;
+    f.components = components;
     f.values = **values;
     if (std::find(options.categorical.begin(), options.categorical.end(), name) != options.categorical.end()) {
       if (on_points) return absl::InvalidArgumentError(absl::StrCat("--categorical: ", name, " is a point array"));
+      if (components != 1) {
+        return absl::InvalidArgumentError(absl::StrCat("--categorical: ", name, " has ", components, " components"));
+      }
       f.kind = core::CellFieldKind::kCategorical;
     }
     fields.push_back(std::move(f));
@@ -892,6 +898,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     read.data_arrays.insert(read.data_arrays.end(), options.transfer_names.begin(), options.transfer_names.end());
     read.time_step = options.transfer_time_step;
     read.all_time_steps = options.transfer_time_step < 0;  // every step, unless one is asked for
+    read.vector_arrays = true;
   }
   absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(options.in, read);
   if (!file.ok()) {
@@ -904,7 +911,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   absl::StatusOr<std::vector<core::Field>> fields = FieldsToTransfer(options, *file, &field_origin, &not_carried);
   for (const std::string& name : not_carried) {
     err << "warning: --transfer: array " << name
-        << " is not carried (arrays of several components are not read from files yet)\n";
+        << " is not carried (not a numeric array of 1 to " << io::kMaxComponents << " values per node or cell)\n";
   }
   if (!fields.ok()) {
     err << "meshadapt: " << fields.status().message() << "\n";
@@ -1020,6 +1027,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
       (point ? t.point_data : t.cell_data)[o.name] = f.values;
       if (o.step + 1 < static_cast<int>(written.time_steps.size())) continue;  // the last step also goes below
     }
+    if (f.components != 1) (point ? written.point_components : written.cell_components)[o.name] = f.components;
     (point ? written.point_data : written.cell_data)[o.name] = std::move(f.values);
   }
   if (options.quality_field) {
@@ -1041,9 +1049,9 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
       if (!after.count(tag)) err << "warning: lower-dimensional set " << tag << " lost all its cells\n";
     }
   }
-  if (written.time_steps.size() > 1 && *format != io::FileFormat::kExodus) {
+  if (written.time_steps.size() > 1 && *format != io::FileFormat::kExodus && *format != io::FileFormat::kGmsh) {
     err << "warning: " << options.out << ": only the last of " << written.time_steps.size()
-        << " time steps written (this format holds one; write .exo for all)\n";
+        << " time steps written (this format holds one; write .exo or .msh for all)\n";
     written.time_steps.clear();
   }
   std::vector<std::string> write_warnings;

@@ -118,28 +118,52 @@ absl::StatusOr<MeshFile> AssembleMeshFile(absl::string_view name, std::vector<do
   const int k = core::VertsPerCell(mesh.cell_type);
   file.point_array_names.assign(data.point_names.begin(), data.point_names.end());
   file.cell_array_names.assign(data.cell_names.begin(), data.cell_names.end());
-  for (auto& [array, values] : data.point) {
-    if (values.size() != static_cast<size_t>(nverts)) {
-      file.warnings.push_back(absl::StrCat("point data ", array, " has ", values.size(), " values for ", nverts,
-                                           " points; ignored"));
-      continue;
-    }
-    file.point_data[array] = std::move(values);
-  }
-  for (auto& [array, values] : data.cell) {
-    if (values.size() != ncells) {
-      file.warnings.push_back(absl::StrCat("cell data ", array, " has ", values.size(), " values for ", ncells,
-                                           " cells; ignored"));
-      continue;
-    }
-    if (nmesh != ncells) {
-      size_t kept = 0;
-      for (size_t c = 0; c < ncells; ++c) {
-        if (cells.kinds[c] == want) values[kept++] = values[c];
+  const auto components = [](const std::map<std::string, int>& m, const std::string& array) {
+    const auto it = m.find(array);
+    return it == m.end() ? size_t{1} : static_cast<size_t>(it->second);
+  };
+  // Point and cell arrays of the right length (else a warning, and the array is dropped), cell arrays
+  // reduced to the mesh cells.
+  const auto take = [&](std::map<std::string, std::vector<double>>& from, bool points, bool warn,
+                        std::map<std::string, std::vector<double>>* to) {
+    for (auto& [array, values] : from) {
+      const size_t nc = components(points ? data.point_components : data.cell_components, array);
+      const size_t n = points ? static_cast<size_t>(nverts) : ncells;
+      if (values.size() != n * nc) {
+        if (warn) {
+          file.warnings.push_back(absl::StrCat(points ? "point data " : "cell data ", array, " has ", values.size(),
+                                               " values for ", n, points ? " points" : " cells", "; ignored"));
+        }
+        continue;
       }
-      values.resize(kept);
+      if (!points && nmesh != ncells) {
+        size_t kept = 0;
+        for (size_t c = 0; c < ncells; ++c) {
+          if (cells.kinds[c] != want) continue;
+          for (size_t j = 0; j < nc; ++j) values[kept * nc + j] = values[c * nc + j];
+          ++kept;
+        }
+        values.resize(kept * nc);
+      }
+      (*to)[array] = std::move(values);
     }
-    file.cell_data[array] = std::move(values);
+  };
+  take(data.point, true, true, &file.point_data);
+  take(data.cell, false, true, &file.cell_data);
+  for (const bool points : {true, false}) {
+    for (const auto& [array, nc] : points ? data.point_components : data.cell_components) {
+      if (nc != 1 && (points ? file.point_data : file.cell_data).count(array)) {
+        (points ? file.point_components : file.cell_components)[array] = nc;
+      }
+    }
+  }
+  if (data.steps.size() > 1) {
+    for (auto& [index, step] : data.steps) {
+      MeshFile::TimeStep& t = file.time_steps.emplace_back();
+      t.time = step.time;
+      take(step.point, true, false, &t.point_data);
+      take(step.cell, false, false, &t.cell_data);
+    }
   }
   if (nmesh == ncells) {
     // The common case: nothing aside, so the arrays move straight in.

@@ -36,11 +36,19 @@ struct FileCells {
   void Reserve(size_t ncells, size_t nverts);
 };
 
-// Data arrays a reader kept (ReadOptions::Keeps), in file order: one value per node, one per file cell;
-// and the names of all the point / cell arrays it saw.
+// Data arrays a reader kept (ReadOptions::Keeps), in file order: one tuple per node, one per file cell,
+// of the components listed (absent: 1); and the names of all the point / cell arrays it saw. With several
+// time steps (Gmsh, ReadOptions::all_time_steps), `steps` holds each step's arrays by step index, and
+// point / cell the last read.
 struct FileData {
   std::map<std::string, std::vector<double>> point, cell;
+  std::map<std::string, int> point_components, cell_components;
   std::set<std::string> point_names, cell_names;
+  struct Step {
+    double time = 0;
+    std::map<std::string, std::vector<double>> point, cell;
+  };
+  std::map<int64_t, Step> steps;
 };
 
 // The mesh is made of the cells of the highest dimension present: all QUAD4 (dimension 2) or all HEX8

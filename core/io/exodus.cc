@@ -430,7 +430,7 @@ absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t*
   for (const auto& [id, name] : sets.block_names) longest = std::max(longest, name.size());
   for (const core::SideSet& s : sets.side_sets) longest = std::max(longest, s.name.size());
   for (const auto* data : {&file.point_data, &file.cell_data}) {
-    for (const auto& [name, values] : *data) longest = std::max(longest, name.size());
+    for (const auto& [name, values] : *data) longest = std::max(longest, name.size() + 3);  // + a component suffix
   }
   for (const core::NodeSet& s : sets.node_sets) longest = std::max(longest, s.name.size());
   ex_set_max_name_length(exo.id(), static_cast<int>(longest));
@@ -497,21 +497,38 @@ absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t*
     names.push_back(s.name);
   }
   RETURN_IF_ERROR(PutNames(exo.id(), EX_NODE_SET, names, path));
-  // Nodal and element variables at one time step: the provenance arrays, then the named data arrays
-  // (MeshFile::point_data / cell_data).
-  std::vector<std::pair<std::string, std::vector<double>>> nodal, element;
-  if (provenance_nodes)
-    nodal.emplace_back("input_node", std::vector<double>(file.input_node.begin(), file.input_node.end()));
-  if (provenance_cells)
-    element.emplace_back("input_cell", std::vector<double>(file.input_cell.begin(), file.input_cell.end()));
-  for (const auto& [name, values] : file.point_data) nodal.emplace_back(name, values);
-  for (const auto& [name, values] : file.cell_data) element.emplace_back(name, values);
+  // Nodal and element variables: the provenance arrays, then the named data arrays (MeshFile::point_data /
+  // cell_data), an array of several components as one scalar variable per component, named as ParaView's
+  // Exodus reader groups them back into a vector or tensor (disp_x, disp_y, disp_z; stress_xx .. stress_zz).
+  struct Var {
+    std::string name;             // the Exodus variable
+    std::string array;            // the data array it comes from (empty: `own`)
+    int component = 0, components = 1;
+    std::vector<double> own;
+  };
+  const auto suffix = [](int j, int n) -> std::string {
+    static constexpr const char* kAxes[] = {"x", "y", "z"};
+    if (n <= 3) return kAxes[j];
+    if (n == 9) return absl::StrCat(kAxes[j / 3], kAxes[j % 3]);
+    return absl::StrCat(j + 1);
+  };
+  std::vector<Var> nodal, element;
+  if (provenance_nodes) nodal.push_back({"input_node", "", 0, 1, {file.input_node.begin(), file.input_node.end()}});
+  if (provenance_cells) element.push_back({"input_cell", "", 0, 1, {file.input_cell.begin(), file.input_cell.end()}});
+  for (const bool points : {true, false}) {
+    for (const auto& [name, values] : points ? file.point_data : file.cell_data) {
+      const int nc = file.Components(points, name);
+      for (int j = 0; j < nc; ++j) {
+        (points ? nodal : element).push_back({nc == 1 ? name : absl::StrCat(name, "_", suffix(j, nc)), name, j, nc, {}});
+      }
+    }
+  }
   if (!nodal.empty() || !element.empty()) {
-    auto define = [&](ex_entity_type type, const auto& vars, const char* what) -> absl::Status {
+    auto define = [&](ex_entity_type type, const std::vector<Var>& vars, const char* what) -> absl::Status {
       if (vars.empty()) return absl::OkStatus();
       std::vector<std::vector<char>> buf;
       std::vector<char*> ptr;
-      for (const auto& [name, values] : vars) buf.emplace_back(name.begin(), name.end()).push_back('\0');
+      for (const Var& var : vars) buf.emplace_back(var.name.begin(), var.name.end()).push_back('\0');
       for (auto& b : buf) ptr.push_back(b.data());
       const int n = static_cast<int>(vars.size());
       RETURN_IF_ERROR(
@@ -526,28 +543,35 @@ absl::Status WriteExodus(const std::string& path, const MeshFile& file, int64_t*
     for (size_t k = 0; k < nsteps; ++k) {
       const int step = static_cast<int>(k) + 1;
       const MeshFile::TimeStep* t = file.time_steps.empty() ? nullptr : &file.time_steps[k];
-      auto values = [&](const std::map<std::string, std::vector<double>>* data,
-                        const std::pair<std::string, std::vector<double>>& var) -> const std::vector<double>& {
+      // The variable's values at this step (an array a step lacks: point_data / cell_data's).
+      std::vector<double> component;
+      auto values = [&](const std::map<std::string, std::vector<double>>* data, const std::map<std::string, std::vector<double>>& all,
+                        const Var& var) -> const std::vector<double>& {
+        if (var.array.empty()) return var.own;
+        const std::vector<double>* v = &all.at(var.array);
         if (data != nullptr) {
-          if (const auto it = data->find(var.first); it != data->end()) return it->second;
+          if (const auto it = data->find(var.array); it != data->end()) v = &it->second;
         }
-        return var.second;
+        if (var.components == 1) return *v;
+        component.resize(v->size() / var.components);
+        for (size_t i = 0; i < component.size(); ++i) component[i] = (*v)[i * var.components + var.component];
+        return component;
       };
       const double time = t != nullptr ? t->time : 0.0;
       RETURN_IF_ERROR(Check(ex_put_time(exo.id(), step, &time), path, "write the time step"));
       for (size_t i = 0; i < nodal.size(); ++i) {
-        const std::vector<double>& v = values(t != nullptr ? &t->point_data : nullptr, nodal[i]);
+        const std::vector<double>& v = values(t != nullptr ? &t->point_data : nullptr, file.point_data, nodal[i]);
         RETURN_IF_ERROR(Check(ex_put_var(exo.id(), step, EX_NODAL, static_cast<int>(i) + 1, 1, mesh.nverts(), v.data()),
-                              path, absl::StrCat("write ", nodal[i].first)));
+                              path, absl::StrCat("write ", nodal[i].name)));
       }
       for (size_t i = 0; i < element.size(); ++i) {
-        const std::vector<double>& v = values(t != nullptr ? &t->cell_data : nullptr, element[i]);
+        const std::vector<double>& v = values(t != nullptr ? &t->cell_data : nullptr, file.cell_data, element[i]);
         for (int32_t b : blocks) {
           std::vector<double> vals;
           for (core::Id c : block_cells[b]) vals.push_back(v[c]);
           RETURN_IF_ERROR(Check(ex_put_var(exo.id(), step, EX_ELEM_BLOCK, static_cast<int>(i) + 1, b,
                                            static_cast<int64_t>(vals.size()), vals.data()),
-                                path, absl::StrCat("write ", element[i].first)));
+                                path, absl::StrCat("write ", element[i].name)));
         }
       }
     }

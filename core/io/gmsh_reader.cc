@@ -220,8 +220,9 @@ absl::Status Parser::ReadPhysicalNames() {
 
 // $NodeData / $ElementData: string tags (the first is the name), real tags, integer tags (time step,
 // components, count), always text; then `tag value` entries (binary files: a 4-byte tag and a double).
-// Only kept arrays (ReadOptions::Keeps) with one component are read, at the requested time step (else the
-// last section of that name wins); entries the section does not list stay NaN (refused later as a size).
+// Only kept arrays (ReadOptions::ForArray) are read, at the requested time step (else the last section of
+// that name wins, and with all_time_steps each step's section is kept too); entries the section does not
+// list stay NaN (refused later as a size).
 absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) {
   const size_t start = text_.pos();
   int64_t nstrings = 0;
@@ -240,9 +241,11 @@ absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) 
   }
   int64_t nreals = 0, nints = 0;
   RETURN_IF_ERROR(Count(&nreals, "number of real tags"));
+  double time = 0;
   for (int64_t i = 0; i < nreals; ++i) {
-    double unused = 0;
-    RETURN_IF_ERROR(Double(&unused, "real tag"));
+    double real = 0;
+    RETURN_IF_ERROR(Double(&real, "real tag"));
+    if (i == 0) time = real;
   }
   RETURN_IF_ERROR(Count(&nints, "number of integer tags"));
   std::vector<int64_t> ints(static_cast<size_t>(std::min<int64_t>(nints, 16)));
@@ -256,15 +259,19 @@ absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) 
     text_.set_pos(start);
     return SkipSection(section, at);
   }
-  if (ints[1] != 1) {
-    if (!options_.Named(name)) {  // kept only as "every array": scalars alone
+  switch (options_.ForArray(name, ints[1])) {
+    case ReadOptions::Action::kRead:
+      break;
+    case ReadOptions::Action::kSkip:
       text_.set_pos(start);
       return SkipSection(section, at);
-    }
-    return ErrorAt(at, absl::StrCat(section, " ", name, ": ", ints[1], " components; expected 1"));
+    case ReadOptions::Action::kRefuse:
+      return ErrorAt(at, absl::StrCat(section, " ", name, ": ", ints[1], " components; expected 1",
+                                      options_.vector_arrays ? absl::StrCat(" to ", kMaxComponents) : ""));
   }
+  const int ncomp = static_cast<int>(ints[1]);
   const int64_t count = ints[2];
-  if (count < 0 || static_cast<uint64_t>(count) > Remaining() / (binary_ ? 12 : 4)) {
+  if (count < 0 || static_cast<uint64_t>(count) > Remaining() / (binary_ ? 4 + 8 * ncomp : 2 * ncomp + 2)) {
     return ErrorAt(at, absl::StrCat(section, " ", name, ": ", count, " entries do not fit the file"));
   }
   if (nodes ? !nodes_ : !have_elements_) {
@@ -276,7 +283,8 @@ absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) 
   }
   const NodeTagMap& map = nodes ? *nodes_ : *element_map;
   std::vector<double>& values = (nodes ? data_.point : data_.cell)[name];
-  values.assign(nodes ? coords_.size() / 3 : cells_.ids.size(), std::numeric_limits<double>::quiet_NaN());
+  values.assign((nodes ? coords_.size() / 3 : cells_.ids.size()) * ncomp, std::numeric_limits<double>::quiet_NaN());
+  if (ncomp != 1) (nodes ? data_.point_components : data_.cell_components)[name] = ncomp;
   const auto undefined = [&](size_t tag_at, int64_t tag) {
     return ErrorAt(tag_at, absl::StrCat(section, " ", name, ": ", nodes ? "node" : "element", " tag ", tag,
                                         " is not defined"));
@@ -287,25 +295,34 @@ absl::Status Parser::ReadData(bool nodes, absl::string_view section, size_t at) 
     for (int64_t i = 0; i < count; ++i) {
       const size_t tag_at = bin.pos();
       int32_t tag = 0;
-      double v = 0;
       RETURN_IF_ERROR(bin.Read(&tag, nodes ? "node tag" : "element tag"));
-      RETURN_IF_ERROR(bin.Read(&v, "value"));
       const core::Id index = map.Find(tag);
       if (index == kNone) return undefined(tag_at, tag);
-      values[static_cast<size_t>(index)] = v;
+      for (int j = 0; j < ncomp; ++j) {
+        double v = 0;
+        RETURN_IF_ERROR(bin.Read(&v, "value"));
+        values[static_cast<size_t>(index) * ncomp + j] = v;
+      }
     }
     text_.set_pos(bin.pos());
   } else {
     for (int64_t i = 0; i < count; ++i) {
       const size_t tag_at = SkipSpace();
       int64_t tag = 0;
-      double v = 0;
       RETURN_IF_ERROR(Int(&tag, nodes ? "node tag" : "element tag"));
-      RETURN_IF_ERROR(Double(&v, "value"));
       const core::Id index = map.Find(tag);
       if (index == kNone) return undefined(tag_at, tag);
-      values[static_cast<size_t>(index)] = v;
+      for (int j = 0; j < ncomp; ++j) {
+        double v = 0;
+        RETURN_IF_ERROR(Double(&v, "value"));
+        values[static_cast<size_t>(index) * ncomp + j] = v;
+      }
     }
+  }
+  if (options_.all_time_steps && options_.time_step < 0) {
+    FileData::Step& step = data_.steps[ints[0]];
+    step.time = time;
+    (nodes ? step.point : step.cell)[name] = values;
   }
   return Expect(absl::StrCat("$End", section.substr(1)));
 }

@@ -144,14 +144,30 @@ class Writer {
   void Nodes22();
   void Elements22();
   void PhysicalNames();
+  // One $NodeData / $ElementData section: `components` values per node / cell, at time-step tag `step`.
   template <typename T>
-  void Data(absl::string_view section, absl::string_view name, const std::vector<T>& values);
-  // Provenance, then the named arrays (MeshFile::point_data / cell_data; element tags 1..ncells are the cells).
+  void Data(absl::string_view section, absl::string_view name, const std::vector<T>& values, int components = 1,
+            int step = 0, double time = 0);
+  // Provenance, then the named arrays (MeshFile::point_data / cell_data, or every one of
+  // MeshFile::time_steps; element tags 1..ncells are the cells).
   void Provenance() {
     if (file_.input_node.size() == static_cast<size_t>(mesh_.nverts())) Data("NodeData", "input_node", file_.input_node);
     if (file_.input_cell.size() == static_cast<size_t>(ncells_)) Data("ElementData", "input_cell", file_.input_cell);
-    for (const auto& [name, values] : file_.point_data) Data("NodeData", name, values);
-    for (const auto& [name, values] : file_.cell_data) Data("ElementData", name, values);
+    const size_t nsteps = std::max<size_t>(1, file_.time_steps.size());
+    for (size_t k = 0; k < nsteps; ++k) {
+      const MeshFile::TimeStep* t = file_.time_steps.empty() ? nullptr : &file_.time_steps[k];
+      for (const bool points : {true, false}) {
+        for (const auto& [name, values] : points ? file_.point_data : file_.cell_data) {
+          const std::vector<double>* v = &values;  // an array a step lacks: point_data / cell_data's
+          if (t != nullptr) {
+            const auto& step = points ? t->point_data : t->cell_data;
+            if (const auto it = step.find(name); it != step.end()) v = &it->second;
+          }
+          Data(points ? "NodeData" : "ElementData", name, *v, file_.Components(points, name), static_cast<int>(k),
+               t != nullptr ? t->time : 0);
+        }
+      }
+    }
   }
 
   const MeshFile& file_;
@@ -268,19 +284,25 @@ void Writer::PhysicalNames() {
 
 // One scalar per node / mesh cell, tags as written (1-based), at time step 0.
 template <typename T>
-void Writer::Data(absl::string_view section, absl::string_view name, const std::vector<T>& values) {
-  out_.Str(absl::StrCat("$", section, "\n1\n\"", name, "\"\n1\n0\n3\n0\n1\n", values.size(), "\n"));
-  for (size_t i = 0; i < values.size(); ++i) {
+void Writer::Data(absl::string_view section, absl::string_view name, const std::vector<T>& values, int components,
+                  int step, double time) {
+  const size_t n = values.size() / static_cast<size_t>(components);
+  out_.Str(absl::StrCat("$", section, "\n1\n\"", name, "\"\n1\n"));
+  out_.Double(time);
+  out_.Str(absl::StrCat("\n3\n", step, "\n", components, "\n", n, "\n"));
+  for (size_t i = 0; i < n; ++i) {
     if (binary_) {
       out_.Raw<int32_t>(static_cast<int32_t>(i + 1));
-      out_.Raw<double>(static_cast<double>(values[i]));
+      for (int j = 0; j < components; ++j) out_.Raw<double>(static_cast<double>(values[i * components + j]));
     } else {
       out_.Int(static_cast<int64_t>(i + 1));
-      out_.Char(' ');
-      if constexpr (std::is_floating_point_v<T>) {
-        out_.Double(values[i]);
-      } else {
-        out_.Int(values[i]);
+      for (int j = 0; j < components; ++j) {
+        out_.Char(' ');
+        if constexpr (std::is_floating_point_v<T>) {
+          out_.Double(values[i * components + j]);
+        } else {
+          out_.Int(values[i * components + j]);
+        }
       }
       out_.Char('\n');
     }

@@ -30,6 +30,19 @@ bool ReadOptions::Named(absl::string_view name) const {
   return std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end();
 }
 
+ReadOptions::Action ReadOptions::ForArray(absl::string_view name, int64_t components) const {
+  if (!Keeps(name)) return Action::kSkip;
+  if (components == 1) return Action::kRead;
+  if (vector_arrays) return components >= 1 && components <= kMaxComponents ? Action::kRead : Action::kRefuse;
+  return Named(name) ? Action::kRefuse : Action::kSkip;
+}
+
+int MeshFile::Components(bool points, const std::string& name) const {
+  const std::map<std::string, int>& m = points ? point_components : cell_components;
+  const auto it = m.find(name);
+  return it == m.end() ? 1 : it->second;
+}
+
 bool ReadOptions::Keeps(absl::string_view name) const {
   if (std::find(data_arrays.begin(), data_arrays.end(), name) != data_arrays.end()) return true;
   // Everything else with all_data_arrays, but the arrays the readers take blocks and provenance from.
@@ -37,15 +50,15 @@ bool ReadOptions::Keeps(absl::string_view name) const {
 }
 
 absl::StatusOr<const std::vector<double>*> FindDataArray(const MeshFile& file, absl::string_view name,
-                                                         bool* on_points) {
+                                                         bool* on_points, int* components) {
   const std::string key(name);
-  if (const auto it = file.point_data.find(key); it != file.point_data.end()) {
-    *on_points = true;
-    return &it->second;
-  }
-  if (const auto it = file.cell_data.find(key); it != file.cell_data.end()) {
-    *on_points = false;
-    return &it->second;
+  for (const bool points : {true, false}) {
+    const auto& data = points ? file.point_data : file.cell_data;
+    if (const auto it = data.find(key); it != data.end()) {
+      *on_points = points;
+      if (components != nullptr) *components = file.Components(points, key);
+      return &it->second;
+    }
   }
   const auto list = [](const std::vector<std::string>& names) {
     return names.empty() ? std::string("none") : absl::StrJoin(names, ", ");
@@ -56,16 +69,21 @@ absl::StatusOr<const std::vector<double>*> FindDataArray(const MeshFile& file, a
                           file.cell_array_names.end();
   return absl::InvalidArgumentError(absl::StrCat(
       listed ? "the file's array " : "the file has no point or cell array ", name,
-      listed ? " is not a scalar with one value per node or mesh cell" : "", " (point arrays: ",
+      listed ? " is not a numeric array with one tuple per node or mesh cell" : "", " (point arrays: ",
       list(file.point_array_names), "; cell arrays: ", list(file.cell_array_names), ")"));
 }
 
 absl::Status CheckDataArrays(const MeshFile& file) {
   for (const auto* data : {&file.point_data, &file.cell_data}) {
     const bool cells = data == &file.cell_data;
-    const size_t want = cells ? file.mesh.ncells() : file.mesh.nverts();
     for (const auto& [name, values] : *data) {
       const char* what = cells ? "cell data" : "point data";
+      const int components = file.Components(!cells, name);
+      if (components < 1 || components > kMaxComponents) {
+        return absl::InvalidArgumentError(absl::StrCat(what, " array ", name, ": ", components,
+                                                       " components; 1 to ", kMaxComponents, " are written"));
+      }
+      const size_t want = static_cast<size_t>(cells ? file.mesh.ncells() : file.mesh.nverts()) * components;
       const bool word = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
         return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
       });
@@ -76,7 +94,9 @@ absl::Status CheckDataArrays(const MeshFile& file) {
       }
       if (values.size() != want) {
         return absl::InvalidArgumentError(absl::StrCat(what, " array ", name, " has ", values.size(), " values for ",
-                                                       want, cells ? " cells" : " nodes"));
+                                                       cells ? file.mesh.ncells() : file.mesh.nverts(),
+                                                       cells ? " cells" : " nodes", " of ", components,
+                                                       components == 1 ? " component" : " components"));
       }
     }
   }

@@ -36,10 +36,14 @@ struct MeshFile {
   // Exodus nodal / element variables at one time step (CheckDataArrays says which names and sizes a writer
   // takes).
   std::map<std::string, std::vector<double>> point_data, cell_data;
-  // Every time step of the kept arrays, read from Exodus with ReadOptions::all_time_steps when the file has
-  // more than one (point_data / cell_data then hold the last). The Exodus writer writes them all, step k + 1
-  // at time_steps[k].time, taking an array a step lacks from point_data / cell_data; the other writers write
-  // point_data / cell_data alone.
+  // Values per node / cell of the arrays with more than one (a displacement: 3, interleaved), by name; an
+  // array not listed has one. Readers keep such arrays with ReadOptions::vector_arrays only.
+  std::map<std::string, int> point_components, cell_components;
+  int Components(bool points, const std::string& name) const;
+  // Every time step of the kept arrays, read from Exodus and Gmsh with ReadOptions::all_time_steps when the
+  // file has more than one (point_data / cell_data then hold the last). The Exodus and Gmsh writers write them
+  // all, step k + 1 (Gmsh: time-step tag k) at time_steps[k].time, taking an array a step lacks from
+  // point_data / cell_data; the other writers write point_data / cell_data alone.
   struct TimeStep {
     double time = 0;
     std::map<std::string, std::vector<double>> point_data, cell_data;
@@ -50,8 +54,8 @@ struct MeshFile {
   std::vector<std::string> point_array_names, cell_array_names;
 };
 
-// INVALID_ARGUMENT naming the array unless every point_data array has nverts() values, every cell_data
-// array ncells(), and every name is a word all formats carry (letters, digits, '_', '-', '.'; not
+// INVALID_ARGUMENT naming the array unless every point_data array has nverts() tuples, every cell_data
+// array ncells(), each of 1 to kMaxComponents values, and every name is a word all formats carry (letters, digits, '_', '-', '.'; not
 // block_id, input_cell or input_node, which the writers write themselves).
 absl::Status CheckDataArrays(const MeshFile& file);
 
@@ -66,18 +70,29 @@ struct ReadOptions {
   int time_step = -1;
   // Keep every scalar point and cell array (`meshadapt coarsen --transfer`).
   bool all_data_arrays = false;
-  // Exodus, with time_step -1: read the kept arrays of every time step into MeshFile::time_steps.
+  // Exodus and Gmsh, with time_step -1: read the kept arrays of every time step into MeshFile::time_steps.
   bool all_time_steps = false;
+  // Keep arrays of 2 to kMaxComponents values per tuple too (VTU NumberOfComponents, VTK VECTORS / NORMALS /
+  // TENSORS / FIELD arrays, Gmsh $NodeData / $ElementData components); Exodus stores components as separate
+  // variables (disp_x, disp_y, ...), read as scalars.
+  bool vector_arrays = false;
   bool Keeps(absl::string_view name) const;
-  // Whether `name` is in data_arrays: an array asked for by name must be a scalar (else the read fails);
-  // one kept only by all_data_arrays is skipped when it has several components.
+  // Whether `name` is in data_arrays.
   bool Named(absl::string_view name) const;
+  // What a reader does with an array of `components` values per tuple: read it; skip it (not kept, or kept
+  // only by all_data_arrays with several components and no vector_arrays); or refuse the file (an array
+  // asked for by name that is no scalar without vector_arrays, or one of more than kMaxComponents values).
+  enum class Action { kRead, kSkip, kRefuse };
+  Action ForArray(absl::string_view name, int64_t components) const;
 };
 
+inline constexpr int kMaxComponents = 9;  // a 3 x 3 tensor
+
 // The named point (else cell) array of `file` as read with `options`; INVALID_ARGUMENT naming the array and
-// listing the arrays the file has when it is missing. `*on_points` says which it was.
+// listing the arrays the file has when it is missing. `*on_points` says which it was;
+// `*components` (may be null) gets its values per tuple.
 absl::StatusOr<const std::vector<double>*> FindDataArray(const MeshFile& file, absl::string_view name,
-                                                         bool* on_points);
+                                                         bool* on_points, int* components = nullptr);
 
 enum class FileFormat { kGmsh, kVtkLegacy, kVtu, kExodus, kCgns, kMfem, kMedit, kAbaqus };
 // "gmsh" / "vtk" / "vtu" / "exodus" / "cgns" / "mfem" / "medit" / "abaqus"

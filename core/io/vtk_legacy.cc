@@ -311,10 +311,17 @@ class LegacyReader {
       RETURN_IF_ERROR(CountProduct(line, ntuples, per_tuple, &n));
       const std::string what = absl::StrCat(kw, " ", line.tokens[1]);
       if (section_ != Section::kNone) Saw(line.tokens[1]);
-      if (kw == "SCALARS" && section_ != Section::kNone && options_.Keeps(line.tokens[1]) &&
-          (per_tuple == 1 || options_.Named(line.tokens[1]))) {  // "every array" keeps scalars alone
-        if (per_tuple != 1) return Err(line.pos, absl::StrCat(what, ": expected 1 component"));
-        return ReadKept(type, static_cast<size_t>(n), line.tokens[1], what);
+      const bool numeric =
+          kw == "SCALARS" || kw == "VECTORS" || kw == "NORMALS" || kw == "TENSORS" || kw == "TENSORS6";
+      if (numeric && section_ != Section::kNone) {
+        switch (options_.ForArray(line.tokens[1], per_tuple)) {
+          case ReadOptions::Action::kRead:
+            return ReadKept(type, static_cast<size_t>(n), static_cast<int>(per_tuple), line.tokens[1], what);
+          case ReadOptions::Action::kRefuse:
+            return Err(line.pos, absl::StrCat(what, ": ", per_tuple, " components; expected 1"));
+          case ReadOptions::Action::kSkip:
+            break;
+        }
       }
       if (kw == "SCALARS" && section_ == Section::kCell) {
         const int priority = vtk::BlockIdPriority(line.tokens[1]);
@@ -332,9 +339,13 @@ class LegacyReader {
     (section_ == Section::kCell ? data_.cell_names : data_.point_names).emplace(name);
   }
 
-  // A kept data array (ReadOptions::Keeps) of the current POINT_DATA / CELL_DATA section.
-  absl::Status ReadKept(LegacyType type, size_t n, absl::string_view name, absl::string_view what) {
-    auto& arrays = section_ == Section::kCell ? data_.cell : data_.point;
+  // A kept data array (ReadOptions::ForArray) of the current POINT_DATA / CELL_DATA section: n values.
+  absl::Status ReadKept(LegacyType type, size_t n, int components, absl::string_view name, absl::string_view what) {
+    const bool cells = section_ == Section::kCell;
+    auto& arrays = cells ? data_.cell : data_.point;
+    auto& ncomp = cells ? data_.cell_components : data_.point_components;
+    if (components != 1) ncomp[std::string(name)] = components;
+    else ncomp.erase(std::string(name));
     return ReadNumbers(type, n, &arrays[std::string(name)], what, nullptr);
   }
 
@@ -377,12 +388,16 @@ class LegacyReader {
       const std::string what = absl::StrCat("FIELD array ", arr.tokens[0]);
       const int priority = vtk::BlockIdPriority(arr.tokens[0]);
       if (section_ != Section::kNone) Saw(arr.tokens[0]);
-      if (section_ != Section::kNone && options_.Keeps(arr.tokens[0]) && (ncomp == 1 || options_.Named(arr.tokens[0]))) {
-        if (ncomp != 1) return Err(arr.pos, absl::StrCat(what, ": expected 1 component"));
+      const ReadOptions::Action action =
+          section_ != Section::kNone ? options_.ForArray(arr.tokens[0], ncomp) : ReadOptions::Action::kSkip;
+      if (action == ReadOptions::Action::kRefuse) {
+        return Err(arr.pos, absl::StrCat(what, ": ", ncomp, " components; expected 1"));
+      }
+      if (action == ReadOptions::Action::kRead) {
         if (ntuples != section_count_) {
           return Err(arr.pos, absl::StrCat(what, ": ", ntuples, " tuples, but the section has ", section_count_));
         }
-        RETURN_IF_ERROR(ReadKept(type, static_cast<size_t>(n), arr.tokens[0], what));
+        RETURN_IF_ERROR(ReadKept(type, static_cast<size_t>(n), static_cast<int>(ncomp), arr.tokens[0], what));
       } else if (section_ == Section::kCell && priority >= 0) {
         if (ncomp != 1) return Err(arr.pos, absl::StrCat(what, ": block ids must have 1 component"));
         if (ntuples != section_count_) {
@@ -707,9 +722,15 @@ absl::StatusOr<std::string> FormatVtkLegacy(const MeshFile& file, const WriteOpt
     append_ints(input_cell);
   }
   // Named data arrays (MeshFile::cell_data / point_data) as doubles.
-  auto append_doubles = [&](const std::string& name, const std::vector<double>& values) {
-    AppendLine(&out, absl::StrCat("SCALARS ", name, " double 1"));
-    AppendLine(&out, "LOOKUP_TABLE default");
+  // SCALARS take 1 to 4 components; more go in a FIELD of one array.
+  auto append_doubles = [&](const std::string& name, const std::vector<double>& values, int components) {
+    if (components <= 4) {
+      AppendLine(&out, absl::StrCat("SCALARS ", name, " double ", components));
+      AppendLine(&out, "LOOKUP_TABLE default");
+    } else {
+      AppendLine(&out, "FIELD FieldData 1");
+      AppendLine(&out, absl::StrCat(name, " ", components, " ", values.size() / components, " double"));
+    }
     if (binary) {
       vtk::AppendRaw(&out, values.data(), values.size(), true);
       out.push_back('\n');
@@ -721,9 +742,10 @@ absl::StatusOr<std::string> FormatVtkLegacy(const MeshFile& file, const WriteOpt
     }
   };
   for (const auto& [name, values] : file.cell_data) {
+    const int nc = file.Components(false, name);
     std::vector<double> all = values;
-    all.resize(ncells, std::numeric_limits<double>::quiet_NaN());  // NaN on the lower-dimensional cells
-    append_doubles(name, all);
+    all.resize(static_cast<size_t>(ncells) * nc, std::numeric_limits<double>::quiet_NaN());  // lower cells: NaN
+    append_doubles(name, all, nc);
   }
   const bool input_node = file.input_node.size() == static_cast<size_t>(file.mesh.nverts());
   if (input_node || !file.point_data.empty()) AppendLine(&out, absl::StrCat("POINT_DATA ", file.mesh.nverts()));
@@ -732,7 +754,7 @@ absl::StatusOr<std::string> FormatVtkLegacy(const MeshFile& file, const WriteOpt
     AppendLine(&out, "LOOKUP_TABLE default");
     append_ints(std::vector<int32_t>(file.input_node.begin(), file.input_node.end()));
   }
-  for (const auto& [name, values] : file.point_data) append_doubles(name, values);
+  for (const auto& [name, values] : file.point_data) append_doubles(name, values, file.Components(true, name));
   return out;
 }
 

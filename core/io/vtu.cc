@@ -756,10 +756,11 @@ class VtuReader {
     return absl::OkStatus();
   }
 
-  // The kept (ReadOptions::Keeps) scalar arrays of <PointData> / <CellData>, appended at `base` (an array some
-  // earlier piece lacked is left short, so AssembleMeshFile drops it).
+  // The kept (ReadOptions::ForArray) arrays of <PointData> / <CellData>, appended at tuple `base` (an array
+  // some earlier piece lacked, or had with other components, is left short, so AssembleMeshFile drops it).
   absl::Status ReadKeptArrays(const XmlElement* section, size_t n, absl::string_view why, size_t base,
-                              std::map<std::string, std::vector<double>>* out, std::set<std::string>* names) {
+                              std::map<std::string, std::vector<double>>* out, std::map<std::string, int>* components,
+                              std::set<std::string>* names) {
     if (!section) return absl::OkStatus();
     for (int c : section->children) {
       const XmlElement& e = doc_.elements[c];
@@ -767,13 +768,20 @@ class VtuReader {
       if (e.name == "DataArray" && name) names->insert(*name);
       if (e.name != "DataArray" || !name || !options_.Keeps(*name)) continue;
       ASSIGN_OR_RETURN(ArrayInfo info, Info(e));
-      if (info.ncomp != 1) {
-        if (!options_.Named(*name)) continue;  // kept only as "every array": scalars alone
-        return Err(e.pos, absl::StrCat(info.what, ": NumberOfComponents=\"", info.ncomp, "\", expected 1"));
+      switch (options_.ForArray(*name, info.ncomp)) {
+        case ReadOptions::Action::kRead:
+          break;
+        case ReadOptions::Action::kSkip:
+          continue;
+        case ReadOptions::Action::kRefuse:
+          return Err(e.pos, absl::StrCat(info.what, ": NumberOfComponents=\"", info.ncomp, "\", expected 1",
+                                         options_.vector_arrays ? absl::StrCat(" to ", kMaxComponents) : ""));
       }
+      const size_t nc = static_cast<size_t>(info.ncomp);
       std::vector<double>& values = (*out)[*name];
-      if (values.size() != base) continue;
-      RETURN_IF_ERROR(ReadArray(&info, n, why, &values, base));
+      const int known = components->try_emplace(*name, info.ncomp).first->second;
+      if (values.size() != base * nc || known != info.ncomp) continue;
+      RETURN_IF_ERROR(ReadArray(&info, n * nc, why, &values, base * nc));
     }
     return absl::OkStatus();
   }
@@ -798,9 +806,11 @@ class VtuReader {
     RETURN_IF_ERROR(ReadArray(&pinfo, static_cast<size_t>(npoints) * 3, "NumberOfPoints x 3 components", coords,
                               static_cast<size_t>(point_base) * 3));
     RETURN_IF_ERROR(ReadKeptArrays(Child(piece, "PointData"), static_cast<size_t>(npoints), "NumberOfPoints",
-                                   static_cast<size_t>(point_base), &data->point, &data->point_names));
+                                   static_cast<size_t>(point_base), &data->point, &data->point_components,
+                                   &data->point_names));
     RETURN_IF_ERROR(ReadKeptArrays(Child(piece, "CellData"), static_cast<size_t>(ncells), "NumberOfCells",
-                                   static_cast<size_t>(cell_base), &data->cell, &data->cell_names));
+                                   static_cast<size_t>(cell_base), &data->cell, &data->cell_components,
+                                   &data->cell_names));
 
     // Cells.
     const XmlElement* cells_el = Child(piece, "Cells");
@@ -1046,9 +1056,9 @@ absl::StatusOr<std::string> FormatVtu(const MeshFile& file, const WriteOptions& 
         [&] { return LittleEndianBytes(input_cell); }));
   }
   // Named data arrays (MeshFile::cell_data / point_data) as Float64.
-  auto doubles = [&](absl::string_view name, const std::vector<double>& values) {
+  auto doubles = [&](absl::string_view name, const std::vector<double>& values, int components) {
     return array(
-        "        ", "Float64", name, 1,
+        "        ", "Float64", name, components,
         [&] {
           for (size_t i = 0; i < values.size(); ++i) {
             vtk::AppendDouble(&out, values[i]);
@@ -1058,9 +1068,10 @@ absl::StatusOr<std::string> FormatVtu(const MeshFile& file, const WriteOptions& 
         [&] { return LittleEndianBytes(values); });
   };
   for (const auto& [name, values] : file.cell_data) {
+    const int nc = file.Components(false, name);
     std::vector<double> all = values;
-    all.resize(ncells, std::numeric_limits<double>::quiet_NaN());  // NaN on the lower-dimensional cells
-    RETURN_IF_ERROR(doubles(name, all));
+    all.resize(static_cast<size_t>(ncells) * nc, std::numeric_limits<double>::quiet_NaN());  // lower cells: NaN
+    RETURN_IF_ERROR(doubles(name, all, nc));
   }
   out.append("      </CellData>\n");
   if (file.input_node.size() == static_cast<size_t>(npoints) || !file.point_data.empty()) {
@@ -1071,7 +1082,7 @@ absl::StatusOr<std::string> FormatVtu(const MeshFile& file, const WriteOptions& 
           "        ", "Int32", "input_node", 1, [&] { int_lines(input_node, 16); },
           [&] { return LittleEndianBytes(input_node); }));
     }
-    for (const auto& [name, values] : file.point_data) RETURN_IF_ERROR(doubles(name, values));
+    for (const auto& [name, values] : file.point_data) RETURN_IF_ERROR(doubles(name, values, file.Components(true, name)));
     out.append("      </PointData>\n");
   }
   out.append("    </Piece>\n  </UnstructuredGrid>\n");

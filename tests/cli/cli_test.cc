@@ -598,7 +598,7 @@ TEST_F(CliTest, CoarsenToSizeFields) {
 // header line (SCALARS ... blocks).
 std::string VtkLegacyWithPointData(const core::Mesh& mesh, const std::string& point_data) {
   std::ostringstream f;
-  f << "# vtk DataFile Version 3.0\nmesh\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " << mesh.nverts() << " double\n";
+  f << std::setprecision(17) << "# vtk DataFile Version 3.0\nmesh\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS " << mesh.nverts() << " double\n";
   for (core::Id v = 0; v < mesh.nverts(); ++v) f << mesh.coords[3 * v] << " " << mesh.coords[3 * v + 1] << " 0\n";
   f << "CELLS " << mesh.ncells() << " " << 5 * mesh.ncells() << "\n";
   for (core::Id c = 0; c < mesh.ncells(); ++c) {
@@ -679,21 +679,59 @@ TEST_F(CliTest, CoarsenTransfersFields) {
       }
     }
   }
-  // A vector array (3 components) is not read from files yet: a bare --transfer says so and carries the rest;
-  // named, it is an error.
+  // Vector arrays (VTK VECTORS, a 3-component SCALARS) go through every format, each component a linear
+  // field exact at every output node (Exodus: u_x, u_y, u_z); a colour array is no numeric field: said, not
+  // carried; the rest is.
+  auto u_at = [](const double* x) { return std::array<double, 3>{x[0], 2 * x[1] - x[0], 1 + x[0] + x[1]}; };
   {
     std::ostringstream data;
-    data << std::setprecision(17) << "SCALARS u double 3\nLOOKUP_TABLE default\n";
-    for (core::Id v = 0; v < mesh.nverts(); ++v) data << "1 2 3\n";
+    data << std::setprecision(17) << "VECTORS u double\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) {
+      const auto u = u_at(&mesh.coords[3 * v]);
+      data << u[0] << " " << u[1] << " " << u[2] << "\n";
+    }
+    data << "SCALARS w double 2\nLOOKUP_TABLE default\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) data << mesh.coords[3 * v] << " " << -mesh.coords[3 * v + 1] << "\n";
+    data << "COLOR_SCALARS c 3\n";
+    for (core::Id v = 0; v < mesh.nverts(); ++v) data << "0.5 0.5 0.5\n";
     data << "SCALARS T double 1\nLOOKUP_TABLE default\n";
     for (core::Id v = 0; v < mesh.nverts(); ++v) data << T[v] << "\n";
     std::ofstream(Path("vec.vtk")) << VtkLegacyWithPointData(mesh, data.str());
   }
-  const CliRun vec = Cli("coarsen " + Path("vec.vtk") + " " + Path("vec_out.vtu") + " --box 4,4,28,28 --transfer");
-  ASSERT_EQ(vec.code, 0) << vec.output;
-  EXPECT_THAT(vec.output, HasSubstr("warning: --transfer: array u is not carried"));
-  EXPECT_THAT(vec.output, HasSubstr("fields: T"));
-  EXPECT_EQ(Cli("coarsen " + Path("vec.vtk") + " " + Path("vec_out.vtu") + " --box 4,4,28,28 --transfer u").code, 1);
+  for (const std::string ext : {".vtu", ".vtk", ".msh", ".exo"}) {
+    SCOPED_TRACE("vectors to " + ext);
+    const CliRun vec = Cli("coarsen " + Path("vec.vtk") + " " + Path("vec_out" + ext) + " --box 4,4,28,28 --transfer");
+    ASSERT_EQ(vec.code, 0) << vec.output;
+    EXPECT_THAT(vec.output, HasSubstr("warning: --transfer: array c is not carried"));
+    EXPECT_THAT(vec.output, HasSubstr("fields: T"));
+    io::ReadOptions read;
+    read.all_data_arrays = true;
+    read.vector_arrays = true;
+    ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("vec_out" + ext), read));
+    ASSERT_LT(back.mesh.ncells(), mesh.ncells());
+    const bool exodus = ext == ".exo";
+    if (!exodus) {
+      ASSERT_EQ(back.point_data.count("u"), 1u);
+      EXPECT_EQ(back.Components(true, "u"), 3);
+      EXPECT_EQ(back.Components(true, "w"), 2);
+    }
+    double worst = 0;
+    for (core::Id n = 0; n < back.mesh.nverts(); ++n) {
+      const auto want = u_at(&back.mesh.coords[3 * n]);
+      for (int j = 0; j < 3; ++j) {
+        const double got = exodus ? back.point_data.at(std::string("u_") + "xyz"[j])[n] : back.point_data.at("u")[3 * n + j];
+        worst = std::max(worst, std::abs(got - want[j]));
+      }
+      const double w1 = exodus ? back.point_data.at("w_y")[n] : back.point_data.at("w")[2 * n + 1];
+      worst = std::max(worst, std::abs(w1 + back.mesh.coords[3 * n + 1]));
+    }
+    EXPECT_LE(worst, 1e-9 * 100) << "each component of a linear vector field must stay exact";
+  }
+  // Named, a vector is carried too; --categorical takes scalars only.
+  EXPECT_EQ(Cli("coarsen " + Path("vec.vtk") + " " + Path("vec_out.vtu") + " --box 4,4,28,28 --transfer u").code, 0);
+  EXPECT_EQ(Cli("coarsen " + Path("vec.vtk") + " " + Path("vec_out.vtu") +
+                " --box 4,4,28,28 --transfer u --categorical u").code,
+            1);
   // Only the arrays named; one the file lacks is an error naming it.
   ASSERT_EQ(Cli("coarsen " + Path("in.vtu") + " " + Path("t.vtu") + " --box 4,4,28,28 --transfer T").code, 0);
   io::ReadOptions read;
@@ -764,6 +802,20 @@ TEST_F(CliTest, CoarsenTransfersEveryExodusTimeStep) {
   EXPECT_TRUE(one.time_steps.empty());
   const std::vector<double> want = linear(one.mesh, 0.5);
   for (core::Id n = 0; n < one.mesh.nverts(); ++n) ASSERT_NEAR(one.point_data.at("T")[n], want[n], 1e-9 * 4);
+  // Gmsh holds every step too ($NodeData time-step tags 0, 1 at their times), and reads them back.
+  ASSERT_EQ(Cli("coarsen " + Path("in.exo") + " " + Path("out.msh") + " --box 0,0.2,0.2,0.8,0.8,0.8 --transfer").code, 0);
+  ASSERT_OK_AND_ASSIGN(io::MeshFile msh, io::ReadMeshFile(Path("out.msh"), read));
+  ASSERT_EQ(msh.time_steps.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(msh.time_steps[k].time, 0.5 * (k + 1));
+    const std::vector<double> w = linear(msh.mesh, msh.time_steps[k].time);
+    for (core::Id n = 0; n < msh.mesh.nverts(); ++n) ASSERT_NEAR(msh.time_steps[k].point_data.at("T")[n], w[n], 1e-9 * 4);
+  }
+  // ... and a Gmsh input with two steps is coarsened with both.
+  ASSERT_EQ(Cli("coarsen " + Path("out.msh") + " " + Path("again.exo") + " --box 0,0.2,0.2,0.8,0.8,0.8 --transfer").code, 0);
+  ASSERT_OK_AND_ASSIGN(io::MeshFile again, io::ReadMeshFile(Path("again.exo"), read));
+  ASSERT_EQ(again.time_steps.size(), 2u);
+  EXPECT_EQ(again.time_steps[0].time, 0.5);
   // A .vtu holds one step: the last, with a warning.
   const CliRun vtu = Cli("coarsen " + Path("in.exo") + " " + Path("out.vtu") + " --box 0,0.2,0.2,0.8,0.8,0.8 --transfer");
   ASSERT_EQ(vtu.code, 0) << vtu.output;

@@ -173,12 +173,93 @@ TEST(MeshFileTest, EveryFormatWritesTheDataArrays) {
   MeshFile file = SampleFile(false);
   file.cell_data["scaled_jacobian"] = {1.0};
   EXPECT_THAT(FormatMeshFile(file, FileFormat::kVtu, {}),
-              StatusIs(kInvalid, "cell data array scaled_jacobian has 1 values for 12 cells"));
+              StatusIs(kInvalid, "cell data array scaled_jacobian has 1 values for 12 cells of 1 component"));
   file.cell_data = {{"two words", std::vector<double>(file.mesh.ncells())}};
   EXPECT_THAT(FormatMeshFile(file, FileFormat::kVtkLegacy, {}), StatusIs(kInvalid, "'two words'"));
   file.cell_data.clear();
   file.point_data = {{"block_id", std::vector<double>(file.mesh.nverts())}};
   EXPECT_THAT(FormatMeshFile(file, FileFormat::kGmsh, {}), StatusIs(kInvalid, "'block_id'"));
+}
+
+// Arrays of several components (a 2D vector, a 3-vector, a 3 x 3 tensor) are written with their components
+// by the VTK, VTU and Gmsh writers and read back equal with ReadOptions::vector_arrays; without it, one kept
+// only as "every array" is skipped, one asked for by name refuses the file. Gmsh keeps every time step.
+TEST(MeshFileTest, VectorArraysAndTimeStepsRoundTrip) {
+  std::vector<Encoded> encodings;
+  for (const Encoded& e : AllEncodings()) {
+    if (e.format != FileFormat::kGmsh || e.options.encoding == Encoding::kAscii) encodings.push_back(e);
+  }
+  MeshFile file = SampleFile(true);
+  const size_t nv = file.mesh.nverts(), nc = file.mesh.ncells();
+  std::vector<double> u(3 * nv), w(2 * nv), s(9 * nc), t(nc);
+  for (size_t i = 0; i < u.size(); ++i) u[i] = 1.0 / (i + 7);
+  for (size_t i = 0; i < w.size(); ++i) w[i] = -0.5 * i;
+  for (size_t i = 0; i < s.size(); ++i) s[i] = 1e-3 * i + 1.0 / 3;
+  for (size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i);
+  file.point_data = {{"u", u}, {"w", w}};
+  file.cell_data = {{"stress", s}, {"T", t}};
+  file.point_components = {{"u", 3}, {"w", 2}};
+  file.cell_components = {{"stress", 9}};
+  ReadOptions vectors;
+  vectors.all_data_arrays = true;
+  vectors.vector_arrays = true;
+  for (const Encoded& e : encodings) {
+    SCOPED_TRACE(e.name);
+    ASSERT_OK_AND_ASSIGN(const std::string bytes, FormatMeshFile(file, e.format, e.options));
+    ASSERT_OK_AND_ASSIGN(const MeshFile back, ParseMeshFile(bytes, e.name, vectors));
+    EXPECT_EQ(back.point_data, file.point_data);
+    EXPECT_EQ(back.cell_data, file.cell_data);
+    EXPECT_EQ(back.point_components, file.point_components);
+    EXPECT_EQ(back.cell_components, file.cell_components);
+    ReadOptions scalars;
+    scalars.all_data_arrays = true;
+    ASSERT_OK_AND_ASSIGN(const MeshFile only, ParseMeshFile(bytes, e.name, scalars));
+    EXPECT_EQ(only.point_data.size(), 0u);
+    EXPECT_EQ(only.cell_data.size(), 1u);  // T
+    ReadOptions named;
+    named.data_arrays = {"u"};
+    EXPECT_THAT(ParseMeshFile(bytes, e.name, named), StatusIs(kInvalid, "u"));
+  }
+  // A wrong tuple size is refused naming the array and its components.
+  MeshFile bad = file;
+  bad.point_data["u"].pop_back();
+  EXPECT_THAT(FormatMeshFile(bad, FileFormat::kVtu, {}), StatusIs(kInvalid, "point data array u has"));
+  bad = file;
+  bad.point_components["u"] = 10;
+  EXPECT_THAT(FormatMeshFile(bad, FileFormat::kVtu, {}), StatusIs(kInvalid, "10 components"));
+  // Two time steps through Gmsh (ASCII and binary 4.1, 2.2): each step's arrays at its time.
+  file.time_steps.resize(2);
+  for (int k = 0; k < 2; ++k) {
+    file.time_steps[k].time = 0.25 * (k + 1);
+    std::vector<double> uk = u, tk = t;
+    for (double& x : uk) x += k;
+    for (double& x : tk) x *= k + 1;
+    file.time_steps[k].point_data["u"] = uk;
+    file.time_steps[k].cell_data["T"] = tk;
+  }
+  file.point_data["u"] = file.time_steps[1].point_data["u"];
+  file.cell_data["T"] = file.time_steps[1].cell_data["T"];
+  vectors.all_time_steps = true;
+  for (const Encoded& e : AllEncodings()) {
+    if (e.format != FileFormat::kGmsh || e.options.encoding != Encoding::kAscii) continue;
+    SCOPED_TRACE(e.name);
+    ASSERT_OK_AND_ASSIGN(const std::string bytes, FormatMeshFile(file, e.format, e.options));
+    ASSERT_OK_AND_ASSIGN(const MeshFile back, ParseMeshFile(bytes, e.name, vectors));
+    ASSERT_EQ(back.time_steps.size(), 2u);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_EQ(back.time_steps[k].time, file.time_steps[k].time);
+      EXPECT_EQ(back.time_steps[k].point_data.at("u"), file.time_steps[k].point_data.at("u"));
+      EXPECT_EQ(back.time_steps[k].cell_data.at("T"), file.time_steps[k].cell_data.at("T"));
+      EXPECT_EQ(back.time_steps[k].cell_data.at("stress"), s);  // the array a step lacks: the file's
+    }
+    EXPECT_EQ(back.point_data, file.point_data);  // the last step
+    ReadOptions first = vectors;
+    first.all_time_steps = false;
+    first.time_step = 0;
+    ASSERT_OK_AND_ASSIGN(const MeshFile one, ParseMeshFile(bytes, e.name, first));
+    EXPECT_TRUE(one.time_steps.empty());
+    EXPECT_EQ(one.point_data.at("u"), file.time_steps[0].point_data.at("u"));
+  }
 }
 
 TEST(MeshFileTest, WriteAndReadThroughTheFileSystem) {

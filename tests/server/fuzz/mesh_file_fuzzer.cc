@@ -76,7 +76,15 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
-  absl::StatusOr<meshadapt::io::MeshFile> file = meshadapt::io::ParseMeshFile(bytes, "fuzz");
+  // The last byte's parity picks the default options or `coarsen --transfer`'s (every array, vectors and
+  // time steps kept), so both paths of the data-array parsers are fuzzed.
+  meshadapt::io::ReadOptions options;
+  if (size > 0 && data[size - 1] % 2 == 1) {
+    options.all_data_arrays = true;
+    options.vector_arrays = true;
+    options.all_time_steps = true;
+  }
+  absl::StatusOr<meshadapt::io::MeshFile> file = meshadapt::io::ParseMeshFile(bytes, "fuzz", options);
   if (file.ok()) {
     meshadapt::core::ValidationReport report;
     (void)meshadapt::core::Validate(&file->mesh, &report);
