@@ -34,6 +34,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/quad_simplify_test.cc
     core/quality_test.cc
     core/reference_cell_test.cc
+    core/refine_hex_test.cc
     core/seam_test.cc
     core/region_test.cc
     core/size_field_test.cc
