@@ -74,12 +74,16 @@ struct Quad2 {
   std::array<std::array<int, 2>, 4> v;
 };
 constexpr int k1 = kThird, k2 = 2 * kThird, k3 = kDen;
+// Height of the one-edge split's two inner nodes: 7/9 rather than 2/3 lifts the template minimum scaled
+// Jacobians (unit cube, with kInner below: edge 0.41 -> 0.49, face 0.32 -> 0.46; the gmsh part 0.14 ->
+// 0.25; a sweep over multiples of 1/36).
+constexpr int kUpper = 28;
 // One-edge split, the four quads above the row of three small squares along the marked edge.
 constexpr std::array<Quad2, 4> kEdgeSplitUpper = {{
-    {{{{0, k1}, {k1, k1}, {k1, k2}, {0, k3}}}},
-    {{{{k1, k1}, {k2, k1}, {k2, k2}, {k1, k2}}}},
-    {{{{k2, k1}, {k3, k1}, {k3, k3}, {k2, k2}}}},
-    {{{{k1, k2}, {k2, k2}, {k3, k3}, {0, k3}}}},
+    {{{{0, k1}, {k1, k1}, {k1, kUpper}, {0, k3}}}},
+    {{{{k1, k1}, {k2, k1}, {k2, kUpper}, {k1, kUpper}}}},
+    {{{{k2, k1}, {k3, k1}, {k3, k3}, {k2, kUpper}}}},
+    {{{{k1, kUpper}, {k2, kUpper}, {k3, k3}, {0, k3}}}},
 }};
 
 ChildHex Box(int x0, int y0, int z0, int x1, int y1, int z1) {
@@ -123,16 +127,17 @@ std::vector<ChildHex> EdgeTemplate() {
 
 // Face 0-1-2-3 (bottom, z = 0) marked: a layer of 3 x 3 cubes; a second layer from the 4 x 4 grid at
 // z = 1/3 to a grid G whose corners are the top corners and whose side nodes are the one-edge splits'
-// nodes at z = 2/3; then the two U-turns of the 2D split in turn: a row of three hexes along y closes x,
+// nodes at z = kUpper; then the two U-turns of the 2D split in turn: a row of three hexes along y closes x,
 // and one hex under the top face closes y (9 + 9 + 3 + 1).
 std::vector<ChildHex> FaceTemplate() {
-  // Height of the inner nodes of G: under the side nodes (2/3), so the row hexes keep volume.
-  constexpr int kInner = kDen / 2;
+  // Height of the inner nodes of G: under the side nodes (kUpper), so the row hexes keep volume; 5/9 is
+  // the best multiple of 1/36 for the template's minimum scaled Jacobian.
+  constexpr int kInner = 20;
   auto b = [](int i, int j) { return Param{i * k1, j * k1, k1}; };
   auto g = [](int i, int j) {
     const bool side_i = i == 0 || i == 3, side_j = j == 0 || j == 3;
     if (side_i && side_j) return Param{i * k1, j * k1, k3};
-    if (side_i || side_j) return Param{i * k1, j * k1, k2};
+    if (side_i || side_j) return Param{i * k1, j * k1, kUpper};
     return Param{i * k1, j * k1, kInner};
   };
   std::vector<ChildHex> t;

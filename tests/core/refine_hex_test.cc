@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/adjacency.h"
@@ -148,10 +150,10 @@ TEST(RefineHexTest, EachTemplateAloneOnAUnitCube) {
     }
   }
   for (const auto& [n, q] : min_quality) std::printf("template of %d hexes: min scaled Jacobian %.3f\n", n, q);
-  // Measured: 4 hexes 0.333, 11 hexes 0.333, 22 hexes 0.333, 27 hexes 1.
-  EXPECT_GE(min_quality.at(4), 0.28);
-  EXPECT_GE(min_quality.at(11), 0.28);
-  EXPECT_GE(min_quality.at(22), 0.28);
+  // Measured: 4 hexes 0.577, 11 hexes 0.485, 22 hexes 0.462, 27 hexes 1.
+  EXPECT_GE(min_quality.at(4), 0.53);
+  EXPECT_GE(min_quality.at(11), 0.44);
+  EXPECT_GE(min_quality.at(22), 0.42);
   EXPECT_NEAR(min_quality.at(27), 1.0, 1e-12);
 }
 
@@ -182,8 +184,8 @@ TEST(RefineHexTest, CentralBoxIn24Grid) {
               r->mesh.ncells(), x, q.min);
   EXPECT_GE(x, 7.0);
   EXPECT_DOUBLE_EQ(x, 27.0);
-  // Measured 0.333 (the target is 0.2).
-  EXPECT_GE(q.min, 0.28);
+  // Measured 0.462, the face template's (the target is 0.2).
+  EXPECT_GE(q.min, 0.42);
 }
 
 // A round cell list (a staircase: cells whose marks are two diagonal corners, three corners of a face...)
@@ -208,8 +210,10 @@ TEST(RefineHexTest, RoundRegionIsClosed) {
   const QualitySummary q = Summarize(ScaledJacobians(r->mesh));
   std::printf("12^3 ball of %zu cells: %d refined, %d templated, %d -> %d cells, min scaled Jacobian %.3f\n",
               cells.size(), r->cells_refined, r->cells_templated, grid.ncells(), r->mesh.ncells(), q.min);
-  EXPECT_GE(r->cells_refined, static_cast<Id>(cells.size()));
-  EXPECT_GE(q.min, 0.28);
+  // Measured: the closure fills the ball's 8^3 bounding box (a staircase has concave patterns no template
+  // takes), min 0.462.
+  EXPECT_EQ(r->cells_refined, 512);
+  EXPECT_GE(q.min, 0.42);
   const absl::StatusOr<TemplateRefinement> again = RefineHexCells(grid, cells);
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->mesh, r->mesh);
@@ -233,13 +237,14 @@ TEST(RefineHexTest, ExtrudedGmshPart) {
       "Physical Volume(1) = {out[1]};\n";
   const absl::StatusOr<Mesh> mesh = testing::MeshWithGmsh("refine_hex_lbracket", kGeo, 3);
   ASSERT_TRUE(mesh.ok()) << mesh.status();
+  auto in_box = [](const std::array<double, 3>& x) {
+    return x[0] > 0.2 && x[0] < 1.0 && x[1] > 1.0 && x[1] < 2.8 && x[2] < 0.3;
+  };
   std::vector<Id> cells;
-  std::vector<uint8_t> box(mesh->ncells(), 0);
   for (Id c = 0; c < mesh->ncells(); ++c) {
     const std::array<double, 3> x = Centroid(*mesh, c);
-    if (x[0] > 0.2 && x[0] < 1.0 && x[1] > 1.0 && x[1] < 2.8 && x[2] < 0.3) {
+    if (in_box(x)) {
       cells.push_back(c);
-      box[c] = 1;
     }
   }
   ASSERT_GT(cells.size(), 50u);
@@ -255,13 +260,29 @@ TEST(RefineHexTest, ExtrudedGmshPart) {
   double in_min = 1;
   for (Id c : cells) in_min = std::min(in_min, q_in[c]);
   const QualitySummary q = Summarize(q_out);
-  Id in_box = 0;
-  for (Id c = 0; c < r->mesh.ncells(); ++c) in_box += box[r->cell_parent[c]] && children[r->cell_parent[c]] == 27;
-  std::printf("extruded L-bracket: %d cells, %zu marked, %d refined, %d templated, %d -> %d cells, region x %.2f, "
+  Id out_in_box = 0;
+  for (Id c = 0; c < r->mesh.ncells(); ++c) out_in_box += in_box(Centroid(r->mesh, c)) ? 1 : 0;
+  const double x = static_cast<double>(out_in_box) / static_cast<double>(cells.size());
+  std::printf("extruded L-bracket: %zu marked, %d refined, %d templated, %d -> %d cells, region x %.2f, "
               "min scaled Jacobian %.3f (input region min %.3f)\n",
-              mesh->ncells(), cells.size(), r->cells_refined, r->cells_templated, mesh->ncells(), r->mesh.ncells(),
-              static_cast<double>(in_box) / static_cast<double>(cells.size()), q.min, in_min);
-  EXPECT_GT(q.min, 0);
+              cells.size(), r->cells_refined, r->cells_templated, mesh->ncells(), r->mesh.ncells(), x, q.min, in_min);
+  EXPECT_GE(x, 7.0);
+  // Measured 0.249 (a face template on a skewed blossom hex), the target 0.2.
+  EXPECT_GE(q.min, 0.2);
+}
+
+// A unit cube beside a valid but skewed hex (its far face moved and twisted): the face template's second
+// layer folds over in it. The error names the skewed hex.
+TEST(RefineHexTest, DistortedNeighbourIsReported) {
+  Mesh mesh = StructuredHexGrid(2, 1, 1).value();
+  const std::array<std::pair<Id, std::array<double, 3>>, 4> moved = {
+      {{2, {2, 0.2, 0.4}}, {5, {1.7, 1.7, 0.5}}, {8, {1.8, 0.5, 0.9}}, {11, {2.3, 0.9, 0.7}}}};
+  for (const auto& [v, x] : moved) std::copy(x.begin(), x.end(), &mesh.coords[3 * v]);
+  ASSERT_TRUE(CheckValid(mesh).ok());
+  const std::vector<Id> cells = {0};
+  const absl::StatusOr<TemplateRefinement> r = RefineHexCells(mesh, cells);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("cell 1 "), std::string::npos) << r.status();
 }
 
 TEST(RefineHexTest, BadInput) {
