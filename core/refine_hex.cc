@@ -10,6 +10,7 @@
 // cells by the global ids of the face / edge corners and their position in a frame fixed by those ids, so
 // both sides of a face find the same nodes.
 #include <algorithm>
+#include <cstdlib>
 #include <array>
 #include <cstdint>
 #include <deque>
@@ -176,10 +177,40 @@ struct Symmetry {
     for (int i = 0; i < 3; ++i) q[i] = flip[i] ? kDen - p[perm[i]] : p[perm[i]];
     return q;
   }
+  // Whether it turns right-handed children left-handed (an odd permutation times an odd number of flips).
+  bool Reflects() const {
+    int odd = (perm[0] > perm[1]) + (perm[0] > perm[2]) + (perm[1] > perm[2]);
+    for (bool f : flip) odd += f ? 1 : 0;
+    return odd % 2 == 1;
+  }
 };
 
+// A template as its distinct parametric points and children indexing them, so a cell looks each new node
+// up once however many children share it.
+constexpr int kMaxPoints = 64;  // the full template's 4^3
+struct Template {
+  std::vector<Param> points;  // at most kMaxPoints
+  std::vector<std::array<uint8_t, 8>> children;
+};
+
+Template Indexed(const std::vector<ChildHex>& hexes) {
+  Template t;
+  for (const ChildHex& h : hexes) {
+    const ChildHex right = RightHanded(h);
+    std::array<uint8_t, 8> child;
+    for (int v = 0; v < 8; ++v) {
+      auto it = std::find(t.points.begin(), t.points.end(), right[v]);
+      if (it == t.points.end()) it = t.points.insert(it, right[v]);
+      child[v] = static_cast<uint8_t>(it - t.points.begin());
+    }
+    t.children.push_back(child);
+  }
+  if (t.points.size() > kMaxPoints) std::abort();  // static data: a wrong template fails every test
+  return t;
+}
+
 struct Templates {
-  std::array<std::vector<ChildHex>, 4> canonical;  // corner, edge, face, full
+  std::array<Template, 4> canonical;  // corner, edge, face, full
   // mark mask (bit v: local vertex v marked) -> template index and the symmetry taking it there; -1: none.
   std::array<int8_t, 256> mask2template;
   std::array<Symmetry, 256> mask2symmetry;
@@ -188,10 +219,8 @@ struct Templates {
 const Templates& GetTemplates() {
   static const Templates* const templates = [] {
     auto* t = new Templates;
-    t->canonical = {CornerTemplate(), EdgeTemplate(), FaceTemplate(), FullTemplate()};
-    for (auto& hexes : t->canonical) {
-      for (ChildHex& h : hexes) h = RightHanded(h);
-    }
+    t->canonical = {Indexed(CornerTemplate()), Indexed(EdgeTemplate()), Indexed(FaceTemplate()),
+                    Indexed(FullTemplate())};
     t->mask2template.fill(-1);
     const std::array<uint8_t, 4> canonical_masks = {0x01, 0x03, 0x0F, 0xFF};
     std::array<int, 3> perm = {0, 1, 2};
@@ -361,8 +390,25 @@ absl::StatusOr<TemplateRefinement> RefineHexCells(const Mesh& mesh, std::span<co
   r.node_parent.resize(mesh.nverts());
   for (Id v = 0; v < mesh.nverts(); ++v) r.node_parent[v] = v;
   std::vector<uint8_t> masks(mesh.ncells());
+  int64_t out_cells = 0, new_points = 0;  // upper bound for the new nodes: every template point
   for (Id c = 0; c < mesh.ncells(); ++c) {
     masks[c] = MaskOf(mesh, c, marked);
+    if (masks[c] == 0) {
+      ++out_cells;
+      continue;
+    }
+    const Template& t = templates.canonical[templates.mask2template[masks[c]]];
+    out_cells += static_cast<int64_t>(t.children.size());
+    new_points += static_cast<int64_t>(t.points.size()) - 8;
+  }
+  r.mesh.cell2verts.reserve(8 * out_cells);
+  r.mesh.cell_blocks.reserve(out_cells);
+  r.cell_parent.reserve(out_cells);
+  r.facet_on_parent.reserve(6 * out_cells);
+  // Shared face and edge nodes are counted once per side: half the bound is near the count.
+  r.mesh.coords.reserve(r.mesh.coords.size() + 3 * new_points / 2);
+  r.node_parent.reserve(mesh.nverts() + new_points / 2);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
     if (masks[c] != 0) continue;
     r.mesh.cell2verts.insert(r.mesh.cell2verts.end(), mesh.cell(c), mesh.cell(c) + 8);
     r.mesh.cell_blocks.push_back(mesh.cell_blocks[c]);
@@ -371,6 +417,7 @@ absl::StatusOr<TemplateRefinement> RefineHexCells(const Mesh& mesh, std::span<co
   }
   const Id first_child = static_cast<Id>(r.cell_parent.size());
   absl::flat_hash_map<NodeKey, Id> key2node;
+  key2node.reserve(new_points / 2);
   for (Id c = 0; c < mesh.ncells(); ++c) {
     const uint8_t m = masks[c];
     if (m == 0) continue;
@@ -378,23 +425,29 @@ absl::StatusOr<TemplateRefinement> RefineHexCells(const Mesh& mesh, std::span<co
     const Symmetry& sym = templates.mask2symmetry[m];
     (k == 3 ? r.cells_refined : r.cells_templated) += 1;
     const Id* verts = mesh.cell(c);
-    for (const ChildHex& canonical : templates.canonical[k]) {
+    const Template& t = templates.canonical[k];
+    std::array<Param, kMaxPoints> points;
+    std::array<Id, kMaxPoints> nodes;
+    for (size_t i = 0; i < t.points.size(); ++i) {
+      points[i] = sym.Apply(t.points[i]);
+      const NodeKey key = KeyOf(points[i], verts, c, &nodes[i]);
+      if (nodes[i] != kNone) continue;
+      const auto [it, inserted] = key2node.try_emplace(key, r.mesh.nverts());
+      if (inserted) {
+        const std::array<double, 3> x = Trilinear(mesh, verts, points[i]);
+        r.mesh.coords.insert(r.mesh.coords.end(), x.begin(), x.end());
+        r.node_parent.push_back(kNone);
+      }
+      nodes[i] = it->second;
+    }
+    static constexpr int kMirror[8] = {0, 3, 2, 1, 4, 7, 6, 5};
+    const bool mirror = sym.Reflects();
+    for (const std::array<uint8_t, 8>& child : t.children) {
       ChildHex h;
-      for (int v = 0; v < 8; ++v) h[v] = sym.Apply(canonical[v]);
-      h = RightHanded(h);
       for (int v = 0; v < 8; ++v) {
-        Id node;
-        const NodeKey key = KeyOf(h[v], verts, c, &node);
-        if (node == kNone) {
-          const auto [it, inserted] = key2node.try_emplace(key, r.mesh.nverts());
-          if (inserted) {
-            const std::array<double, 3> x = Trilinear(mesh, verts, h[v]);
-            r.mesh.coords.insert(r.mesh.coords.end(), x.begin(), x.end());
-            r.node_parent.push_back(kNone);
-          }
-          node = it->second;
-        }
-        r.mesh.cell2verts.push_back(node);
+        const uint8_t i = child[mirror ? kMirror[v] : v];
+        h[v] = points[i];
+        r.mesh.cell2verts.push_back(nodes[i]);
       }
       r.mesh.cell_blocks.push_back(mesh.cell_blocks[c]);
       r.cell_parent.push_back(c);
