@@ -188,6 +188,36 @@ TEST(RefineHexTest, CentralBoxIn24Grid) {
   EXPECT_GE(q.min, 0.42);
 }
 
+// Levels: the box refined again (the 27-fold children inside it) nests, with the second transition inside
+// the first level's fine cells; the first level's templates stay as they were.
+TEST(RefineHexTest, SecondLevelOnTheSameBox) {
+  Mesh mesh = StructuredHexGrid(9, 9, 9).value();
+  const std::array<Id, 2> marked_per_level = {27, 27 * 27};
+  for (int level = 0; level < 2; ++level) {
+    SCOPED_TRACE(level);
+    std::vector<Id> cells;
+    std::vector<uint8_t> region(mesh.ncells(), 0);
+    for (Id c = 0; c < mesh.ncells(); ++c) {
+      if (InBox(Centroid(mesh, c), 3, 6)) {
+        cells.push_back(c);
+        region[c] = 1;
+      }
+    }
+    ASSERT_EQ(static_cast<Id>(cells.size()), marked_per_level[level]);
+    const absl::StatusOr<TemplateRefinement> r = RefineHexCells(mesh, cells);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->cells_refined, marked_per_level[level]);
+    ExpectUnchangedFirst(mesh, *r);
+    EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r->mesh, region));
+    const QualitySummary q = Summarize(ScaledJacobians(r->mesh));
+    std::printf("9^3 box, level %d: %d -> %d cells, min scaled Jacobian %.3f\n", level + 1, mesh.ncells(),
+                r->mesh.ncells(), q.min);
+    // Measured 0.462 at both levels.
+    EXPECT_GE(q.min, 0.42);
+    mesh = r->mesh;
+  }
+}
+
 // A round cell list (a staircase: cells whose marks are two diagonal corners, three corners of a face...)
 // needs the closure: the result is valid and conforming, and the closure is deterministic.
 TEST(RefineHexTest, RoundRegionIsClosed) {
