@@ -9,10 +9,14 @@
 // from that end, with two marked ends two nodes at thirds. New face and edge nodes are identified across
 // cells by the global ids of the face / edge corners and their position in a frame fixed by those ids, so
 // both sides of a face find the same nodes.
+// Limits: concave marks (two faces, or three faces at a corner) have no template, so a staircase region
+// closes to its structured hull (a ball of 208 cells in a grid refines its 8^3 bounding box). A distorted
+// parent whose template gives a child with non-positive scaled Jacobian is INVALID_ARGUMENT naming the
+// first such parent (input order); nothing is returned then.
 #include <algorithm>
-#include <cstdlib>
 #include <array>
 #include <cstdint>
+#include <cstdlib>
 #include <deque>
 #include <span>
 #include <string>
