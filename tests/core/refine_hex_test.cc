@@ -37,6 +37,18 @@ bool InBox(const std::array<double, 3>& x, double lo, double hi) {
   return x[0] > lo && x[0] < hi && x[1] > lo && x[1] < hi && x[2] > lo && x[2] < hi;
 }
 
+// The cells whose centroid is in the cube (lo, hi)^3, as a list and as a mask.
+std::vector<Id> CellsInCube(const Mesh& mesh, double lo, double hi, std::vector<uint8_t>* mask) {
+  std::vector<Id> cells;
+  mask->assign(mesh.ncells(), 0);
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    if (!InBox(Centroid(mesh, c), lo, hi)) continue;
+    cells.push_back(c);
+    (*mask)[c] = 1;
+  }
+  return cells;
+}
+
 // The children of `parent` as a mesh of their own (nodes renumbered in first-use order).
 Mesh ChildrenOf(const TemplateRefinement& r, Id parent, std::vector<Id>* children) {
   Mesh sub;
@@ -161,14 +173,8 @@ TEST(RefineHexTest, EachTemplateAloneOnAUnitCube) {
 // the layer around it takes the transition templates, nothing beyond changes.
 TEST(RefineHexTest, CentralBoxIn24Grid) {
   const Mesh grid = StructuredHexGrid(24, 24, 24).value();
-  std::vector<Id> cells;
-  std::vector<uint8_t> region(grid.ncells(), 0);
-  for (Id c = 0; c < grid.ncells(); ++c) {
-    if (InBox(Centroid(grid, c), 8, 16)) {
-      cells.push_back(c);
-      region[c] = 1;
-    }
-  }
+  std::vector<uint8_t> region;
+  const std::vector<Id> cells = CellsInCube(grid, 8, 16, &region);
   ASSERT_EQ(cells.size(), 512u);
   const absl::StatusOr<TemplateRefinement> r = RefineHexCells(grid, cells);
   ASSERT_TRUE(r.ok()) << r.status();
@@ -195,14 +201,8 @@ TEST(RefineHexTest, SecondLevelOnTheSameBox) {
   const std::array<Id, 2> marked_per_level = {27, 27 * 27};
   for (int level = 0; level < 2; ++level) {
     SCOPED_TRACE(level);
-    std::vector<Id> cells;
-    std::vector<uint8_t> region(mesh.ncells(), 0);
-    for (Id c = 0; c < mesh.ncells(); ++c) {
-      if (InBox(Centroid(mesh, c), 3, 6)) {
-        cells.push_back(c);
-        region[c] = 1;
-      }
-    }
+    std::vector<uint8_t> region;
+    const std::vector<Id> cells = CellsInCube(mesh, 3, 6, &region);
     ASSERT_EQ(static_cast<Id>(cells.size()), marked_per_level[level]);
     const absl::StatusOr<TemplateRefinement> r = RefineHexCells(mesh, cells);
     ASSERT_TRUE(r.ok()) << r.status();
