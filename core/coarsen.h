@@ -80,6 +80,25 @@ struct CoarsenOptions {
   int threads = 1;
 };
 
+// One histogram of achieved / target size (a cell: CellSize; an edge: its length) in the bins of
+// SizeFitBin (core/size_field.h): < 0.25, [0.25, 0.5), [0.5, 0.7), [0.7, 1.4], (1.4, 2], (2, 4], > 4.
+// Bin 3 is MMG's "good" band; bins 2 to 4 are within a factor of 2 ([0.5, 2], the 6-bin figure).
+struct SizeFitCounts {
+  static constexpr int kBins = 7;
+  std::array<int64_t, kBins> histogram{};
+  int64_t count = 0;
+  double within_07_14 = 0;     // share in bin 3
+  double within_factor_2 = 0;  // share in bins 2 to 4
+};
+
+// What the gradation (GradeTargets, core/size_field.h) did to the target of the input cells.
+struct SizeGradation {
+  double hgrad = 0;            // the limit applied; 0: off
+  int64_t cells_lowered = 0;   // input cells whose target it lowered
+  double max_ratio = 1;        // the largest target ratio of the raw field between node-sharing input cells
+  std::array<Id, 2> max_ratio_cells = {kNone, kNone};  // that pair, the smaller target first
+};
+
 // How well the output fits a size field: achieved / target size per output cell (core/size_field.h).
 // Bins: < 0.25, [0.25, 0.5), [0.5, 1), [1, 2], (2, 4], > 4; bins 2 and 3 are within a factor of 2.
 struct SizeFit {
@@ -93,6 +112,14 @@ struct SizeFit {
   int64_t coarsened_cells = 0;
   double coarsened_within_factor_2 = 0;
   std::vector<int64_t> level_region_cells;  // cells in each level's region, as given to that level
+  // The 7-bin report (MMG's quality report reads so). Edge targets: analytic fields at the edge's midpoint,
+  // per-node / per-cell values the mean of the targets of the cells around the edge; both capped by the
+  // gradation like the cells. "Asked": the input cells whose (graded) target is at least sqrt(2) x their
+  // size, the output cells made from them (provenance) and those cells' edges.
+  SizeFitCounts cell_fit, edge_fit;
+  SizeFitCounts asked_cell_fit, asked_edge_fit;
+  int64_t asked_input_cells = 0;
+  SizeGradation gradation;
 };
 
 // One stage's wall time, in pipeline order.

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <numeric>
+#include <string>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -101,14 +102,18 @@ std::vector<uint8_t> MarkForCoarsening(const Mesh& mesh, const std::vector<doubl
   return mask;
 }
 
-absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& field, const CoarsenOptions& options,
+absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& raw_field, const CoarsenOptions& options,
                                             const MarkOptions& mark) {
   const auto start = Clock::now();
   if (options.levels < 1) {
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
   }
   RETURN_IF_ERROR(CheckValid(mesh));
-  RETURN_IF_ERROR(CheckSizeField(mesh, field));
+  RETURN_IF_ERROR(CheckSizeField(mesh, raw_field));
+  // Gradation first: every level's targets, and the report, are the graded ones.
+  SizeField graded = raw_field;
+  const SizeGradation gradation = GradeSizeField(mesh, &graded);
+  const SizeField& field = graded;
   // Checked here too: a run whose first level marks nothing never reaches Coarsen.
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
   // One boundary model for every level: each level's boundary stays within hausd of the input's, not of
@@ -121,6 +126,8 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   CoarsenResult result;
   CoarsenDiagnostics& diag = result.diagnostics;
   SizeFit fit;
+  fit.gradation = gradation;
+  if (std::string note = GradationNote(gradation); !note.empty()) diag.notes.push_back(std::move(note));
   double size_ms = 0;
   auto lap = [](Clock::time_point since) {
     return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
@@ -209,7 +216,7 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   diag.output_cells = current.ncells();
   diag.output_nodes = current.nverts();
   diag.region_cells_after = static_cast<Id>(std::count(coarsened.begin(), coarsened.end(), 1));
-  FillSizeFit(CellSizes(current), TargetSizes(field, mesh, current, cell2input), coarsened, &fit);
+  ReportSizeFit(field, mesh, current, cell2input, coarsened, &fit);
   diag.size_fit = std::move(fit);
   diag.timing.push_back({"size", size_ms + lap(fit_start)});
   result.mesh = std::move(current);

@@ -3,9 +3,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <queue>
+#include <string>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/adjacency.h"
 #include "core/reference_cell.h"
 
 namespace meshadapt::core {
@@ -266,7 +272,9 @@ absl::string_view SizeFieldKindName(SizeField::Kind kind) {
   return "unknown";
 }
 
-absl::Status CheckSizeField(const Mesh& input, const SizeField& field) {
+namespace {
+
+absl::Status CheckFieldKind(const Mesh& input, const SizeField& field) {
   const int dim = Dim(input.cell_type);
   switch (field.kind) {
     case SizeField::Kind::kNodeValues:
@@ -349,6 +357,21 @@ absl::Status CheckSizeField(const Mesh& input, const SizeField& field) {
   return absl::InvalidArgumentError("size_field: unknown kind");
 }
 
+}  // namespace
+
+absl::Status CheckSizeField(const Mesh& input, const SizeField& field) {
+  if (absl::Status s = CheckFieldKind(input, field); !s.ok()) return s;
+  if (field.hgrad != 0 && !(std::isfinite(field.hgrad) && field.hgrad > 1)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("size_field.hgrad = ", field.hgrad, " must be finite and > 1 (0: no gradation)"));
+  }
+  if (!field.cell_limits.empty() && field.cell_limits.size() != static_cast<size_t>(input.ncells())) {
+    return absl::InvalidArgumentError(absl::StrCat("size_field.cell_limits has ", field.cell_limits.size(),
+                                                   " values, but the mesh has ", input.ncells(), " cells"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::vector<Id>> SideSetFacetNodes(const Mesh& mesh, const SideSet& set) {
   const bool hex = mesh.cell_type == CellType::kHex8;
   const int nf = hex ? Hex8::kFacets : Quad4::kFacets;
@@ -403,41 +426,51 @@ double EvaluateSizeField(const SizeField& field, const Vec& x, int dim) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+namespace {
+
+// An analytic field (kBox, kBall, kThreshold) at each point of `points`.
+std::vector<double> AnalyticValues(const SizeField& field, const Mesh& input, int dim, std::vector<Vec> points) {
+  std::vector<double> value(points.size());
+  if (dim == 2) {
+    for (Vec& x : points) x[2] = 0;
+  }
+  if (field.kind == SizeField::Kind::kThreshold && field.threshold.source != ThresholdField::Source::kBox) {
+    // Points and facets go through the bucket grid: a query costs the buckets near it, not the source.
+    const DistanceSource source(field.threshold, input, dim);
+    for (size_t i = 0; i < points.size(); ++i) value[i] = ThresholdValue(field.threshold, source.Distance(points[i]));
+    return value;
+  }
+  for (size_t i = 0; i < points.size(); ++i) value[i] = EvaluateSizeField(field, points[i], dim);
+  return value;
+}
+
+bool IsAnalytic(const SizeField& field) {
+  return field.kind != SizeField::Kind::kNodeValues && field.kind != SizeField::Kind::kCellValues;
+}
+
+}  // namespace
+
 std::vector<double> TargetSizes(const SizeField& field, const Mesh& input, const Mesh& mesh,
                                 const std::vector<Id>& cell2input) {
   const Id n = mesh.ncells();
-  const int dim = Dim(mesh.cell_type);
   std::vector<double> target(n);
-  switch (field.kind) {
-    case SizeField::Kind::kCellValues:
-      for (Id c = 0; c < n; ++c) target[c] = field.values[cell2input[c]];
-      return target;
-    case SizeField::Kind::kNodeValues: {
-      const int k = input.verts_per_cell();
-      for (Id c = 0; c < n; ++c) {
-        const Id* v = input.cell(cell2input[c]);
-        double sum = 0;
-        for (int i = 0; i < k; ++i) sum += field.values[v[i]];
-        target[c] = sum / k;
-      }
-      return target;
+  if (field.kind == SizeField::Kind::kCellValues) {
+    for (Id c = 0; c < n; ++c) target[c] = field.values[cell2input[c]];
+  } else if (field.kind == SizeField::Kind::kNodeValues) {
+    const int k = input.verts_per_cell();
+    for (Id c = 0; c < n; ++c) {
+      const Id* v = input.cell(cell2input[c]);
+      double sum = 0;
+      for (int i = 0; i < k; ++i) sum += field.values[v[i]];
+      target[c] = sum / k;
     }
-    case SizeField::Kind::kThreshold:
-      if (field.threshold.source != ThresholdField::Source::kBox) {
-        // Points and facets go through the bucket grid: a query costs the buckets near it, not the source.
-        const DistanceSource source(field.threshold, input, dim);
-        for (Id c = 0; c < n; ++c) {
-          Vec x = Centroid(mesh, c);
-          if (dim == 2) x[2] = 0;
-          target[c] = ThresholdValue(field.threshold, source.Distance(x));
-        }
-        return target;
-      }
-      [[fallthrough]];
-    case SizeField::Kind::kBox:
-    case SizeField::Kind::kBall:
-      for (Id c = 0; c < n; ++c) target[c] = EvaluateSizeField(field, Centroid(mesh, c), dim);
-      return target;
+  } else {
+    std::vector<Vec> centroids(n);
+    for (Id c = 0; c < n; ++c) centroids[c] = Centroid(mesh, c);
+    target = AnalyticValues(field, input, Dim(mesh.cell_type), std::move(centroids));
+  }
+  if (!field.cell_limits.empty()) {
+    for (Id c = 0; c < n; ++c) target[c] = std::min(target[c], field.cell_limits[cell2input[c]]);
   }
   return target;
 }
@@ -498,6 +531,165 @@ void FillSizeFit(const std::vector<double>& sizes, const std::vector<double>& ta
   };
   fit->within_factor_2 = within(fit->histogram, fit->cells);
   fit->coarsened_within_factor_2 = within(fit->coarsened_histogram, fit->coarsened_cells);
+}
+
+int SizeFitBin(double ratio) {
+  if (ratio < 0.25) return 0;
+  if (ratio < 0.5) return 1;
+  if (ratio < 0.7) return 2;
+  if (ratio <= 1.4) return 3;
+  if (ratio <= 2) return 4;
+  if (ratio <= 4) return 5;
+  return 6;
+}
+
+SizeFitCounts CountSizeFit(const std::vector<double>& achieved, const std::vector<double>& target,
+                           const std::vector<uint8_t>& mask) {
+  SizeFitCounts n;
+  for (size_t i = 0; i < achieved.size(); ++i) {
+    if (!mask.empty() && !mask[i]) continue;
+    ++n.histogram[SizeFitBin(achieved[i] / target[i])];
+    ++n.count;
+  }
+  if (n.count > 0) {
+    const auto& h = n.histogram;
+    n.within_07_14 = static_cast<double>(h[3]) / static_cast<double>(n.count);
+    n.within_factor_2 = static_cast<double>(h[2] + h[3] + h[4]) / static_cast<double>(n.count);
+  }
+  return n;
+}
+
+void ReportSizeFit(const SizeField& field, const Mesh& input, const Mesh& output, const std::vector<Id>& cell2input,
+                   const std::vector<uint8_t>& coarsened, SizeFit* fit) {
+  const std::vector<double> sizes = CellSizes(output);
+  const std::vector<double> targets = TargetSizes(field, input, output, cell2input);
+  FillSizeFit(sizes, targets, coarsened, fit);
+  fit->cell_fit = CountSizeFit(sizes, targets);
+
+  // Asked to coarsen: judged on the input, where the field is defined.
+  std::vector<Id> identity(input.ncells());
+  for (Id c = 0; c < input.ncells(); ++c) identity[c] = c;
+  const std::vector<double> input_targets = TargetSizes(field, input, input, identity);
+  std::vector<uint8_t> asked_input(input.ncells());
+  fit->asked_input_cells = 0;
+  for (Id c = 0; c < input.ncells(); ++c) {
+    asked_input[c] = input_targets[c] >= std::sqrt(2.0) * CellSize(input, c);
+    fit->asked_input_cells += asked_input[c];
+  }
+  std::vector<uint8_t> asked(output.ncells());
+  for (Id c = 0; c < output.ncells(); ++c) asked[c] = asked_input[cell2input[c]];
+  fit->asked_cell_fit = CountSizeFit(sizes, targets, asked);
+
+  // Edges: length against the target at the edge (see SizeFit).
+  const EdgeTable edges = BuildEdgeTable(output);
+  const Id ne = edges.nedges();
+  const int epc = EdgesPerCell(output.cell_type);
+  std::vector<double> length(ne), target(ne, 0), limit(ne, std::numeric_limits<double>::infinity());
+  std::vector<int32_t> around(ne, 0);
+  std::vector<uint8_t> asked_edge(ne, 0);
+  for (Id c = 0; c < output.ncells(); ++c) {
+    for (int le = 0; le < epc; ++le) {
+      const Id e = edges.cell_edge2edge[static_cast<int64_t>(c) * epc + le];
+      target[e] += targets[c];
+      ++around[e];
+      if (asked[c]) asked_edge[e] = 1;
+      if (!field.cell_limits.empty()) limit[e] = std::min(limit[e], field.cell_limits[cell2input[c]]);
+    }
+  }
+  std::vector<Vec> midpoints(ne);
+  for (Id e = 0; e < ne; ++e) {
+    const Vec a = Point(output, edges.edge2verts[2 * e]), b = Point(output, edges.edge2verts[2 * e + 1]);
+    Vec d = Sub(b, a);
+    if (output.cell_type == CellType::kQuad4) d[2] = 0;
+    length[e] = std::sqrt(Dot(d, d));
+    midpoints[e] = {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2};
+  }
+  if (IsAnalytic(field)) {
+    target = AnalyticValues(field, input, Dim(output.cell_type), std::move(midpoints));
+    for (Id e = 0; e < ne; ++e) target[e] = std::min(target[e], limit[e]);
+  } else {
+    for (Id e = 0; e < ne; ++e) target[e] /= around[e];  // the cells' targets are capped already
+  }
+  fit->edge_fit = CountSizeFit(length, target);
+  fit->asked_edge_fit = CountSizeFit(length, target, asked_edge);
+}
+
+SizeGradation GradeTargets(const Mesh& mesh, double hgrad, std::vector<double>* targets) {
+  SizeGradation g;
+  g.hgrad = hgrad;
+  std::vector<double>& t = *targets;
+  const Csr vert2cells = BuildVertexToCells(mesh);
+  const int k = mesh.verts_per_cell();
+  // The cells sharing a node with c, each once, in increasing order (c itself left out).
+  std::vector<Id> nbrs;
+  auto neighbours = [&](Id c) {
+    nbrs.clear();
+    for (int i = 0; i < k; ++i) {
+      for (Id d : vert2cells.row(mesh.cell(c)[i])) {
+        if (d != c) nbrs.push_back(d);
+      }
+    }
+    std::sort(nbrs.begin(), nbrs.end());
+    nbrs.erase(std::unique(nbrs.begin(), nbrs.end()), nbrs.end());
+  };
+  for (Id c = 0; c < mesh.ncells(); ++c) {
+    neighbours(c);
+    for (Id d : nbrs) {
+      if (d < c) continue;
+      const bool c_small = t[c] <= t[d];
+      const double ratio = c_small ? t[d] / t[c] : t[c] / t[d];
+      if (ratio > g.max_ratio) {
+        g.max_ratio = ratio;
+        g.max_ratio_cells = c_small ? std::array<Id, 2>{c, d} : std::array<Id, 2>{d, c};
+      }
+    }
+  }
+  if (hgrad == 0) return g;
+  const std::vector<double> raw = t;
+  // Min-heap on (target, cell): the smallest target is final when popped; ties by id keep it deterministic.
+  using Entry = std::pair<double, Id>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+  for (Id c = 0; c < mesh.ncells(); ++c) heap.push({t[c], c});
+  while (!heap.empty()) {
+    const auto [value, c] = heap.top();
+    heap.pop();
+    if (value != t[c]) continue;  // a stale entry: c was lowered after this push
+    neighbours(c);
+    const double cap = value * hgrad;
+    for (Id d : nbrs) {
+      if (t[d] > cap) {
+        t[d] = cap;
+        heap.push({cap, d});
+      }
+    }
+  }
+  for (Id c = 0; c < mesh.ncells(); ++c) g.cells_lowered += t[c] < raw[c];
+  return g;
+}
+
+SizeGradation GradeSizeField(const Mesh& input, SizeField* field) {
+  field->cell_limits.clear();
+  std::vector<Id> identity(input.ncells());
+  for (Id c = 0; c < input.ncells(); ++c) identity[c] = c;
+  const std::vector<double> raw = TargetSizes(*field, input, input, identity);
+  std::vector<double> graded = raw;
+  const SizeGradation g = GradeTargets(input, field->hgrad, &graded);
+  if (g.cells_lowered > 0) {
+    field->cell_limits.assign(raw.size(), std::numeric_limits<double>::infinity());
+    for (size_t c = 0; c < raw.size(); ++c) {
+      if (graded[c] < raw[c]) field->cell_limits[c] = graded[c];
+    }
+  }
+  return g;
+}
+
+std::string GradationNote(const SizeGradation& g) {
+  // With the gradation off, a jump is worth a note where the default limit (2) would have acted.
+  if (g.max_ratio_cells[0] == kNone || g.max_ratio <= (g.hgrad != 0 ? g.hgrad : 2)) return "";
+  const std::string asked = absl::StrFormat("the field asked for x%.3g between cells %d and %d", g.max_ratio,
+                                            g.max_ratio_cells[0], g.max_ratio_cells[1]);
+  if (g.hgrad == 0) return absl::StrCat(asked, " (gradation off)");
+  return absl::StrFormat("%s; limited to %g (%d cells' targets lowered)", asked, g.hgrad, g.cells_lowered);
 }
 
 }  // namespace meshadapt::core

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -46,13 +47,19 @@ struct SizeField {
   double radius = 0;
   double v_in = 1, v_out = 1, thickness = 0;  // kBox, kBall
   ThresholdField threshold;                  // kThreshold
+  // Gradation: before coarsening, the targets of the input cells are limited so that a target is at most
+  // hgrad x the target of a node-sharing neighbour (GradeSizeField). > 1, default 2; 0: off.
+  double hgrad = 2;
+  // Set by GradeSizeField, one per input cell (empty: none): the graded target, +inf where the gradation
+  // left the cell alone. TargetSizes caps a cell's target at the limit of the input cell it comes from.
+  std::vector<double> cell_limits;
 };
 
 absl::string_view SizeFieldKindName(SizeField::Kind kind);  // "node_values", "cell_values", "box", "ball", "threshold"
 
 // INVALID_ARGUMENT naming the field for a field that does not fit `input`: a value count other than the
 // node / cell count, a size that is not finite and positive, lo > hi, radius <= 0, thickness < 0,
-// dist_min > dist_max or negative, an empty point list, a facet list that is not whole facets, a node
+// dist_min > dist_max or negative, hgrad neither 0 nor finite and > 1, an empty point list, a facet list that is not whole facets, a node
 // id out of range.
 absl::Status CheckSizeField(const Mesh& input, const SizeField& field);
 
@@ -85,6 +92,34 @@ int SizeRatioBin(double ratio);
 // coarsened_* members from the cells with coarsened[c] != 0.
 void FillSizeFit(const std::vector<double>& sizes, const std::vector<double>& targets,
                  const std::vector<uint8_t>& coarsened, SizeFit* fit);
+
+// The 7-bin histogram bin of achieved / target (SizeFitCounts): 0: < 0.25, 1: [0.25, 0.5), 2: [0.5, 0.7),
+// 3: [0.7, 1.4], 4: (1.4, 2], 5: (2, 4], 6: > 4.
+int SizeFitBin(double ratio);
+
+// Counts achieved[i] / target[i] over the i with (mask empty or mask[i] != 0).
+SizeFitCounts CountSizeFit(const std::vector<double>& achieved, const std::vector<double>& target,
+                           const std::vector<uint8_t>& mask = {});
+
+// Everything of *fit but level_region_cells and gradation, for `output` (cell2input: its provenance into
+// `input`, the mesh `field` is defined on): FillSizeFit with `coarsened`, and the 7-bin cell, edge and
+// asked-to-coarsen counts (SizeFit).
+void ReportSizeFit(const SizeField& field, const Mesh& input, const Mesh& output, const std::vector<Id>& cell2input,
+                   const std::vector<uint8_t>& coarsened, SizeFit* fit);
+
+// Gradation. Limits `targets` (one per cell of `mesh`) so that no cell's target exceeds hgrad x the target
+// of a cell sharing a node with it: a Dijkstra sweep from the smallest targets outward (t[j] = min(t[j],
+// t[i] x hgrad), cells popped by (target, id), so deterministic); targets only go down. hgrad 0: nothing
+// changes. Reports the cells lowered and the largest ratio between node-sharing cells before grading.
+SizeGradation GradeTargets(const Mesh& mesh, double hgrad, std::vector<double>* targets);
+
+// Grades `field` on `input` (the mesh it is defined on) with field->hgrad: sets field->cell_limits to the
+// graded targets of the cells it lowered (none lowered: left empty). Precondition: CheckSizeField is OK.
+SizeGradation GradeSizeField(const Mesh& input, SizeField* field);
+
+// "the field asked for x5.3 between cells 123 and 124; limited to 2 (40 cells' targets lowered)", or with
+// the gradation off "... (gradation off)"; empty when the largest ratio is within the limit.
+std::string GradationNote(const SizeGradation& g);
 
 }  // namespace meshadapt::core
 

@@ -37,6 +37,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/seam_test.cc
     core/region_test.cc
     core/size_field_test.cc
+    core/size_fit_test.cc
     core/smooth_test.cc
     core/validate_test.cc
   )

@@ -2,6 +2,7 @@
 #include "clients/cli/commands.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -14,6 +15,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <string>
 #include <thread>
 #include <type_traits>
 #include <utility>
@@ -801,6 +803,55 @@ int RunHealth(const HealthOptions& options, std::ostream& out, std::ostream& err
   return kExitOk;
 }
 
+namespace {
+
+// The 7 bins of core::SizeFitCounts, as the report names them.
+constexpr std::array<const char*, core::SizeFitCounts::kBins> kFitBins = {"<0.25",   "0.25-0.5", "0.5-0.7", "0.7-1.4",
+                                                                           "1.4-2",   "2-4",      ">4"};
+
+nlohmann::ordered_json FitJson(const core::SizeFitCounts& c) {
+  nlohmann::ordered_json h = nlohmann::ordered_json::object();
+  for (int b = 0; b < core::SizeFitCounts::kBins; ++b) h[kFitBins[b]] = c.histogram[b];
+  return {{"count", c.count}, {"within_07_14", c.within_07_14}, {"within_factor_2", c.within_factor_2}, {"histogram", h}};
+}
+
+nlohmann::ordered_json GradationJson(const core::SizeGradation& g) {
+  nlohmann::ordered_json j = {{"hgrad", g.hgrad}, {"cells_lowered", g.cells_lowered}, {"max_ratio", g.max_ratio}};
+  j["max_ratio_cells"] = g.max_ratio_cells[0] == core::kNone ? nlohmann::ordered_json::array()
+                                                             : nlohmann::ordered_json{g.max_ratio_cells[0], g.max_ratio_cells[1]};
+  j["note"] = core::GradationNote(g);
+  return j;
+}
+
+// The size-fit table: one row per set (cells, edges, and those the field asked to coarsen), the 7 bins,
+// the share in [0.7, 1.4] and within 2x; then the first-level figure and the gradation.
+void PrintSizeFit(const core::SizeFit& f, std::ostream& out) {
+  out << absl::StrFormat("size fit: achieved / target size; asked: from the %d input cells whose target is >= 1.41 x their size\n",
+                         f.asked_input_cells);
+  out << absl::StrFormat("  %-12s", "");
+  for (const char* bin : kFitBins) out << absl::StrFormat(" %8s", bin);
+  out << absl::StrFormat(" %9s %9s\n", "0.7-1.4", "within 2x");
+  for (const auto& [name, c] : {std::pair<const char*, const core::SizeFitCounts*>{"cells", &f.cell_fit},
+                                {"edges", &f.edge_fit},
+                                {"asked cells", &f.asked_cell_fit},
+                                {"asked edges", &f.asked_edge_fit}}) {
+    out << absl::StrFormat("  %-12s", name);
+    for (int64_t n : c->histogram) out << absl::StrFormat(" %8d", n);
+    out << absl::StrFormat(" %8.1f%% %8.1f%%\n", 100 * c->within_07_14, 100 * c->within_factor_2);
+  }
+  out << absl::StrFormat("  first level's region: %d coarsened cells, %.1f%% within a factor of 2; all cells %.1f%%\n",
+                         f.coarsened_cells, 100 * f.coarsened_within_factor_2, 100 * f.within_factor_2);
+  if (const std::string note = core::GradationNote(f.gradation); !note.empty()) {
+    out << "  gradation: " << note << "\n";
+  } else {
+    out << absl::StrFormat("  gradation: %s, largest neighbour ratio of the field x%.3g\n",
+                           f.gradation.hgrad == 0 ? std::string("off") : absl::StrCat("hgrad ", f.gradation.hgrad),
+                           f.gradation.max_ratio);
+  }
+}
+
+}  // namespace
+
 nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
   nlohmann::ordered_json j;
   j["input"] = {{"cells", d.input_cells},
@@ -865,7 +916,14 @@ nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
                      {"coarsened_cells", f.coarsened_cells},
                      {"coarsened_within_factor_2", f.coarsened_within_factor_2},
                      {"coarsened_histogram", histogram(f.coarsened_histogram)},
-                     {"level_region_cells", f.level_region_cells}};
+                     {"level_region_cells", f.level_region_cells},
+                     {"bins", kFitBins},
+                     {"cell_fit", FitJson(f.cell_fit)},
+                     {"edge_fit", FitJson(f.edge_fit)},
+                     {"asked_input_cells", f.asked_input_cells},
+                     {"asked_cell_fit", FitJson(f.asked_cell_fit)},
+                     {"asked_edge_fit", FitJson(f.asked_edge_fit)},
+                     {"gradation", GradationJson(f.gradation)}};
   }
   return j;
 }
@@ -883,6 +941,18 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   if (!arg.ok()) {
     err << "meshadapt: " << arg.status().message() << "\n";
     return absl::IsInvalidArgument(arg.status()) ? kExitUsage : kExitInvalid;
+  }
+  if (!options.hgrad.empty()) {
+    double h = 0;
+    if (!arg->size) {
+      err << "meshadapt: --hgrad goes with a size field (--size-box, --size-ball, --size-threshold, --size-field)\n";
+      return kExitUsage;
+    }
+    if (options.hgrad != "off" && !(absl::SimpleAtod(options.hgrad, &h) && std::isfinite(h) && h > 1)) {
+      err << "meshadapt: --hgrad: '" << options.hgrad << "' is neither a number > 1 nor off\n";
+      return kExitUsage;
+    }
+    arg->size->hgrad = h;  // off: 0
   }
   const auto start = Clock::now();
   io::ReadOptions read;
@@ -1125,15 +1195,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     line("side sets", "facets", d.side_sets);
     line("node sets", "nodes", d.node_sets);
   }
-  if (d.size_fit) {
-    const core::SizeFit& f = *d.size_fit;
-    const auto& h = f.coarsened_histogram;
-    out << absl::StrFormat(
-        "size fit: %d coarsened cells, %.1f%% within a factor of 2 of their target (achieved / target <0.25: %d, "
-        "0.25-0.5: %d, 0.5-1: %d, 1-2: %d, 2-4: %d, >4: %d); all cells %.1f%%\n",
-        f.coarsened_cells, 100 * f.coarsened_within_factor_2, h[0], h[1], h[2], h[3], h[4], h[5],
-        100 * f.within_factor_2);
-  }
+  if (d.size_fit) PrintSizeFit(*d.size_fit, out);
   out << absl::StrFormat(
       "%s -> %s: cells %d -> %d, region cells %d -> %d, min scaled Jacobian %.4f, coarsening %.3f s (total %.3f s)\n",
       options.in, options.out, d.input_cells, d.output_cells, d.region_cells_before, d.region_cells_after,

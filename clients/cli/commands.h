@@ -52,6 +52,7 @@ struct CoarsenCommandOptions {
   int time_step = -1;  // --time-step: of the --size-field file (Exodus from 1, Gmsh tag from 0); -1: last
   double feature_angle_deg = 45;  // core::CoarsenOptions::feature_angle_deg
   double hausd = 0;               // core::CoarsenOptions::hausd (0: 0.1 x the local boundary edge length)
+  std::string hgrad;  // --hgrad H | off: core::SizeField::hgrad (size fields only); empty: the default, 2
   std::string report;  // JSON report path; empty for none
   bool provenance = false;  // write cell data input_cell and point data input_node into `out`
   // Write cell data scaled_jacobian and coarsened (1: the cell is not its input cell bit for bit).

@@ -137,6 +137,9 @@ int main(int argc, char** argv) {
                    "boundary edge length)")
       ->check(kFinite)
       ->check(CLI::NonNegativeNumber);
+  coarsen_cmd->add_option("--hgrad", coarsen.hgrad,
+                          "H|off: size fields: the target grows by at most a factor H > 1 between neighbouring "
+                          "cells (default 2); off: the field as given");
   coarsen_cmd->add_option("--report", coarsen.report, "Write the diagnostics to this JSON file");
   add_threads(coarsen_cmd, &coarsen.threads);
   coarsen_cmd->add_flag("--provenance", coarsen.provenance,

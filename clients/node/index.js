@@ -483,7 +483,8 @@ class Client {
   // oldNodesToNewNodes, newCellsToOldCells, diagnostics, warnings, summary, sha256} (flat typed arrays);
   // rejects with MeshAdaptError carrying the server's status name, TypeError for bad arguments.
   // In place of the region, a size field (levels is then the most levels, 0: 8): sizeField (see
-  // sizeFieldProto), nodeSizes (one target per node) or cellSizes (one per cell). sets: the mesh's side sets,
+  // sizeFieldProto), nodeSizes (one target per node) or cellSizes (one per cell), hgrad (the gradation;
+  // diagnostics.size_fit has the size-fit report: cell_fit, edge_fit, asked_*, gradation). sets: the mesh's side sets,
   // node sets and block names (see setsProto), carried through and resolved as result.sets.
   // onProgress(stage, fraction): 'uploading' as the request's chunks go out, then the server's 'queued',
   // 'validating', 'coarsening', and 'sending' as the output arrives.
@@ -517,6 +518,11 @@ class Client {
       header.size_field = perNode ? { node_values: {} } : { cell_values: {} };
     } else if (!options.dryRun || regionGiven) {
       header.region = region(options);
+    }
+    // --hgrad: the size field's gradation (> 1; 0: off; unset: the server's 2).
+    if (options.hgrad !== undefined && options.hgrad !== null) {
+      if (!fields.length) throw new TypeError('hgrad goes with a size field (sizeField, nodeSizes or cellSizes)');
+      header.size_field.hgrad = options.hgrad;
     }
     if (options.sets) header.mesh.sets = setsProto(options.sets);
     const fieldValues = fieldsToHeader(options, mesh, header.mesh);

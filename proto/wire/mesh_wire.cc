@@ -622,6 +622,7 @@ absl::Status CheckTransition(absl::string_view kind, double v_in, double v_out, 
 
 absl::Status SizeFieldToProto(const core::SizeField& field, v1::SizeField* out) {
   out->Clear();
+  out->set_hgrad(field.hgrad);
   switch (field.kind) {
     case core::SizeField::Kind::kNodeValues:
       out->mutable_node_values();
@@ -680,7 +681,9 @@ absl::Status SizeFieldToProto(const core::SizeField& field, v1::SizeField* out) 
   return absl::InvalidArgumentError("size field: unknown kind");
 }
 
-absl::StatusOr<core::SizeField> SizeFieldFromProto(const v1::SizeField& p, core::CellType cell_type) {
+namespace {
+
+absl::StatusOr<core::SizeField> SizeFieldKindFromProto(const v1::SizeField& p, core::CellType cell_type) {
   const int dim = cell_type == core::CellType::kHex8 ? 3 : 2;
   core::SizeField f;
   switch (p.kind_case()) {
@@ -767,6 +770,19 @@ absl::StatusOr<core::SizeField> SizeFieldFromProto(const v1::SizeField& p, core:
       "header.size_field: no kind given (set box, ball, threshold, node_values or cell_values)");
 }
 
+}  // namespace
+
+absl::StatusOr<core::SizeField> SizeFieldFromProto(const v1::SizeField& p, core::CellType cell_type) {
+  absl::StatusOr<core::SizeField> f = SizeFieldKindFromProto(p, cell_type);
+  if (!f.ok() || !p.has_hgrad()) return f;
+  if (p.hgrad() != 0 && !(std::isfinite(p.hgrad()) && p.hgrad() > 1)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("header.size_field.hgrad is ", p.hgrad(), "; it must be 0 (no gradation) or finite and > 1"));
+  }
+  f->hgrad = p.hgrad();
+  return f;
+}
+
 uint64_t TargetSizeCount(const v1::SizeField& field, uint64_t node_count, uint64_t cell_count) {
   if (field.has_node_values()) return node_count;
   if (field.has_cell_values()) return cell_count;
@@ -782,6 +798,26 @@ absl::Status CheckTargetSizes(const std::vector<double>& values) {
   }
   return absl::OkStatus();
 }
+
+namespace {
+
+void SizeFitCountsToProto(const core::SizeFitCounts& c, v1::SizeFitCounts* out) {
+  out->mutable_histogram()->Add(c.histogram.begin(), c.histogram.end());
+  out->set_count(c.count);
+  out->set_within_07_14(c.within_07_14);
+  out->set_within_factor_2(c.within_factor_2);
+}
+
+core::SizeFitCounts SizeFitCountsFromProto(const v1::SizeFitCounts& p) {
+  core::SizeFitCounts c;
+  for (int b = 0; b < core::SizeFitCounts::kBins && b < p.histogram_size(); ++b) c.histogram[b] = p.histogram(b);
+  c.count = p.count();
+  c.within_07_14 = p.within_07_14();
+  c.within_factor_2 = p.within_factor_2();
+  return c;
+}
+
+}  // namespace
 
 void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostics* out) {
   out->Clear();
@@ -854,6 +890,17 @@ void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostic
     p->set_coarsened_cells(f.coarsened_cells);
     p->set_coarsened_within_factor_2(f.coarsened_within_factor_2);
     p->mutable_level_region_cells()->Add(f.level_region_cells.begin(), f.level_region_cells.end());
+    SizeFitCountsToProto(f.cell_fit, p->mutable_cell_fit());
+    SizeFitCountsToProto(f.edge_fit, p->mutable_edge_fit());
+    SizeFitCountsToProto(f.asked_cell_fit, p->mutable_asked_cell_fit());
+    SizeFitCountsToProto(f.asked_edge_fit, p->mutable_asked_edge_fit());
+    p->set_asked_input_cells(f.asked_input_cells);
+    v1::SizeGradation* g = p->mutable_gradation();
+    g->set_hgrad(f.gradation.hgrad);
+    g->set_cells_lowered(f.gradation.cells_lowered);
+    g->set_max_ratio(f.gradation.max_ratio);
+    g->set_max_ratio_small_cell(f.gradation.max_ratio_cells[0]);
+    g->set_max_ratio_large_cell(f.gradation.max_ratio_cells[1]);
   }
 }
 
@@ -966,6 +1013,17 @@ core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& p) {
     f.coarsened_cells = q.coarsened_cells();
     f.coarsened_within_factor_2 = q.coarsened_within_factor_2();
     f.level_region_cells.assign(q.level_region_cells().begin(), q.level_region_cells().end());
+    f.cell_fit = SizeFitCountsFromProto(q.cell_fit());
+    f.edge_fit = SizeFitCountsFromProto(q.edge_fit());
+    f.asked_cell_fit = SizeFitCountsFromProto(q.asked_cell_fit());
+    f.asked_edge_fit = SizeFitCountsFromProto(q.asked_edge_fit());
+    f.asked_input_cells = q.asked_input_cells();
+    const v1::SizeGradation& g = q.gradation();
+    f.gradation.hgrad = g.hgrad();
+    f.gradation.cells_lowered = g.cells_lowered();
+    f.gradation.max_ratio = q.has_gradation() ? g.max_ratio() : 1;
+    f.gradation.max_ratio_cells = {q.has_gradation() ? static_cast<core::Id>(g.max_ratio_small_cell()) : core::kNone,
+                                   q.has_gradation() ? static_cast<core::Id>(g.max_ratio_large_cell()) : core::kNone};
   }
   return d;
 }

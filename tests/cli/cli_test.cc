@@ -594,6 +594,66 @@ TEST_F(CliTest, CoarsenToSizeFields) {
   EXPECT_EQ(Cli("coarsen " + hexes + " " + out + " --size-box 0,0,1,1,2,1,0").code, 2);
 }
 
+// The size-fit report (7 bins, cells and edges, asked cells) in the summary and --report, and --hgrad: a Box
+// field jumping x16 at x = 16 on a 32 x 32 grid is graded to 2, 4, 8 over the next three columns.
+TEST_F(CliTest, SizeFitReportAndGradation) {
+  const core::Mesh mesh = testing::QuadGrid(32, 32);
+  const std::string in = Write("grid.msh", mesh);
+  const std::string field = " --size-box 0,0,15.9,32,1,16,0 --levels 3 --report " + Path("r.json");
+  CliRun run = Cli("coarsen " + in + " " + Path("out.vtu") + field);
+  ASSERT_EQ(run.code, 0) << run.output;
+  for (const char* want : {"size fit: achieved / target size", "0.7-1.4", "within 2x", "\n  cells ", "\n  edges ",
+                           "\n  asked cells ", "\n  asked edges ",
+                           "gradation: the field asked for x16 between cells 15 and 16; limited to 2 (96 cells' "
+                           "targets lowered)"}) {
+    EXPECT_THAT(run.output, HasSubstr(want));
+  }
+  ASSERT_OK_AND_ASSIGN(io::MeshFile back, io::ReadMeshFile(Path("out.vtu")));
+  EXPECT_LT(back.mesh.ncells(), mesh.ncells());
+  nlohmann::json j = ReadJson("r.json");
+  const nlohmann::json& f = j["size_fit"];
+  for (const char* key : {"cell_fit", "edge_fit", "asked_cell_fit", "asked_edge_fit"}) {
+    const nlohmann::json& c = f[key];
+    ASSERT_EQ(c["histogram"].size(), 7u) << key;
+    int64_t sum = 0, within = 0, good = 0;
+    for (const auto& [bin, n] : c["histogram"].items()) {
+      sum += n.get<int64_t>();
+      if (bin == "0.5-0.7" || bin == "0.7-1.4" || bin == "1.4-2") within += n.get<int64_t>();
+      if (bin == "0.7-1.4") good += n.get<int64_t>();
+    }
+    EXPECT_EQ(sum, c["count"].get<int64_t>()) << key;
+    ASSERT_GT(sum, 0) << key;
+    EXPECT_NEAR(c["within_factor_2"].get<double>(), static_cast<double>(within) / sum, 1e-12) << key;
+    EXPECT_NEAR(c["within_07_14"].get<double>(), static_cast<double>(good) / sum, 1e-12) << key;
+  }
+  EXPECT_EQ(f["cell_fit"]["count"], back.mesh.ncells());
+  EXPECT_EQ(f["edge_fit"]["count"], core::BuildEdgeTable(back.mesh).nedges());
+  // The old 6-bin figure is the 7-bin one: both count [0.5, 2].
+  EXPECT_NEAR(f["within_factor_2"].get<double>(), f["cell_fit"]["within_factor_2"].get<double>(), 1e-12);
+  EXPECT_EQ(f["asked_input_cells"], 16 * 32);  // columns 16.. (graded targets 2, 4, 8, 16 >= sqrt(2))
+  EXPECT_EQ(f["gradation"]["hgrad"], 2);
+  EXPECT_EQ(f["gradation"]["cells_lowered"], 96);
+  EXPECT_EQ(f["gradation"]["max_ratio"], 16);
+  EXPECT_EQ(f["gradation"]["max_ratio_cells"], nlohmann::json::array({15, 16}));
+
+  run = Cli("coarsen " + in + " " + Path("off.vtu") + field + " --hgrad off");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("x16 between cells 15 and 16 (gradation off)"));
+  j = ReadJson("r.json");
+  EXPECT_EQ(j["size_fit"]["gradation"]["hgrad"], 0);
+  EXPECT_EQ(j["size_fit"]["gradation"]["cells_lowered"], 0);
+  run = Cli("coarsen " + in + " " + Path("h3.vtu") + field + " --hgrad 3");
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_EQ(ReadJson("r.json")["size_fit"]["gradation"]["hgrad"], 3);
+  for (const std::string bad : {"0", "1", "0.5", "abc", "inf"}) {
+    run = Cli("coarsen " + in + " " + Path("bad.vtu") + field + " --hgrad " + bad);
+    EXPECT_EQ(run.code, 2) << bad << ": " << run.output;
+  }
+  run = Cli("coarsen " + in + " " + Path("bad.vtu") + " --box 0,0,8,8 --hgrad 2");
+  EXPECT_EQ(run.code, 2) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("--hgrad goes with a size field"));
+}
+
 // An ASCII VTK legacy file of `mesh` (QUAD4) with `point_data`, the text of its POINT_DATA section after the
 // header line (SCALARS ... blocks).
 std::string VtkLegacyWithPointData(const core::Mesh& mesh, const std::string& point_data) {

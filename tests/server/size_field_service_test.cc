@@ -81,6 +81,12 @@ void ExpectSameSizeFit(const core::CoarsenDiagnostics& got, const core::CoarsenD
   EXPECT_EQ(a.coarsened_cells, b.coarsened_cells);
   EXPECT_EQ(a.coarsened_within_factor_2, b.coarsened_within_factor_2);
   EXPECT_EQ(a.level_region_cells, b.level_region_cells);
+  EXPECT_EQ(a.cell_fit.histogram, b.cell_fit.histogram);
+  EXPECT_EQ(a.edge_fit.histogram, b.edge_fit.histogram);
+  EXPECT_EQ(a.asked_edge_fit.within_07_14, b.asked_edge_fit.within_07_14);
+  EXPECT_EQ(a.asked_input_cells, b.asked_input_cells);
+  EXPECT_EQ(a.gradation.cells_lowered, b.gradation.cells_lowered);
+  EXPECT_EQ(a.gradation.max_ratio_cells, b.gradation.max_ratio_cells);
 }
 
 void ExpectSameAsInProcess(const CallResult& result, const core::CoarsenResult& expected) {

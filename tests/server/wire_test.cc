@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // Chunking, assembly, checksum, regions and diagnostics on the wire, without a server.
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <string>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "proto/wire/mesh_wire.h"
 #include "tests/testing/mesh_builders.h"
@@ -257,6 +260,87 @@ TEST(MeshWireTest, DiagnosticsRoundTrip) {
   EXPECT_EQ(back.boundary.corners_kept, 4);
   EXPECT_EQ(back.boundary.feature_nodes_kept, 11);
   EXPECT_EQ(back.boundary.feature_curves, 1);
+  EXPECT_FALSE(back.size_fit.has_value());
+}
+
+core::SizeFitCounts Counts(int64_t base) {
+  core::SizeFitCounts c;
+  for (int b = 0; b < core::SizeFitCounts::kBins; ++b) c.histogram[b] = base + b;
+  c.count = 7 * base + 21;
+  c.within_07_14 = 0.125 * static_cast<double>(base);
+  c.within_factor_2 = 0.0625 * static_cast<double>(base);
+  return c;
+}
+
+void ExpectSameCounts(const core::SizeFitCounts& a, const core::SizeFitCounts& b) {
+  EXPECT_EQ(a.histogram, b.histogram);
+  EXPECT_EQ(a.count, b.count);
+  EXPECT_EQ(a.within_07_14, b.within_07_14);
+  EXPECT_EQ(a.within_factor_2, b.within_factor_2);
+}
+
+TEST(MeshWireTest, SizeFitRoundTrip) {
+  core::CoarsenDiagnostics d;
+  core::SizeFit& f = d.size_fit.emplace();
+  f.histogram = {1, 2, 3, 4, 5, 6};
+  f.cells = 21;
+  f.within_factor_2 = 0.25;
+  f.coarsened_histogram = {0, 1, 0, 1, 0, 1};
+  f.coarsened_cells = 3;
+  f.coarsened_within_factor_2 = 1.0 / 3;
+  f.level_region_cells = {40, 12};
+  f.cell_fit = Counts(1);
+  f.edge_fit = Counts(2);
+  f.asked_cell_fit = Counts(3);
+  f.asked_edge_fit = Counts(4);
+  f.asked_input_cells = 17;
+  f.gradation = {2, 48, 5.25, {123, 124}};
+  v1::CoarsenDiagnostics proto;
+  DiagnosticsToProto(d, &proto);
+  EXPECT_EQ(proto.size_fit().edge_fit().histogram_size(), 7);
+  EXPECT_EQ(proto.size_fit().gradation().max_ratio_large_cell(), 124);
+  const core::CoarsenDiagnostics back = DiagnosticsFromProto(proto);
+  ASSERT_TRUE(back.size_fit.has_value());
+  const core::SizeFit& g = *back.size_fit;
+  EXPECT_EQ(g.histogram, f.histogram);
+  EXPECT_EQ(g.cells, 21);
+  EXPECT_EQ(g.within_factor_2, 0.25);
+  EXPECT_EQ(g.coarsened_histogram, f.coarsened_histogram);
+  EXPECT_EQ(g.coarsened_within_factor_2, f.coarsened_within_factor_2);
+  EXPECT_EQ(g.level_region_cells, f.level_region_cells);
+  ExpectSameCounts(g.cell_fit, f.cell_fit);
+  ExpectSameCounts(g.edge_fit, f.edge_fit);
+  ExpectSameCounts(g.asked_cell_fit, f.asked_cell_fit);
+  ExpectSameCounts(g.asked_edge_fit, f.asked_edge_fit);
+  EXPECT_EQ(g.asked_input_cells, 17);
+  EXPECT_EQ(g.gradation.hgrad, 2);
+  EXPECT_EQ(g.gradation.cells_lowered, 48);
+  EXPECT_EQ(g.gradation.max_ratio, 5.25);
+  EXPECT_EQ(g.gradation.max_ratio_cells, (std::array<core::Id, 2>{123, 124}));
+}
+
+TEST(MeshWireTest, SizeFieldHgradRoundTripAndChecks) {
+  core::SizeField f;
+  f.kind = core::SizeField::Kind::kBall;
+  f.radius = 1;
+  f.hgrad = 1.5;
+  v1::SizeField p;
+  ASSERT_TRUE(SizeFieldToProto(f, &p).ok());
+  EXPECT_TRUE(p.has_hgrad());
+  absl::StatusOr<core::SizeField> back = SizeFieldFromProto(p, core::CellType::kQuad4);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->hgrad, 1.5);
+  p.clear_hgrad();  // unset: the default
+  back = SizeFieldFromProto(p, core::CellType::kQuad4);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->hgrad, 2);
+  p.set_hgrad(0);  // off
+  back = SizeFieldFromProto(p, core::CellType::kQuad4);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->hgrad, 0);
+  p.set_hgrad(1);
+  back = SizeFieldFromProto(p, core::CellType::kQuad4);
+  EXPECT_THAT(back.status(), StatusIs(absl::StatusCode::kInvalidArgument, "header.size_field.hgrad is 1"));
 }
 
 }  // namespace

@@ -574,6 +574,7 @@ class Client:
         size_field: Optional[Dict] = None,
         node_sizes=None,
         cell_sizes=None,
+        hgrad: Optional[float] = None,
         sets: Optional[Dict] = None,
         point_data: Optional[Dict] = None,
         cell_data: Optional[Dict] = None,
@@ -588,7 +589,10 @@ class Client:
         {"box": {"box": (x0, y0, x1, y1), "v_in", "v_out", "thickness"}} | {"ball": {"center", "radius",
         "v_in", "v_out", "thickness"}} | {"threshold": {"dist_min", "dist_max", "size_min", "size_max",
         "sigmoid", and one of "points": [(x, y, z), ...], "box": (...), "side_set_id": id}}, or node_sizes=
-        (one target per node) or cell_sizes= (one per cell).
+        (one target per node) or cell_sizes= (one per cell). hgrad: the size field's gradation (`--hgrad`:
+        targets grow by at most this factor > 1 between neighbouring cells; None: the server's 2; 0: off).
+        diagnostics["size_fit"] then holds the size-fit report (cell_fit, edge_fit, asked_cell_fit,
+        asked_edge_fit: 7-bin histograms with within_07_14 and within_factor_2; gradation).
         sets: the mesh's side sets, node sets and block names ({"side_sets": [{"id", "name", "cells",
         "local_facets"}], "node_sets": [{"id", "name", "nodes"}], "block_names": {id: name}}), carried
         through and returned as result.sets.
@@ -627,6 +631,10 @@ class Client:
             (header.size_field.node_values if per_node else header.size_field.cell_values).SetInParent()
         elif not (dry_run and not regions):
             header.region.CopyFrom(_region(box, sphere, cell_ids, blocks))
+        if hgrad is not None:
+            if not fields:
+                raise ValueError("hgrad= goes with a size field (size_field=, node_sizes= or cell_sizes=)")
+            header.size_field.hgrad = float(hgrad)
         header.options.levels = int(levels)
         header.options.dry_run = dry_run
         header.options.max_chunk_bytes = self.chunk_bytes

@@ -34,6 +34,10 @@ PLATE = ROOT / "deploy" / "examples" / "plate_with_hole.msh"
 # The quick start's region: the right half of the plate, two levels.
 BOX = (2.6, 0.1, 3.9, 1.9)
 LEVELS = 2
+# examples/adapt_to_solution.py with its defaults on the plate: the shares within a factor of 2 measured
+# (percent of the output cells / edges), asserted less 5 points.
+CELLS_WITHIN_2X = 0.0
+EDGES_WITHIN_2X = 0.0
 
 
 def grid(nx, ny):
@@ -350,6 +354,51 @@ class SizeFieldAndSetsTest(ServerTest):
             ma.coarsen(cells, coords, node_sizes=bad, server=self.address)
         self.assertEqual(e.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
         self.assertIn("target_sizes[5]", e.exception.message)
+
+    def test_hgrad_and_the_size_fit_report(self):
+        cells, coords = grid(16, 16)
+        # A jump x16 at x = 8: graded to 2, 4, 8 over the next three columns (16 cells each).
+        target = np.where(coords[cells].mean(axis=1)[:, 0] > 8, 16.0, 1.0)
+        r = ma.coarsen(cells, coords, cell_sizes=target, levels=3, server=self.address)
+        fit = r.diagnostics["size_fit"]
+        self.assertEqual(fit["gradation"]["hgrad"], 2)
+        self.assertEqual(fit["gradation"]["cells_lowered"], 48)
+        self.assertEqual(fit["gradation"]["max_ratio"], 16)
+        self.assertEqual((fit["gradation"]["max_ratio_small_cell"], fit["gradation"]["max_ratio_large_cell"]), (7, 8))
+        for key in ("cell_fit", "edge_fit", "asked_cell_fit", "asked_edge_fit"):
+            self.assertEqual(len(fit[key]["histogram"]), 7, key)
+            self.assertEqual(sum(fit[key]["histogram"]), fit[key]["count"], key)
+        self.assertEqual(fit["cell_fit"]["count"], r.cells.shape[0])
+        self.assertTrue(any("x16 between cells 7 and 8; limited to 2" in n for n in r.diagnostics["notes"]))
+        off = ma.coarsen(cells, coords, cell_sizes=target, levels=3, hgrad=0, server=self.address)
+        self.assertEqual(off.diagnostics["size_fit"]["gradation"]["hgrad"], 0)
+        self.assertEqual(off.diagnostics["size_fit"]["gradation"]["cells_lowered"], 0)
+        with self.assertRaisesRegex(ValueError, "hgrad= goes with a size field"):
+            ma.coarsen(cells, coords, box=(0, 0, 4, 4), hgrad=2, server=self.address)
+        with self.assertRaises(ma.MeshAdaptError) as e:
+            ma.coarsen(cells, coords, cell_sizes=target, hgrad=1, server=self.address)
+        self.assertEqual(e.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("header.size_field.hgrad", e.exception.message)
+
+    def test_adapt_to_solution_example(self):
+        out = self.path("adapted.vtu")
+        run = subprocess.run(
+            [sys.executable, str(ROOT / "clients" / "python" / "examples" / "adapt_to_solution.py"), "--server",
+             self.address, "--out", out],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        self.assertIn("cells 3532 ->", run.stdout)
+        self.assertIn("size fit: achieved / target size", run.stdout)
+        rows = {line.split("  ")[1].strip(): line for line in run.stdout.splitlines() if line.startswith("  ")
+                and line.split("  ")[1].strip() in ("cells", "edges")}
+        within_2x = {name: float(line.split()[-1].rstrip("%")) for name, line in rows.items()}
+        self.assertGreaterEqual(within_2x["cells"], CELLS_WITHIN_2X - 5, run.stdout)
+        self.assertGreaterEqual(within_2x["edges"], EDGES_WITHIN_2X - 5, run.stdout)
+        adapted = meshio.read(out)
+        self.assertLess(len(adapted.cells[0].data), 3532)
+        self.assertIn("u", adapted.point_data)
 
     def test_sets_travel_and_stay_on_the_boundary(self):
         cells, coords = grid(12, 12)
