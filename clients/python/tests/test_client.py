@@ -36,8 +36,8 @@ BOX = (2.6, 0.1, 3.9, 1.9)
 LEVELS = 2
 # examples/adapt_to_solution.py with its defaults on the plate: the shares within a factor of 2 measured
 # (percent of the output cells / edges), asserted less 5 points.
-CELLS_WITHIN_2X = 0.0
-EDGES_WITHIN_2X = 0.0
+CELLS_WITHIN_2X = 89.8
+EDGES_WITHIN_2X = 86.4
 
 
 def grid(nx, ny):
