@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <queue>
 #include <string>
 #include <utility>
@@ -444,6 +445,12 @@ std::vector<double> AnalyticValues(const SizeField& field, const Mesh& input, in
   return value;
 }
 
+std::vector<Id> IdentityMap(Id n) {
+  std::vector<Id> map(n);
+  std::iota(map.begin(), map.end(), 0);
+  return map;
+}
+
 bool IsAnalytic(const SizeField& field) {
   return field.kind != SizeField::Kind::kNodeValues && field.kind != SizeField::Kind::kCellValues;
 }
@@ -567,9 +574,7 @@ void ReportSizeFit(const SizeField& field, const Mesh& input, const Mesh& output
   fit->cell_fit = CountSizeFit(sizes, targets);
 
   // Asked to coarsen: judged on the input, where the field is defined.
-  std::vector<Id> identity(input.ncells());
-  for (Id c = 0; c < input.ncells(); ++c) identity[c] = c;
-  const std::vector<double> input_targets = TargetSizes(field, input, input, identity);
+  const std::vector<double> input_targets = TargetSizes(field, input, input, IdentityMap(input.ncells()));
   std::vector<uint8_t> asked_input(input.ncells());
   fit->asked_input_cells = 0;
   for (Id c = 0; c < input.ncells(); ++c) {
@@ -669,9 +674,7 @@ SizeGradation GradeTargets(const Mesh& mesh, double hgrad, std::vector<double>* 
 
 SizeGradation GradeSizeField(const Mesh& input, SizeField* field) {
   field->cell_limits.clear();
-  std::vector<Id> identity(input.ncells());
-  for (Id c = 0; c < input.ncells(); ++c) identity[c] = c;
-  const std::vector<double> raw = TargetSizes(*field, input, input, identity);
+  const std::vector<double> raw = TargetSizes(*field, input, input, IdentityMap(input.ncells()));
   std::vector<double> graded = raw;
   const SizeGradation g = GradeTargets(input, field->hgrad, &graded);
   if (g.cells_lowered > 0) {
