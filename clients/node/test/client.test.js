@@ -288,6 +288,30 @@ describe('size fields and boundary sets', () => {
       (e) => e.code === 'INVALID_ARGUMENT' && e.details.includes('target_sizes[5]'));
   });
 
+  test('hgrad and the size-fit report', async () => {
+    const { cells, coords } = grid(16, 16);
+    // A jump x16 at x = 8: graded to 2, 4, 8 over the next three columns (16 cells each).
+    const perCell = cells.map((c) => (c.reduce((x, v) => x + coords[v][0], 0) / 4 > 8 ? 16 : 1));
+    const r = await ma.coarsen(cells, coords, { cellSizes: perCell, levels: 3, server: address });
+    const fit = r.diagnostics.size_fit;
+    assert.equal(fit.gradation.hgrad, 2);
+    assert.equal(fit.gradation.cells_lowered, 48);
+    assert.equal(fit.gradation.max_ratio, 16);
+    assert.deepEqual([fit.gradation.max_ratio_small_cell, fit.gradation.max_ratio_large_cell], [7, 8]);
+    for (const key of ['cell_fit', 'edge_fit', 'asked_cell_fit', 'asked_edge_fit']) {
+      assert.equal(fit[key].histogram.length, 7, key);
+      assert.equal(fit[key].histogram.reduce((a, b) => a + b, 0), fit[key].count, key);
+    }
+    assert.equal(fit.cell_fit.count, r.blockIds.length);
+    const off = await ma.coarsen(cells, coords, { cellSizes: perCell, levels: 3, hgrad: 0, server: address });
+    assert.equal(off.diagnostics.size_fit.gradation.hgrad, 0);
+    assert.equal(off.diagnostics.size_fit.gradation.cells_lowered, 0);
+    await assert.rejects(ma.coarsen(cells, coords, { box: [0, 0, 4, 4], hgrad: 2, server: address }),
+      { name: 'TypeError', message: 'hgrad goes with a size field (sizeField, nodeSizes or cellSizes)' });
+    await assert.rejects(ma.coarsen(cells, coords, { cellSizes: perCell, hgrad: 1, server: address }),
+      (e) => e.code === 'INVALID_ARGUMENT' && e.details.includes('header.size_field.hgrad'));
+  });
+
   test('side sets and node sets travel and stay on the boundary', async () => {
     const { cells, coords } = grid(12, 12);
     const r = await ma.coarsen(cells, coords, { box: [0, 0, 8, 8], sets: leftAndBottom(12, 12), server: address });
