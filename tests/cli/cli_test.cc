@@ -654,6 +654,22 @@ TEST_F(CliTest, SizeFitReportAndGradation) {
   EXPECT_THAT(run.output, HasSubstr("--hgrad goes with a size field"));
 }
 
+// The bundled plate with the Threshold field of docs/coarsening.md ("Size field figures"). Measured: 3532 ->
+// 513 cells; cells 78.2% in [0.7, 1.4] and 86.2% within 2x, edges 71.5% / 84.7%, asked cells 63.5% / 76.6%;
+// asserted less 5 points.
+TEST_F(CliTest, SizeFitOnTheBundledPlate) {
+  const CliRun run = Cli(std::string("coarsen ") + MESHADAPT_EXAMPLES "/plate_with_hole.msh " + Path("plate.vtu") +
+                         " --size-threshold \"0.3,2,0.05,0.4;points=1,1,0\" --report " + Path("r.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json f = ReadJson("r.json")["size_fit"];
+  EXPECT_GE(f["cell_fit"]["within_07_14"].get<double>(), 0.732) << f.dump();
+  EXPECT_GE(f["cell_fit"]["within_factor_2"].get<double>(), 0.812) << f.dump();
+  EXPECT_GE(f["edge_fit"]["within_07_14"].get<double>(), 0.665) << f.dump();
+  EXPECT_GE(f["edge_fit"]["within_factor_2"].get<double>(), 0.797) << f.dump();
+  EXPECT_GE(f["asked_cell_fit"]["within_factor_2"].get<double>(), 0.716) << f.dump();
+  EXPECT_EQ(f["gradation"]["cells_lowered"], 0);  // the field grows by x1.33 at most between neighbours
+}
+
 // An ASCII VTK legacy file of `mesh` (QUAD4) with `point_data`, the text of its POINT_DATA section after the
 // header line (SCALARS ... blocks).
 std::string VtkLegacyWithPointData(const core::Mesh& mesh, const std::string& point_data) {
