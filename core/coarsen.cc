@@ -652,6 +652,13 @@ absl::StatusOr<bool> RunLocalLevel(const RunContext& ctx, int level, WorkState* 
   simplify.quality_floor = kLocalQualityFloor;
   simplify.remove_fraction = kLocalRemoveFraction;
   simplify.boundary = &ctx.boundary;
+  if (options.local_target_sizes) {
+    simplify.remove_fraction = 1.0;  // the targets say where to stop
+    simplify.target_sizes.resize(sub.mesh.ncells());
+    for (Id c = 0; c < sub.mesh.ncells(); ++c) {
+      simplify.target_sizes[c] = (*options.local_target_sizes)[s->work2input_cell[sub.sub2full_cell[c]]];
+    }
+  }
   PassResult pass = RunQuadSimplify(sub.mesh, sub_roles, sub_locked, simplify, &diag);
   timer.Lap("local");
   const std::string prefix = absl::StrCat("level ", level + 1, " local: ");

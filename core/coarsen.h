@@ -67,6 +67,9 @@ struct CoarsenOptions {
   // The boundary model to use instead of building one from `mesh` (built with the two options above): a
   // run of several Coarsen calls (CoarsenToSize) keeps the first input's boundary.
   std::shared_ptr<const BoundaryModel> boundary_model;
+  // QUAD4 local simplification (CoarsenToSize sets it): a target size per cell of `mesh`, which the engine
+  // takes as its ranking and stopping rule (QuadSimplifyOptions::target_sizes) instead of halving edges.
+  std::shared_ptr<const std::vector<double>> local_target_sizes;
   // The caller ran core::Validate on this very mesh (the CLI and the server do, to reorient and to report):
   // Coarsen skips its own full check of the input, so a request validates its input once.
   bool input_validated = false;

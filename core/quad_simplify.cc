@@ -17,8 +17,8 @@ namespace {
 constexpr int kRounds = 8;       // queue drains, each followed by smoothing sweeps
 constexpr int kRoundSweeps = 3;  // Gauss-Seidel sweeps between rounds
 constexpr int kLocalSweeps = 2;  // smoothing of the merged node's ring inside an operation
-// No cell may grow past this times its target area: the budget of removed cells then goes to the cells
-// still below their target instead of making a few cells far too large.
+// No cell may grow past this times its target area (without given targets): the budget of removed cells
+// then goes to the cells still below their target instead of making a few cells far too large.
 constexpr double kMaxGrowth = 1.6;
 
 // The candidates: one slot per diagonal (slot 2c + k: k = 0 joins corners 0-2, k = 1 corners 1-3), keyed by
@@ -289,6 +289,8 @@ class Simplifier {
   const QuadSimplifyOptions& options_;
   const BoundaryModel* model_;  // null: boundary nodes stay
   CoarsenDiagnostics* diag_;
+  bool sized_ = false;  // options_.target_sizes given
+  double max_growth_ = kMaxGrowth;
   std::vector<BoundaryClass> cls_;  // per node, with a model
 
   std::vector<double> xy_;
@@ -330,12 +332,15 @@ void Simplifier::Push(Id c) {
   for (int k = 0; k < 2; ++k) {
     const int32_t slot = 2 * c + k;
     const Id a = q[k], b = q[k + 2];
-    if (cell_dead_[c] || roles_[c] == CellRole::kOutside || (!movable_[a] && !movable_[b])) {
+    if (cell_dead_[c] || roles_[c] == CellRole::kOutside || (!movable_[a] && !movable_[b]) ||
+        (sized_ && Area(c) >= options_.candidate_below * target_[c])) {
       if (!collecting_) queue_.Erase(slot);
       continue;
     }
     const double dx = X(a) - X(b), dy = Y(a) - Y(b);
-    const double key = (dx * dx + dy * dy) / target_[c];
+    // Given targets: the cell's area over its target first (the most refined cells go first), the shorter
+    // diagonal of a skewed cell before the longer (a square's diagonal squared is twice its area).
+    const double key = sized_ ? (Area(c) + 0.25 * (dx * dx + dy * dy)) / target_[c] : (dx * dx + dy * dy) / target_[c];
     if (collecting_) {
       queue_.Stage(slot, key);
     } else {
@@ -583,7 +588,7 @@ bool Simplifier::Collapse(Id q, int k, Id* survivor, std::string* reason) {
   for (Id m : merged) {
     if (node_dead_[m]) continue;
     for (Id o : v2c_[m]) {
-      if (Area(o) > kMaxGrowth * target_[o]) {
+      if (Area(o) > max_growth_ * target_[o]) {
         *reason = "a cell around it would grow past the target size";
         Undo();
         return false;
@@ -716,7 +721,12 @@ PassResult Simplifier::Run() {
   }
   cell_dead_.assign(nc, 0);
   target_.resize(nc);
-  for (Id c = 0; c < nc; ++c) target_[c] = std::max(4.0 * Area(c), 1e-300);
+  sized_ = options_.target_sizes.size() == static_cast<size_t>(nc);
+  if (sized_) max_growth_ = options_.max_growth;
+  for (Id c = 0; c < nc; ++c) {
+    const double t = sized_ ? options_.target_sizes[c] * options_.target_sizes[c] : 4.0 * Area(c);
+    target_[c] = std::max(t, 1e-300);
+  }
   node_dead_.assign(nv, 0);
   merged_into_.assign(nv, kNone);
   cell_tx_.assign(nc, 0);

@@ -28,13 +28,21 @@ struct QuadSimplifyOptions {
   // The input's boundary (nullptr: every boundary node stays). With it, boundary nodes of smooth parts
   // move and merge too (see RunQuadSimplify).
   const BoundaryModel* boundary = nullptr;
+  // A target size per cell of the mesh (size as core/size_field.h measures it: sqrt(area)); empty: every
+  // cell aims at twice its size at the start. With targets the engine ranks the cells by area / target
+  // area (smallest first), collapses only cells below candidate_below times their target area, and no cell
+  // may grow past max_growth times it; remove_fraction still caps the level.
+  std::vector<double> target_sizes;
+  double candidate_below = 0.5;  // area / target area: a cell at size / target >= 0.71 is left as it is
+  double max_growth = 1.6;       // area / target area: 1.26 in size
 };
 
 // One local level on `mesh` (valid, conforming). Only movable nodes move or go: interior nodes that are not
 // locked, not on a block interface, and all of whose cells are non-outside. A node that must stay (on the
 // boundary, the region's border, an interface) can absorb a movable one across a diagonal, at its own
 // place; so every cell with no movable node keeps its nodes and coordinates, and the boundary and the
-// interfaces are unchanged. Each level's cell targets are four times the cells' areas at its start. The
+// interfaces are unchanged. Each level's cell targets are options.target_sizes squared, or four times the
+// cells' areas at its start. The
 // result follows PassResult's contract (pass_common.h): maps to the input nodes and cells, roles carried, one
 // pair_nodes entry per collapse; a note gives the counts (collapses, doublets, rotations, undone by reason)
 // and doublets go to diag->doublets_removed.

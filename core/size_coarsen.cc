@@ -9,6 +9,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "core/boundary_model.h"
 #include "core/level_progress.h"
 #include "core/mesh_sets.h"
@@ -78,6 +79,30 @@ void MergeLevel(const CoarsenDiagnostics& d, int level, CoarsenDiagnostics* run)
 
 }  // namespace
 
+MarkOptions DefaultMarkOptions(CellType type) {
+  MarkOptions m;
+  if (type == CellType::kQuad4) {
+    m.opening = 0;
+    m.grow = 1;
+  }
+  return m;
+}
+
+SizeShares MeasureSizeShares(const std::vector<double>& sizes, const std::vector<double>& targets) {
+  SizeShares s;
+  if (sizes.empty()) return s;
+  int64_t in2 = 0, band = 0;
+  for (size_t c = 0; c < sizes.size(); ++c) {
+    const double r = sizes[c] / targets[c];
+    in2 += r >= 0.5 && r <= 2.0;
+    band += r >= 0.7 && r <= 1.4;
+  }
+  const auto n = static_cast<double>(sizes.size());
+  s.within_2x = static_cast<double>(in2) / n;
+  s.within_band = static_cast<double>(band) / n;
+  return s;
+}
+
 void ErodeCells(const Mesh& mesh, int layers, std::vector<uint8_t>* mask) {
   for (int i = 0; i < layers; ++i) Morph(mesh, false, mask);
 }
@@ -98,11 +123,13 @@ std::vector<uint8_t> MarkForCoarsening(const Mesh& mesh, const std::vector<doubl
   for (int i = 0; i < options.opening; ++i) Morph(mesh, false, &mask);
   for (int i = 0; i < options.opening; ++i) Morph(mesh, true, &mask);
   for (Id c = 0; c < n; ++c) mask[c] = mask[c] && closed[c];
+  for (int i = 0; i < options.grow; ++i) Morph(mesh, true, &mask);
+  for (Id c = 0; c < n; ++c) mask[c] = mask[c] && ok(c);
   return mask;
 }
 
 absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& field, const CoarsenOptions& options,
-                                            const MarkOptions& mark) {
+                                            const MarkOptions* mark_given, std::vector<SizeLevelGain>* gains) {
   const auto start = Clock::now();
   if (options.levels < 1) {
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
@@ -111,6 +138,10 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   RETURN_IF_ERROR(CheckSizeField(mesh, field));
   // Checked here too: a run whose first level marks nothing never reaches Coarsen.
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
+  const MarkOptions mark = mark_given ? *mark_given : DefaultMarkOptions(mesh.cell_type);
+  const bool quad = mesh.cell_type == CellType::kQuad4;
+  // QUAD4, kAuto: the local engine reaches each cell's own target; a dual level can only halve edges.
+  const bool sized_local = quad && options.quad_method == CoarsenOptions::QuadMethod::kAuto;
   // One boundary model for every level: each level's boundary stays within hausd of the input's, not of
   // the level before.
   ASSIGN_OR_RETURN(BoundaryModel model, BoundaryModel::Build(mesh, {.feature_angle_deg = options.feature_angle_deg,
@@ -133,13 +164,13 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   std::iota(input2current.begin(), input2current.end(), 0);
   std::vector<uint8_t> allowed;    // empty: every cell may be marked
   std::vector<uint8_t> coarsened;  // current cells made from the first level's region
+  std::vector<double> target = TargetSizes(field, mesh, current, cell2input);
+  std::vector<double> size = CellSizes(current);
   for (int level = 0; level < options.levels; ++level) {
     if (options.should_stop && options.should_stop()) return absl::CancelledError("coarsening cancelled");
-    const auto mark_start = Clock::now();
-    const std::vector<double> target = TargetSizes(field, mesh, current, cell2input);
-    const std::vector<double> size = CellSizes(current);
+    const auto level_start = Clock::now();
     const std::vector<uint8_t> mask = MarkForCoarsening(current, target, size, allowed, mark);
-    size_ms += lap(mark_start);
+    size_ms += lap(level_start);
     CoarsenOptions one;
     one.region.kind = Region::Kind::kCells;
     for (Id c = 0; c < current.ncells(); ++c) {
@@ -156,6 +187,11 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
       break;
     }
     one.levels = 1;
+    one.quad_method = options.quad_method;
+    if (sized_local) {
+      one.quad_method = CoarsenOptions::QuadMethod::kLocal;
+      one.local_target_sizes = std::make_shared<const std::vector<double>>(target);
+    }
     one.should_stop = options.should_stop;
     progress.StartLevel();
     one.on_progress = [&progress](double share) { progress.Step(share); };
@@ -165,33 +201,65 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
     one.boundary_model = shared_model;
     one.sets = sets;
     ASSIGN_OR_RETURN(CoarsenResult step, Coarsen(current, one));
+    if (step.diagnostics.passes_run == 0) {
+      MergeLevel(step.diagnostics, level, &diag);
+      break;
+    }
+    const Id n = step.mesh.ncells();
+    std::vector<Id> next_cell2input(n);
+    for (Id c = 0; c < n; ++c) next_cell2input[c] = cell2input[step.new_cells2old_cells[c]];
+    const auto fit_start = Clock::now();
+    std::vector<double> next_target = TargetSizes(field, mesh, step.mesh, next_cell2input);
+    std::vector<double> next_size = CellSizes(step.mesh);
+    SizeLevelGain gain;
+    gain.level = level + 1;
+    gain.region_cells = static_cast<int64_t>(one.region.cells.size());
+    gain.cells_before = current.ncells();
+    gain.cells_after = n;
+    gain.before = MeasureSizeShares(size, target);
+    gain.after = MeasureSizeShares(next_size, next_target);
+    size_ms += lap(fit_start);
+    gain.ms = lap(level_start);
+    const double delta = (gain.after.within_2x + gain.after.within_band) - (gain.before.within_2x + gain.before.within_band);
+    gain.kept = delta >= 0;
+    diag.notes.push_back(absl::StrFormat(
+        "level %d: size fit within 2x %.1f%% -> %.1f%%, within [0.7, 1.4] %.1f%% -> %.1f%% (%d -> %d cells, region %d)%s",
+        level + 1, 100 * gain.before.within_2x, 100 * gain.after.within_2x, 100 * gain.before.within_band,
+        100 * gain.after.within_band, gain.cells_before, gain.cells_after, gain.region_cells,
+        gain.kept ? "" : "; not kept, the fit went down"));
+    if (gains) gains->push_back(gain);
+    if (!gain.kept) break;
+    MergeLevel(step.diagnostics, level, &diag);
     if (level == 0) {
       diag.min_scaled_jacobian_before = step.diagnostics.min_scaled_jacobian_before;
       diag.mean_scaled_jacobian_before = step.diagnostics.mean_scaled_jacobian_before;
     }
-    MergeLevel(step.diagnostics, level, &diag);
-    if (step.diagnostics.passes_run == 0) break;
     ++diag.levels_run;
     progress.LevelDone();
     for (Id& w : input2current) {
       if (w != kNone) w = step.old_verts2new_verts[w];
     }
-    const Id n = step.mesh.ncells();
-    std::vector<Id> next_cell2input(n);
     std::vector<uint8_t> next_coarsened(n), next_allowed(n);
     for (Id c = 0; c < n; ++c) {
       const Id old = step.new_cells2old_cells[c];
-      next_cell2input[c] = cell2input[old];
       next_coarsened[c] = coarsened[old];
-      next_allowed[c] = mask[old];
+      next_allowed[c] = quad ? coarsened[old] : mask[old];
     }
-    // The next region stays a layer inside this one: its transition must not sit on this level's.
+    // The next region stays a layer inside this one (HEX8) or the first one (QUAD4): its transition must not
+    // sit on this level's (HEX8), nor reach cells sharing no node with the first region.
     ErodeCells(step.mesh, 1, &next_allowed);
     cell2input = std::move(next_cell2input);
     coarsened = std::move(next_coarsened);
     allowed = std::move(next_allowed);
     current = std::move(step.mesh);
     sets = std::move(step.sets);
+    target = std::move(next_target);
+    size = std::move(next_size);
+    if (delta < kMinSizeGain) {
+      diag.notes.push_back(absl::StrFormat("level %d: the fit gained less than %.1f points: stopped", level + 1,
+                                           100 * kMinSizeGain));
+      break;
+    }
   }
 
   const auto fit_start = Clock::now();
@@ -209,7 +277,7 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
   diag.output_cells = current.ncells();
   diag.output_nodes = current.nverts();
   diag.region_cells_after = static_cast<Id>(std::count(coarsened.begin(), coarsened.end(), 1));
-  FillSizeFit(CellSizes(current), TargetSizes(field, mesh, current, cell2input), coarsened, &fit);
+  FillSizeFit(size, target, coarsened, &fit);
   diag.size_fit = std::move(fit);
   diag.timing.push_back({"size", size_ms + lap(fit_start)});
   result.mesh = std::move(current);

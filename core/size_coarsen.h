@@ -24,7 +24,33 @@ struct MarkOptions {
   double ratio = 1.4142135623730951;
   int closing = 1;     // layers of morphological closing: fills gaps and holes up to 2 * closing cells
   int opening = 2;     // layers of opening: drops parts narrower than 2 * opening + 1 cells (no pair fits)
+  int grow = 0;        // layers of dilation last (within `allowed`): local simplification needs the nodes
+                       // around a marked cell movable, so the cells around it join the region
 };
+
+// What CoarsenToSize uses by default: for HEX8 (dual passes) MarkOptions{}; for QUAD4 (local
+// simplification ranked by the targets, no pair to fit) no opening and one layer of growth.
+MarkOptions DefaultMarkOptions(CellType type);
+
+// Shares of cells whose size / target is within [0.5, 2] and within [0.7, 1.4] (MMG's band for edges).
+struct SizeShares {
+  double within_2x = 0;
+  double within_band = 0;
+};
+SizeShares MeasureSizeShares(const std::vector<double>& sizes, const std::vector<double>& targets);
+
+// One level of CoarsenToSize: its region and the fit over all cells before and after it. A level whose fit
+// (within_2x + within_band) went down is not kept (kept = false) and ends the run; one that gains less than
+// kMinSizeGain ends it after being kept.
+struct SizeLevelGain {
+  int level = 0;  // from 1
+  int64_t region_cells = 0;
+  int64_t cells_before = 0, cells_after = 0;
+  SizeShares before, after;
+  double ms = 0;
+  bool kept = false;
+};
+inline constexpr double kMinSizeGain = 0.002;
 
 // The cells to coarsen one level: target[c] >= ratio * size[c] and allowed[c] (empty: every cell), then a
 // closing (within `allowed`) and an opening, on the graph of cells sharing a node. The mesh boundary counts
@@ -38,9 +64,13 @@ void ErodeCells(const Mesh& mesh, int layers, std::vector<uint8_t>* mask);
 
 // Coarsens `mesh` towards the sizes of `field`, level by level (at most options.levels; options.region is
 // ignored): each level marks the cells of the current mesh whose target is at least mark.ratio their size
-// (MarkForCoarsening), restricted, after the first level, to the cells made from the previous level's
-// region less its outer layer (so regions nest and transitions do not stack), and coarsens them one level
-// with Coarsen; it stops when nothing is marked or a level changes nothing. The result keeps every
+// (MarkForCoarsening; `mark` null: DefaultMarkOptions), restricted, after the first level, to the cells
+// made from the previous level's region less its outer layer (HEX8: so regions nest and transitions do not
+// stack) or (QUAD4) to the cells made from the first level's region less their outer layer, and coarsens
+// them one level with Coarsen (QUAD4 with options.quad_method kAuto: local simplification with the targets
+// as its ranking, CoarsenOptions::local_target_sizes); it stops when nothing is marked, a level changes
+// nothing, a level's fit gain is below kMinSizeGain, or a level lowers the fit (that level is dropped).
+// Each level's gain goes to diagnostics.notes ("level k: size fit ...") and to *gains when not null. The result keeps every
 // guarantee of Coarsen with the first level's region as the region (cells sharing no node with it are
 // bit-identical), its provenance maps compose the levels', and diagnostics.size_fit reports achieved /
 // target size per output cell. options.sets go through every level (each level's set guard keeps them
@@ -48,7 +78,8 @@ void ErodeCells(const Mesh& mesh, int layers, std::vector<uint8_t>* mask);
 // as Coarsen reports them. Errors: those of Coarsen, and INVALID_ARGUMENT from CheckSizeField and
 // ValidateSets.
 absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& field, const CoarsenOptions& options,
-                                            const MarkOptions& mark = {});
+                                            const MarkOptions* mark = nullptr,
+                                            std::vector<SizeLevelGain>* gains = nullptr);
 
 }  // namespace meshadapt::core
 

@@ -8,6 +8,7 @@ add_library(meshadapt_testing STATIC
   testing/mesh_builders.cc
   testing/set_checks.cc
   testing/shell.cc
+  testing/size_checks.cc
 )
 target_include_directories(meshadapt_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_testing PRIVATE ${MESHADAPT_WARNINGS})
@@ -37,6 +38,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/seam_test.cc
     core/region_test.cc
     core/size_field_test.cc
+    core/size_fit_test.cc
     core/smooth_test.cc
     core/validate_test.cc
   )

@@ -9,8 +9,11 @@
 #include "core/coarsen.h"
 #include "core/field_transfer.h"
 #include "core/io/mesh_file.h"
+#include "core/size_coarsen.h"
+#include "core/size_field.h"
 #include "tests/testing/gmsh_meshes.h"
 #include "tests/testing/mesh_builders.h"
+#include "tests/testing/size_checks.h"
 
 namespace meshadapt {
 namespace {
@@ -251,6 +254,52 @@ void BM_GmshLBracketArm(benchmark::State& state) {
   Figures(state, mesh, Box(1.6, 0.0, 3.0, 1.2), static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
 }
 BENCHMARK(BM_GmshLBracketArm)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+
+// Issue 17's size-field cases (tests/core/size_fit_test.cc): CoarsenToSize, 8 levels at most, until the fit
+// stops improving. Counters: levels run, output cells, shares within 2x and within [0.7, 1.4] of the
+// target (tests/testing/size_checks.h), min scaled Jacobian. Arg: 0 raw plate with a hole (about 10k
+// quads), 1 extruded L-bracket (11304 hexes), 2 octree-template hexes.
+void BM_SizeFit(benchmark::State& state) {
+  using Source = core::ThresholdField::Source;
+  static const core::Mesh* bracket = new core::Mesh(
+      core::io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/l_bracket_hex.msh").value().mesh);
+  static const core::Mesh* octree = new core::Mesh(testing::OctreeTransitionHex(4, 4, 2, 8));
+  const core::Mesh* mesh = nullptr;
+  core::SizeField field;
+  switch (state.range(0)) {
+    case 0:
+      mesh = &testing::GmshRawPlateWithHole10k();
+      field = testing::MakeThreshold(Source::kPoints, {2, 1, 0}, 0.3, 1.5, 0.04, 0.16);
+      break;
+    case 1:
+      mesh = bracket;
+      field = testing::MakeThreshold(Source::kPoints, {0.6, 2.4, 0.2}, 0.4, 1.2, 0.07, 0.16);
+      break;
+    default:
+      mesh = octree;
+      field = testing::MakeThreshold(Source::kBox, {}, 0, 1, 2.2, 1, {2, 2, 10}, {14, 14, 16});
+  }
+  core::CoarsenOptions options;
+  options.levels = 8;
+  core::CoarsenResult last;
+  for (auto _ : state) {
+    absl::StatusOr<core::CoarsenResult> r = core::CoarsenToSize(*mesh, field, options);
+    if (!r.ok()) {
+      state.SkipWithError(std::string(r.status().message()).c_str());
+      break;
+    }
+    last = *std::move(r);
+  }
+  const testing::SizeShares shares =
+      testing::MeasureSizeShares(*mesh, field, last.mesh, last.new_cells2old_cells);
+  state.counters["levels"] = last.diagnostics.levels_run;
+  state.counters["cells_before"] = static_cast<double>(mesh->ncells());
+  state.counters["cells_after"] = static_cast<double>(last.mesh.ncells());
+  state.counters["within_2x_pct"] = 100 * shares.within_2x;
+  state.counters["within_band_pct"] = 100 * shares.within_band;
+  state.counters["min_sj"] = last.diagnostics.min_scaled_jacobian_after;
+}
+BENCHMARK(BM_SizeFit)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace meshadapt

@@ -256,7 +256,7 @@ struct SizeRun {
 SizeRun RunToSize(const Mesh& mesh, const SizeField& field, int levels = 4) {
   SizeRun run;
   run.first_region = MarkForCoarsening(mesh, TargetSizes(field, mesh, mesh, Identity(mesh.ncells())),
-                                       CellSizes(mesh), {});
+                                       CellSizes(mesh), {}, DefaultMarkOptions(mesh.cell_type));
   CoarsenOptions options;
   options.levels = levels;
   options.size_field = std::make_shared<SizeField>(field);

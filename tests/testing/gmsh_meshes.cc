@@ -71,6 +71,10 @@ const core::Mesh& GmshRawPlateWithHole() {
   static const core::Mesh* mesh = MeshOrDie("raw_plate", QuadGeo(kPlateWithHole, false, 0.04));
   return *mesh;
 }
+const core::Mesh& GmshRawPlateWithHole10k() {
+  static const core::Mesh* mesh = MeshOrDie("raw_plate_10k", QuadGeo(kPlateWithHole, false, 0.03));
+  return *mesh;
+}
 const core::Mesh& GmshQuasiStructuredPlate() {
   static const core::Mesh* mesh = MeshOrDie("qs_plate", QuadGeo(kPlateWithHole, true, 0.05));
   return *mesh;
