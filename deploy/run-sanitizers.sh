@@ -16,11 +16,18 @@ cmake --build build-asan -j "$jobs" --target core_tests server_tests meshadapt m
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export LSAN_OPTIONS="suppressions=$PWD/deploy/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# Tests over ~3 s in Release (5-10x that under ASan) whose code the faster tests cover: left out here.
+declare -A skip=(
+  [core_tests]="SizeFitTest.RawPlateWithHoleThreshold:SizeFitTest.ExtrudedHexLBracketThreshold"
+  [server_tests]=""
+)
 status=0
 for t in core_tests server_tests; do
   echo "run-sanitizers: $t"
   start=$(date +%s)
-  build-asan/bin/$t --gtest_brief=1 || status=1
+  filter=()
+  [ -n "${skip[$t]}" ] && filter=(--gtest_filter="-${skip[$t]}")
+  build-asan/bin/$t --gtest_brief=1 "${filter[@]}" || status=1
   echo "run-sanitizers: $t took $(($(date +%s) - start)) s"
 done
 exit $status

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "core/quality.h"
 #include "core/size_coarsen.h"
 #include "core/size_field.h"
@@ -64,11 +65,15 @@ FitRun RunAndCheck(const char* name, const Mesh& mesh, const SizeField& field) {
       EXPECT_NEAR(last_kept->after.within_2x, run.after.within_2x, 1e-12);
     }
   }
-  std::printf("[ figures ] %s: %d -> %d cells, %d levels, %.0f ms, min SJ %.3f; before: %s; after: %s\n", name,
-              mesh.ncells(), run.result.mesh.ncells(), d.levels_run, run.ms, d.min_scaled_jacobian_after,
-              run.before.ToString().c_str(), run.after.ToString().c_str());
+  std::string regions;
+  if (d.size_fit) {
+    for (int64_t n : d.size_fit->level_region_cells) absl::StrAppend(&regions, " ", n);
+  }
+  std::printf("[ figures ] %s: %d -> %d cells, %d levels (regions%s), %.0f ms, min SJ %.3f; before: %s; after: %s\n",
+              name, mesh.ncells(), run.result.mesh.ncells(), d.levels_run, regions.c_str(), run.ms,
+              d.min_scaled_jacobian_after, run.before.ToString().c_str(), run.after.ToString().c_str());
   for (const std::string& note : d.notes) {
-    if (note.find("size fit") != std::string::npos) std::printf("[ figures ]   %s\n", note.c_str());
+    if (getenv("SIZE_FIT_NOTES") || note.find("size fit") != std::string::npos) std::printf("[ figures ]   %s\n", note.c_str());
   }
   return run;
 }
