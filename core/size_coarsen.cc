@@ -188,10 +188,6 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
     }
     one.levels = 1;
     one.quad_method = options.quad_method;
-    if (sized_local) {
-      one.quad_method = CoarsenOptions::QuadMethod::kLocal;
-      one.local_target_sizes = std::make_shared<const std::vector<double>>(target);
-    }
     one.should_stop = options.should_stop;
     progress.StartLevel();
     one.on_progress = [&progress](double share) { progress.Step(share); };
@@ -200,28 +196,66 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
     one.threads = options.threads;
     one.boundary_model = shared_model;
     one.sets = sets;
-    ASSIGN_OR_RETURN(CoarsenResult step, Coarsen(current, one));
-    if (step.diagnostics.passes_run == 0) {
+    // One level run with `o`, and the fit it leaves.
+    struct Candidate {
+      CoarsenResult step;
+      std::vector<Id> cell2input;
+      std::vector<double> target, size;
+      SizeShares after;
+      double score = -1;  // within_2x + within_band; -1: changed nothing
+    };
+    auto run_level = [&](const CoarsenOptions& o) -> absl::StatusOr<Candidate> {
+      Candidate k;
+      ASSIGN_OR_RETURN(k.step, Coarsen(current, o));
+      if (k.step.diagnostics.passes_run == 0) return k;
+      const auto fit_start = Clock::now();
+      k.cell2input.resize(k.step.mesh.ncells());
+      for (Id c = 0; c < k.step.mesh.ncells(); ++c) k.cell2input[c] = cell2input[k.step.new_cells2old_cells[c]];
+      k.target = TargetSizes(field, mesh, k.step.mesh, k.cell2input);
+      k.size = CellSizes(k.step.mesh);
+      k.after = MeasureSizeShares(k.size, k.target);
+      k.score = k.after.within_2x + k.after.within_band;
+      size_ms += lap(fit_start);
+      return k;
+    };
+    Candidate best;
+    if (sized_local) {
+      // The target-ranked local level, and the level kAuto runs (on grids its dual pass keeps the grid and
+      // may fit as well): the better fit is kept, the targeted one on a tie.
+      CoarsenOptions targeted = one;
+      targeted.quad_method = CoarsenOptions::QuadMethod::kLocal;
+      targeted.local_target_sizes = std::make_shared<const std::vector<double>>(target);
+      ASSIGN_OR_RETURN(best, run_level(targeted));
+      ASSIGN_OR_RETURN(Candidate plain, run_level(one));
+      if (plain.score > best.score ||
+          (plain.score == best.score && plain.score >= 0 && plain.step.mesh.ncells() < best.step.mesh.ncells())) {
+        diag.notes.push_back(absl::StrFormat("level %d: the level without targets fits better (%.3f against %.3f)",
+                                             level + 1, plain.score, best.score));
+        best = std::move(plain);
+      }
+    } else {
+      ASSIGN_OR_RETURN(best, run_level(one));
+    }
+    CoarsenResult& step = best.step;
+    if (best.score < 0) {
       MergeLevel(step.diagnostics, level, &diag);
       break;
     }
     const Id n = step.mesh.ncells();
-    std::vector<Id> next_cell2input(n);
-    for (Id c = 0; c < n; ++c) next_cell2input[c] = cell2input[step.new_cells2old_cells[c]];
-    const auto fit_start = Clock::now();
-    std::vector<double> next_target = TargetSizes(field, mesh, step.mesh, next_cell2input);
-    std::vector<double> next_size = CellSizes(step.mesh);
+    std::vector<Id> next_cell2input = std::move(best.cell2input);
+    std::vector<double> next_target = std::move(best.target);
+    std::vector<double> next_size = std::move(best.size);
     SizeLevelGain gain;
     gain.level = level + 1;
     gain.region_cells = static_cast<int64_t>(one.region.cells.size());
     gain.cells_before = current.ncells();
     gain.cells_after = n;
     gain.before = MeasureSizeShares(size, target);
-    gain.after = MeasureSizeShares(next_size, next_target);
-    size_ms += lap(fit_start);
+    gain.after = best.after;
     gain.ms = lap(level_start);
     const double delta = (gain.after.within_2x + gain.after.within_band) - (gain.before.within_2x + gain.before.within_band);
     gain.kept = delta >= 0;
+    if (gain.kept) MergeLevel(step.diagnostics, level, &diag);
     diag.notes.push_back(absl::StrFormat(
         "level %d: size fit within 2x %.1f%% -> %.1f%%, within [0.7, 1.4] %.1f%% -> %.1f%% (%d -> %d cells, region %d)%s",
         level + 1, 100 * gain.before.within_2x, 100 * gain.after.within_2x, 100 * gain.before.within_band,
@@ -229,7 +263,6 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
         gain.kept ? "" : "; not kept, the fit went down"));
     if (gains) gains->push_back(gain);
     if (!gain.kept) break;
-    MergeLevel(step.diagnostics, level, &diag);
     if (level == 0) {
       diag.min_scaled_jacobian_before = step.diagnostics.min_scaled_jacobian_before;
       diag.mean_scaled_jacobian_before = step.diagnostics.mean_scaled_jacobian_before;

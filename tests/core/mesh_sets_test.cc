@@ -290,7 +290,8 @@ CoarsenResult ExpectSizedRunKeepsSets(const Fixture& f, const SizeField& field, 
   std::vector<Id> identity(f.mesh.ncells());
   std::iota(identity.begin(), identity.end(), 0);
   const std::vector<uint8_t> first_region =
-      MarkForCoarsening(f.mesh, TargetSizes(field, f.mesh, f.mesh, identity), CellSizes(f.mesh), {});
+      MarkForCoarsening(f.mesh, TargetSizes(field, f.mesh, f.mesh, identity), CellSizes(f.mesh), {},
+                        DefaultMarkOptions(f.mesh.cell_type));
   CoarsenOptions options;
   options.levels = levels;
   options.sets = f.sets;
