@@ -262,7 +262,7 @@ BENCHMARK(BM_GmshLBracketArm)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark:
 void BM_SizeFit(benchmark::State& state) {
   using Source = core::ThresholdField::Source;
   static const core::Mesh* bracket = new core::Mesh(
-      core::io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/l_bracket_hex.msh").value().mesh);
+      io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/l_bracket_hex.msh").value().mesh);
   static const core::Mesh* octree = new core::Mesh(testing::OctreeTransitionHex(4, 4, 2, 8));
   const core::Mesh* mesh = nullptr;
   core::SizeField field;

@@ -73,15 +73,16 @@ FitRun RunAndCheck(const char* name, const Mesh& mesh, const SizeField& field) {
               name, mesh.ncells(), run.result.mesh.ncells(), d.levels_run, regions.c_str(), run.ms,
               d.min_scaled_jacobian_after, run.before.ToString().c_str(), run.after.ToString().c_str());
   for (const std::string& note : d.notes) {
-    if (getenv("SIZE_FIT_NOTES") || note.find("size fit") != std::string::npos) std::printf("[ figures ]   %s\n", note.c_str());
+    if (note.find("size fit") != std::string::npos) std::printf("[ figures ]   %s\n", note.c_str());
   }
   return run;
 }
 
 // Issue 17's case on a raw blossom plate with a hole (4 x 2, hole r 0.3 at (1, 1), h 0.03: about 10k
-// quads, cells about 0.028), `--size-threshold "0.3,1.5,0.04,0.16;points=2,1,0"`. Measured: 10050 -> 1158
-// cells in 2 levels (the second gains 0.5 points in the band), 100% of the cells within 2x of their target
-// and 99.0% within [0.7, 1.4] (before: 8.6% and 1.6%), min scaled Jacobian 0.50 (the engine's floor 0.3).
+// quads, cells about 0.028), `--size-threshold "0.3,1.5,0.04,0.16;points=2,1,0"`. Measured: 10050 -> 1138
+// cells in 2 levels (the second gains 1 point in the band), 99.9% of the cells within 2x of their target
+// and 99.5% within [0.7, 1.4] (before: 8.6% and 1.6%), min scaled Jacobian 0.50 (the engine's floor 0.3).
+// Marking at ratio 2 instead of sqrt(2): 99.5% and 65.2% (L-bracket 71.9% / 19.7%, octree 96.6% / 59.6%).
 TEST(SizeFitTest, RawPlateWithHoleThreshold) {
   const Mesh& mesh = testing::GmshRawPlateWithHole10k();
   ASSERT_GT(mesh.ncells(), 9500);
