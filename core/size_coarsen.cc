@@ -229,7 +229,10 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& f
       ASSIGN_OR_RETURN(Candidate plain, run_level(one));
       if (plain.score > best.score ||
           (plain.score == best.score && plain.score >= 0 && plain.step.mesh.ncells() < best.step.mesh.ncells())) {
-        diag.notes.push_back(absl::StrFormat("level %d: the level without targets fits better (%.3f against %.3f)",
+        diag.notes.push_back(
+            best.score < 0 ? absl::StrFormat("level %d: the target-ranked level changed nothing; the plain one kept",
+                                             level + 1)
+                           : absl::StrFormat("level %d: the level without targets fits better (%.3f against %.3f)",
                                              level + 1, plain.score, best.score));
         best = std::move(plain);
       }

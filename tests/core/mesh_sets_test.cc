@@ -18,6 +18,7 @@
 #include "tests/testing/coarsen_checks.h"
 #include "tests/testing/mesh_builders.h"
 #include "tests/testing/set_checks.h"
+#include "tests/testing/size_checks.h"
 #include "tests/testing/status_matchers.h"
 
 namespace meshadapt::core {
@@ -264,14 +265,7 @@ TEST(MeshSetsTest, Deterministic) {
 
 SizeField ThresholdTo(ThresholdField::Source source, double dist_min, double dist_max, double size_min,
                       double size_max) {
-  SizeField field;
-  field.kind = SizeField::Kind::kThreshold;
-  field.threshold.source = source;
-  field.threshold.dist_min = dist_min;
-  field.threshold.dist_max = dist_max;
-  field.threshold.size_min = size_min;
-  field.threshold.size_max = size_max;
-  return field;
+  return testing::MakeThreshold(source, {}, dist_min, dist_max, size_min, size_max);
 }
 
 // Threshold coarse (size_min) inside [lo, hi] and fine (size_max) from dist_max away: a box-shaped marked set.
