@@ -14,6 +14,7 @@
 #include "core/adjacency.h"
 #include "core/coarsen.h"
 #include "core/quality.h"
+#include "core/size_field.h"
 #include "core/validate.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -319,6 +320,41 @@ TEST(QuadSimplifyPropertyTest, CellListsAndBlocksOnARawMesh) {
     EXPECT_NEAR(BlockArea(r.mesh, 1), BlockArea(mesh, 1), 1e-3 * BlockArea(mesh, 1));
     EXPECT_NEAR(BlockArea(r.mesh, 2), BlockArea(mesh, 2), 1e-3 * BlockArea(mesh, 2));
   }
+}
+
+// Given targets (QuadSimplifyOptions::target_sizes), the engine collapses the cells below half their
+// target area first and stops where they reach it: two halves of a grid box asking for 2 and 3 times the
+// cell size end with most region cells within 2x of their target size (measured 80.1%: the cells along
+// the box's locked border cannot grow), the half asking for more with fewer cells (152 | 89), none past 1.4
+// times its target (measured 1.28).
+TEST(QuadSimplifyTest, TargetSizesRankAndStop) {
+  const Mesh mesh = testing::QuadGrid(32, 32);
+  std::vector<CellRole> roles;
+  std::vector<uint8_t> locked;
+  GridBoxRoles(mesh, 32, 2, 30, 2, 30, &roles, &locked);
+  QuadSimplifyOptions options;
+  options.remove_fraction = 1.0;
+  options.target_sizes.resize(mesh.ncells());
+  for (Id c = 0; c < mesh.ncells(); ++c) options.target_sizes[c] = c % 32 < 16 ? 2.0 : 3.0;
+  const PassResult r = SimplifyChecked(mesh, roles, locked, options);
+  int64_t region = 0, within = 0, left = 0, right = 0;
+  double worst = 0;  // the largest size / target (the growth check is per collapse; smoothing moves a little)
+  for (Id c = 0; c < r.mesh.ncells(); ++c) {
+    const Id in = r.cell2input[c];
+    if (roles[in] == CellRole::kOutside) continue;
+    const double t = options.target_sizes[in], size = CellSize(r.mesh, c);
+    worst = std::max(worst, size / t);
+    ++region;
+    within += size / t >= 0.5 && size / t <= 2;
+    (in % 32 < 16 ? left : right) += 1;
+  }
+  std::printf("[ figures ] targets 2 | 3 on a 28 x 28 box: %lld region cells (%lld | %lld), %.1f%% within 2x, "
+              "largest size / target %.3f\n",
+              static_cast<long long>(region), static_cast<long long>(left), static_cast<long long>(right),
+              100.0 * static_cast<double>(within) / static_cast<double>(region), worst);
+  EXPECT_GT(left, right);
+  EXPECT_LE(worst, 1.4);
+  EXPECT_GE(static_cast<double>(within) / static_cast<double>(region), 0.75);  // measured 80.1%
 }
 
 }  // namespace
