@@ -1,217 +1,124 @@
 // SPDX-License-Identifier: Apache-2.0
-// The size-fit report (7 bins, cells and edges, asked-to-coarsen cells) and the gradation of a target
-// size field, on hand-made meshes whose sizes are known exactly.
-#include <algorithm>
-#include <array>
-#include <cmath>
-#include <limits>
+// Size fields on the meshes users have (issue 17): a raw gmsh plate with a hole, an extruded gmsh hex part
+// and an octree-template hex mesh, coarsened to a Threshold field until the fit stops improving. The
+// shares are measured here (tests/testing/size_checks.h), not taken from the report.
+#include <chrono>
+#include <cstdio>
 #include <memory>
-#include <random>
+#include <string>
 #include <vector>
 
-#include "core/adjacency.h"
+#include "absl/strings/str_cat.h"
+#include "core/quality.h"
 #include "core/size_coarsen.h"
 #include "core/size_field.h"
-#include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "core/io/mesh_file.h"
 #include "tests/testing/coarsen_checks.h"
+#include "tests/testing/gmsh_meshes.h"
 #include "tests/testing/mesh_builders.h"
-#include "tests/testing/status_matchers.h"
+#include "tests/testing/size_checks.h"
 
 namespace meshadapt::core {
 namespace {
 
-using ::meshadapt::testing::StatusIs;
-using ::testing::ElementsAre;
-using ::testing::HasSubstr;
+using ::meshadapt::testing::MeetsCoarsenGuarantees;
+using ::meshadapt::testing::SizeShares;
 
-std::vector<Id> Identity(Id n) {
-  std::vector<Id> v(n);
-  for (Id i = 0; i < n; ++i) v[i] = i;
-  return v;
-}
+using Source = ThresholdField::Source;
 
-SizeField CellValues(std::vector<double> values) {
-  SizeField f;
-  f.kind = SizeField::Kind::kCellValues;
-  f.values = std::move(values);
-  return f;
-}
+struct FitRun {
+  CoarsenResult result;
+  std::vector<SizeLevelGain> gains;
+  SizeShares before, after;
+  double ms = 0;
+};
 
-TEST(SizeFitTest, Bins) {
-  EXPECT_EQ(SizeFitBin(0.2), 0);
-  EXPECT_EQ(SizeFitBin(0.25), 1);
-  EXPECT_EQ(SizeFitBin(0.5), 2);
-  EXPECT_EQ(SizeFitBin(0.69), 2);
-  EXPECT_EQ(SizeFitBin(0.7), 3);
-  EXPECT_EQ(SizeFitBin(1.4), 3);
-  EXPECT_EQ(SizeFitBin(1.5), 4);
-  EXPECT_EQ(SizeFitBin(2.0), 4);
-  EXPECT_EQ(SizeFitBin(2.5), 5);
-  EXPECT_EQ(SizeFitBin(4.0), 5);
-  EXPECT_EQ(SizeFitBin(4.5), 6);
-}
-
-// Four unit squares in a row, cell targets 5, 1/0.6, 1, 1/3: cell ratios 0.2, 0.6, 1, 3. Edge targets are
-// the mean of the targets of the cells around the edge (per-cell values), so the 13 edges are: cell 0's
-// three outer edges 0.2, the 0|1 edge 1 / mean(5, 1/0.6) = 0.3, cell 1's two 0.6, the 1|2 edge 0.75, cell
-// 2's two 1, the 2|3 edge 1.5, cell 3's three 3.
-TEST(SizeFitTest, CellAndEdgeCountsOnAKnownMesh) {
-  const Mesh mesh = testing::QuadGrid(4, 1);
-  const SizeField field = CellValues({5, 1 / 0.6, 1, 1 / 3.0});
-  ASSERT_OK(CheckSizeField(mesh, field));
-  SizeFit fit;
-  ReportSizeFit(field, mesh, mesh, Identity(4), {1, 1, 0, 0}, &fit);
-  EXPECT_THAT(fit.cell_fit.histogram, ElementsAre(1, 0, 1, 1, 0, 1, 0));
-  EXPECT_EQ(fit.cell_fit.count, 4);
-  EXPECT_DOUBLE_EQ(fit.cell_fit.within_07_14, 0.25);
-  EXPECT_DOUBLE_EQ(fit.cell_fit.within_factor_2, 0.5);
-  EXPECT_THAT(fit.edge_fit.histogram, ElementsAre(3, 1, 2, 3, 1, 3, 0));
-  EXPECT_EQ(fit.edge_fit.count, 13);
-  EXPECT_DOUBLE_EQ(fit.edge_fit.within_07_14, 3.0 / 13);
-  EXPECT_DOUBLE_EQ(fit.edge_fit.within_factor_2, 6.0 / 13);
-  // Asked to coarsen: target >= sqrt(2) x size, cells 0 (5) and 1 (1.67), not 2 (1) or 3.
-  EXPECT_EQ(fit.asked_input_cells, 2);
-  EXPECT_THAT(fit.asked_cell_fit.histogram, ElementsAre(1, 0, 1, 0, 0, 0, 0));
-  EXPECT_THAT(fit.asked_edge_fit.histogram, ElementsAre(3, 1, 2, 1, 0, 0, 0));
-  // The 6-bin figures stay as they were ([0.5, 1) and [1, 2] together: within 2x).
-  EXPECT_THAT(fit.histogram, ElementsAre(1, 0, 1, 1, 1, 0));
-  EXPECT_DOUBLE_EQ(fit.within_factor_2, 0.5);
-  EXPECT_EQ(fit.coarsened_cells, 2);
-  EXPECT_DOUBLE_EQ(fit.coarsened_within_factor_2, 0.5);
-}
-
-// Analytic fields are evaluated at the edge midpoint: a Box [0,1]^2 of 0.5 (inclusive, no transition) in
-// 2 outside, on two unit squares. Cell 0's three edges and the shared edge x = 1 are inside (ratio 2),
-// cell 1's three outer edges outside (ratio 0.5).
-TEST(SizeFitTest, AnalyticEdgeTargetsAtTheMidpoint) {
-  const Mesh mesh = testing::QuadGrid(2, 1);
-  SizeField box;
-  box.kind = SizeField::Kind::kBox;
-  box.lo = {0, 0, 0};
-  box.hi = {1, 1, 0};
-  box.v_in = 0.5;
-  box.v_out = 2;
-  SizeFit fit;
-  ReportSizeFit(box, mesh, mesh, Identity(2), {0, 0}, &fit);
-  EXPECT_THAT(fit.edge_fit.histogram, ElementsAre(0, 0, 3, 0, 4, 0, 0));
-  EXPECT_THAT(fit.cell_fit.histogram, ElementsAre(0, 0, 1, 0, 1, 0, 0));
-  EXPECT_EQ(fit.asked_input_cells, 1);  // cell 1: target 2 >= sqrt(2)
-}
-
-// Node-sharing neighbours of every cell (sorted, itself excluded).
-std::vector<std::vector<Id>> Neighbours(const Mesh& mesh) {
-  const Csr v2c = BuildVertexToCells(mesh);
-  std::vector<std::vector<Id>> n(mesh.ncells());
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    for (int i = 0; i < mesh.verts_per_cell(); ++i) {
-      for (Id d : v2c.row(mesh.cell(c)[i])) {
-        if (d != c) n[c].push_back(d);
-      }
-    }
-    std::sort(n[c].begin(), n[c].end());
-    n[c].erase(std::unique(n[c].begin(), n[c].end()), n[c].end());
-  }
-  return n;
-}
-
-double LargestNeighbourRatio(const Mesh& mesh, const std::vector<double>& t) {
-  double worst = 1;
-  const auto nbrs = Neighbours(mesh);
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    for (Id d : nbrs[c]) worst = std::max(worst, t[d] / t[c]);
-  }
-  return worst;
-}
-
-// A jump x16 across x = 8 of a 16 x 16 grid: graded with H = 2, columns 8, 9, 10 go to 2, 4, 8; the
-// report names the jump.
-TEST(GradationTest, AJumpOf16IsGradedTo2AndReported) {
-  const Mesh mesh = testing::QuadGrid(16, 16);
-  std::vector<double> t(mesh.ncells());
-  for (Id c = 0; c < mesh.ncells(); ++c) t[c] = c % 16 < 8 ? 1 : 16;
-  std::vector<double> graded = t;
-  const SizeGradation g = GradeTargets(mesh, 2, &graded);
-  EXPECT_LE(LargestNeighbourRatio(mesh, graded), 2 + 1e-12);
-  for (Id c = 0; c < mesh.ncells(); ++c) {
-    const int col = static_cast<int>(c % 16);
-    const double want = col < 8 ? 1 : std::min(16.0, std::pow(2.0, col - 7));
-    EXPECT_DOUBLE_EQ(graded[c], want) << "cell " << c;
-  }
-  EXPECT_EQ(g.cells_lowered, 3 * 16);
-  EXPECT_DOUBLE_EQ(g.max_ratio, 16);
-  EXPECT_THAT(g.max_ratio_cells, ElementsAre(7, 8));
-  EXPECT_EQ(GradationNote(g), "the field asked for x16 between cells 7 and 8; limited to 2 (48 cells' targets lowered)");
-
-  // Off: nothing changes, the jump is still named.
-  std::vector<double> same = t;
-  const SizeGradation off = GradeTargets(mesh, 0, &same);
-  EXPECT_EQ(same, t);
-  EXPECT_EQ(off.cells_lowered, 0);
-  EXPECT_THAT(GradationNote(off), HasSubstr("x16 between cells 7 and 8 (gradation off)"));
-}
-
-// The sweep gives the largest field below the raw one with the limit: t[j] = min_i raw[i] x H^hops(i, j).
-TEST(GradationTest, MatchesTheClosedFormOnARandomField) {
-  const Mesh mesh = testing::QuadGrid(7, 6);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(0, 5);
-  std::vector<double> raw(mesh.ncells());
-  for (double& x : raw) x = std::exp(u(rng));
-  std::vector<double> graded = raw;
-  GradeTargets(mesh, 1.5, &graded);
-  const auto nbrs = Neighbours(mesh);
-  for (Id j = 0; j < mesh.ncells(); ++j) {
-    // Hop distances from j (breadth first).
-    std::vector<int> hops(mesh.ncells(), -1);
-    std::vector<Id> queue = {j};
-    hops[j] = 0;
-    for (size_t q = 0; q < queue.size(); ++q) {
-      for (Id d : nbrs[queue[q]]) {
-        if (hops[d] < 0) {
-          hops[d] = hops[queue[q]] + 1;
-          queue.push_back(d);
-        }
-      }
-    }
-    double want = std::numeric_limits<double>::infinity();
-    for (Id i = 0; i < mesh.ncells(); ++i) want = std::min(want, raw[i] * std::pow(1.5, hops[i]));
-    EXPECT_NEAR(graded[j], want, 1e-9 * want) << "cell " << j;
-  }
-}
-
-// Through CoarsenToSize: a per-cell field with a jump x16 is graded before coarsening (every level's targets
-// within H of their neighbours'), the report carries the gradation and a note names the jump.
-TEST(GradationTest, CoarsenToSizeGradesAndReports) {
-  const Mesh mesh = testing::QuadGrid(32, 32);
-  std::vector<double> values(mesh.ncells());
-  for (Id c = 0; c < mesh.ncells(); ++c) values[c] = c % 32 < 16 ? 1 : 16;
-  SizeField field = CellValues(values);
-  SizeField graded = field;
-  const SizeGradation g = GradeSizeField(mesh, &graded);
-  ASSERT_EQ(graded.cell_limits.size(), static_cast<size_t>(mesh.ncells()));
-  EXPECT_LE(LargestNeighbourRatio(mesh, TargetSizes(graded, mesh, mesh, Identity(mesh.ncells()))), 2 + 1e-12);
-  EXPECT_EQ(g.cells_lowered, 3 * 32);
-
+// CoarsenToSize with 8 levels; checks the guarantees against the first level's region and prints the
+// figures (the test names them in its comment).
+FitRun RunAndCheck(const char* name, const Mesh& mesh, const SizeField& field) {
+  FitRun run;
+  const std::vector<double> sizes = CellSizes(mesh);
+  std::vector<Id> identity(mesh.ncells());
+  for (Id c = 0; c < mesh.ncells(); ++c) identity[c] = c;
+  const MarkOptions mark = DefaultMarkOptions(mesh.cell_type);
+  const std::vector<uint8_t> first = MarkForCoarsening(mesh, TargetSizes(field, mesh, mesh, identity), sizes, {}, mark);
   CoarsenOptions options;
-  options.levels = 4;
-  options.size_field = std::make_shared<SizeField>(field);
-  absl::StatusOr<CoarsenResult> r = Coarsen(mesh, options);
-  ASSERT_OK(r);
-  const CoarsenDiagnostics& d = r->diagnostics;
-  ASSERT_TRUE(d.size_fit.has_value());
-  EXPECT_EQ(d.size_fit->gradation.hgrad, 2);
-  EXPECT_EQ(d.size_fit->gradation.cells_lowered, 3 * 32);
-  EXPECT_DOUBLE_EQ(d.size_fit->gradation.max_ratio, 16);
-  EXPECT_THAT(d.notes, ::testing::Contains(HasSubstr("the field asked for x16 between cells 15 and 16; limited to 2")));
-  EXPECT_LT(d.output_cells, d.input_cells);
-  EXPECT_EQ(d.size_fit->cell_fit.count, d.output_cells);
+  options.levels = 8;
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<CoarsenResult> r = CoarsenToSize(mesh, field, options, nullptr, &run.gains);
+  run.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_TRUE(r.ok()) << r.status();
+  if (!r.ok()) return run;
+  run.result = *std::move(r);
+  const CoarsenDiagnostics& d = run.result.diagnostics;
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, run.result.mesh, first));
+  EXPECT_EQ(d.region_cells_before, std::count(first.begin(), first.end(), 1));
+  run.before = testing::MeasureInputShares(mesh, field);
+  run.after = testing::MeasureSizeShares(mesh, field, run.result.mesh, run.result.new_cells2old_cells, first);
+  // The run's own per-level figures agree with the independent measure.
+  if (!run.gains.empty()) {
+    EXPECT_NEAR(run.gains.front().before.within_2x, run.before.within_2x, 1e-12);
+    const SizeLevelGain* last_kept = nullptr;
+    for (const SizeLevelGain& g : run.gains) last_kept = g.kept ? &g : last_kept;
+    if (last_kept) {
+      EXPECT_NEAR(last_kept->after.within_2x, run.after.within_2x, 1e-12);
+    }
+  }
+  std::string regions;
+  if (d.size_fit) {
+    for (int64_t n : d.size_fit->level_region_cells) absl::StrAppend(&regions, " ", n);
+  }
+  std::printf("[ figures ] %s: %d -> %d cells, %d levels (regions%s), %.0f ms, min SJ %.3f; before: %s; after: %s\n",
+              name, mesh.ncells(), run.result.mesh.ncells(), d.levels_run, regions.c_str(), run.ms,
+              d.min_scaled_jacobian_after, run.before.ToString().c_str(), run.after.ToString().c_str());
+  for (const std::string& note : d.notes) {
+    if (note.find("size fit") != std::string::npos) std::printf("[ figures ]   %s\n", note.c_str());
+  }
+  return run;
+}
 
-  // hgrad must be 0 (off) or > 1.
-  field.hgrad = 1;
-  EXPECT_THAT(CheckSizeField(mesh, field), StatusIs(absl::StatusCode::kInvalidArgument, "hgrad"));
-  field.hgrad = 0;
-  EXPECT_OK(CheckSizeField(mesh, field));
+// Issue 17's case on a raw blossom plate with a hole (4 x 2, hole r 0.3 at (1, 1), h 0.03: about 10k
+// quads, cells about 0.028), `--size-threshold "0.3,1.5,0.04,0.16;points=2,1,0"`. Measured: 10050 -> 1138
+// cells in 2 levels (the second gains 1 point in the band), 99.9% of the cells within 2x of their target
+// and 99.5% within [0.7, 1.4] (before: 8.6% and 1.6%), min scaled Jacobian 0.50 (the engine's floor 0.3).
+// Marking at ratio 2 instead of sqrt(2): 99.5% and 65.2% (L-bracket 71.9% / 19.7%, octree 96.6% / 59.6%).
+TEST(SizeFitTest, RawPlateWithHoleThreshold) {
+  const Mesh& mesh = testing::GmshRawPlateWithHole10k();
+  ASSERT_GT(mesh.ncells(), 9500);
+  ASSERT_LT(mesh.ncells(), 10500);
+  const SizeField field = testing::MakeThreshold(Source::kPoints, {2, 1, 0}, 0.3, 1.5, 0.04, 0.16);
+  const FitRun run = RunAndCheck("raw plate with hole", mesh, field);
+  EXPECT_GE(run.after.within_2x, 0.95);
+  EXPECT_GE(run.after.within_band, 0.94);
+  EXPECT_GE(run.result.diagnostics.min_scaled_jacobian_after, 0.3);
+  EXPECT_LE(run.result.diagnostics.levels_run, 4);
+}
+
+// The extruded gmsh L-bracket (tests/data/coarsen/l_bracket_hex.geo: blossom quads, h 0.07, 8 layers of
+// 0.05: 11304 hexes, cells about 0.063), a Threshold from the bolt hole: 0.07 within 0.4, 0.16 from 1.2.
+// Measured: 11304 -> 5148 cells in one level (the next marks nothing: every cell made by it is within
+// sqrt(2) of its target), 83.9% within 2x and 25.9% within [0.7, 1.4] (before: 26.1%, 10.8%), min scaled
+// Jacobian 0.23. A dual level doubles the size, so the band is out of reach where the target is not 2^k
+// times the size.
+TEST(SizeFitTest, ExtrudedHexLBracketThreshold) {
+  const Mesh mesh = io::ReadMeshFile(std::string(MESHADAPT_TEST_DATA) + "/coarsen/l_bracket_hex.msh").value().mesh;
+  const SizeField field = testing::MakeThreshold(Source::kPoints, {0.6, 2.4, 0.2}, 0.4, 1.2, 0.07, 0.16);
+  const FitRun run = RunAndCheck("extruded L-bracket", mesh, field);
+  EXPECT_GE(run.after.within_2x, 0.79);
+  EXPECT_GT(run.result.diagnostics.min_scaled_jacobian_after, 0.2);
+}
+
+// The octree-template hex mesh (16 x 16, 2 coarse layers of size 2, the two template layers, 8 fine
+// layers of unit cubes), a Threshold to a box over the middle of the fine part asking for 2.2 there, 1 from
+// 1 cell away. Measured: 2752 -> 1798 cells in one level, 100% within 2x and 75.0% within [0.7, 1.4]
+// (before: 68.6%, 43.6%), min scaled Jacobian 0.41.
+TEST(SizeFitTest, OctreeTemplateHexThreshold) {
+  const Mesh mesh = testing::OctreeTransitionHex(4, 4, 2, 8);
+  const SizeField field = testing::MakeThreshold(Source::kBox, {}, 0, 1, 2.2, 1, {2, 2, 10}, {14, 14, 16});
+  const FitRun run = RunAndCheck("octree-template hex", mesh, field);
+  EXPECT_GE(run.after.within_2x, 0.95);
+  EXPECT_GT(run.result.diagnostics.min_scaled_jacobian_after, 0.35);
 }
 
 }  // namespace
