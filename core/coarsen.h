@@ -102,6 +102,24 @@ struct SizeGradation {
   std::array<Id, 2> max_ratio_cells = {kNone, kNone};  // that pair, the smaller target first
 };
 
+// Shares of cells within a factor of 2 ([0.5, 2]) and within [0.7, 1.4] of their target size.
+struct SizeShares {
+  double within_2x = 0;
+  double within_band = 0;
+};
+
+// One level of CoarsenToSize: its region and the fit over all cells before and after it. A level whose fit
+// (within_2x + within_band) went down is not kept (kept = false) and ends the run; one that gains less than
+// kMinSizeGain ends it after being kept.
+struct SizeLevelGain {
+  int level = 0;  // from 1
+  int64_t region_cells = 0;
+  int64_t cells_before = 0, cells_after = 0;
+  SizeShares before, after;
+  double ms = 0;
+  bool kept = false;
+};
+
 // How well the output fits a size field: achieved / target size per output cell (core/size_field.h).
 // Bins: < 0.25, [0.25, 0.5), [0.5, 1), [1, 2], (2, 4], > 4; bins 2 and 3 are within a factor of 2.
 struct SizeFit {
@@ -123,6 +141,7 @@ struct SizeFit {
   SizeFitCounts asked_cell_fit, asked_edge_fit;
   int64_t asked_input_cells = 0;
   SizeGradation gradation;
+  std::vector<SizeLevelGain> levels;  // each level run, with the fit over all cells before and after it
 };
 
 // One stage's wall time, in pipeline order.

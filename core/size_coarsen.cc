@@ -271,6 +271,7 @@ absl::StatusOr<CoarsenResult> CoarsenToSize(const Mesh& mesh, const SizeField& r
         level + 1, 100 * gain.before.within_2x, 100 * gain.after.within_2x, 100 * gain.before.within_band,
         100 * gain.after.within_band, gain.cells_before, gain.cells_after, gain.region_cells,
         gain.kept ? "" : "; not kept, the fit went down"));
+    fit.levels.push_back(gain);
     if (gains) gains->push_back(gain);
     if (!gain.kept) break;
     if (level == 0) {

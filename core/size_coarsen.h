@@ -33,23 +33,8 @@ struct MarkOptions {
 MarkOptions DefaultMarkOptions(CellType type);
 
 // Shares of cells whose size / target is within [0.5, 2] and within [0.7, 1.4] (MMG's band for edges).
-struct SizeShares {
-  double within_2x = 0;
-  double within_band = 0;
-};
 SizeShares MeasureSizeShares(const std::vector<double>& sizes, const std::vector<double>& targets);
 
-// One level of CoarsenToSize: its region and the fit over all cells before and after it. A level whose fit
-// (within_2x + within_band) went down is not kept (kept = false) and ends the run; one that gains less than
-// kMinSizeGain ends it after being kept.
-struct SizeLevelGain {
-  int level = 0;  // from 1
-  int64_t region_cells = 0;
-  int64_t cells_before = 0, cells_after = 0;
-  SizeShares before, after;
-  double ms = 0;
-  bool kept = false;
-};
 inline constexpr double kMinSizeGain = 0.002;
 
 // The cells to coarsen one level: target[c] >= ratio * size[c] and allowed[c] (empty: every cell), then a

@@ -829,6 +829,23 @@ nlohmann::ordered_json GradationJson(const core::SizeGradation& g) {
   return j;
 }
 
+// Per level: the region, the cell counts and the fit before and after.
+nlohmann::ordered_json LevelsJson(const std::vector<core::SizeLevelGain>& levels) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const core::SizeLevelGain& l : levels) {
+    a.push_back({{"level", l.level},
+                 {"region_cells", l.region_cells},
+                 {"cells_before", l.cells_before},
+                 {"cells_after", l.cells_after},
+                 {"within_factor_2_before", l.before.within_2x},
+                 {"within_factor_2_after", l.after.within_2x},
+                 {"within_07_14_before", l.before.within_band},
+                 {"within_07_14_after", l.after.within_band},
+                 {"kept", l.kept}});
+  }
+  return a;
+}
+
 // The size-fit table: one row per set (cells, edges, and those the field asked to coarsen), the 7 bins,
 // the share in [0.7, 1.4] and within 2x; then the first-level figure and the gradation.
 void PrintSizeFit(const core::SizeFit& f, std::ostream& out) {
@@ -847,6 +864,13 @@ void PrintSizeFit(const core::SizeFit& f, std::ostream& out) {
   }
   out << absl::StrFormat("  first level's region: %d coarsened cells, %.1f%% within a factor of 2; all cells %.1f%%\n",
                          f.coarsened_cells, 100 * f.coarsened_within_factor_2, 100 * f.within_factor_2);
+  for (const core::SizeLevelGain& l : f.levels) {
+    out << absl::StrFormat("  level %d: region %d cells, %d -> %d cells, within 2x %.1f%% -> %.1f%%, "
+                           "0.7-1.4 %.1f%% -> %.1f%%%s\n",
+                           l.level, l.region_cells, l.cells_before, l.cells_after, 100 * l.before.within_2x,
+                           100 * l.after.within_2x, 100 * l.before.within_band, 100 * l.after.within_band,
+                           l.kept ? "" : " (not kept: the fit went down)");
+  }
   if (const std::string note = core::GradationNote(f.gradation); !note.empty()) {
     out << "  gradation: " << note << "\n";
   } else {
@@ -929,7 +953,8 @@ nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& d) {
                      {"asked_input_cells", f.asked_input_cells},
                      {"asked_cell_fit", FitJson(f.asked_cell_fit)},
                      {"asked_edge_fit", FitJson(f.asked_edge_fit)},
-                     {"gradation", GradationJson(f.gradation)}};
+                     {"gradation", GradationJson(f.gradation)},
+                     {"levels", LevelsJson(f.levels)}};
   }
   return j;
 }

@@ -901,6 +901,18 @@ void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostic
     g->set_max_ratio(f.gradation.max_ratio);
     g->set_max_ratio_small_cell(f.gradation.max_ratio_cells[0]);
     g->set_max_ratio_large_cell(f.gradation.max_ratio_cells[1]);
+    for (const core::SizeLevelGain& l : f.levels) {
+      v1::SizeFitLevel* q = p->add_levels();
+      q->set_level(l.level);
+      q->set_region_cells(l.region_cells);
+      q->set_cells_before(l.cells_before);
+      q->set_cells_after(l.cells_after);
+      q->set_within_factor_2_before(l.before.within_2x);
+      q->set_within_factor_2_after(l.after.within_2x);
+      q->set_within_07_14_before(l.before.within_band);
+      q->set_within_07_14_after(l.after.within_band);
+      q->set_kept(l.kept);
+    }
   }
 }
 
@@ -1024,6 +1036,16 @@ core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& p) {
     f.gradation.max_ratio = q.has_gradation() ? g.max_ratio() : 1;
     f.gradation.max_ratio_cells = {q.has_gradation() ? static_cast<core::Id>(g.max_ratio_small_cell()) : core::kNone,
                                    q.has_gradation() ? static_cast<core::Id>(g.max_ratio_large_cell()) : core::kNone};
+    for (const v1::SizeFitLevel& l : q.levels()) {
+      core::SizeLevelGain& gain = f.levels.emplace_back();
+      gain.level = l.level();
+      gain.region_cells = l.region_cells();
+      gain.cells_before = l.cells_before();
+      gain.cells_after = l.cells_after();
+      gain.before = {l.within_factor_2_before(), l.within_07_14_before()};
+      gain.after = {l.within_factor_2_after(), l.within_07_14_after()};
+      gain.kept = l.kept();
+    }
   }
   return d;
 }

@@ -577,6 +577,17 @@ TEST_F(CliTest, CoarsenToSizeFields) {
     EXPECT_EQ(j["size_fit"]["cells"], back.mesh.ncells());
     EXPECT_GE(j["size_fit"]["coarsened_within_factor_2"].get<double>(), 0.8) << args << ": " << j["size_fit"].dump();
     EXPECT_EQ(j["size_fit"]["histogram"].size(), 6u);
+    // One entry per level run, each with the fit before and after; the kept ones chain.
+    const nlohmann::json& levels = j["size_fit"]["levels"];
+    ASSERT_GE(levels.size(), 1u) << args;
+    EXPECT_EQ(levels[0]["cells_before"], mesh.ncells());
+    for (size_t k = 0; k + 1 < levels.size(); ++k) {
+      EXPECT_TRUE(levels[k]["kept"].get<bool>());
+      EXPECT_EQ(levels[k + 1]["cells_before"], levels[k]["cells_after"]);
+      EXPECT_GE(levels[k]["within_factor_2_after"].get<double>() + levels[k]["within_07_14_after"].get<double>(),
+                levels[k]["within_factor_2_before"].get<double>() + levels[k]["within_07_14_before"].get<double>());
+    }
+    EXPECT_THAT(run.output, HasSubstr("  level 1: region ")) << args;
     EXPECT_GE(j["levels_run"].get<int>(), 1);
   }
   const std::string out = Path("bad.vtu");

@@ -87,6 +87,12 @@ void ExpectSameSizeFit(const core::CoarsenDiagnostics& got, const core::CoarsenD
   EXPECT_EQ(a.asked_input_cells, b.asked_input_cells);
   EXPECT_EQ(a.gradation.cells_lowered, b.gradation.cells_lowered);
   EXPECT_EQ(a.gradation.max_ratio_cells, b.gradation.max_ratio_cells);
+  ASSERT_EQ(a.levels.size(), b.levels.size());
+  for (size_t k = 0; k < a.levels.size(); ++k) {
+    EXPECT_EQ(a.levels[k].cells_after, b.levels[k].cells_after);
+    EXPECT_EQ(a.levels[k].after.within_2x, b.levels[k].after.within_2x);
+    EXPECT_EQ(a.levels[k].kept, b.levels[k].kept);
+  }
 }
 
 void ExpectSameAsInProcess(const CallResult& result, const core::CoarsenResult& expected) {

@@ -295,6 +295,10 @@ TEST(MeshWireTest, SizeFitRoundTrip) {
   f.asked_edge_fit = Counts(4);
   f.asked_input_cells = 17;
   f.gradation = {2, 48, 5.25, {123, 124}};
+  f.levels = {{.level = 1, .region_cells = 40, .cells_before = 100, .cells_after = 70, .before = {0.1, 0.05},
+               .after = {0.6, 0.3}, .ms = 0, .kept = true},
+              {.level = 2, .region_cells = 12, .cells_before = 70, .cells_after = 66, .before = {0.6, 0.3},
+               .after = {0.55, 0.3}, .ms = 0, .kept = false}};
   v1::CoarsenDiagnostics proto;
   DiagnosticsToProto(d, &proto);
   EXPECT_EQ(proto.size_fit().edge_fit().histogram_size(), 7);
@@ -317,6 +321,16 @@ TEST(MeshWireTest, SizeFitRoundTrip) {
   EXPECT_EQ(g.gradation.cells_lowered, 48);
   EXPECT_EQ(g.gradation.max_ratio, 5.25);
   EXPECT_EQ(g.gradation.max_ratio_cells, (std::array<core::Id, 2>{123, 124}));
+  ASSERT_EQ(g.levels.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(g.levels[k].level, f.levels[k].level);
+    EXPECT_EQ(g.levels[k].region_cells, f.levels[k].region_cells);
+    EXPECT_EQ(g.levels[k].cells_before, f.levels[k].cells_before);
+    EXPECT_EQ(g.levels[k].cells_after, f.levels[k].cells_after);
+    EXPECT_EQ(g.levels[k].before.within_2x, f.levels[k].before.within_2x);
+    EXPECT_EQ(g.levels[k].after.within_band, f.levels[k].after.within_band);
+    EXPECT_EQ(g.levels[k].kept, f.levels[k].kept);
+  }
 }
 
 TEST(MeshWireTest, SizeFieldHgradRoundTripAndChecks) {
