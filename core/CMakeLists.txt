@@ -23,6 +23,7 @@ add_library(meshadapt_core
   quad_pass.cc
   quad_simplify.cc
   quality.cc
+  refine.cc
   refine_hex.cc
   refine_quad.cc
   region.cc

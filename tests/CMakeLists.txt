@@ -33,6 +33,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/quad_method_choice_test.cc
     core/quad_simplify_test.cc
     core/quality_test.cc
+    core/refine_test.cc
     core/reference_cell_test.cc
     core/seam_test.cc
     core/region_test.cc
