@@ -49,6 +49,7 @@ target_link_libraries(meshadapt_render PUBLIC meshadapt_core PkgConfig::CAIRO)
 add_executable(meshadapt
   cli/commands.cc
   cli/meshadapt_main.cc
+  cli/refine_command.cc
   cli/render_command.cc
 )
 target_compile_options(meshadapt PRIVATE ${MESHADAPT_WARNINGS})

@@ -18,6 +18,7 @@
 #include "core/region.h"
 #include "core/set_transfer.h"
 #include "core/size_field.h"
+#include "core/smooth.h"
 #include "core/validate.h"
 
 namespace meshadapt::core {
@@ -97,6 +98,29 @@ void ProjectNewBoundaryNodes(const BoundaryModel& model, const std::vector<Id>& 
   }
 }
 
+// The nodes a transition template made inside its cell (new nodes all of whose cells have one parent, and a
+// parent that was not fully refined): free for the smoother. Input nodes, nodes on input facets shared by
+// two parents and the fully refined cells' nodes stay, so the refined cells keep their regular shape and
+// every child stays inside its parent.
+std::vector<uint8_t> TemplateInnerNodes(const TemplateRefinement& t, Id parent_cells) {
+  const int full = t.mesh.cell_type == CellType::kQuad4 ? 9 : 27;
+  std::vector<int> children(parent_cells, 0);
+  for (Id p : t.cell_parent) ++children[p];
+  std::vector<Id> node_parent(t.mesh.nverts(), kNone);  // kNone: none yet; -2: several
+  const int nv = t.mesh.verts_per_cell();
+  for (Id c = 0; c < t.mesh.ncells(); ++c) {
+    for (int k = 0; k < nv; ++k) {
+      Id& p = node_parent[t.mesh.cell(c)[k]];
+      p = p == kNone || p == t.cell_parent[c] ? t.cell_parent[c] : -2;
+    }
+  }
+  std::vector<uint8_t> free(t.mesh.nverts(), 0);
+  for (Id v = 0; v < t.mesh.nverts(); ++v) {
+    free[v] = t.node_parent[v] == kNone && node_parent[v] >= 0 && children[node_parent[v]] != full;
+  }
+  return free;
+}
+
 }  // namespace
 
 absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& options) {
@@ -146,6 +170,7 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
   for (Id c = 0; c < mesh.ncells(); ++c) cell2in[c] = c;
   for (Id v = 0; v < mesh.nverts(); ++v) node2in[v] = v;
   std::vector<SideSet> side_sets = options.sets.side_sets;
+  std::vector<uint8_t> last_free;  // the last level's template inner nodes
   for (int level = 0; level < options.levels; ++level) {
     std::vector<Id> cells;
     for (Id c = 0; c < cur.ncells(); ++c)
@@ -185,6 +210,7 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
       next_node2in[v] = t->node_parent[v] == kNone ? kNone : node2in[t->node_parent[v]];
     }
     RefineSideSets(*t, cur.ncells(), &side_sets);
+    if (options.smooth_templates) last_free = TemplateInnerNodes(*t, cur.ncells());
     diag.cells_refined += t->cells_refined;
     diag.cells_templated += t->cells_templated;
     cur = std::move(t->mesh);
@@ -195,6 +221,18 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
     ++diag.levels_run;
   }
   diag.timing.push_back({"templates", Ms(t0)});
+  // The last level's templates only: smoothing every level's measured worse (0.30 / 0.37 against 0.17 / 0.16
+  // min scaled Jacobian, two levels on the gmsh plates), as the next level's templates land on the smoothed
+  // cells. The optimiser alone: the Laplacian sweeps gave the same minimum, slower.
+  if (!last_free.empty()) {
+    t0 = Clock::now();
+    SmoothOptions smooth;
+    smooth.threads = options.threads;
+    smooth.laplacian_sweeps = 0;
+    smooth.optimize_below = 1.0;
+    Smooth(&cur, last_free, smooth);
+    diag.timing.push_back({"smooth", Ms(t0)});
+  }
 
   // Boundary and checks.
   t0 = Clock::now();

@@ -31,6 +31,9 @@ struct RefineOptions {
   // onto the input boundary, corners stay.
   double feature_angle_deg = 45;
   double hausd = 0;
+  // Smooth the nodes the transition templates make inside their cells (core/smooth.h: Laplacian, then the
+  // max-min scaled-Jacobian optimiser); the fully refined cells and every input node stay as they are.
+  bool smooth_templates = true;
   MeshSets sets;              // carried to the result (ValidateSets must pass)
   std::vector<Field> fields;  // transferred to the result (core/field_transfer.h) when not empty
   bool input_validated = false;  // the caller ran core::Validate on this mesh

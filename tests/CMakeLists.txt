@@ -66,7 +66,7 @@ if(MESHADAPT_BUILD_TESTS)
                                          ${EXODUSII_LIBRARY})
   gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(cli_tests cli/cli_test.cc cli/render_test.cc)
+  add_executable(cli_tests cli/cli_test.cc cli/refine_test.cc cli/render_test.cc)
   target_compile_options(cli_tests PRIVATE ${MESHADAPT_WARNINGS})
   target_compile_definitions(cli_tests PRIVATE
     MESHADAPT_CLI="$<TARGET_FILE:meshadapt>"
@@ -116,4 +116,9 @@ if(MESHADAPT_BUILD_BENCH)
   target_compile_options(coarsen_bench PRIVATE ${MESHADAPT_WARNINGS})
   target_compile_definitions(coarsen_bench PRIVATE MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   target_link_libraries(coarsen_bench PRIVATE meshadapt_io meshadapt_testing benchmark::benchmark)
+
+  add_executable(refine_bench bench/refine_bench.cc)
+  set_target_properties(refine_bench PROPERTIES OUTPUT_NAME meshadapt_refine_bench)
+  target_compile_options(refine_bench PRIVATE ${MESHADAPT_WARNINGS})
+  target_link_libraries(refine_bench PRIVATE meshadapt_io meshadapt_testing benchmark::benchmark)
 endif()

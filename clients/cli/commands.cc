@@ -555,13 +555,6 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
   return result;
 }
 
-// Where a transferred field goes in the output file: the array `name` at time step `step` (-1: the file's
-// only step, MeshFile::point_data / cell_data).
-struct FieldOrigin {
-  std::string name;
-  int step = -1;
-};
-
 // The input file's point and cell arrays --transfer names (all but the --quality-field ones when none are
 // named), as fields; with several time steps (Exodus), one field per array and step, named NAME@STEP (from
 // 1), so one transfer (and one service call) moves them all. INVALID_ARGUMENT naming an array the file lacks
@@ -1007,21 +1000,7 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
     written.input_node =
         core::OutputNodeSources(input, output, result->old_verts2new_verts, result->new_cells2old_cells);
   }
-  if (!file->time_steps.empty() && !fields->empty()) {
-    written.time_steps.resize(file->time_steps.size());
-    for (size_t k = 0; k < file->time_steps.size(); ++k) written.time_steps[k].time = file->time_steps[k].time;
-  }
-  for (size_t i = 0; i < fields->size(); ++i) {
-    core::Field& f = (*fields)[i];
-    const FieldOrigin& o = field_origin[i];
-    const bool point = f.association == core::FieldAssociation::kPoint;
-    if (o.step >= 0) {
-      io::MeshFile::TimeStep& t = written.time_steps[o.step];
-      (point ? t.point_data : t.cell_data)[o.name] = f.values;
-      if (o.step + 1 < static_cast<int>(written.time_steps.size())) continue;  // the last step also goes below
-    }
-    (point ? written.point_data : written.cell_data)[o.name] = std::move(f.values);
-  }
+  PutTransferredFields(*file, field_origin, &*fields, &written);
   if (options.quality_field) {
     const std::vector<uint8_t> changed =
         core::ChangedCells(input, output, result->old_verts2new_verts, result->new_cells2old_cells);
@@ -1139,6 +1118,66 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
       options.in, options.out, d.input_cells, d.output_cells, d.region_cells_before, d.region_cells_after,
       d.min_scaled_jacobian_after, coarsen_ms / 1000, Seconds(start));
   return kExitOk;
+}
+
+// --- shared with the refine and adapt commands (refine_command.cc) ---
+
+int ResolveRegionOption(const std::string& option, const std::string& value, int time_step, const std::string& in,
+                        const core::Mesh& input, const core::MeshSets& sets, core::Region* region,
+                        std::shared_ptr<core::SizeField>* size, std::ostream& err) {
+  absl::StatusOr<RegionArg> arg = ParseRegionArg(option, value);
+  if (!arg.ok()) {
+    err << "meshadapt: " << arg.status().message() << "\n";
+    return absl::IsInvalidArgument(arg.status()) ? kExitUsage : kExitInvalid;
+  }
+  const bool hex = input.cell_type == core::CellType::kHex8;
+  if (arg->size && hex && arg->size_2d) {
+    err << "meshadapt: " << in << " is a HEX8 mesh: give --" << option << " with z\n";
+    return kExitUsage;
+  }
+  const bool is_box = arg->region.kind == core::Region::Kind::kBox;
+  if (!arg->size && hex && arg->numbers == (is_box ? 4 : 3)) {
+    err << "meshadapt: " << in << " is a HEX8 mesh: give --" << option << " with z ("
+        << (is_box ? "X0,Y0,Z0,X1,Y1,Z1" : "CX,CY,CZ,R") << ")\n";
+    return kExitUsage;
+  }
+  if (arg->size) {
+    if (const int code = ResolveSizeField(*arg, time_step, input, sets, err); code >= 0) return code;
+  }
+  *region = arg->region;
+  ExpandCells(arg->ranges, input.ncells(), &region->cells);
+  *size = arg->size;
+  return -1;
+}
+
+absl::StatusOr<std::vector<core::Field>> TransferredFields(const CoarsenCommandOptions& options,
+                                                           const io::MeshFile& file, std::vector<FieldOrigin>* origin,
+                                                           std::vector<std::string>* not_carried) {
+  return FieldsToTransfer(options, file, origin, not_carried);
+}
+
+void PutTransferredFields(const io::MeshFile& in, const std::vector<FieldOrigin>& origin,
+                          std::vector<core::Field>* fields, io::MeshFile* written) {
+  if (!in.time_steps.empty() && !fields->empty()) {
+    written->time_steps.resize(in.time_steps.size());
+    for (size_t k = 0; k < in.time_steps.size(); ++k) written->time_steps[k].time = in.time_steps[k].time;
+  }
+  for (size_t i = 0; i < fields->size(); ++i) {
+    core::Field& f = (*fields)[i];
+    const FieldOrigin& o = origin[i];
+    const bool point = f.association == core::FieldAssociation::kPoint;
+    if (o.step >= 0) {
+      io::MeshFile::TimeStep& t = written->time_steps[o.step];
+      (point ? t.point_data : t.cell_data)[o.name] = f.values;
+      if (o.step + 1 < static_cast<int>(written->time_steps.size())) continue;  // the last step also goes below
+    }
+    (point ? written->point_data : written->cell_data)[o.name] = std::move(f.values);
+  }
+}
+
+absl::StatusOr<io::FileFormat> CheckOutputFormat(const std::string& path, const io::WriteOptions& write,
+                                                 std::ostream& err) {
+  return OutputFormat(path, write, err);
 }
 
 }  // namespace meshadapt::cli

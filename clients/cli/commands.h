@@ -3,12 +3,15 @@
 #ifndef MESHADAPT_CLIENTS_CLI_COMMANDS_H_
 #define MESHADAPT_CLIENTS_CLI_COMMANDS_H_
 
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "core/coarsen.h"
+#include "core/field_transfer.h"
 #include "core/io/mesh_file.h"
+#include "core/size_field.h"
 #include "nlohmann/json.hpp"
 
 namespace meshadapt::cli {
@@ -113,6 +116,34 @@ int RunHealth(const HealthOptions& options, std::ostream& out, std::ostream& err
 // timing_ms.
 // The field names are the report format (docs/cli.md, "Report"); a server reuses them.
 nlohmann::ordered_json DiagnosticsToJson(const core::CoarsenDiagnostics& diagnostics);
+
+// --- coarsen's option handling, shared with the refine and adapt commands (refine_command.cc) ---
+
+// The region option `option` (box, sphere, cells, block, size-box, size-ball, size-threshold, size-field) with
+// its text, parsed and completed against the read, validated `input` (cell ranges expanded; a size field's
+// values and side set resolved; the x-y forms refused on HEX8) as coarsen does. Prints the problem and returns
+// an exit code, or -1 to go on with *region and *size (null unless a size option) set.
+int ResolveRegionOption(const std::string& option, const std::string& value, int time_step, const std::string& in,
+                        const core::Mesh& input, const core::MeshSets& sets, core::Region* region,
+                        std::shared_ptr<core::SizeField>* size, std::ostream& err);
+
+// Where a transferred field goes in the output file: the array `name` at time step `step` (-1: the file's
+// only step, MeshFile::point_data / cell_data).
+struct FieldOrigin {
+  std::string name;
+  int step = -1;
+};
+// The input file's arrays --transfer names (options.transfer, transfer_names, categorical), as fields, with
+// where each goes (several time steps: one field per array and step). INVALID_ARGUMENT naming a bad name.
+absl::StatusOr<std::vector<core::Field>> TransferredFields(const CoarsenCommandOptions& options,
+                                                           const io::MeshFile& file, std::vector<FieldOrigin>* origin,
+                                                           std::vector<std::string>* not_carried);
+// The transferred fields into the output file (their values moved), time steps as in `in`.
+void PutTransferredFields(const io::MeshFile& in, const std::vector<FieldOrigin>& origin,
+                          std::vector<core::Field>* fields, io::MeshFile* written);
+// The output format from the path's extension, the encoding checked against it; prints the problem.
+absl::StatusOr<io::FileFormat> CheckOutputFormat(const std::string& path, const io::WriteOptions& write,
+                                                 std::ostream& err);
 
 }  // namespace meshadapt::cli
 

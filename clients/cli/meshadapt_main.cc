@@ -13,6 +13,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "clients/cli/commands.h"
+#include "clients/cli/refine_command.h"
 
 namespace {
 
@@ -174,6 +175,8 @@ int main(int argc, char** argv) {
   bool quiet = false;
   coarsen_cmd->add_flag("--quiet,-q", quiet, "No progress bar (drawn on a terminal stderr with --server)");
 
+  cli::RefineCommand refine(&app);  // clients/cli/refine_command.cc
+
   cli::RenderOptions render;
   std::vector<std::string> render_files;
   CLI::App* render_cmd =
@@ -234,6 +237,7 @@ int main(int argc, char** argv) {
     coarsen.transfer_time_step = coarsen.time_step;
     return cli::RunCoarsen(coarsen, std::cout, std::cerr);
   }
+  if (refine.parsed()) return refine.Run(std::cout, std::cerr);
   if (render_cmd->parsed()) {
     render.out = render_files.back();
     render.inputs.assign(render_files.begin(), render_files.end() - 1);

@@ -3,6 +3,7 @@
 #include "core/refine.h"
 
 #include <cmath>
+#include <iostream>
 
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
@@ -88,10 +89,10 @@ TEST(RefineQuadTest, TwoLevelsNest) {
   const RefineDiagnostics& d = r.diagnostics;
   EXPECT_EQ(d.levels_run, 2);
   EXPECT_EQ(d.level_region_cells[1], 9 * 32 * 32);
-  // Measured 81.0x and min scaled Jacobian 0.447: the second level's transition lands on the first's
-  // templates outside the box (a template of a template: the edge template's corner cell).
+  // Measured 81.0x and min scaled Jacobian 0.492 (0.447 unsmoothed): the second level's transition lands on
+  // the first's templates outside the box (a template of a template: the edge template's corner cell).
   EXPECT_GE(Ratio(d), 80.9);
-  EXPECT_GE(d.min_scaled_jacobian_after, 0.44);
+  EXPECT_GE(d.min_scaled_jacobian_after, 0.45);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
 }
 
@@ -157,11 +158,26 @@ void CheckPlate(const Mesh& mesh, double min_ratio, double min_sj) {
             << ", templated " << d.cells_templated << "\n";
 }
 
-// Measured 9.0x both (every region cell 3 x 3), min scaled Jacobian 0.651 -> 0.396 (quasi-structured) and
-// 0.709 -> 0.389 (raw): the transition templates on skewed cells.
-TEST(RefineQuadTest, GmshQuasiStructuredPlate) { CheckPlate(testing::GmshQuasiStructuredPlate(), 8.95, 0.35); }
+// Measured 9.0x both (every region cell 3 x 3), min scaled Jacobian 0.651 -> 0.498 (quasi-structured) and
+// 0.709 -> 0.401 (raw): the transition templates on skewed cells (0.396 and 0.389 before smoothing).
+TEST(RefineQuadTest, GmshQuasiStructuredPlate) { CheckPlate(testing::GmshQuasiStructuredPlate(), 8.95, 0.45); }
 
-TEST(RefineQuadTest, GmshRawPlate) { CheckPlate(testing::GmshRawPlateWithHole(), 8.95, 0.34); }
+TEST(RefineQuadTest, GmshRawPlate) { CheckPlate(testing::GmshRawPlateWithHole(), 8.95, 0.35); }
+
+// Smoothing the last level's template nodes: two levels on the raw plate, measured 0.315 -> 0.366.
+TEST(RefineQuadTest, SmoothingTheTemplatesHelps) {
+  RefineOptions options;
+  options.region = Box(2.2, 0.2, 3.8, 1.8);
+  options.levels = 2;
+  options.smooth_templates = false;
+  const RefineResult plain = Refine(testing::GmshRawPlateWithHole(), options).value();
+  options.smooth_templates = true;
+  const RefineResult smoothed = Refine(testing::GmshRawPlateWithHole(), options).value();
+  EXPECT_GE(plain.diagnostics.min_scaled_jacobian_after, 0.31);
+  EXPECT_GE(smoothed.diagnostics.min_scaled_jacobian_after, 0.36);
+  EXPECT_EQ(plain.mesh.cell2verts, smoothed.mesh.cell2verts);  // only node positions differ
+  EXPECT_EQ(smoothed.diagnostics.inverted_cells_after, 0);
+}
 
 // Refine, then coarsen the same box: no more cells there than the input had.
 TEST(RefineQuadTest, RefineThenCoarsenReturnsNoMoreCells) {
