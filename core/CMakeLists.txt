@@ -1,5 +1,6 @@
 # meshadapt_core: the mesh model and algorithms; pure C++20 + Abseil (no gRPC, protobuf or logging).
 add_library(meshadapt_core
+  adapt.cc
   adjacency.cc
   boundary_model.cc
   coarsen.cc

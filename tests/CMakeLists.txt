@@ -15,6 +15,7 @@ target_link_libraries(meshadapt_testing PUBLIC meshadapt_core meshadapt_io GTest
 
 if(MESHADAPT_BUILD_TESTS)
   add_executable(core_tests
+    core/adapt_test.cc
     core/adjacency_test.cc
     core/boundary_model_test.cc
     core/coarsen_test.cc

@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   coarsen_cmd->add_flag("--quiet,-q", quiet, "No progress bar (drawn on a terminal stderr with --server)");
 
-  cli::RefineCommand refine(&app);  // clients/cli/refine_command.cc
+  cli::RefineCommand refine(&app), adapt(&app, /*adapt=*/true);  // clients/cli/refine_command.cc
 
   cli::RenderOptions render;
   std::vector<std::string> render_files;
@@ -238,6 +238,7 @@ int main(int argc, char** argv) {
     return cli::RunCoarsen(coarsen, std::cout, std::cerr);
   }
   if (refine.parsed()) return refine.Run(std::cout, std::cerr);
+  if (adapt.parsed()) return adapt.Run(std::cout, std::cerr);
   if (render_cmd->parsed()) {
     render.out = render_files.back();
     render.inputs.assign(render_files.begin(), render_files.end() - 1);

@@ -2,6 +2,7 @@
 // `meshadapt refine IN OUT (--box | --sphere | --cells | --block | --size-*) [--levels N] ...`.
 #include "clients/cli/refine_command.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "core/io/mesh_file.h"
 #include "core/provenance.h"
 #include "core/quality.h"
+#include "core/adapt.h"
 #include "core/refine.h"
 #include "core/validate.h"
 #include "nlohmann/json.hpp"
@@ -78,12 +80,10 @@ nlohmann::ordered_json RefineReport(const CoarsenCommandOptions& options, const 
   return j;
 }
 
-}  // namespace
-
-int RunRefine(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err) {
-  const auto start = Clock::now();
-  absl::StatusOr<io::FileFormat> format = CheckOutputFormat(options.out, options.write, err);
-  if (!format.ok()) return kExitUsage;
+// The input as coarsen reads it: the arrays --transfer wants, validated (reoriented if reversed), its sets.
+// Returns an exit code, or -1 to go on.
+int ReadInput(const CoarsenCommandOptions& options, io::MeshFile* file, core::MeshSets* sets,
+              core::LowerDimCells* rest, std::ostream& err) {
   io::ReadOptions read;
   if (options.transfer) {
     read.all_data_arrays = std::all_of(options.transfer_names.begin(), options.transfer_names.end(),
@@ -92,11 +92,12 @@ int RunRefine(const CoarsenCommandOptions& options, std::ostream& out, std::ostr
     read.time_step = options.transfer_time_step;
     read.all_time_steps = options.transfer_time_step < 0;
   }
-  absl::StatusOr<io::MeshFile> file = io::ReadMeshFile(options.in, read);
-  if (!file.ok()) {
-    err << "meshadapt: " << file.status().message() << "\n";
+  absl::StatusOr<io::MeshFile> read_file = io::ReadMeshFile(options.in, read);
+  if (!read_file.ok()) {
+    err << "meshadapt: " << read_file.status().message() << "\n";
     return kExitInvalid;
   }
+  *file = *std::move(read_file);
   for (const std::string& w : file->warnings) err << "warning: " << w << "\n";
   core::ValidationReport validation;
   validation.threads = options.threads;
@@ -106,65 +107,57 @@ int RunRefine(const CoarsenCommandOptions& options, std::ostream& out, std::ostr
     err << options.in << ": invalid: " << valid.message() << "\n";
     return kExitInvalid;
   }
-  const core::Mesh& input = file->mesh;
-  core::RefineOptions refine;
-  core::LowerDimCells rest;
-  refine.sets = io::CollectSets(*file, &rest);
+  *sets = io::CollectSets(*file, rest);
   if (validation.reoriented && !file->sets.side_sets.empty()) {
     err << "meshadapt: " << options.in << ": the cells were reoriented, so the file's side sets no longer name "
         << "their facets; write the mesh with the other orientation\n";
     return kExitInvalid;
   }
-  std::shared_ptr<core::SizeField> size;
-  if (const int code = ResolveRegionOption(options.region_option, options.region_value, options.time_step, options.in,
-                                           input, refine.sets, &refine.region, &size, err);
-      code >= 0) {
-    return code;
-  }
-  refine.size_field = size;
-  refine.levels = options.levels;
-  refine.feature_angle_deg = options.feature_angle_deg;
-  refine.hausd = options.hausd;
-  refine.input_validated = true;
-  refine.threads = options.threads;
-  std::vector<FieldOrigin> field_origin;
+  return -1;
+}
+
+// --transfer's fields of the input. Returns an exit code, or -1 to go on.
+int InputFields(const CoarsenCommandOptions& options, const io::MeshFile& file, std::vector<core::Field>* fields,
+                std::vector<FieldOrigin>* origin, std::ostream& err) {
   std::vector<std::string> not_carried;
-  absl::StatusOr<std::vector<core::Field>> fields = TransferredFields(options, *file, &field_origin, &not_carried);
+  absl::StatusOr<std::vector<core::Field>> got = TransferredFields(options, file, origin, &not_carried);
   for (const std::string& name : not_carried) {
     err << "warning: --transfer: array " << name
         << " is not carried (arrays of several components are not read from files yet)\n";
   }
-  if (!fields.ok()) {
-    err << "meshadapt: " << fields.status().message() << "\n";
+  if (!got.ok()) {
+    err << "meshadapt: " << got.status().message() << "\n";
     return kExitInvalid;
   }
-  refine.fields = *std::move(fields);
-  const auto refine_start = Clock::now();
-  absl::StatusOr<core::RefineResult> result = core::Refine(input, refine);
-  const double refine_s = std::chrono::duration<double>(Clock::now() - refine_start).count();
-  if (!result.ok()) {
-    err << "meshadapt: " << result.status().message() << "\n";
-    if (absl::IsUnimplemented(result.status())) {
-      err << "meshadapt: refine supports QUAD4 meshes today; " << core::CellTypeName(input.cell_type)
-          << " templates are not built into this version yet\n";
-    }
-    return kExitInvalid;
-  }
-  const core::RefineDiagnostics& d = result->diagnostics;
+  *fields = *std::move(got);
+  return -1;
+}
+
+// What the refine and adapt commands write.
+struct Output {
+  core::Mesh mesh;
+  core::MeshSets sets;
+  std::vector<core::Id> cell2in, node2in;  // provenance (node2in: -1 for a new node)
+  std::vector<core::Field> fields;
+};
+
+// Writes the output file (sets, the input's other lower cells when `rest` still fits it, provenance, fields,
+// quality) and the report. Returns an exit code.
+int WriteOutput(const CoarsenCommandOptions& options, io::FileFormat format, const io::MeshFile& in,
+                const core::LowerDimCells* rest, const std::vector<FieldOrigin>& origin, Output result,
+                const nlohmann::ordered_json& report, std::ostream& err) {
   io::MeshFile written;
-  written.mesh = std::move(result->mesh);
-  written.sets = result->sets;
-  written.physical_names = file->physical_names;
-  // Input nodes keep their ids, so the other lower-dimensional cells keep theirs (a boundary line refined
-  // with its cells stays the input's line: it still covers the same segment).
-  written.lower = rest;
+  written.mesh = std::move(result.mesh);
+  written.sets = std::move(result.sets);
+  written.physical_names = in.physical_names;
+  if (rest != nullptr) written.lower = *rest;
   if (options.provenance) {
-    written.input_cell = result->new_cells2old_cells;
-    written.input_node = result->new_verts2old_verts;
+    written.input_cell = std::move(result.cell2in);
+    written.input_node = std::move(result.node2in);
   }
-  PutTransferredFields(*file, field_origin, &result->fields, &written);
+  PutTransferredFields(in, origin, &result.fields, &written);
   if (options.quality_field) written.cell_data["scaled_jacobian"] = core::ScaledJacobians(written.mesh);
-  if (written.time_steps.size() > 1 && *format != io::FileFormat::kExodus) {
+  if (written.time_steps.size() > 1 && format != io::FileFormat::kExodus) {
     err << "warning: " << options.out << ": only the last of " << written.time_steps.size()
         << " time steps written (this format holds one; write .exo for all)\n";
     written.time_steps.clear();
@@ -177,13 +170,63 @@ int RunRefine(const CoarsenCommandOptions& options, std::ostream& out, std::ostr
     return kExitInvalid;
   }
   if (!options.report.empty()) {
-    std::ofstream report(options.report, std::ios::binary | std::ios::trunc);
-    report << RefineReport(options, d, refine.fields).dump(2) << "\n";
-    report.close();
-    if (!report) {
+    std::ofstream out(options.report, std::ios::binary | std::ios::trunc);
+    out << report.dump(2) << "\n";
+    out.close();
+    if (!out) {
       err << "meshadapt: " << options.report << ": cannot write the report\n";
       return kExitInvalid;
     }
+  }
+  return kExitOk;
+}
+
+double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+int RunRefine(const CoarsenCommandOptions& options, std::ostream& out, std::ostream& err) {
+  const auto start = Clock::now();
+  absl::StatusOr<io::FileFormat> format = CheckOutputFormat(options.out, options.write, err);
+  if (!format.ok()) return kExitUsage;
+  io::MeshFile file;
+  core::RefineOptions refine;
+  core::LowerDimCells rest;
+  if (const int code = ReadInput(options, &file, &refine.sets, &rest, err); code >= 0) return code;
+  const core::Mesh& input = file.mesh;
+  std::shared_ptr<core::SizeField> size;
+  if (const int code = ResolveRegionOption(options.region_option, options.region_value, options.time_step, options.in,
+                                           input, refine.sets, &refine.region, &size, err);
+      code >= 0) {
+    return code;
+  }
+  refine.size_field = size;
+  refine.levels = options.levels;
+  refine.feature_angle_deg = options.feature_angle_deg;
+  refine.hausd = options.hausd;
+  refine.input_validated = true;
+  refine.threads = options.threads;
+  std::vector<FieldOrigin> origin;
+  if (const int code = InputFields(options, file, &refine.fields, &origin, err); code >= 0) return code;
+  const auto refine_start = Clock::now();
+  absl::StatusOr<core::RefineResult> result = core::Refine(input, refine);
+  const double refine_s = SecondsSince(refine_start);
+  if (!result.ok()) {
+    err << "meshadapt: " << result.status().message() << "\n";
+    if (absl::IsUnimplemented(result.status())) {
+      err << "meshadapt: refine supports QUAD4 meshes today; " << core::CellTypeName(input.cell_type)
+          << " templates are not built into this version yet\n";
+    }
+    return kExitInvalid;
+  }
+  const core::RefineDiagnostics& d = result->diagnostics;
+  const nlohmann::ordered_json report = RefineReport(options, d, refine.fields);
+  // Input nodes keep their ids, so the other lower-dimensional cells keep theirs (a boundary line refined
+  // with its cells stays the input's line: it still covers the same segment).
+  Output o{std::move(result->mesh), std::move(result->sets), std::move(result->new_cells2old_cells),
+           std::move(result->new_verts2old_verts), std::move(result->fields)};
+  if (const int code = WriteOutput(options, *format, file, &rest, origin, std::move(o), report, err); code != kExitOk) {
+    return code;
   }
   for (const std::string& note : d.notes) out << "note: " << note << "\n";
   if (!refine.fields.empty()) {
@@ -195,8 +238,93 @@ int RunRefine(const CoarsenCommandOptions& options, std::ostream& out, std::ostr
       "%s -> %s: cells %d -> %d, region cells %d -> %d, levels %d, min scaled Jacobian %.4f, refinement %.3f s "
       "(total %.3f s)\n",
       options.in, options.out, d.input_cells, d.output_cells, d.region_cells_before, d.region_cells_after,
-      d.levels_run, d.min_scaled_jacobian_after, refine_s,
-      std::chrono::duration<double>(Clock::now() - start).count());
+      d.levels_run, d.min_scaled_jacobian_after, refine_s, SecondsSince(start));
+  return kExitOk;
+}
+
+int RunAdapt(const CoarsenCommandOptions& options, int rounds, std::ostream& out, std::ostream& err) {
+  const auto start = Clock::now();
+  absl::StatusOr<io::FileFormat> format = CheckOutputFormat(options.out, options.write, err);
+  if (!format.ok()) return kExitUsage;
+  if (!absl::StartsWith(options.region_option, "size-")) {
+    err << "meshadapt: adapt takes a size field: one of --size-box, --size-ball, --size-threshold, --size-field\n";
+    return kExitUsage;
+  }
+  io::MeshFile file;
+  core::AdaptOptions adapt;
+  core::LowerDimCells rest;
+  if (const int code = ReadInput(options, &file, &adapt.sets, &rest, err); code >= 0) return code;
+  const core::Mesh& input = file.mesh;
+  core::Region unused;
+  std::shared_ptr<core::SizeField> size;
+  if (const int code = ResolveRegionOption(options.region_option, options.region_value, options.time_step, options.in,
+                                           input, adapt.sets, &unused, &size, err);
+      code >= 0) {
+    return code;
+  }
+  adapt.size_field = size;
+  adapt.rounds = rounds;
+  adapt.feature_angle_deg = options.feature_angle_deg;
+  adapt.hausd = options.hausd;
+  adapt.threads = options.threads;
+  std::vector<core::Field> fields;
+  std::vector<FieldOrigin> origin;
+  if (const int code = InputFields(options, file, &fields, &origin, err); code >= 0) return code;
+  absl::StatusOr<core::AdaptResult> result = core::Adapt(input, adapt);
+  if (!result.ok()) {
+    err << "meshadapt: " << result.status().message() << "\n";
+    return kExitInvalid;
+  }
+  const core::AdaptDiagnostics& d = result->diagnostics;
+  if (!fields.empty()) {
+    absl::StatusOr<core::FieldTransfer> transfer = core::FieldTransfer::Build(
+        input, result->mesh, result->old_verts2new_verts, result->new_cells2old_cells);
+    absl::StatusOr<std::vector<core::Field>> moved =
+        transfer.ok() ? core::TransferFields(*transfer, fields) : transfer.status();
+    if (!moved.ok()) {
+      err << "meshadapt: " << moved.status().message() << "\n";
+      return kExitInvalid;
+    }
+    fields = *std::move(moved);
+  }
+  auto fit_json = [](const core::SizeFit& f) {
+    return nlohmann::ordered_json{{"histogram", f.histogram}, {"cells", f.cells}, {"within_factor_2", f.within_factor_2}};
+  };
+  nlohmann::ordered_json report;
+  report["operation"] = "adapt";
+  report["input"] = {{"path", options.in}, {"cells", d.input_cells}};
+  report["output"] = {{"path", options.out}, {"cells", d.output_cells}, {"min_scaled_jacobian", d.min_scaled_jacobian_after}};
+  report["size_fit_before"] = fit_json(d.fit_before);
+  report["size_fit_after"] = fit_json(d.fit_after);
+  nlohmann::ordered_json rounds_json = nlohmann::ordered_json::array();
+  for (const core::AdaptRound& r : d.rounds) {
+    rounds_json.push_back({{"cells_before", r.cells_before}, {"cells_after_coarsen", r.cells_after_coarsen},
+                           {"cells_after_refine", r.cells_after_refine}, {"within_factor_2", r.within_factor_2}});
+  }
+  report["rounds"] = std::move(rounds_json);
+  report["notes"] = d.notes;
+  report["total_ms"] = d.total_ms;
+  std::vector<core::Id> node2in(result->mesh.nverts(), core::kNone);
+  for (core::Id v = 0; v < input.nverts(); ++v) {
+    if (result->old_verts2new_verts[v] != core::kNone && node2in[result->old_verts2new_verts[v]] == core::kNone) {
+      node2in[result->old_verts2new_verts[v]] = v;
+    }
+  }
+  // Coarsening renumbers nodes: the input's other lower cells are not carried (its sets are).
+  Output o{std::move(result->mesh), std::move(result->sets), std::move(result->new_cells2old_cells), std::move(node2in),
+           std::move(fields)};
+  if (const int code = WriteOutput(options, *format, file, nullptr, origin, std::move(o), report, err); code != kExitOk) {
+    return code;
+  }
+  for (const std::string& note : d.notes) out << "note: " << note << "\n";
+  const auto& h = d.fit_after.histogram;
+  out << absl::StrFormat(
+      "size fit: %.1f%% -> %.1f%% of the cells within a factor of 2 of their target (achieved / target <0.25: %d, "
+      "0.25-0.5: %d, 0.5-1: %d, 1-2: %d, 2-4: %d, >4: %d)\n",
+      100 * d.fit_before.within_factor_2, 100 * d.fit_after.within_factor_2, h[0], h[1], h[2], h[3], h[4], h[5]);
+  out << absl::StrFormat("%s -> %s: cells %d -> %d, rounds %d, min scaled Jacobian %.4f (total %.3f s)\n", options.in,
+                         options.out, d.input_cells, d.output_cells, d.rounds.size(), d.min_scaled_jacobian_after,
+                         SecondsSince(start));
   return kExitOk;
 }
 
@@ -208,9 +336,12 @@ struct RefineCommand::Flags {
   bool ascii = false;
 };
 
-RefineCommand::RefineCommand(CLI::App* app) : flags_(std::make_shared<Flags>()) {
+RefineCommand::RefineCommand(CLI::App* app, bool adapt) : adapt_(adapt), flags_(std::make_shared<Flags>()) {
   Flags& f = *flags_;
-  cmd_ = app->add_subcommand("refine", "Refine a mesh inside a region, conformingly (3-refinement with transition templates)");
+  cmd_ = adapt ? app->add_subcommand("adapt", "Adapt a mesh to a size field: coarsen where cells are much smaller "
+                                              "than their target, refine where much larger, while the fit improves")
+               : app->add_subcommand("refine", "Refine a mesh inside a region, conformingly (3-refinement with "
+                                               "transition templates)");
   cmd_->add_option("IN", options_.in, "Input mesh file")->required();
   cmd_->add_option("OUT", options_.out, "Output mesh file (.msh, .vtk, .vtu, .exo, .mesh, .inp)")->required();
   CLI::Option_group* region = cmd_->add_option_group("region", "Where to refine: exactly one of");
@@ -224,13 +355,19 @@ RefineCommand::RefineCommand(CLI::App* app) : flags_(std::make_shared<Flags>()) 
       {"size-threshold", &f.size_threshold, "DMIN,DMAX,SMIN,SMAX;points=...|;box=...|;sideset=NAME [;sigmoid]: Gmsh's Threshold field"},
       {"size-field", &f.size_field, "FILE[:NAME]: target sizes in FILE's point (or cell) array NAME (default target_size)"}};
   for (const auto& [name, value, help] : kRegion) {
+    if (adapt && !absl::StartsWith(name, "size-")) continue;
     f.region.emplace_back(name, region->add_option(std::string("--") + name, *value, help), value);
   }
   region->require_option(1);
-  f.levels = cmd_->add_option("--levels", options_.levels,
-                              "Levels of 3-refinement, each on the cells made from the previous level's region "
-                              "(default 1; size fields: at most, default 3)")
-                 ->check(CLI::Range(1, 8));
+  if (adapt) {
+    f.levels = cmd_->add_option("--rounds", rounds_, "Rounds of (coarsen, refine), at most (default 3)")
+                   ->check(CLI::Range(1, 16));
+  } else {
+    f.levels = cmd_->add_option("--levels", options_.levels,
+                                "Levels of 3-refinement, each on the cells made from the previous level's region "
+                                "(default 1; size fields: at most, default 3)")
+                   ->check(CLI::Range(1, 8));
+  }
   cmd_->add_option("--time-step", options_.time_step, "N: the --size-field file's time step (default the last)")
       ->check(CLI::Range(0, 1 << 30));
   cmd_->add_option("--feature-angle", options_.feature_angle_deg, "DEG: the boundary model's feature angle (default 45)")
@@ -267,11 +404,11 @@ int RefineCommand::Run(std::ostream& out, std::ostream& err) {
       return kExitUsage;
     }
   }
-  if (absl::StartsWith(options_.region_option, "size-") && f.levels->count() == 0) options_.levels = 3;
+  if (!adapt_ && absl::StartsWith(options_.region_option, "size-") && f.levels->count() == 0) options_.levels = 3;
   if (f.ascii) options_.write.encoding = io::Encoding::kAscii;
   options_.transfer = f.transfer->count() > 0;
   options_.transfer_time_step = options_.time_step;
-  return RunRefine(options_, out, err);
+  return adapt_ ? RunAdapt(options_, rounds_, out, err) : RunRefine(options_, out, err);
 }
 
 }  // namespace meshadapt::cli

@@ -128,5 +128,22 @@ TEST_F(RefineCliTest, TransferAndSizeField) {
   EXPECT_NEAR(after, before, 1e-9);
 }
 
+// adapt: the case, 64^2 grid, target 0.4 on the left quarter and 2.5 elsewhere.
+TEST_F(RefineCliTest, AdaptToABoxField) {
+  const std::string in = Write("grid.vtu", testing::QuadGrid(64, 64));
+  CliRun run = Cli("adapt " + in + " " + Path("out.vtu") + " --size-box 0,0,16,64,0.4,2.5,0 --report " + Path("r.json"));
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("size fit: 0.0% -> 92.9% of the cells within a factor of 2"));  // measured
+  absl::StatusOr<io::MeshFile> out = io::ReadMeshFile(Path("out.vtu"));
+  ASSERT_OK(out);
+  EXPECT_OK(core::CheckValid(out->mesh));
+  std::ifstream report_in(Path("r.json"));
+  const nlohmann::json report = nlohmann::json::parse(report_in);
+  EXPECT_EQ(report["operation"], "adapt");
+  EXPECT_GE(report["size_fit_after"]["within_factor_2"].get<double>(), 0.88);
+  run = Cli("adapt " + in + " " + Path("out.vtu") + " --box 0,0,1,1");
+  EXPECT_EQ(run.code, 2);
+}
+
 }  // namespace
 }  // namespace meshadapt
