@@ -156,8 +156,10 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
   diag.input_cells = mesh.ncells();
   diag.input_nodes = mesh.nverts();
   for (uint8_t m : mask) diag.region_cells_before += m;
+  // Per-cell quality, carried through the levels: unchanged cells keep theirs, only new cells cost.
+  std::vector<double> sj = ScaledJacobians(mesh, options.threads);
   {
-    const QualitySummary q = Summarize(ScaledJacobians(mesh, options.threads));
+    const QualitySummary q = Summarize(sj);
     diag.min_scaled_jacobian_before = q.min;
     diag.mean_scaled_jacobian_before = q.mean;
   }
@@ -191,9 +193,14 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
       return t.status();
     }
     // A level that leaves a cell inverted is backed out (the templates on a very distorted cell).
+    // An unchanged cell (its parent's very nodes: the templates keep node ids) keeps its quality.
+    const int nv = cur.verts_per_cell();
+    std::vector<double> next_sj(t->mesh.ncells());
     Id inverted = 0;
     for (Id c = 0; c < t->mesh.ncells(); ++c) {
-      if (ScaledJacobian(t->mesh, c) <= 0) ++inverted;
+      const Id p = t->cell_parent[c];
+      next_sj[c] = std::equal(t->mesh.cell(c), t->mesh.cell(c) + nv, cur.cell(p)) ? sj[p] : ScaledJacobian(t->mesh, c);
+      inverted += next_sj[c] <= 0;
     }
     if (inverted > 0) {
       diag.notes.push_back(absl::StrCat("level ", level + 1, " backed out: it would leave ", inverted,
@@ -211,6 +218,7 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
     }
     RefineSideSets(*t, cur.ncells(), &side_sets);
     if (options.smooth_templates) last_free = TemplateInnerNodes(*t, cur.ncells());
+    sj = std::move(next_sj);
     diag.cells_refined += t->cells_refined;
     diag.cells_templated += t->cells_templated;
     cur = std::move(t->mesh);
@@ -231,6 +239,12 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
     smooth.laplacian_sweeps = 0;
     smooth.optimize_below = 1.0;
     Smooth(&cur, last_free, smooth);
+    for (Id c = 0; c < cur.ncells(); ++c) {
+      const Id* v = cur.cell(c);
+      if (std::any_of(v, v + cur.verts_per_cell(), [&](Id n) { return last_free[n] != 0; })) {
+        sj[c] = ScaledJacobian(cur, c);
+      }
+    }
     diag.timing.push_back({"smooth", Ms(t0)});
   }
 
@@ -248,9 +262,9 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
     absl::StatusOr<BoundaryModel> model = BoundaryModel::Build(mesh, bopts);
     if (!model.ok()) return model.status();
     ProjectNewBoundaryNodes(*model, *facet2opp, node2in, &cur, &diag);
+    if (diag.boundary_nodes_projected > 0) sj = ScaledJacobians(cur, options.threads);
   }
   {
-    const std::vector<double> sj = ScaledJacobians(cur, options.threads);
     const QualitySummary q = Summarize(sj);
     diag.min_scaled_jacobian_after = q.min;
     diag.mean_scaled_jacobian_after = q.mean;
