@@ -167,15 +167,16 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
 
   // Levels.
   t0 = Clock::now();
-  Mesh cur = mesh;
+  Mesh cur;  // the last level's output (level 1 reads `mesh` itself: no copy of the input)
   std::vector<Id> cell2in(mesh.ncells()), node2in(mesh.nverts());
   for (Id c = 0; c < mesh.ncells(); ++c) cell2in[c] = c;
   for (Id v = 0; v < mesh.nverts(); ++v) node2in[v] = v;
   std::vector<SideSet> side_sets = options.sets.side_sets;
   std::vector<uint8_t> last_free;  // the last level's template inner nodes
   for (int level = 0; level < options.levels; ++level) {
+    const Mesh& src = level == 0 ? mesh : cur;
     std::vector<Id> cells;
-    for (Id c = 0; c < cur.ncells(); ++c)
+    for (Id c = 0; c < src.ncells(); ++c)
       if (mask[c]) cells.push_back(c);
     diag.level_region_cells.push_back(static_cast<int64_t>(cells.size()));
     if (cells.empty()) {
@@ -184,22 +185,22 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
       break;
     }
     absl::StatusOr<TemplateRefinement> t =
-        cur.cell_type == CellType::kQuad4 ? RefineQuadCells(cur, cells) : RefineHexCells(cur, cells);
+        src.cell_type == CellType::kQuad4 ? RefineQuadCells(src, cells) : RefineHexCells(src, cells);
     if (!t.ok()) {
       if (absl::IsUnimplemented(t.status())) {
         return absl::UnimplementedError(
-            absl::StrCat(CellTypeName(cur.cell_type), " refinement is not available yet: ", t.status().message()));
+            absl::StrCat(CellTypeName(src.cell_type), " refinement is not available yet: ", t.status().message()));
       }
       return t.status();
     }
     // A level that leaves a cell inverted is backed out (the templates on a very distorted cell).
     // An unchanged cell (its parent's very nodes: the templates keep node ids) keeps its quality.
-    const int nv = cur.verts_per_cell();
+    const int nv = src.verts_per_cell();
     std::vector<double> next_sj(t->mesh.ncells());
     Id inverted = 0;
     for (Id c = 0; c < t->mesh.ncells(); ++c) {
       const Id p = t->cell_parent[c];
-      next_sj[c] = std::equal(t->mesh.cell(c), t->mesh.cell(c) + nv, cur.cell(p)) ? sj[p] : ScaledJacobian(t->mesh, c);
+      next_sj[c] = std::equal(t->mesh.cell(c), t->mesh.cell(c) + nv, src.cell(p)) ? sj[p] : ScaledJacobian(t->mesh, c);
       inverted += next_sj[c] <= 0;
     }
     if (inverted > 0) {
@@ -216,8 +217,8 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
     for (Id v = 0; v < t->mesh.nverts(); ++v) {
       next_node2in[v] = t->node_parent[v] == kNone ? kNone : node2in[t->node_parent[v]];
     }
-    RefineSideSets(*t, cur.ncells(), &side_sets);
-    if (options.smooth_templates) last_free = TemplateInnerNodes(*t, cur.ncells());
+    RefineSideSets(*t, src.ncells(), &side_sets);
+    if (options.smooth_templates) last_free = TemplateInnerNodes(*t, src.ncells());
     sj = std::move(next_sj);
     diag.cells_refined += t->cells_refined;
     diag.cells_templated += t->cells_templated;
@@ -228,6 +229,7 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
                               : std::move(next_mask);
     ++diag.levels_run;
   }
+  if (diag.levels_run == 0) cur = mesh;
   diag.timing.push_back({"templates", Ms(t0)});
   // The last level's templates only: smoothing every level's measured worse (0.30 / 0.37 against 0.17 / 0.16
   // min scaled Jacobian, two levels on the gmsh plates), as the next level's templates land on the smoothed

@@ -115,12 +115,24 @@ absl::StatusOr<TemplateRefinement> RefineQuadCells(const Mesh& mesh, std::span<c
     }
   }
 
-  // Edge splits: 2 nodes (thirds) with both ends marked, 1 (midpoint) with one.
+  // Edge splits: 2 nodes (thirds) with both ends marked, 1 (midpoint) with one. Everything is sized up front:
+  // on big meshes the regrowth copies cost more than the templates.
   const EdgeTable edges = BuildEdgeTable(mesh);
+  int64_t out_cells = 0, inner_nodes = 0;
+  for (Id c = 0; c < ncells; ++c) {
+    const int p = pattern(c);
+    const bool corner = p == 1 || p == 2 || p == 4 || p == 8;
+    out_cells += p == 0 ? 1 : p == 15 ? 9 : corner ? 3 : 5;
+    inner_nodes += p == 0 ? 0 : p == 15 ? 4 : corner ? 1 : 2;
+  }
+  int64_t edge_nodes = 0;
+  for (Id e = 0; e < edges.nedges(); ++e) edge_nodes += marked[edges.edge2verts[2 * e]] + marked[edges.edge2verts[2 * e + 1]];
   TemplateRefinement out;
   Mesh& m = out.mesh;
   m.cell_type = CellType::kQuad4;
-  m.coords = mesh.coords;
+  m.coords.reserve(mesh.coords.size() + 3 * (edge_nodes + inner_nodes));
+  m.coords.assign(mesh.coords.begin(), mesh.coords.end());
+  out.node_parent.reserve(nverts + edge_nodes + inner_nodes);
   out.node_parent.resize(nverts);
   for (Id v = 0; v < nverts; ++v) out.node_parent[v] = v;
   std::vector<Id> edge_first(edges.nedges(), kNone);
@@ -139,6 +151,10 @@ absl::StatusOr<TemplateRefinement> RefineQuadCells(const Mesh& mesh, std::span<c
   }
 
   // Unchanged cells first, then each templated cell's children, both in input order.
+  m.cell2verts.reserve(4 * out_cells);
+  m.cell_blocks.reserve(out_cells);
+  out.cell_parent.reserve(out_cells);
+  out.facet_on_parent.reserve(4 * out_cells);
   std::vector<Id> templated;
   for (Id c = 0; c < ncells; ++c) {
     if (pattern(c) == 0) {
