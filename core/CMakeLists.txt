@@ -1,5 +1,6 @@
 # meshadapt_core: the mesh model and algorithms; pure C++20 + Abseil (no gRPC, protobuf or logging).
 add_library(meshadapt_core
+  adapt.cc
   adjacency.cc
   boundary_model.cc
   coarsen.cc
@@ -23,6 +24,7 @@ add_library(meshadapt_core
   quad_pass.cc
   quad_simplify.cc
   quality.cc
+  refine.cc
   refine_hex.cc
   refine_quad.cc
   region.cc

@@ -16,6 +16,7 @@ target_link_libraries(meshadapt_testing PUBLIC meshadapt_core meshadapt_io GTest
 
 if(MESHADAPT_BUILD_TESTS)
   add_executable(core_tests
+    core/adapt_test.cc
     core/adjacency_test.cc
     core/boundary_model_test.cc
     core/coarsen_test.cc
@@ -34,6 +35,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/quad_method_choice_test.cc
     core/quad_simplify_test.cc
     core/quality_test.cc
+    core/refine_test.cc
     core/reference_cell_test.cc
     core/refine_hex_test.cc
     core/seam_test.cc
@@ -69,7 +71,7 @@ if(MESHADAPT_BUILD_TESTS)
                                          ${EXODUSII_LIBRARY})
   gtest_discover_tests(io_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(cli_tests cli/cli_test.cc cli/render_test.cc)
+  add_executable(cli_tests cli/cli_test.cc cli/refine_test.cc cli/render_test.cc)
   target_compile_options(cli_tests PRIVATE ${MESHADAPT_WARNINGS})
   target_compile_definitions(cli_tests PRIVATE
     MESHADAPT_CLI="$<TARGET_FILE:meshadapt>"
@@ -119,4 +121,9 @@ if(MESHADAPT_BUILD_BENCH)
   target_compile_options(coarsen_bench PRIVATE ${MESHADAPT_WARNINGS})
   target_compile_definitions(coarsen_bench PRIVATE MESHADAPT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   target_link_libraries(coarsen_bench PRIVATE meshadapt_io meshadapt_testing benchmark::benchmark)
+
+  add_executable(refine_bench bench/refine_bench.cc)
+  set_target_properties(refine_bench PROPERTIES OUTPUT_NAME meshadapt_refine_bench)
+  target_compile_options(refine_bench PRIVATE ${MESHADAPT_WARNINGS})
+  target_link_libraries(refine_bench PRIVATE meshadapt_io meshadapt_testing benchmark::benchmark)
 endif()
