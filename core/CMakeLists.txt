@@ -30,6 +30,7 @@ add_library(meshadapt_core
   size_coarsen.cc
   size_field.cc
   smooth.cc
+  region_piece.cc
   submesh.cc
   validate.cc
 )

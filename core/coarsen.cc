@@ -160,6 +160,8 @@ struct WorkState {
   // The last neighbourhood cut out of `work`, while no pass has been committed since: regions only shrink
   // between commits, so the next cut is taken out of this one instead of the whole mesh.
   std::shared_ptr<const Submesh> last_cut;
+  // The first kept_nodes work nodes are input nodes no commit replaced (CoarsenResult::kept_nodes).
+  Id kept_nodes = 0;
 };
 
 // What every pass of a run shares.
@@ -241,15 +243,17 @@ void CommitPass(const Submesh& sub, const PassResult& pass, std::optional<PassSe
     if (in_sub[c]) continue;
     for (int i = 0; i < k; ++i) full2out[src.cell(c)[i]] = 0;
   }
-  Id n = 0;
+  Id n = 0, kept = 0;
   for (Id v = 0; v < nverts; ++v) {
     if (full2out[v] == kNone) continue;
     full2out[v] = n;
     const auto from = src.coords.begin() + 3 * static_cast<int64_t>(v);
     std::copy(from, from + 3, dst.coords.begin() + 3 * static_cast<int64_t>(n));
     s->locked[n] = s->locked[v];
+    kept += v < s->kept_nodes;
     ++n;
   }
+  s->kept_nodes = kept;
   // Result nodes that continue a cut node take its id; the others are new.
   std::vector<Id> result2out(pass.mesh.nverts());
   dst.coords.resize(3 * static_cast<size_t>(n));
@@ -855,15 +859,22 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     const QualitySummary q = Summarize(input_quality);
     diag.min_scaled_jacobian_before = q.min;
     diag.mean_scaled_jacobian_before = q.mean;
+    // A piece: the gates and the smoother's thresholds follow the whole mesh's worst cell.
+    if (options.piece) diag.min_scaled_jacobian_before = options.piece->input_min_quality;
   }
   // The user's selection, for the region counts; `mask` below is what the passes may change.
   const std::vector<uint8_t> selection = mask;
   {
     // A seam of coincident nodes (a crack, parts meshed separately) is not an interface the passes know:
     // coarsening one side would leave nodes on the other without a partner. Its cells stay as they are.
+    // A piece: the whole mesh's search decided (PieceContext::frozen_cells), not one on the piece's bounds.
     std::optional<CoincidentNodes> own_coincident;
-    if (!validation) own_coincident = FindCoincidentNodes(mesh, threads);
-    const CoincidentNodes& coincident = validation ? validation->coincident : *own_coincident;
+    if (options.piece) {
+      own_coincident.emplace();
+    } else if (!validation) {
+      own_coincident = FindCoincidentNodes(mesh, threads);
+    }
+    const CoincidentNodes& coincident = own_coincident ? *own_coincident : validation->coincident;
     if (coincident.pairs > 0) {
       const std::vector<uint8_t> near = CellsNearSeam(mesh, coincident);
       int64_t left_out = 0;
@@ -873,10 +884,21 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
         roles[c] = CellRole::kOutside;
         ++left_out;
       }
-      diag.notes.push_back(absl::StrFormat(
-          "%d pair(s) of coincident nodes form a seam (first: nodes %d and %d); it is kept matched on both sides: "
-          "%d region cell(s) at it were left unchanged",
-          coincident.pairs, coincident.first[0], coincident.first[1], left_out));
+      diag.notes.push_back(SeamNote(coincident, left_out));
+    }
+  }
+  if (options.piece) {
+    const PieceContext& piece = *options.piece;
+    if (piece.frozen_cells.size() != static_cast<size_t>(mesh.ncells()) ||
+        piece.frozen_nodes.size() != static_cast<size_t>(mesh.nverts())) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "piece: %d frozen cell flags and %d frozen node flags for %d cells and %d nodes",
+          piece.frozen_cells.size(), piece.frozen_nodes.size(), mesh.ncells(), mesh.nverts()));
+    }
+    for (Id c = 0; c < mesh.ncells(); ++c) {
+      if (!piece.frozen_cells[c]) continue;
+      mask[c] = 0;
+      roles[c] = CellRole::kOutside;
     }
   }
   timer.Lap("select");
@@ -887,6 +909,7 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   const std::optional<SetGeometry> set_geometry =
       has_sets ? std::optional<SetGeometry>(std::in_place, mesh, state.sets) : std::nullopt;
   state.input2work.resize(mesh.nverts());
+  state.kept_nodes = mesh.nverts();
   state.work2input_cell.resize(mesh.ncells());
   std::iota(state.input2work.begin(), state.input2work.end(), 0);
   std::iota(state.work2input_cell.begin(), state.work2input_cell.end(), 0);
@@ -907,6 +930,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
     if (has_sets) {
       const std::vector<uint8_t> ends = SetBoundaryNodes(mesh, state.sets);
       for (Id v = 0; v < mesh.nverts(); ++v) state.locked[v] |= ends[v];
+    }
+    if (options.piece) {
+      for (Id v = 0; v < mesh.nverts(); ++v) state.locked[v] |= options.piece->frozen_nodes[v];
     }
     RETURN_IF_ERROR(ShapeInitialRegion(&state, threads));
     timer.Lap("shape");
@@ -1100,6 +1126,9 @@ absl::StatusOr<CoarsenResult> Coarsen(const Mesh& mesh, const CoarsenOptions& op
   result.mesh = std::move(work);
   result.old_verts2new_verts = std::move(input2work);
   result.new_cells2old_cells = std::move(work2input_cell);
+  // Untouched cells come first: a commit keeps the cells outside its cut in order and appends its own.
+  result.kept_cells = static_cast<Id>(std::count(state.touched.begin(), state.touched.end(), 0));
+  result.kept_nodes = state.kept_nodes;
   ReportSetCounts(mesh, options.sets, result.mesh, sets, &diag);
   result.sets = std::move(sets);
   diag.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();

@@ -35,6 +35,16 @@ struct SizeField;         // core/size_field.h
 class BoundaryModel;      // core/boundary_model.h
 struct ValidationReport;  // core/validate.h
 
+// Set when the mesh given to Coarsen is a piece cut out of a larger mesh (core/region_piece.h): what the
+// run needs of the whole mesh to do on the piece exactly what it would do there.
+struct PieceContext {
+  std::vector<uint8_t> frozen_nodes;  // piece nodes that cells outside the piece use: locked
+  // Piece cells that stay out of the region: those at a seam of coincident nodes of the whole mesh (the
+  // piece's run does not search its own).
+  std::vector<uint8_t> frozen_cells;
+  double input_min_quality = 1;       // the whole mesh's smallest scaled Jacobian (the gates follow it)
+};
+
 struct CoarsenOptions {
   Region region;
   int levels = 1;  // number of 2:1 passes, each on the surviving region
@@ -78,6 +88,8 @@ struct CoarsenOptions {
   // is Gauss-Seidel and stays serial. The output is byte-identical for any count (core/parallel.h). 0: one
   // per hardware thread.
   int threads = 1;
+  // Null for a whole mesh; see PieceContext.
+  std::shared_ptr<const PieceContext> piece;
 };
 
 // How well the output fits a size field: achieved / target size per output cell (core/size_field.h).
@@ -158,6 +170,9 @@ struct CoarsenResult {
   std::vector<Id> old_verts2new_verts;
   std::vector<Id> new_cells2old_cells;
   MeshSets sets;  // options.sets on the output mesh
+  // The first kept_cells output cells and the first kept_nodes output nodes are input cells and nodes no
+  // committed pass replaced, in input order (the stitch of a piece, core/region_piece.h, relies on it).
+  Id kept_cells = 0, kept_nodes = 0;
 };
 
 // Coarsens `mesh` (valid, QUAD4 for now) inside options.region, conformingly: the result is all-quad,

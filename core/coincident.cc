@@ -7,6 +7,7 @@
 #include <tuple>
 #include <utility>
 
+#include "absl/strings/str_format.h"
 #include "core/parallel.h"
 
 namespace meshadapt::core {
@@ -120,6 +121,13 @@ std::vector<uint8_t> CellsNearSeam(const Mesh& mesh, const CoincidentNodes& coin
     for (int i = 0; i < k; ++i) near[static_cast<size_t>(c)] |= seam_cell_vert[static_cast<size_t>(cell[i])];
   }
   return near;
+}
+
+std::string SeamNote(const CoincidentNodes& coincident, int64_t left_out) {
+  return absl::StrFormat(
+      "%d pair(s) of coincident nodes form a seam (first: nodes %d and %d); it is kept matched on both sides: "
+      "%d region cell(s) at it were left unchanged",
+      coincident.pairs, coincident.first[0], coincident.first[1], left_out);
 }
 
 }  // namespace meshadapt::core

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/ids.h"
@@ -36,6 +37,9 @@ CoincidentNodes FindCoincidentNodes(const Mesh& mesh, int threads = 1);
 // cell that has a coincident node. The driver changes region cells and the cells sharing a node with them,
 // so keeping these out leaves every cell at the seam, and its nodes, exactly as they are. ncells() flags.
 std::vector<uint8_t> CellsNearSeam(const Mesh& mesh, const CoincidentNodes& coincident);
+
+// Coarsen's note on a seam: its pairs, the first pair, and the region cells kept out of the region there.
+std::string SeamNote(const CoincidentNodes& coincident, int64_t left_out);
 
 }  // namespace meshadapt::core
 

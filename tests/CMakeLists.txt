@@ -18,6 +18,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/adjacency_test.cc
     core/boundary_model_test.cc
     core/coarsen_test.cc
+    core/region_piece_test.cc
     core/parallel_test.cc
     core/curved_coarsen_test.cc
     core/field_transfer_test.cc
