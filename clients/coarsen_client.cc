@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <numeric>
 #include <utility>
 
 #include "absl/strings/ascii.h"
@@ -16,6 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "core/region_piece.h"
 #include "core/status_macros.h"
 #include "grpcpp/grpcpp.h"
 #include "meshadapt/v1/meshadapt.grpc.pb.h"
@@ -40,6 +42,10 @@ std::string StageName(v1::Stage stage) {
     default:
       return "unspecified";
   }
+}
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
@@ -111,6 +117,17 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   header->mutable_options()->set_dry_run(call.dry_run);
   header->mutable_options()->set_max_chunk_bytes(static_cast<uint32_t>(impl_->options.chunk_bytes));
   header->set_request_id(call.request_id);
+  if (options.piece) {
+    const core::PieceContext& piece = *options.piece;
+    v1::MeshPiece* p = header->mutable_piece();
+    for (core::Id v = 0; v < static_cast<core::Id>(piece.frozen_nodes.size()); ++v) {
+      if (piece.frozen_nodes[v]) p->add_frozen_nodes(static_cast<uint32_t>(v));
+    }
+    for (core::Id c = 0; c < static_cast<core::Id>(piece.frozen_cells.size()); ++c) {
+      if (piece.frozen_cells[c]) p->add_frozen_cells(static_cast<uint32_t>(c));
+    }
+    p->set_input_min_scaled_jacobian(piece.input_min_quality);
+  }
   reply.bytes_sent += request.ByteSizeLong();
   // A failed write means the server has finished the call (an error): its status says why.
   bool writing = stream->Write(request);
@@ -168,6 +185,8 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
                         (out.provenance() ? static_cast<double>(mesh.nverts()) + cells : 0.0) + field_values;
         protocol = assembler.Start(response.output_mesh(), mesh.nverts());
         have_header = protocol.ok();
+        reply.kept_cells = static_cast<core::Id>(std::min<uint64_t>(out.kept_cells(), out.cell_count()));
+        reply.kept_nodes = static_cast<core::Id>(std::min<uint64_t>(out.kept_nodes(), out.node_count()));
         if (protocol.ok()) {
           absl::StatusOr<core::MeshSets> sets = wire::SetsFromProto(response.output_mesh().sets());
           if (sets.ok()) {
@@ -220,6 +239,59 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   reply.request_id = summary.request_id();
   reply.unchanged = summary.unchanged();
   for (const v1::StageTiming& t : summary.stage_timings()) reply.server_timing.push_back({t.stage(), t.ms()});
+  return reply;
+}
+
+absl::StatusOr<CoarsenReply> CoarsenClient::CoarsenRegionOnly(const core::Mesh& mesh,
+                                                              const core::CoarsenOptions& options,
+                                                              const CallOptions& call,
+                                                              const core::ValidationReport* validation) {
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<core::RegionPiece> piece = core::CutRegionPiece(mesh, options, validation);
+  if (!piece.ok()) return piece.status();
+  const double cut_ms = MsSince(start);
+  absl::StatusOr<CoarsenReply> reply = CoarsenPiece(mesh, options, *piece, call);
+  if (reply.ok()) reply->cut_ms = cut_ms;
+  return reply;
+}
+
+absl::StatusOr<CoarsenReply> CoarsenClient::CoarsenPiece(const core::Mesh& mesh, const core::CoarsenOptions& options,
+                                                         const core::RegionPiece& piece, const CallOptions& call) {
+  if (call.fields != nullptr && !call.fields->empty()) {
+    return absl::UnimplementedError("a region-only request does not carry fields: send the whole mesh");
+  }
+  if (call.dry_run) return absl::UnimplementedError("a dry run checks the whole mesh: send it");
+  absl::StatusOr<CoarsenReply> reply = Coarsen(piece.cut.mesh, piece.options, call);
+  if (!reply.ok()) return reply.status();
+  const auto start = std::chrono::steady_clock::now();
+  core::CoarsenResult result;
+  result.mesh = std::move(reply->mesh);
+  result.diagnostics = std::move(reply->diagnostics);
+  result.sets = std::move(reply->sets);
+  result.kept_cells = reply->kept_cells;
+  result.kept_nodes = reply->kept_nodes;
+  result.old_verts2new_verts = std::move(reply->old_verts2new_verts);
+  result.new_cells2old_cells = std::move(reply->new_cells2old_cells);
+  if (reply->unchanged) {
+    // No maps travel for an unchanged mesh: the identity, everything kept.
+    result.old_verts2new_verts.resize(result.mesh.nverts());
+    std::iota(result.old_verts2new_verts.begin(), result.old_verts2new_verts.end(), 0);
+    result.new_cells2old_cells.resize(result.mesh.ncells());
+    std::iota(result.new_cells2old_cells.begin(), result.new_cells2old_cells.end(), 0);
+    result.kept_cells = result.mesh.ncells();
+    result.kept_nodes = result.mesh.nverts();
+  }
+  absl::StatusOr<core::CoarsenResult> stitched = core::StitchRegionPiece(mesh, options, piece, std::move(result));
+  if (!stitched.ok()) return stitched.status();
+  reply->mesh = std::move(stitched->mesh);
+  reply->diagnostics = std::move(stitched->diagnostics);
+  reply->sets = std::move(stitched->sets);
+  reply->old_verts2new_verts = std::move(stitched->old_verts2new_verts);
+  reply->new_cells2old_cells = std::move(stitched->new_cells2old_cells);
+  reply->kept_cells = stitched->kept_cells;
+  reply->kept_nodes = stitched->kept_nodes;
+  reply->piece_cells = piece.cut.mesh.ncells();
+  reply->stitch_ms = MsSince(start);
   return reply;
 }
 

@@ -15,6 +15,7 @@
 #include "core/coarsen.h"
 #include "core/field_transfer.h"
 #include "core/mesh.h"
+#include "core/region_piece.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/support/channel_arguments.h"
 #include "grpcpp/support/status.h"
@@ -52,6 +53,11 @@ struct CoarsenReply {
   std::vector<core::StageTime> server_timing;   // receive, queue, validate, coarsen, checksum, send
   std::string sha256_hex;                       // checked against the mesh received
   uint64_t bytes_sent = 0, bytes_received = 0;  // request / response message bytes
+  // A piece's reply (options.piece set): core::CoarsenResult::kept_cells / kept_nodes, for the stitch.
+  core::Id kept_cells = 0, kept_nodes = 0;
+  // CoarsenRegionOnly: only the piece travelled (its cells), and the client's cut and stitch times.
+  core::Id piece_cells = 0;
+  double cut_ms = 0, stitch_ms = 0;
 };
 
 struct CallOptions {
@@ -86,8 +92,22 @@ class CoarsenClient {
   // side set's id (ThresholdField::side_set_id), else INVALID_ARGUMENT before anything is sent.
   // Errors carry the server's code and message (FromGrpcStatus); DATA_LOSS if the reply is incomplete or
   // its checksum does not match.
+  // With options.piece set (core/region_piece.h) `mesh` is a piece: its frozen nodes and cells travel in
+  // header.piece and the reply is the piece's result, with kept_cells / kept_nodes.
   absl::StatusOr<CoarsenReply> Coarsen(const core::Mesh& mesh, const core::CoarsenOptions& options,
                                        const CallOptions& call = {});
+  // A region-only request: cuts the region's piece out of `mesh` (core::CutRegionPiece), sends only the
+  // piece, and stitches the server's result back (core::StitchRegionPiece): the reply's mesh, maps and sets
+  // are byte-identical to Coarsen(mesh, options). validation: the caller's core::Validate report of `mesh`
+  // (keep_quality; may be null). UNIMPLEMENTED with a size field or fields; FAILED_PRECONDITION if the
+  // server changed the piece's rim (send the whole mesh).
+  absl::StatusOr<CoarsenReply> CoarsenRegionOnly(const core::Mesh& mesh, const core::CoarsenOptions& options,
+                                                 const CallOptions& call = {},
+                                                 const core::ValidationReport* validation = nullptr);
+  // The same with the piece already cut (core::CutRegionPiece(mesh, options)), e.g. to decide first whether
+  // it pays (core::RegionPiecePays).
+  absl::StatusOr<CoarsenReply> CoarsenPiece(const core::Mesh& mesh, const core::CoarsenOptions& options,
+                                            const core::RegionPiece& piece, const CallOptions& call = {});
   absl::StatusOr<ServerInfo> GetServerInfo();
 
  private:

@@ -29,6 +29,7 @@ absl::StatusOr<RegionPiece> CutRegionPiece(const Mesh& mesh, const CoarsenOption
     check.threads = threads;
     RETURN_IF_ERROR(CheckValid(mesh, &check));
   }
+  if (!validation && options.input_validated) validation = options.validation.get();
   if (validation && validation->cell_quality.size() != static_cast<size_t>(mesh.ncells())) validation = nullptr;
   RETURN_IF_ERROR(ValidateSets(mesh, options.sets));
   ASSIGN_OR_RETURN(const std::vector<uint8_t> selected, SelectRegion(mesh, options.region, threads));
@@ -272,17 +273,16 @@ absl::StatusOr<CoarsenResult> StitchRegionPiece(const Mesh& mesh, const CoarsenO
   diag.mean_scaled_jacobian_before = piece.input_mean_quality;
   {
     const int threads = ResolveThreads(options.threads);
-    std::vector<double> input_quality = ScaledJacobians(mesh, threads);
-    std::vector<double> input_measure(mesh.ncells());
-    ParallelFor(mesh.ncells(), threads, [&](int64_t c) { input_measure[c] = CellMeasure(mesh, static_cast<Id>(c)); });
+    // The caller's Validate report (options.validation, as Coarsen takes it) has the input's quality.
+    const bool have_quality = options.input_validated && options.validation &&
+                              options.validation->cell_quality.size() == static_cast<size_t>(mesh.ncells());
+    std::vector<double> own_quality;
+    if (!have_quality) own_quality = ScaledJacobians(mesh, threads);
+    const std::vector<double>& input_quality = have_quality ? options.validation->cell_quality : own_quality;
     std::vector<double> q(m.ncells());
-    std::array<double, 2> measures = {0, 0};
-    for (Id c = 0; c < mesh.ncells(); ++c) measures[0] += input_measure[c];
     const Id untouched = out.kept_cells;
     for (Id c = 0; c < m.ncells(); ++c) {
-      const bool touched = c >= untouched;
-      q[c] = touched ? ScaledJacobian(m, c) : input_quality[out.new_cells2old_cells[c]];
-      measures[1] += touched ? CellMeasure(m, c) : input_measure[out.new_cells2old_cells[c]];
+      q[c] = c >= untouched ? ScaledJacobian(m, c) : input_quality[out.new_cells2old_cells[c]];
     }
     const QualitySummary after = Summarize(q);
     diag.min_scaled_jacobian_after = after.min;
@@ -299,9 +299,18 @@ absl::StatusOr<CoarsenResult> StitchRegionPiece(const Mesh& mesh, const CoarsenO
       ReportBoundary(*options.boundary_model, mesh, m, out.old_verts2new_verts, &diag, nullptr, &none, &around.mesh);
       diag.boundary.max_deviation = piece_boundary.max_deviation;
       diag.boundary.max_deviation_ratio = piece_boundary.max_deviation_ratio;
+    } else {
+      // Summed in cell order as Coarsen (and ReportBoundary's MeshMeasure) sums them.
+      std::array<double, 2> measures = {0, 0};
+      std::vector<double> input_measure(mesh.ncells());
+      ParallelFor(mesh.ncells(), threads, [&](int64_t c) { input_measure[c] = CellMeasure(mesh, static_cast<Id>(c)); });
+      for (Id c = 0; c < mesh.ncells(); ++c) measures[0] += input_measure[c];
+      for (Id c = 0; c < m.ncells(); ++c) {
+        measures[1] += c >= untouched ? CellMeasure(m, c) : input_measure[out.new_cells2old_cells[c]];
+      }
+      diag.boundary.measure_before = measures[0];
+      diag.boundary.measure_after = measures[1];
     }
-    diag.boundary.measure_before = measures[0];
-    diag.boundary.measure_after = measures[1];
   }
   diag.blocks.clear();
   diag.side_sets.clear();

@@ -128,6 +128,24 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     options.threads = threads;
     options.input_validated = true;  // core::Validate above, on this very mesh
     options.validation = std::move(report_ptr);
+    if (spec.piece) {
+      auto piece = std::make_shared<core::PieceContext>();
+      piece->input_min_quality = spec.piece->input_min_quality;
+      piece->frozen_nodes.assign(mesh.nverts(), 0);
+      piece->frozen_cells.assign(mesh.ncells(), 0);
+      for (uint32_t v : spec.piece->frozen_nodes) piece->frozen_nodes[v] = 1;
+      for (uint32_t c : spec.piece->frozen_cells) piece->frozen_cells[c] = 1;
+      // The rim must be outside the region's cells, or the stitch could not hold.
+      for (core::Id c = 0; c < mesh.ncells(); ++c) {
+        for (int i = 0; i < mesh.verts_per_cell() && selected[c]; ++i) {
+          if (!piece->frozen_nodes[mesh.cell(c)[i]]) continue;
+          out->status = absl::InvalidArgumentError(absl::StrCat("header.piece.frozen_nodes: node ", mesh.cell(c)[i],
+                                                                " is a node of region cell ", c));
+          return;
+        }
+      }
+      options.piece = std::move(piece);
+    }
     absl::StatusOr<core::CoarsenResult> result = core::Coarsen(mesh, options);
     if (!result.ok()) {
       out->status = absl::IsCancelled(result.status()) && control->reason() != CallControl::Reason::kNone
@@ -138,6 +156,8 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     out->output = std::move(result->mesh);
     out->diagnostics = std::move(result->diagnostics);
     out->sets = std::move(result->sets);
+    out->kept_cells = result->kept_cells;
+    out->kept_nodes = result->kept_nodes;
     out->unchanged = out->output == mesh;
     if (out->unchanged) {
       out->fields = spec.fields;

@@ -93,6 +93,7 @@ struct JobOutcome {
   std::vector<core::Field> fields;       // the request's fields on `output`
   std::vector<core::FieldTransferReport> field_reports;
   bool unchanged = false;
+  core::Id kept_cells = 0, kept_nodes = 0;  // core::CoarsenResult's (a piece's stitch needs them)
   std::array<uint8_t, 32> sha256{};
   double validate_ms = 0, coarsen_ms = 0, checksum_ms = 0;
 };

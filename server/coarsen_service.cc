@@ -261,6 +261,10 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       v1::CoarsenResponse header;
       *header.mutable_output_mesh() = wire::MakeMeshHeader(outcome_->output);
       header.mutable_output_mesh()->set_provenance(!outcome_->unchanged);
+      if (assembler_.spec().piece) {
+        header.mutable_output_mesh()->set_kept_cells(static_cast<uint64_t>(outcome_->kept_cells));
+        header.mutable_output_mesh()->set_kept_nodes(static_cast<uint64_t>(outcome_->kept_nodes));
+      }
       wire::SetsToProto(outcome_->sets, header.mutable_output_mesh()->mutable_sets());
       wire::FieldsToHeader(outcome_->fields, header.mutable_output_mesh());
       pending_.push_back(std::move(header));

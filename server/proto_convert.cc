@@ -75,6 +75,32 @@ absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size
     if (!region.ok()) return region.status();
     spec.region = *std::move(region);
   }
+  if (header.has_piece()) {
+    const v1::MeshPiece& piece = header.piece();
+    if (header.has_size_field()) {
+      return absl::InvalidArgumentError("header.piece and header.size_field are exclusive: a piece has a region");
+    }
+    if (!(std::abs(piece.input_min_scaled_jacobian()) <= 1)) {
+      return absl::InvalidArgumentError(absl::StrCat("header.piece.input_min_scaled_jacobian is ",
+                                                     piece.input_min_scaled_jacobian(), "; it must be in [-1, 1]"));
+    }
+    CoarsenSpec::Piece out{.frozen_nodes = {piece.frozen_nodes().begin(), piece.frozen_nodes().end()},
+                           .frozen_cells = {piece.frozen_cells().begin(), piece.frozen_cells().end()},
+                           .input_min_quality = piece.input_min_scaled_jacobian()};
+    for (size_t i = 0; i < out.frozen_nodes.size(); ++i) {
+      if (out.frozen_nodes[i] >= spec.node_count) {
+        return absl::InvalidArgumentError(absl::StrCat("header.piece.frozen_nodes[", i, "] is ", out.frozen_nodes[i],
+                                                       "; the mesh has ", spec.node_count, " nodes"));
+      }
+    }
+    for (size_t i = 0; i < out.frozen_cells.size(); ++i) {
+      if (out.frozen_cells[i] >= spec.cell_count) {
+        return absl::InvalidArgumentError(absl::StrCat("header.piece.frozen_cells[", i, "] is ", out.frozen_cells[i],
+                                                       "; the mesh has ", spec.cell_count, " cells"));
+      }
+    }
+    spec.piece = std::move(out);
+  }
   return spec;
 }
 

@@ -42,6 +42,12 @@ struct CoarsenSpec {
   uint64_t field_value_count = 0;  // MeshChunk.field_values values the stream brings
   size_t max_chunk_bytes = wire::kDefaultChunkBytes;
   core::MeshSets sets;  // header.mesh.sets
+  // header.piece (a region-only request): ids checked against the counts; the job makes the flags.
+  struct Piece {
+    std::vector<uint32_t> frozen_nodes, frozen_cells;
+    double input_min_quality = 1;
+  };
+  std::optional<Piece> piece;
 };
 
 // Checks a header: the mesh header (wire::MeshAssembler::Start's rules), levels in 1..kMaxLevels (0 is 1;

@@ -36,6 +36,7 @@
 #include "core/provenance.h"
 #include "core/quality.h"
 #include "core/region.h"
+#include "core/region_piece.h"
 #include "core/size_field.h"
 #include "core/validate.h"
 #include "nlohmann/json.hpp"
@@ -535,7 +536,29 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
       bar.emplace(&err);
       call.on_progress = [&bar](const std::string& stage, double fraction) { bar->Update(stage, fraction); };
     }
-    reply = (*client)->Coarsen(mesh, coarsen, call);
+    // Region-only: the piece around the region travels instead of the mesh when it pays (or when forced).
+    std::optional<core::RegionPiece> piece;
+    const auto cut_start = Clock::now();
+    if (options.region_only != "never" && !coarsen.size_field && fields->empty()) {
+      absl::StatusOr<core::RegionPiece> cut = core::CutRegionPiece(mesh, coarsen, coarsen.validation.get());
+      if (!cut.ok()) return cut.status();
+      if (options.region_only == "always" || core::RegionPiecePays(*cut, mesh)) piece = *std::move(cut);
+    } else if (options.region_only == "always") {
+      return absl::InvalidArgumentError("--region-only always: not with a size field or --transfer");
+    }
+    const double cut_ms = 1000 * Seconds(cut_start);
+    reply = piece ? (*client)->CoarsenPiece(mesh, coarsen, *piece, call) : (*client)->Coarsen(mesh, coarsen, call);
+    if (reply.ok() && piece) reply->cut_ms = cut_ms;
+  }
+  if (reply.ok() && options.service_stats) {
+    std::string stages;
+    for (const core::StageTime& t : reply->server_timing) absl::StrAppendFormat(&stages, " %s %.1f", t.stage, t.ms);
+    err << absl::StrFormat(
+        "meshadapt: service: %s; sent %d bytes, received %d bytes; server ms:%s; client cut %.1f ms, stitch %.1f ms\n",
+        reply->piece_cells > 0 ? absl::StrFormat("region-only (a piece of %d of %d cells)", reply->piece_cells,
+                                                 mesh.ncells())
+                               : std::string("whole mesh"),
+        reply->bytes_sent, reply->bytes_received, stages, reply->cut_ms, reply->stitch_ms);
   }
   if (!reply.ok()) {
     // Errors of the job itself read as they do in-process; transport errors name the server.

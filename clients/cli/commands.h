@@ -73,6 +73,10 @@ struct CoarsenCommandOptions {
   std::string server;
   std::string tls_ca, tls_cert, tls_key;  // TLS to the server (see client::ClientOptions)
   double timeout_s = 0;                   // deadline of the remote call; 0: none
+  // --region-only: "auto" sends only the region's piece (core/region_piece.h) when it holds at most a
+  // quarter of the mesh's cells and no field travels; "always" / "never" force one path. Same output.
+  std::string region_only = "auto";
+  bool service_stats = false;  // --service-stats: one stderr line with the path, bytes and server times
   // Draw a progress bar on `err` from the server's progress events (main: stderr is a terminal and no
   // --quiet). The bar is erased before the summary line.
   bool progress = false;

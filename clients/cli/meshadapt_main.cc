@@ -171,6 +171,17 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->needs(server_opt);
 
+  coarsen_cmd
+      ->add_option("--region-only", coarsen.region_only,
+                   "auto|always|never: send only the region and the cells around it (auto: when they are at "
+                   "most a quarter of the mesh and no --transfer; same output)")
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->needs(server_opt);
+  coarsen_cmd
+      ->add_flag("--service-stats", coarsen.service_stats,
+                 "Print the path taken, the bytes on the wire and the server's stage times (stderr)")
+      ->needs(server_opt);
+
   bool quiet = false;
   coarsen_cmd->add_flag("--quiet,-q", quiet, "No progress bar (drawn on a terminal stderr with --server)");
 

@@ -14,6 +14,7 @@ from typing import Callable, Dict, List, Optional, Sequence
 import grpc
 import numpy as np
 
+from . import region_piece
 from ._stubs import pb2, pb2_grpc
 
 DEFAULT_CHUNK_BYTES = 1 << 20
@@ -72,6 +73,11 @@ class CoarsenResult:
     point_data: Dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
     cell_data: Dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
     field_transfers: Dict[str, Dict] = dataclasses.field(default_factory=dict)
+    # The first kept_cells output cells are input cells no pass replaced, in input order (a piece's reply:
+    # MeshHeader.kept_cells; kept_nodes likewise). piece_cells: cells sent by a region-only call, else 0.
+    kept_cells: int = 0
+    kept_nodes: int = 0
+    piece_cells: int = 0
 
     def canonical_bytes(self) -> bytes:
         return canonical_bytes(self.cell_type, self.cells, self.coords, self.block_ids)
@@ -578,6 +584,8 @@ class Client:
         point_data: Optional[Dict] = None,
         cell_data: Optional[Dict] = None,
         categorical: Sequence[str] = (),
+        region_only: str = "never",
+        _piece=None,
     ) -> CoarsenResult:
         """Coarsens the mesh inside the region (exactly one of box, sphere, cell_ids, blocks; see
         `meshadapt coarsen`). cells: (ncells, 4) QUAD4 or (ncells, 8) HEX8 node ids in Gmsh/VTK order;
@@ -598,8 +606,27 @@ class Client:
         as result.point_data / result.cell_data with result.field_transfers.
         on_progress(stage, fraction): "uploading" as the request's chunks go out (from gRPC's sending
         thread), then the server's "queued", "validating", "coarsening", and "sending" as the output arrives.
+        region_only: "never" (default) sends the whole mesh; "always" sends only the region and the cells
+        around it (region_piece.PIECE_LAYERS layers) with the rim fixed and stitches the server's result back
+        (the output is the whole-mesh call's bit for bit; not with a size field, fields or dry_run); "auto"
+        does so when those cells are at most a quarter of the mesh and nothing rules it out.
         Raises MeshAdaptError with the server's status code, ValueError for bad arguments."""
+        if region_only not in ("never", "auto", "always"):
+            raise ValueError(f"region_only= is 'never', 'auto' or 'always', not {region_only!r}")
         cell_type, cells, coords, block_array = _mesh_arrays(cells, coords, block_ids)
+        if region_only != "never":
+            ruled_out = (dry_run or size_field is not None or node_sizes is not None or cell_sizes is not None
+                         or bool(point_data) or bool(cell_data))
+            if ruled_out and region_only == "always":
+                raise ValueError("region_only='always': not with a size field, fields or dry_run")
+            if [r is not None for r in (box, sphere, cell_ids, blocks)].count(True) != 1:
+                _region(box, sphere, cell_ids, blocks)  # raises the usual ValueError
+            piece = None if ruled_out else region_piece.cut(cells, coords, block_array, box=box, sphere=sphere,
+                                                             cell_ids=cell_ids, block_list=blocks, sets=sets)
+            if piece is not None and (region_only == "always" or region_piece.pays(piece, cells.shape[0])):
+                return self._coarsen_piece(cells, coords, block_array, sets, piece, dict(
+                    box=box, sphere=sphere, blocks=blocks, levels=levels, request_id=request_id,
+                    on_progress=on_progress, feature_angle_deg=feature_angle_deg, hausd=hausd))
         header = pb2.CoarsenHeader(request_id=request_id)
         header.mesh.cell_type = cell_type
         header.mesh.node_count = coords.shape[0]
@@ -633,6 +660,10 @@ class Client:
         if feature_angle_deg is not None:
             header.options.feature_angle_deg = float(feature_angle_deg)
         header.options.hausd = float(hausd)
+        if _piece is not None:
+            header.piece.frozen_nodes.extend(_piece.frozen_nodes.tolist())
+            header.piece.frozen_cells.extend(_piece.frozen_cells.tolist())
+            header.piece.input_min_scaled_jacobian = _piece.input_min_quality
 
         def requests():
             yield pb2.CoarsenRequest(header=header)
@@ -646,6 +677,7 @@ class Client:
                 yield message
 
         assembler = None
+        kept = (0, 0)
         diagnostics = summary = None
         out_sets: Dict = {}
         try:
@@ -657,6 +689,7 @@ class Client:
                     diagnostics = response.diagnostics
                 elif kind == "output_mesh":
                     assembler = _Assembler(response.output_mesh, coords.shape[0])
+                    kept = (response.output_mesh.kept_cells, response.output_mesh.kept_nodes)
                     out_sets = _sets_from_proto(response.output_mesh.sets)
                 elif kind == "output_chunk":
                     if assembler is None:
@@ -699,7 +732,31 @@ class Client:
             point_data=out_point_data,
             cell_data=out_cell_data,
             field_transfers={r.name: _message_to_dict(r) for r in diagnostics.coarsen.field_transfers},
+            kept_cells=out_cells.shape[0] if summary.unchanged else int(kept[0]),
+            kept_nodes=out_coords.shape[0] if summary.unchanged else int(kept[1]),
         )
+
+    def _coarsen_piece(self, cells, coords, blocks, sets, piece, kwargs) -> CoarsenResult:
+        """The piece's call and the stitch (coarsen(region_only=))."""
+        cell_ids = None if piece.cell_ids is None else piece.cell_ids.tolist()
+        part = self.coarsen(piece.cells, piece.coords, block_ids=piece.block_ids, cell_ids=cell_ids,
+                            sets=piece.sets, _piece=piece, **kwargs)
+        try:
+            out_cells, out_coords, out_blocks, old2new, new2old, out_sets, kept_cells = region_piece.stitch(
+                cells, coords, blocks, sets, piece, part, part.kept_cells, part.kept_nodes)
+        except region_piece.RimChanged as e:
+            raise MeshAdaptError(grpc.StatusCode.FAILED_PRECONDITION, f"{e}: coarsen the whole mesh instead") from None
+        diagnostics = dict(part.diagnostics)
+        diagnostics.update(input_cells=cells.shape[0], input_nodes=coords.shape[0], output_cells=out_cells.shape[0],
+                           output_nodes=out_coords.shape[0])
+        cell_type = QUAD4 if cells.shape[1] == 4 else HEX8
+        digest = hashlib.sha256(canonical_bytes(cell_type, out_cells, out_coords, out_blocks)).hexdigest()
+        return dataclasses.replace(
+            part, cells=out_cells, coords=out_coords, block_ids=out_blocks, old_nodes_to_new_nodes=old2new,
+            new_cells_to_old_cells=new2old, diagnostics=diagnostics, sha256=digest,
+            sets=out_sets if out_sets is not None else {}, kept_cells=kept_cells,
+            kept_nodes=out_coords.shape[0] - (part.coords.shape[0] - part.kept_nodes),
+            piece_cells=piece.sub2full_cell.size)
 
 
 def default_server() -> str:
