@@ -547,7 +547,14 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
       return absl::InvalidArgumentError("--region-only always: not with a size field or --transfer");
     }
     const double cut_ms = 1000 * Seconds(cut_start);
-    reply = piece ? (*client)->CoarsenPiece(mesh, coarsen, *piece, call) : (*client)->Coarsen(mesh, coarsen, call);
+    core::CoarsenOptions stitch_options = coarsen;
+    if (piece && !options.report.empty() && !stitch_options.boundary_model) {
+      // The report's corner and curve counts are the whole mesh's: its model, built only when a report is asked.
+      absl::StatusOr<core::BoundaryModel> model = core::BoundaryModel::Build(
+          mesh, {.feature_angle_deg = coarsen.feature_angle_deg, .hausd = coarsen.hausd});
+      if (model.ok()) stitch_options.boundary_model = std::make_shared<const core::BoundaryModel>(*std::move(model));
+    }
+    reply = piece ? (*client)->CoarsenPiece(mesh, stitch_options, *piece, call) : (*client)->Coarsen(mesh, coarsen, call);
     if (reply.ok() && piece) reply->cut_ms = cut_ms;
   }
   if (reply.ok() && options.service_stats) {
@@ -938,7 +945,8 @@ int RunCoarsen(const CoarsenCommandOptions& options, std::ostream& out, std::ost
   auto validation_ptr = std::make_shared<core::ValidationReport>();
   core::ValidationReport& validation = *validation_ptr;
   validation.keep_facet2opp = options.server.empty();  // for the boundary model, below
-  validation.keep_quality = options.server.empty();
+  // A region-only request needs the input's quality too (the piece's gates, the stitched report).
+  validation.keep_quality = options.server.empty() || options.region_only != "never";
   validation.threads = core::ResolveThreads(options.threads);
   const absl::Status valid = core::Validate(&file->mesh, &validation);
   for (const std::string& w : validation.warnings) err << "warning: " << w << "\n";
