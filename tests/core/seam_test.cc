@@ -1,18 +1,21 @@
 // SPDX-License-Identifier: Apache-2.0
 // Coincident duplicate nodes: two parts meshed separately, side by side, their seam nodes duplicated.
 // Validation reports the seam; coarsening a box that straddles it keeps every seam node matched.
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/coarsen.h"
 #include "core/coincident.h"
+#include "core/region_piece.h"
 #include "core/size_field.h"
 #include "core/validate.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/testing/coarsen_checks.h"
 #include "tests/testing/mesh_builders.h"
+#include "tests/testing/status_matchers.h"
 
 namespace meshadapt::testing {
 namespace {
@@ -90,6 +93,25 @@ TEST(SeamTest, QuadCoarseningKeepsTheSeamMatchedOnBothSides) {
   EXPECT_LE(r.mesh.ncells(), 283);  // measured 264 (-31%); 5 points of margin
   EXPECT_LT(CellsInBox(r.mesh, 4, 1, 13, 11), CellsInBox(mesh, 4, 1, 13, 11));
   EXPECT_LT(CellsInBox(r.mesh, 19, 1, 28, 11), CellsInBox(mesh, 19, 1, 28, 11));
+}
+
+// Region-only (core/region_piece.h): the region's piece holds one side of the seam only (the other grid
+// shares no node with it), so only the whole mesh's search sees the seam; the piece's run keeps the same
+// cells out and the stitched result, notes included, is Coarsen's.
+TEST(SeamTest, RegionOnlyKeepsTheWholeMeshSeam) {
+  const core::Mesh mesh = SideBySide(QuadGrid(40, 12), QuadGrid(16, 12), 40);
+  core::CoarsenOptions options;
+  options.region = QuadBox(26, 1, 40, 11);  // up to the seam at x = 40, this side only
+  ASSERT_OK_AND_ASSIGN(const core::CoarsenResult whole, core::Coarsen(mesh, options));
+  ASSERT_OK_AND_ASSIGN(const core::RegionPiece piece, core::CutRegionPiece(mesh, options));
+  EXPECT_EQ(std::count(piece.options.piece->frozen_cells.begin(), piece.options.piece->frozen_cells.end(), 1), 24);
+  ASSERT_OK_AND_ASSIGN(const core::CoarsenResult stitched, core::CoarsenRegionOnly(mesh, options));
+  EXPECT_LT(whole.mesh.ncells(), mesh.ncells());
+  EXPECT_TRUE(stitched.mesh == whole.mesh);
+  EXPECT_TRUE(stitched.old_verts2new_verts == whole.old_verts2new_verts);
+  EXPECT_TRUE(stitched.new_cells2old_cells == whole.new_cells2old_cells);
+  EXPECT_EQ(stitched.diagnostics.notes, whole.diagnostics.notes);
+  EXPECT_TRUE(HasNote(stitched.diagnostics, "kept matched on both sides"));
 }
 
 TEST(SeamTest, HexCoarseningKeepsTheSeamMatchedOnBothSides) {
