@@ -8,6 +8,7 @@
 #include "clients/coarsen_client.h"
 #include "core/region_piece.h"
 #include "gmock/gmock.h"
+#include "nlohmann/json.hpp"
 #include "gtest/gtest.h"
 #include "proto/wire/mesh_wire.h"
 #include "tests/server/test_util.h"
@@ -154,17 +155,27 @@ TEST(RegionOnlyTest, CliRegionOnlyGivesTheInProcessFile) {
   WriteVtk(QuadGrid(120, 80), dir + "/in.vtk");
   const std::string cli = std::string(MESHADAPT_CLI) + " coarsen " + dir + "/in.vtk ";
   const std::string args = " --box 30,20,60,50 --levels 2";
-  ASSERT_EQ(RunCommand(cli + dir + "/local.vtu" + args + " > /dev/null 2>&1"), 0);
+  ASSERT_EQ(RunCommand(cli + dir + "/local.vtu" + args + " --report " + dir + "/local.json > /dev/null 2>&1"), 0);
   const std::string local = ReadFileOrEmpty(dir + "/local.vtu");
+  // The report less its timings and paths.
+  const auto report = [](const std::string& path) {
+    nlohmann::json j = nlohmann::json::parse(ReadFileOrEmpty(path), nullptr, false);
+    if (!j.is_object()) return j;
+    j.erase("timing_ms");
+    j["input"].erase("path");
+    j["output"].erase("path");
+    return j;
+  };
   ASSERT_GT(local.size(), 1000u);
   for (const std::string mode : {"auto", "always", "never"}) {
     SCOPED_TRACE(mode);
     const std::string out = dir + "/" + mode + ".vtu", err = dir + "/" + mode + ".txt";
     ASSERT_EQ(RunCommand(cli + out + args + " --server " + server.address() + " --region-only " + mode +
-                         " --service-stats > " + err + " 2>&1"),
+                         " --service-stats --report " + dir + "/" + mode + ".json > " + err + " 2>&1"),
               0)
         << ReadFileOrEmpty(err);
     EXPECT_EQ(ReadFileOrEmpty(out), local);
+    EXPECT_EQ(report(dir + "/" + mode + ".json"), report(dir + "/local.json"));
     EXPECT_THAT(ReadFileOrEmpty(err), ::testing::HasSubstr(mode == "never" ? "service: whole mesh"
                                                                            : "service: region-only (a piece of"));
   }
