@@ -130,14 +130,7 @@ int Cli(const std::string& dir, const std::string& args, std::string* out, std::
 }
 
 // The report with what legitimately differs (times, paths) taken out.
-nlohmann::json Comparable(const std::string& path) {
-  nlohmann::json j = nlohmann::json::parse(ReadFileOrEmpty(path), nullptr, false);
-  if (!j.is_object()) return j;
-  j.erase("timing_ms");
-  j["input"].erase("path");
-  j["output"].erase("path");
-  return j;
-}
+nlohmann::json Comparable(const std::string& path) { return ComparableReport(path); }
 
 // Output lines with times and paths taken out.
 std::string WithoutTimes(std::string text, const std::string& path) {

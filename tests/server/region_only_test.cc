@@ -8,7 +8,6 @@
 #include "clients/coarsen_client.h"
 #include "core/region_piece.h"
 #include "gmock/gmock.h"
-#include "nlohmann/json.hpp"
 #include "gtest/gtest.h"
 #include "proto/wire/mesh_wire.h"
 #include "tests/server/test_util.h"
@@ -83,13 +82,19 @@ TEST(RegionOnlyTest, HexPieceRequestIsBitIdenticalToTheWholeMesh) {
   ExpectRegionOnlyMatches(mesh, o, 0.06);
 }
 
+// The middle 12 x 12 cells of a 20 x 20 grid.
+core::Region MiddleBox() {
+  core::Region box;
+  box.lo = {4, 4, 0};
+  box.hi = {16, 16, 0};
+  return box;
+}
+
 // A whole-mesh request's reply carries none of the piece fields: an old client sees no change.
 TEST(RegionOnlyTest, WholeMeshRepliesCarryNoPieceFields) {
   TestServer server;
   const core::Mesh mesh = QuadGrid(20, 20);
-  core::Region box;
-  box.lo = {4, 4, 0};
-  box.hi = {16, 16, 0};
+  const core::Region box = MiddleBox();
   const CallResult call = RunCall(server.Stub().get(), RequestStream(mesh, &box, 1, false));
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
   bool seen = false;
@@ -105,9 +110,7 @@ TEST(RegionOnlyTest, WholeMeshRepliesCarryNoPieceFields) {
 TEST(RegionOnlyTest, BadPiecesAreRefusedNamingTheField) {
   TestServer server;
   const core::Mesh mesh = QuadGrid(20, 20);
-  core::Region box;
-  box.lo = {4, 4, 0};
-  box.hi = {16, 16, 0};
+  const core::Region box = MiddleBox();
   struct Case {
     std::function<void(v1::MeshPiece*)> edit;
     std::string message;
@@ -157,15 +160,7 @@ TEST(RegionOnlyTest, CliRegionOnlyGivesTheInProcessFile) {
   const std::string args = " --box 30,20,60,50 --levels 2";
   ASSERT_EQ(RunCommand(cli + dir + "/local.vtu" + args + " --report " + dir + "/local.json > /dev/null 2>&1"), 0);
   const std::string local = ReadFileOrEmpty(dir + "/local.vtu");
-  // The report less its timings and paths.
-  const auto report = [](const std::string& path) {
-    nlohmann::json j = nlohmann::json::parse(ReadFileOrEmpty(path), nullptr, false);
-    if (!j.is_object()) return j;
-    j.erase("timing_ms");
-    j["input"].erase("path");
-    j["output"].erase("path");
-    return j;
-  };
+
   ASSERT_GT(local.size(), 1000u);
   for (const std::string mode : {"auto", "always", "never"}) {
     SCOPED_TRACE(mode);
@@ -175,7 +170,7 @@ TEST(RegionOnlyTest, CliRegionOnlyGivesTheInProcessFile) {
               0)
         << ReadFileOrEmpty(err);
     EXPECT_EQ(ReadFileOrEmpty(out), local);
-    EXPECT_EQ(report(dir + "/" + mode + ".json"), report(dir + "/local.json"));
+    EXPECT_EQ(ComparableReport(dir + "/" + mode + ".json"), ComparableReport(dir + "/local.json"));
     EXPECT_THAT(ReadFileOrEmpty(err), ::testing::HasSubstr(mode == "never" ? "service: whole mesh"
                                                                            : "service: region-only (a piece of"));
   }

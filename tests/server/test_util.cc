@@ -272,6 +272,15 @@ std::string ReadFileOrEmpty(const std::string& path) {
   return content.str();
 }
 
+nlohmann::json ComparableReport(const std::string& path) {
+  nlohmann::json j = nlohmann::json::parse(ReadFileOrEmpty(path), nullptr, false);
+  if (!j.is_object()) return j;
+  j.erase("timing_ms");
+  j["input"].erase("path");
+  j["output"].erase("path");
+  return j;
+}
+
 std::string TempDir(const std::string& name) {
   const char* base = std::getenv("TEST_TMPDIR");
   std::filesystem::path dir = std::filesystem::path(base ? base : std::filesystem::temp_directory_path().string()) /

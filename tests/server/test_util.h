@@ -17,6 +17,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "meshadapt/v1/meshadapt.grpc.pb.h"
+#include "nlohmann/json.hpp"
 #include "server/server.h"
 #include "server/server_options.h"
 
@@ -120,6 +121,10 @@ int RunCommand(const std::string& command);
 std::string ReadFileOrEmpty(const std::string& path);
 // A fresh directory under the test temp dir.
 std::string TempDir(const std::string& name);
+
+// A `meshadapt coarsen --report` file less what differs between runs (timing_ms, the input and output
+// paths); a non-object (unreadable file) as parsed.
+nlohmann::json ComparableReport(const std::string& path);
 
 }  // namespace meshadapt::testing
 
