@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // Round trips through an in-process server on 127.0.0.1 with the C++ client: dry_run (validate and send
 // back) against a real coarsening, for 10k / 100k / 1M-cell quad grids (central box, a quarter of the area)
-// and hex grids (central box, an eighth of the volume), and the same coarsening in process for the ratio.
+// and hex grids (central box, an eighth of the volume), and the same coarsening in process for the ratio;
+// BM_Region: region sizes x mesh sizes in process, whole mesh and region-only through the service.
 #include <memory>
 
 #include "benchmark/benchmark.h"
@@ -82,6 +83,56 @@ void BM_CoarsenInProcess(benchmark::State& state) {
   }
 }
 
+// Issue 14: a cube region of r^3 cells in an n^3 hex grid, three ways in the same run: in process (path 0),
+// the whole mesh through the service (1), the region-only request (2: the piece travels, the client cuts
+// and stitches). Args: n, r, path. Counters: wire_MB (both ways), server_ms (the server's stage times).
+void BM_Region(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), r = static_cast<int>(state.range(1));
+  const int path = static_cast<int>(state.range(2));
+  const core::Mesh mesh = testing::HexGrid(n, n, n);
+  core::CoarsenOptions coarsen;
+  coarsen.region.kind = core::Region::Kind::kBox;
+  const double lo = 0.5 * (n - r), hi = 0.5 * (n + r);
+  coarsen.region.lo = {lo, lo, lo};
+  coarsen.region.hi = {hi, hi, hi};
+  client::ClientOptions options;
+  options.target = "127.0.0.1:" + std::to_string(Server().port());
+  auto client = client::CoarsenClient::Create(options).value();
+  uint64_t bytes = 0;
+  double server_ms = 0;
+  for (auto _ : state) {
+    if (path == 0) {
+      absl::StatusOr<core::CoarsenResult> result = core::Coarsen(mesh, coarsen);
+      if (!result.ok()) {
+        state.SkipWithError(std::string(result.status().message()).c_str());
+        break;
+      }
+      benchmark::DoNotOptimize(result);
+      continue;
+    }
+    absl::StatusOr<client::CoarsenReply> reply =
+        path == 1 ? client->Coarsen(mesh, coarsen) : client->CoarsenRegionOnly(mesh, coarsen);
+    if (!reply.ok()) {
+      state.SkipWithError(std::string(reply.status().message()).c_str());
+      break;
+    }
+    bytes += reply->bytes_sent + reply->bytes_received;
+    for (const core::StageTime& t : reply->server_timing) server_ms += t.ms;
+  }
+  state.counters["cells_in"] = mesh.ncells();
+  state.counters["region_cells"] = static_cast<double>(r) * r * r;
+  state.counters["wire_MB"] = benchmark::Counter(static_cast<double>(bytes) / 1e6, benchmark::Counter::kAvgIterations);
+  state.counters["server_ms"] = benchmark::Counter(server_ms, benchmark::Counter::kAvgIterations);
+}
+
+void RegionSizes(benchmark::internal::Benchmark* b) {
+  for (int n : {46, 100}) {           // 97k, 1M hexes
+    for (int r : {10, 20, 30, 50}) {  // 1k, 8k, 27k, 125k region cells
+      for (int path : {0, 1, 2}) b->Args({n, r, path});
+    }
+  }
+}
+
 void Sizes(benchmark::internal::Benchmark* b) {
   for (int n : {100, 316, 1000}) b->Args({n, 0});  // 10k, 100k, 1M quads
   for (int n : {22, 46, 100}) b->Args({n, 1});     // 10.6k, 97k, 1M hexes
@@ -90,6 +141,7 @@ void Sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_DryRun)->Apply(Sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Coarsen)->Apply(Sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_CoarsenInProcess)->Apply(Sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Region)->Apply(RegionSizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace meshadapt
