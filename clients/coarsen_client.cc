@@ -21,6 +21,7 @@
 #include "meshadapt/v1/meshadapt.grpc.pb.h"
 #include "proto/tls/pem_files.h"
 #include "proto/wire/mesh_wire.h"
+#include "proto/wire/refine_wire.h"
 
 namespace meshadapt::client {
 namespace {
@@ -34,7 +35,7 @@ std::string StageName(v1::Stage stage) {
     case v1::STAGE_VALIDATING:
       return "validating";
     case v1::STAGE_COARSENING:
-      return "coarsening";
+      return "coarsening";  // also while refining or adapting: the core's stage
     case v1::STAGE_SENDING:
       return "sending";
     default:
@@ -72,12 +73,66 @@ absl::StatusOr<std::unique_ptr<CoarsenClient>> CoarsenClient::Create(const Clien
   return std::unique_ptr<CoarsenClient>(new CoarsenClient(std::move(impl)));
 }
 
+// header.operation and header.refine of a call (CoarsenHeader fields 20, 21).
+struct CoarsenClient::Operation {
+  v1::Operation operation = v1::OPERATION_UNSPECIFIED;
+  v1::RefineSettings refine;
+};
+
 absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, const core::CoarsenOptions& options,
                                                     const CallOptions& call) {
   // As core::Coarsen says in-process: on the wire 0 would mean the server's default (1, or 8 for a field).
   if (options.levels < 1) {
     return absl::InvalidArgumentError(absl::StrCat("levels must be at least 1, got ", options.levels));
   }
+  return Call(mesh, options, Operation{}, call);
+}
+
+absl::StatusOr<CoarsenReply> CoarsenClient::Refine(const core::Mesh& mesh, const core::RefineOptions& options,
+                                                   const CallOptions& call) {
+  // As core::Refine says in-process (0 on the wire would mean the server's default).
+  if (options.levels < 1 || options.levels > 8) {
+    return absl::InvalidArgumentError(absl::StrCat("levels must be 1 to 8, got ", options.levels));
+  }
+  core::CoarsenOptions shared;
+  shared.region = options.region;
+  shared.size_field = options.size_field;
+  shared.feature_angle_deg = options.feature_angle_deg;
+  shared.hausd = options.hausd;
+  shared.sets = options.sets;
+  Operation op;
+  op.operation = v1::OPERATION_REFINE;
+  op.refine.set_levels(options.levels);
+  if (options.size_field != nullptr) op.refine.set_size_ratio(options.size_ratio);
+  op.refine.set_smoothing(options.smooth_templates);
+  CallOptions with_fields = call;
+  if (!options.fields.empty()) with_fields.fields = &options.fields;
+  return Call(mesh, shared, op, with_fields);
+}
+
+absl::StatusOr<CoarsenReply> CoarsenClient::Adapt(const core::Mesh& mesh, const core::AdaptOptions& options,
+                                                  const CallOptions& call) {
+  if (options.size_field == nullptr) return absl::InvalidArgumentError("adapt takes a size field");
+  if (options.rounds < 1 || options.coarsen_levels < 1 || options.refine_levels < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("rounds (", options.rounds, "), coarsen_levels (",
+                                                   options.coarsen_levels, ") and refine_levels (",
+                                                   options.refine_levels, ") must be at least 1"));
+  }
+  core::CoarsenOptions shared;
+  shared.size_field = options.size_field;
+  shared.levels = options.coarsen_levels;
+  shared.feature_angle_deg = options.feature_angle_deg;
+  shared.hausd = options.hausd;
+  shared.sets = options.sets;
+  Operation op;
+  op.operation = v1::OPERATION_ADAPT;
+  op.refine.set_levels(options.refine_levels);
+  op.refine.set_rounds(options.rounds);
+  return Call(mesh, shared, op, call);
+}
+
+absl::StatusOr<CoarsenReply> CoarsenClient::Call(const core::Mesh& mesh, const core::CoarsenOptions& options,
+                                                 const Operation& op, const CallOptions& call) {
   // The size field replaces the region; node / cell values follow the mesh arrays in the chunks.
   const core::SizeField* size_field = options.size_field.get();
   const std::vector<double>* target_sizes = nullptr;
@@ -105,7 +160,11 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
   } else if (call.send_region) {
     wire::RegionToProto(options.region, header->mutable_region());
   }
-  header->mutable_options()->set_levels(options.levels);
+  if (op.operation != v1::OPERATION_REFINE) header->mutable_options()->set_levels(options.levels);
+  if (op.operation != v1::OPERATION_UNSPECIFIED) {
+    header->set_operation(op.operation);
+    *header->mutable_refine() = op.refine;
+  }
   header->mutable_options()->set_feature_angle_deg(options.feature_angle_deg);
   header->mutable_options()->set_hausd(options.hausd);
   header->mutable_options()->set_dry_run(call.dry_run);
@@ -154,6 +213,12 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Coarsen(const core::Mesh& mesh, cons
         have_diagnostics = true;
         reply.warnings.assign(response.diagnostics().warnings().begin(), response.diagnostics().warnings().end());
         reply.diagnostics = wire::DiagnosticsFromProto(response.diagnostics().coarsen());
+        if (response.diagnostics().coarsen().has_refine()) {
+          reply.refine = wire::RefineDiagnosticsFromProto(response.diagnostics().coarsen());
+        }
+        if (response.diagnostics().coarsen().has_adapt()) {
+          reply.adapt = wire::AdaptDiagnosticsFromProto(response.diagnostics().coarsen());
+        }
         reply.field_reports.clear();
         for (const v1::FieldTransferReport& r : response.diagnostics().coarsen().field_transfers()) {
           reply.field_reports.push_back({r.integral_before(), r.integral_after(), r.volume_before(), r.volume_after(),

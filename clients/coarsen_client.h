@@ -7,14 +7,17 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/adapt.h"
 #include "core/coarsen.h"
 #include "core/field_transfer.h"
 #include "core/mesh.h"
+#include "core/refine.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/support/channel_arguments.h"
 #include "grpcpp/support/status.h"
@@ -52,6 +55,10 @@ struct CoarsenReply {
   std::vector<core::StageTime> server_timing;   // receive, queue, validate, coarsen, checksum, send
   std::string sha256_hex;                       // checked against the mesh received
   uint64_t bytes_sent = 0, bytes_received = 0;  // request / response message bytes
+  // Refine / Adapt calls: the core's own diagnostics, as core::Refine / core::Adapt return them in-process
+  // (`diagnostics` above then holds their common counts, quality, sets and notes).
+  std::optional<core::RefineDiagnostics> refine;
+  std::optional<core::AdaptDiagnostics> adapt;
 };
 
 struct CallOptions {
@@ -88,9 +95,21 @@ class CoarsenClient {
   // its checksum does not match.
   absl::StatusOr<CoarsenReply> Coarsen(const core::Mesh& mesh, const core::CoarsenOptions& options,
                                        const CallOptions& call = {});
+  // The same call with header.operation REFINE: core::Refine on the server (region or size field, levels,
+  // size_ratio, smooth_templates, boundary model, sets; options.fields, when not empty, take the place of
+  // call.fields). UNIMPLEMENTED passes through for what the core cannot refine yet (HEX8 templates).
+  absl::StatusOr<CoarsenReply> Refine(const core::Mesh& mesh, const core::RefineOptions& options,
+                                      const CallOptions& call = {});
+  // header.operation ADAPT: core::Adapt on the server (size field required; rounds, coarsen_levels and
+  // refine_levels per round, boundary model, sets); call.fields are transferred as coarsening does.
+  absl::StatusOr<CoarsenReply> Adapt(const core::Mesh& mesh, const core::AdaptOptions& options,
+                                     const CallOptions& call = {});
   absl::StatusOr<ServerInfo> GetServerInfo();
 
  private:
+  struct Operation;
+  absl::StatusOr<CoarsenReply> Call(const core::Mesh& mesh, const core::CoarsenOptions& options, const Operation& op,
+                                    const CallOptions& call);
   struct Impl;
   explicit CoarsenClient(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;

@@ -28,7 +28,7 @@ target_include_directories(meshadapt_proto SYSTEM PUBLIC ${MESHADAPT_PROTO_OUT})
 target_link_libraries(meshadapt_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 set_target_properties(meshadapt_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(meshadapt_wire STATIC wire/mesh_wire.cc)
+add_library(meshadapt_wire STATIC wire/mesh_wire.cc wire/refine_wire.cc)
 target_include_directories(meshadapt_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(meshadapt_wire PRIVATE ${MESHADAPT_WARNINGS})
 target_link_libraries(meshadapt_wire PUBLIC meshadapt_proto meshadapt_core PRIVATE OpenSSL::Crypto)

@@ -6,12 +6,18 @@
 #include <memory>
 #include <utility>
 
+#include <cmath>
+
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/adapt.h"
+#include "core/refine.h"
 #include "core/quality.h"
 #include "core/region.h"
 #include "core/size_field.h"
 #include "core/validate.h"
 #include "proto/wire/mesh_wire.h"
+#include "proto/wire/refine_wire.h"
 
 namespace meshadapt::server {
 namespace {
@@ -39,8 +45,124 @@ void DryRunDiagnostics(const core::Mesh& mesh, const std::vector<uint8_t>& selec
   d->notes.push_back("dry run: the mesh was validated and returned unchanged");
 }
 
+// Fills the outcome's fields: the request's (unchanged mesh) or transferred onto the output through the
+// provenance maps (core/field_transfer.h), as coarsening and `meshadapt adapt` do.
+absl::Status TransferFields(const CoarsenSpec& spec, const core::Mesh& input, const std::vector<core::Id>& old2new,
+                            const std::vector<core::Id>& new2old, JobOutcome* out) {
+  if (out->unchanged || spec.fields.empty()) {
+    out->fields = spec.fields;
+    out->field_reports.assign(spec.fields.size(), core::FieldTransferReport{});
+    return absl::OkStatus();
+  }
+  absl::StatusOr<core::FieldTransfer> transfer = core::FieldTransfer::Build(input, out->output, old2new, new2old);
+  absl::StatusOr<std::vector<core::Field>> fields =
+      transfer.ok() ? core::TransferFields(*transfer, spec.fields, &out->field_reports) : transfer.status();
+  if (!fields.ok()) return fields.status();
+  out->fields = *std::move(fields);
+  return absl::OkStatus();
+}
+
+// OPERATION_REFINE / OPERATION_ADAPT on the validated mesh. Neither core entry point polls a stop callback:
+// the job checks the control before and after. A refinement whose least output (every region cell split
+// into 3^dim per level) exceeds max_output_cells is refused before it runs, any output over it after.
+void RunRefineOrAdapt(const CoarsenSpec& spec, const core::Mesh& mesh,
+                      const std::shared_ptr<const core::SizeField>& size_field, const std::vector<uint8_t>& selected,
+                      const core::ValidationReport& report, int threads, int64_t max_output_cells,
+                      JobOutcome* out) {
+  const char* what = spec.operation == v1::OPERATION_REFINE ? "refined" : "adapted";
+  std::vector<core::Id> old2new, new2old;
+  if (spec.operation == v1::OPERATION_REFINE) {
+    if (!selected.empty()) {
+      const double split = mesh.cell_type == core::CellType::kQuad4 ? 9.0 : 27.0;
+      const double least = static_cast<double>(Count(selected)) * std::pow(split, spec.refine_levels);
+      if (least > static_cast<double>(max_output_cells)) {
+        out->status = absl::ResourceExhaustedError(absl::StrFormat(
+            "refining %d region cells %d levels makes at least %.0f cells; this server returns at most %d "
+            "(--max-cells)",
+            Count(selected), spec.refine_levels, least, max_output_cells));
+        return;
+      }
+    }
+    core::RefineOptions options;
+    if (spec.region.has_value()) options.region = *spec.region;
+    options.size_field = size_field;
+    options.levels = spec.refine_levels;
+    options.size_ratio = spec.size_ratio;
+    options.smooth_templates = spec.smooth_templates;
+    options.feature_angle_deg = spec.feature_angle_deg;
+    options.hausd = spec.hausd;
+    options.sets = spec.sets;
+    options.fields = spec.fields;
+    options.input_validated = true;
+    options.threads = threads;
+    absl::StatusOr<core::RefineResult> result = core::Refine(mesh, options);
+    if (!result.ok()) {
+      out->status = result.status();
+      return;
+    }
+    out->output = std::move(result->mesh);
+    out->diagnostics = wire::CommonDiagnostics(result->diagnostics);
+    out->refine = std::move(result->diagnostics);
+    out->sets = std::move(result->sets);
+    out->unchanged = out->output == mesh;
+    if (!out->unchanged) {
+      out->fields = std::move(result->fields);
+      out->field_reports = out->refine->field_reports;
+    }
+    old2new = std::move(result->old_verts2new_verts);
+    new2old = std::move(result->new_cells2old_cells);
+  } else {
+    core::AdaptOptions options;
+    options.size_field = size_field;
+    options.rounds = spec.rounds;
+    options.coarsen_levels = spec.levels;
+    options.refine_levels = spec.refine_levels;
+    options.feature_angle_deg = spec.feature_angle_deg;
+    options.hausd = spec.hausd;
+    options.sets = spec.sets;
+    options.threads = threads;
+    absl::StatusOr<core::AdaptResult> result = core::Adapt(mesh, options);
+    if (!result.ok()) {
+      out->status = result.status();
+      return;
+    }
+    out->output = std::move(result->mesh);
+    out->diagnostics = wire::CommonDiagnostics(result->diagnostics);
+    // What core::Adapt does not report, measured as coarsening reports it.
+    const core::QualitySummary before = core::Summarize(report.cell_quality);
+    const core::QualitySummary after = core::Summarize(core::ScaledJacobians(out->output, threads));
+    out->diagnostics.input_nodes = mesh.nverts();
+    out->diagnostics.output_nodes = out->output.nverts();
+    out->diagnostics.min_scaled_jacobian_before = before.min;
+    out->diagnostics.mean_scaled_jacobian_before = before.mean;
+    out->diagnostics.mean_scaled_jacobian_after = after.mean;
+    out->adapt = std::move(result->diagnostics);
+    out->sets = std::move(result->sets);
+    out->unchanged = out->output == mesh;
+    old2new = std::move(result->old_verts2new_verts);
+    new2old = std::move(result->new_cells2old_cells);
+    if (absl::Status s = TransferFields(spec, mesh, old2new, new2old, out); !s.ok()) {
+      out->status = s;
+      return;
+    }
+  }
+  if (out->unchanged) {
+    out->fields = spec.fields;
+    out->field_reports.assign(spec.fields.size(), core::FieldTransferReport{});
+    return;
+  }
+  if (out->output.ncells() > max_output_cells) {
+    out->status = absl::ResourceExhaustedError(absl::StrCat("the ", what, " mesh has ", out->output.ncells(),
+                                                            " cells; this server returns at most ", max_output_cells,
+                                                            " (--max-cells)"));
+    return;
+  }
+  out->provenance.old_verts2new_verts = std::move(old2new);
+  out->provenance.new_cells2old_cells = std::move(new2old);
+}
+
 void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress, int threads,
-         JobOutcome* out) {
+         int64_t max_output_cells, JobOutcome* out) {
   auto stopped = [&] {
     if (!control->ShouldStop()) return false;
     out->status = control->StopStatus();
@@ -106,7 +228,12 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
   if (stopped()) return;
 
   start = Clock::now();
-  if (spec.dry_run) {
+  if (!spec.dry_run && spec.operation != v1::OPERATION_COARSEN) {
+    progress(v1::STAGE_COARSENING, 0);
+    RunRefineOrAdapt(spec, mesh, size_field, selected, *report_ptr, threads, max_output_cells, out);
+    if (!out->status.ok()) return;
+    progress(v1::STAGE_COARSENING, 1);
+  } else if (spec.dry_run) {
     out->output = std::move(mesh);
     out->sets = spec.sets;
     out->fields = spec.fields;
@@ -139,21 +266,12 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
     out->diagnostics = std::move(result->diagnostics);
     out->sets = std::move(result->sets);
     out->unchanged = out->output == mesh;
-    if (out->unchanged) {
-      out->fields = spec.fields;
-      out->field_reports.assign(spec.fields.size(), core::FieldTransferReport{});
-    } else {
-      if (!spec.fields.empty()) {
-        absl::StatusOr<core::FieldTransfer> transfer = core::FieldTransfer::Build(
-            mesh, out->output, result->old_verts2new_verts, result->new_cells2old_cells);
-        absl::StatusOr<std::vector<core::Field>> fields =
-            transfer.ok() ? core::TransferFields(*transfer, spec.fields, &out->field_reports) : transfer.status();
-        if (!fields.ok()) {
-          out->status = fields.status();
-          return;
-        }
-        out->fields = *std::move(fields);
-      }
+    if (absl::Status s = TransferFields(spec, mesh, result->old_verts2new_verts, result->new_cells2old_cells, out);
+        !s.ok()) {
+      out->status = s;
+      return;
+    }
+    if (!out->unchanged) {
       out->provenance.old_verts2new_verts = std::move(result->old_verts2new_verts);
       out->provenance.new_cells2old_cells = std::move(result->new_cells2old_cells);
     }
@@ -188,10 +306,10 @@ absl::Status CallControl::StopStatus() const {
 }
 
 JobOutcome RunCoarsenJob(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress,
-                         int threads) {
+                         int threads, int64_t max_output_cells) {
   JobOutcome out;
   try {
-    Run(spec, std::move(mesh), control, progress, std::max(threads, 1), &out);
+    Run(spec, std::move(mesh), control, progress, std::max(threads, 1), max_output_cells, &out);
   } catch (const std::exception& e) {
     out = JobOutcome{};
     out.status = absl::InternalError(absl::StrCat("the job failed: ", e.what()));

@@ -9,12 +9,16 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/adapt.h"
 #include "core/coarsen.h"
+#include "core/refine.h"
 #include "core/field_transfer.h"
 #include "core/mesh.h"
 #include "proto/wire/mesh_wire.h"
@@ -88,6 +92,9 @@ struct JobOutcome {
   core::Mesh output;
   std::vector<std::string> warnings;     // validation warnings
   core::CoarsenDiagnostics diagnostics;  // the core's; for a dry run, counts, region and quality
+  // OPERATION_REFINE / OPERATION_ADAPT: the core's own diagnostics (`diagnostics` holds their common part).
+  std::optional<core::RefineDiagnostics> refine;
+  std::optional<core::AdaptDiagnostics> adapt;
   wire::Provenance provenance;           // the core's maps (empty when unchanged: the identity)
   core::MeshSets sets;                   // the request's sets on `output`
   std::vector<core::Field> fields;       // the request's fields on `output`
@@ -103,9 +110,11 @@ struct JobOutcome {
 // status otherwise
 // (UNIMPLEMENTED for HEX8, INTERNAL for a bug); control->StopStatus() when stopped. Exceptions (bad_alloc)
 // become INTERNAL. threads: the request's budget (ServerOptions::threads_per_request) for validation and
-// the core (core::CoarsenOptions::threads); the result does not depend on it.
+// the core (core::CoarsenOptions::threads); the result does not depend on it. spec.operation picks
+// core::Coarsen, core::Refine or core::Adapt (their errors pass through the same way); a refined or adapted
+// mesh over max_output_cells (the server's --max-cells) is RESOURCE_EXHAUSTED.
 JobOutcome RunCoarsenJob(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const ProgressFn& progress,
-                         int threads = 1);
+                         int threads = 1, int64_t max_output_cells = std::numeric_limits<int64_t>::max());
 
 }  // namespace meshadapt::server
 

@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "proto/wire/mesh_wire.h"
+#include "proto/wire/refine_wire.h"
 #include "server/logging.h"
 #include "server/proto_convert.h"
 #include "server/status_convert.h"
@@ -230,7 +231,8 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
     started_at_ = Clock::now();
     JobOutcome outcome = RunCoarsenJob(
         assembler_.spec(), std::move(input_), control_.get(),
-        [this](v1::Stage stage, double fraction) { Progress(stage, fraction); }, service_->options_.threads_per_request);
+        [this](v1::Stage stage, double fraction) { Progress(stage, fraction); }, service_->options_.threads_per_request,
+        service_->options_.max_cells);
     input_ = core::Mesh{};
     finished_at_ = Clock::now();
     if (outcome.status.code() == absl::StatusCode::kInternal) {
@@ -254,6 +256,9 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       wire::DiagnosticsToProto(outcome_->diagnostics, diagnostics.mutable_diagnostics()->mutable_coarsen());
       wire::FieldReportsToProto(outcome_->fields, outcome_->field_reports,
                                 diagnostics.mutable_diagnostics()->mutable_coarsen());
+      v1::CoarsenDiagnostics* core_diagnostics = diagnostics.mutable_diagnostics()->mutable_coarsen();
+      if (outcome_->refine) wire::RefineDiagnosticsToProto(*outcome_->refine, core_diagnostics->mutable_refine());
+      if (outcome_->adapt) wire::AdaptDiagnosticsToProto(*outcome_->adapt, core_diagnostics->mutable_adapt());
       pending_.push_back(std::move(diagnostics));
       v1::CoarsenResponse sending;
       sending.mutable_progress()->set_stage(v1::STAGE_SENDING);
@@ -372,6 +377,7 @@ class CoarsenReactor final : public grpc::ServerBidiReactor<v1::CoarsenRequest, 
       fields.push_back({"cell_type", std::string(core::CellTypeName(spec.cell_type))});
       fields.push_back({"cells_in", static_cast<int64_t>(spec.cell_count)});
       fields.push_back({"dry_run", spec.dry_run});
+      fields.push_back({"operation", std::string(v1::Operation_Name(spec.operation))});
     }
     if (logged_status_.ok()) fields.push_back({"cells_out", static_cast<int64_t>(cells_out_)});
     if (received_at_ != Clock::time_point{}) fields.push_back({"receive_ms", MsBetween(start_, received_at_)});

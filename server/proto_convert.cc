@@ -9,6 +9,72 @@
 #include "server/server_options.h"
 
 namespace meshadapt::server {
+namespace {
+
+// core::Refine's level limit, core::Adapt's rounds limit on the wire.
+constexpr int kMaxRefineLevels = 8;
+constexpr int kMaxRounds = 16;
+
+// header.operation and header.refine into the spec: the settings' defaults, their ranges, and which
+// operation takes what.
+absl::Status OperationFromHeader(const v1::CoarsenHeader& header, CoarsenSpec* spec) {
+  switch (header.operation()) {
+    case v1::OPERATION_UNSPECIFIED:
+    case v1::OPERATION_COARSEN:
+      spec->operation = v1::OPERATION_COARSEN;
+      break;
+    case v1::OPERATION_REFINE:
+    case v1::OPERATION_ADAPT:
+      spec->operation = header.operation();
+      break;
+    default:
+      return absl::InvalidArgumentError(absl::StrCat("header.operation is ", static_cast<int>(header.operation()),
+                                                     "; it must be COARSEN, REFINE or ADAPT"));
+  }
+  const v1::RefineSettings& refine = header.refine();
+  if (spec->operation == v1::OPERATION_COARSEN) {
+    if (header.has_refine()) {
+      return absl::InvalidArgumentError("header.refine is for operation REFINE or ADAPT, not COARSEN");
+    }
+    return absl::OkStatus();
+  }
+  const bool adapt = spec->operation == v1::OPERATION_ADAPT;
+  if (adapt && !header.has_size_field()) {
+    return absl::InvalidArgumentError("operation ADAPT takes header.size_field (and no header.region)");
+  }
+  if (!adapt && header.options().levels() != 0) {
+    return absl::InvalidArgumentError(absl::StrCat("header.options.levels is ", header.options().levels(),
+                                                   "; operation REFINE counts its levels in header.refine.levels"));
+  }
+  spec->refine_levels = refine.levels() != 0 ? refine.levels() : (header.has_size_field() ? 3 : 1);
+  if (spec->refine_levels < 1 || spec->refine_levels > kMaxRefineLevels) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("header.refine.levels is ", refine.levels(), "; it must be 1 to ", kMaxRefineLevels));
+  }
+  if (refine.size_ratio() != 0) {
+    if (adapt) return absl::InvalidArgumentError("header.refine.size_ratio is for operation REFINE, not ADAPT");
+    if (!(refine.size_ratio() > 1) || !std::isfinite(refine.size_ratio())) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("header.refine.size_ratio is ", refine.size_ratio(), "; it must be finite and > 1"));
+    }
+    spec->size_ratio = refine.size_ratio();
+  }
+  if (refine.has_smoothing()) {
+    if (adapt) return absl::InvalidArgumentError("header.refine.smoothing is for operation REFINE, not ADAPT");
+    spec->smooth_templates = refine.smoothing();
+  }
+  if (refine.rounds() != 0) {
+    if (!adapt) return absl::InvalidArgumentError("header.refine.rounds is for operation ADAPT, not REFINE");
+    if (refine.rounds() < 1 || refine.rounds() > kMaxRounds) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("header.refine.rounds is ", refine.rounds(), "; it must be 1 to ", kMaxRounds));
+    }
+    spec->rounds = refine.rounds();
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size_t max_message_bytes) {
   CoarsenSpec spec;
@@ -34,6 +100,7 @@ absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size
         (f.association == core::FieldAssociation::kPoint ? spec.node_count : spec.cell_count);
   }
   const v1::CoarsenOptions& options = header.options();
+  if (absl::Status s = OperationFromHeader(header, &spec); !s.ok()) return s;
   spec.dry_run = options.dry_run();
   spec.levels = options.levels() == 0 ? (header.has_size_field() ? 8 : 1) : options.levels();
   if (spec.levels < 1 || spec.levels > kMaxLevels) {

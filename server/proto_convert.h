@@ -42,12 +42,22 @@ struct CoarsenSpec {
   uint64_t field_value_count = 0;  // MeshChunk.field_values values the stream brings
   size_t max_chunk_bytes = wire::kDefaultChunkBytes;
   core::MeshSets sets;  // header.mesh.sets
+  // header.operation (UNSPECIFIED read as COARSEN) and header.refine, defaults applied. For ADAPT, `levels`
+  // is the most coarsening levels per round and refine_levels the most refinement levels per round.
+  v1::Operation operation = v1::OPERATION_COARSEN;
+  int refine_levels = 1;
+  double size_ratio = 1.4142135623730951;
+  bool smooth_templates = true;
+  int rounds = 3;
 };
 
 // Checks a header: the mesh header (wire::MeshAssembler::Start's rules), levels in 1..kMaxLevels (0 is 1;
 // with a size field 8), a region unless dry_run or a size field (wire::RegionFromProto; not both a region
 // and a size field), the size field (wire::SizeFieldFromProto; a side_set_id must name a side set of
-// header.mesh.sets), smoothing not switched off (UNIMPLEMENTED), the request id at most 128 characters. max_chunk_bytes is capped at `max_message_bytes`. INVALID_ARGUMENT naming the
+// header.mesh.sets), smoothing not switched off (UNIMPLEMENTED), the request id at most 128 characters,
+// the operation and its settings (RefineSettings: levels 1..8, size_ratio > 1, rounds 1..16; REFINE takes no
+// options.levels, ADAPT a size field; refine settings need REFINE or ADAPT). max_chunk_bytes is capped at
+// `max_message_bytes`. INVALID_ARGUMENT naming the
 // field otherwise.
 absl::StatusOr<CoarsenSpec> SpecFromHeader(const v1::CoarsenHeader& header, size_t max_message_bytes);
 

@@ -844,17 +844,32 @@ void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostic
     p->set_smooth_parts(b.smooth_parts);
     p->set_feature_curves(b.feature_curves);
   }
-  if (d.size_fit) {
-    const core::SizeFit& f = *d.size_fit;
-    v1::SizeFit* p = out->mutable_size_fit();
-    p->mutable_histogram()->Add(f.histogram.begin(), f.histogram.end());
-    p->set_cells(f.cells);
-    p->set_within_factor_2(f.within_factor_2);
-    p->mutable_coarsened_histogram()->Add(f.coarsened_histogram.begin(), f.coarsened_histogram.end());
-    p->set_coarsened_cells(f.coarsened_cells);
-    p->set_coarsened_within_factor_2(f.coarsened_within_factor_2);
-    p->mutable_level_region_cells()->Add(f.level_region_cells.begin(), f.level_region_cells.end());
+  if (d.size_fit) SizeFitToProto(*d.size_fit, out->mutable_size_fit());
+}
+
+void SizeFitToProto(const core::SizeFit& f, v1::SizeFit* p) {
+  p->Clear();
+  p->mutable_histogram()->Add(f.histogram.begin(), f.histogram.end());
+  p->set_cells(f.cells);
+  p->set_within_factor_2(f.within_factor_2);
+  p->mutable_coarsened_histogram()->Add(f.coarsened_histogram.begin(), f.coarsened_histogram.end());
+  p->set_coarsened_cells(f.coarsened_cells);
+  p->set_coarsened_within_factor_2(f.coarsened_within_factor_2);
+  p->mutable_level_region_cells()->Add(f.level_region_cells.begin(), f.level_region_cells.end());
+}
+
+core::SizeFit SizeFitFromProto(const v1::SizeFit& q) {
+  core::SizeFit f;
+  for (int b = 0; b < core::SizeFit::kBins && b < q.histogram_size(); ++b) f.histogram[b] = q.histogram(b);
+  f.cells = q.cells();
+  f.within_factor_2 = q.within_factor_2();
+  for (int b = 0; b < core::SizeFit::kBins && b < q.coarsened_histogram_size(); ++b) {
+    f.coarsened_histogram[b] = q.coarsened_histogram(b);
   }
+  f.coarsened_cells = q.coarsened_cells();
+  f.coarsened_within_factor_2 = q.coarsened_within_factor_2();
+  f.level_region_cells.assign(q.level_region_cells().begin(), q.level_region_cells().end());
+  return f;
 }
 
 void SetsToProto(const core::MeshSets& sets, v1::MeshSets* out) {
@@ -954,19 +969,7 @@ core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& p) {
                   q.corners(),       q.corners_kept(),        q.feature_nodes(),  q.feature_nodes_kept(),
                   q.smooth_parts(),  q.feature_curves()};
   }
-  if (p.has_size_fit()) {
-    const v1::SizeFit& q = p.size_fit();
-    core::SizeFit& f = d.size_fit.emplace();
-    for (int b = 0; b < core::SizeFit::kBins && b < q.histogram_size(); ++b) f.histogram[b] = q.histogram(b);
-    f.cells = q.cells();
-    f.within_factor_2 = q.within_factor_2();
-    for (int b = 0; b < core::SizeFit::kBins && b < q.coarsened_histogram_size(); ++b) {
-      f.coarsened_histogram[b] = q.coarsened_histogram(b);
-    }
-    f.coarsened_cells = q.coarsened_cells();
-    f.coarsened_within_factor_2 = q.coarsened_within_factor_2();
-    f.level_region_cells.assign(q.level_region_cells().begin(), q.level_region_cells().end());
-  }
+  if (p.has_size_fit()) d.size_fit = SizeFitFromProto(p.size_fit());
   return d;
 }
 

@@ -141,6 +141,8 @@ absl::Status CheckTargetSizes(const std::vector<double>& values);
 // core::CoarsenDiagnostics <-> v1::CoarsenDiagnostics, field for field.
 void DiagnosticsToProto(const core::CoarsenDiagnostics& diagnostics, v1::CoarsenDiagnostics* out);
 core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& diagnostics);
+void SizeFitToProto(const core::SizeFit& fit, v1::SizeFit* out);
+core::SizeFit SizeFitFromProto(const v1::SizeFit& fit);
 
 // core::MeshSets <-> v1::MeshSets. FromProto: INVALID_ARGUMENT for arrays of different lengths or ids past
 // 32 bits (core::ValidateSets checks them against the mesh).

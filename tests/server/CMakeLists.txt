@@ -32,6 +32,7 @@ add_executable(server_tests
   drain_test.cc
   metrics_test.cc
   process_test.cc
+  refine_service_test.cc
   service_test.cc
   size_field_service_test.cc
   status_convert_test.cc

@@ -16,8 +16,10 @@ from .client import (
     Client,
     CoarsenResult,
     MeshAdaptError,
+    adapt,
     canonical_bytes,
     coarsen,
+    refine,
     server_info,
 )
 from .meshio_bridge import coarsen_mesh, from_meshio, point_sets_to_sets, to_meshio
@@ -30,11 +32,13 @@ __all__ = [
     "Client",
     "CoarsenResult",
     "MeshAdaptError",
+    "adapt",
     "canonical_bytes",
     "coarsen",
     "coarsen_mesh",
     "from_meshio",
     "point_sets_to_sets",
+    "refine",
     "server_info",
     "to_meshio",
 ]

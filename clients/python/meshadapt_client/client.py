@@ -9,7 +9,7 @@ import dataclasses
 import hashlib
 import os
 import struct
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import grpc
 import numpy as np
@@ -578,6 +578,7 @@ class Client:
         point_data: Optional[Dict] = None,
         cell_data: Optional[Dict] = None,
         categorical: Sequence[str] = (),
+        _operation: Optional[Tuple[int, Dict]] = None,
     ) -> CoarsenResult:
         """Coarsens the mesh inside the region (exactly one of box, sphere, cell_ids, blocks; see
         `meshadapt coarsen`). cells: (ncells, 4) QUAD4 or (ncells, 8) HEX8 node ids in Gmsh/VTK order;
@@ -627,7 +628,11 @@ class Client:
             (header.size_field.node_values if per_node else header.size_field.cell_values).SetInParent()
         elif not (dry_run and not regions):
             header.region.CopyFrom(_region(box, sphere, cell_ids, blocks))
-        header.options.levels = int(levels)
+        if _operation is None or _operation[0] != pb2.OPERATION_REFINE:
+            header.options.levels = int(levels)
+        if _operation is not None:
+            header.operation = _operation[0]
+            header.refine.CopyFrom(pb2.RefineSettings(**_operation[1]))
         header.options.dry_run = dry_run
         header.options.max_chunk_bytes = self.chunk_bytes
         if feature_angle_deg is not None:
@@ -702,6 +707,34 @@ class Client:
         )
 
 
+    def refine(self, cells, coords, *, levels: int = 0, size_ratio: Optional[float] = None,
+               smoothing: Optional[bool] = None, **kwargs) -> CoarsenResult:
+        """Refines the mesh conformingly (`meshadapt refine`, header.operation REFINE) inside the region
+        (box=, sphere=, cell_ids=, blocks=) or where cells are larger than size_ratio (default sqrt 2) x the
+        target of size_field= / node_sizes= / cell_sizes=. levels: 1 to 8 (0: 1 for a region, 3 with a size
+        field); smoothing: of the template nodes (default True). Every other keyword as coarsen() (block_ids,
+        sets, point_data / cell_data, feature_angle_deg, hausd, dry_run, on_progress, request_id). Input
+        nodes keep their ids; result.diagnostics["refine"] holds cells_refined, cells_templated and
+        level_region_cells. HEX8 raises MeshAdaptError(UNIMPLEMENTED) until the core has hex templates."""
+        settings = {"levels": int(levels)}
+        if size_ratio is not None:
+            settings["size_ratio"] = float(size_ratio)
+        if smoothing is not None:
+            settings["smoothing"] = bool(smoothing)
+        return self.coarsen(cells, coords, _operation=(pb2.OPERATION_REFINE, settings), **kwargs)
+
+    def adapt(self, cells, coords, *, rounds: int = 0, coarsen_levels: int = 0, refine_levels: int = 0,
+              **kwargs) -> CoarsenResult:
+        """Adapts the mesh to one size field in both directions (`meshadapt adapt`, header.operation ADAPT):
+        size_field= / node_sizes= / cell_sizes= required, no region. rounds (0: 3, at most 16) of coarsening
+        (coarsen_levels, 0: 8) then refinement (refine_levels, 0: 3) while the size fit improves. Other
+        keywords as coarsen(). result.diagnostics["adapt"] holds fit_before, fit_after and the rounds;
+        result.diagnostics["size_fit"] is the fit after."""
+        settings = {"levels": int(refine_levels), "rounds": int(rounds)}
+        return self.coarsen(cells, coords, levels=int(coarsen_levels), _operation=(pb2.OPERATION_ADAPT, settings),
+                            **kwargs)
+
+
 def default_server() -> str:
     return os.environ.get("MESHADAPT_SERVER", "127.0.0.1:50051")
 
@@ -713,6 +746,20 @@ def coarsen(cells, coords, *, server: Optional[str] = None, timeout: Optional[fl
     with Client(server or default_server(), timeout=timeout, tls_ca=tls_ca, tls_cert=tls_cert, tls_key=tls_key,
                 tls_server_name=tls_server_name) as client:
         return client.coarsen(cells, coords, **kwargs)
+
+
+def refine(cells, coords, *, server: Optional[str] = None, timeout: Optional[float] = None, **kwargs) -> CoarsenResult:
+    """One call on a fresh channel: Client(server).refine(cells, coords, **kwargs) (TLS keywords as coarsen())."""
+    tls = {k: kwargs.pop(k) for k in ("tls_ca", "tls_cert", "tls_key", "tls_server_name") if k in kwargs}
+    with Client(server or default_server(), timeout=timeout, **tls) as client:
+        return client.refine(cells, coords, **kwargs)
+
+
+def adapt(cells, coords, *, server: Optional[str] = None, timeout: Optional[float] = None, **kwargs) -> CoarsenResult:
+    """One call on a fresh channel: Client(server).adapt(cells, coords, **kwargs) (TLS keywords as coarsen())."""
+    tls = {k: kwargs.pop(k) for k in ("tls_ca", "tls_cert", "tls_key", "tls_server_name") if k in kwargs}
+    with Client(server or default_server(), timeout=timeout, **tls) as client:
+        return client.adapt(cells, coords, **kwargs)
 
 
 def server_info(server: Optional[str] = None, timeout: Optional[float] = None, **tls) -> Dict:
