@@ -488,11 +488,41 @@ class Client {
   // onProgress(stage, fraction): 'uploading' as the request's chunks go out, then the server's 'queued',
   // 'validating', 'coarsening', and 'sending' as the output arrives.
   async coarsen(cells, coords, options = {}) {
+    return this.call(cells, coords, options, null);
+  }
+
+  // Refines the mesh conformingly (`meshadapt refine`, header.operation REFINE) inside the region (box,
+  // sphere, cellIds, blocks) or where cells are larger than sizeRatio (default sqrt 2) x the target of
+  // sizeField / nodeSizes / cellSizes. levels: 1 to 8 (0 or unset: 1 for a region, 3 with a size field);
+  // smoothing: of the template nodes (default true). Other options as coarsen (blockIds, sets, pointData /
+  // cellData, featureAngleDeg, hausd, dryRun, onProgress, requestId). result.diagnostics.refine holds
+  // cells_refined, cells_templated and level_region_cells. HEX8 rejects with UNIMPLEMENTED until the core has
+  // hex templates.
+  async refine(cells, coords, options = {}) {
+    const refine = { levels: options.levels || 0 };
+    if (options.sizeRatio !== undefined) refine.size_ratio = options.sizeRatio;
+    if (options.smoothing !== undefined) refine.smoothing = !!options.smoothing;
+    return this.call(cells, coords, options, { operation: 'OPERATION_REFINE', refine, levels: 0 });
+  }
+
+  // Adapts the mesh to one size field in both directions (`meshadapt adapt`, header.operation ADAPT):
+  // sizeField / nodeSizes / cellSizes required, no region. rounds (0: 3, at most 16) of coarsening
+  // (coarsenLevels, 0: 8) then refinement (refineLevels, 0: 3) while the size fit improves. Other options as
+  // coarsen. result.diagnostics.adapt holds fit_before, fit_after and the rounds.
+  async adapt(cells, coords, options = {}) {
+    const refine = { levels: options.refineLevels || 0, rounds: options.rounds || 0 };
+    return this.call(cells, coords, options, { operation: 'OPERATION_ADAPT', refine, levels: options.coarsenLevels || 0 });
+  }
+
+  // One Coarsen call; op: null for coarsening, else {operation, refine, levels} (header fields 20, 21 and
+  // options.levels).
+  async call(cells, coords, options, op) {
     const mesh = meshArrays(cells, coords, options.blockIds, options.cellType);
     const header = {
       mesh: { cell_type: `CELL_TYPE_${mesh.cellType}`, node_count: mesh.coords.length / 3, cell_count: mesh.blockIds.length },
+      ...(op ? { operation: op.operation, refine: op.refine } : {}),
       options: {
-        levels: options.levels || 1, dry_run: !!options.dryRun, max_chunk_bytes: this.chunkBytes,
+        levels: op ? op.levels : options.levels || 1, dry_run: !!options.dryRun, max_chunk_bytes: this.chunkBytes,
         // --feature-angle / --hausd (docs/coarsening.md "Curved boundaries"); unset: the server's 45 degrees,
         // 0.1 x edge.
         ...(options.featureAngleDeg !== undefined ? { feature_angle_deg: options.featureAngleDeg } : {}),
@@ -617,6 +647,25 @@ async function coarsen(cells, coords, options = {}) {
   }
 }
 
+// One refine / adapt call on a fresh channel, options as for coarsen().
+async function refine(cells, coords, options = {}) {
+  const client = new Client(options.server || defaultServer(), options);
+  try {
+    return await client.refine(cells, coords, options);
+  } finally {
+    client.close();
+  }
+}
+
+async function adapt(cells, coords, options = {}) {
+  const client = new Client(options.server || defaultServer(), options);
+  try {
+    return await client.adapt(cells, coords, options);
+  } finally {
+    client.close();
+  }
+}
+
 async function serverInfo(server, options = {}) {
   const client = new Client(server || defaultServer(), options);
   try {
@@ -630,6 +679,8 @@ module.exports = {
   Client,
   MeshAdaptError,
   coarsen,
+  refine,
+  adapt,
   serverInfo,
   canonicalBytes,
   chunks,

@@ -338,6 +338,47 @@ describe('size fields and boundary sets', () => {
   });
 });
 
+describe('refine and adapt (header.operation)', () => {
+  // The converted plate refined / adapted by the CLI in-process and through the server: the same bytes.
+  const input = path.join(tmp, 'plate_refine.vtu');
+  const inProcess = (args) => {
+    const out = path.join(tmp, `${args[0]}_cli.vtu`);
+    execFileSync(CLI, [args[0], input, out, ...args.slice(1)]);
+    return ma.readVtu(out);
+  };
+  test('refine in a box equals meshadapt refine in-process', async () => {
+    execFileSync(CLI, ['convert', PLATE, input]);
+    const mesh = ma.readVtu(input);
+    const cli = inProcess(['refine', '--box', BOX.join(','), '--levels', '1']);
+    const r = await ma.refine(mesh.cells, mesh.coords, {
+      cellType: mesh.cellType, blockIds: mesh.blockIds, box: BOX, levels: 1, server: address,
+    });
+    assert.ok(r.blockIds.length > mesh.blockIds.length);
+    assert.ok(ma.canonicalBytes(r).equals(ma.canonicalBytes(cli)));
+    assert.ok(r.diagnostics.refine.cells_refined > 0);
+    assert.equal(r.oldNodesToNewNodes.length, mesh.coords.length / 3);
+  });
+  test('adapt to a size ball equals meshadapt adapt in-process', async () => {
+    const mesh = ma.readVtu(input);
+    const ball = [3.2, 1.0, 0.6, 0.03, 0.3, 0.4];
+    const cli = inProcess(['adapt', '--size-ball', ball.join(','), '--rounds', '2']);
+    const r = await ma.adapt(mesh.cells, mesh.coords, {
+      cellType: mesh.cellType, blockIds: mesh.blockIds, rounds: 2, server: address,
+      sizeField: { ball: { center: ball.slice(0, 2), radius: ball[2], vIn: ball[3], vOut: ball[4], thickness: ball[5] } },
+    });
+    assert.ok(ma.canonicalBytes(r).equals(ma.canonicalBytes(cli)));
+    const fit = r.diagnostics.adapt;
+    assert.ok(fit.fit_after.within_factor_2 > fit.fit_before.within_factor_2);
+  });
+  test('bad settings keep their code', async () => {
+    const { cells, coords } = grid(4, 4);
+    await assert.rejects(ma.refine(cells, coords, { box: [1, 1, 3, 3], levels: 9, server: address }),
+      (e) => e.code === 'INVALID_ARGUMENT' && e.message.includes('header.refine.levels'));
+    await assert.rejects(ma.adapt(cells, coords, { box: [1, 1, 3, 3], server: address }),
+      (e) => e.code === 'INVALID_ARGUMENT' && e.message.includes('size_field'));
+  });
+});
+
 describe('TLS', () => {
   const haveOpenssl = (() => {
     try {
