@@ -50,6 +50,7 @@ add_executable(meshadapt
   cli/commands.cc
   cli/meshadapt_main.cc
   cli/refine_command.cc
+  cli/refine_remote.cc
   cli/render_command.cc
 )
 target_compile_options(meshadapt PRIVATE ${MESHADAPT_WARNINGS})

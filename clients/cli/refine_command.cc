@@ -14,6 +14,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
+#include "clients/cli/refine_remote.h"
 #include "core/io/mesh_file.h"
 #include "core/provenance.h"
 #include "core/quality.h"
@@ -209,7 +210,8 @@ int RunRefine(const CoarsenCommandOptions& options, std::ostream& out, std::ostr
   std::vector<FieldOrigin> origin;
   if (const int code = InputFields(options, file, &refine.fields, &origin, err); code >= 0) return code;
   const auto refine_start = Clock::now();
-  absl::StatusOr<core::RefineResult> result = core::Refine(input, refine);
+  absl::StatusOr<core::RefineResult> result =
+      options.server.empty() ? core::Refine(input, refine) : RefineOnServer(options, input, refine);
   const double refine_s = SecondsSince(refine_start);
   if (!result.ok()) {
     err << "meshadapt: " << result.status().message() << "\n";
@@ -270,7 +272,8 @@ int RunAdapt(const CoarsenCommandOptions& options, int rounds, std::ostream& out
   std::vector<core::Field> fields;
   std::vector<FieldOrigin> origin;
   if (const int code = InputFields(options, file, &fields, &origin, err); code >= 0) return code;
-  absl::StatusOr<core::AdaptResult> result = core::Adapt(input, adapt);
+  absl::StatusOr<core::AdaptResult> result =
+      options.server.empty() ? core::Adapt(input, adapt) : AdaptOnServer(options, input, adapt);
   if (!result.ok()) {
     err << "meshadapt: " << result.status().message() << "\n";
     return kExitInvalid;
@@ -386,6 +389,7 @@ RefineCommand::RefineCommand(CLI::App* app, bool adapt) : adapt_(adapt), flags_(
   cmd_->add_option("--categorical", options_.categorical, "NAME,...: cell arrays of integer labels, moved by majority")
       ->delimiter(',');
   cmd_->add_flag("--ascii", f.ascii, "Write ASCII (default binary)");
+  cmd_->add_option("--server", options_.server, "HOST:PORT of a meshadapt-server: run there (same output and report)");
   cmd_->add_option("--threads", options_.threads, "N: threads for the whole-mesh sweeps (default 1; 0: one per CPU)")
       ->check(CLI::Range(0, 1024));
 }

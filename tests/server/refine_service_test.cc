@@ -257,5 +257,30 @@ TEST(RefineServiceTest, BadSettingsAreRefusedNamingTheField) {
   EXPECT_TRUE(RunCall(stub.get(), RefineStream(mesh, region, 1)).status.ok());
 }
 
+// `meshadapt refine --server` and `meshadapt adapt --server` write the file the in-process command writes,
+// byte for byte (the bundled plate, a box and a size ball).
+TEST(RefineServiceTest, CliServerFlagWritesTheInProcessFile) {
+  TestServer server;
+  const std::string dir = TempDir("refine_cli");
+  const std::string cli = MESHADAPT_CLI;
+  const std::string in = dir + "/in.vtu";
+  ASSERT_EQ(RunCommand(cli + " convert " + MESHADAPT_EXAMPLES + "/plate_with_hole.msh " + in + " > /dev/null"), 0);
+  const std::vector<std::string> commands = {"refine " + in + " OUT --box 2.6,0.1,3.9,1.9",
+                                             "adapt " + in + " OUT --size-ball 3.2,1.0,0.6,0.03,0.3,0.4 --rounds 2"};
+  for (const std::string& command : commands) {
+    SCOPED_TRACE(command);
+    const auto run = [&](const std::string& out, const std::string& extra) {
+      std::string c = command;
+      c.replace(c.find("OUT"), 3, out);
+      return RunCommand(cli + " " + c + extra + " > " + dir + "/log.txt 2>&1");
+    };
+    ASSERT_EQ(run(dir + "/local.vtu", ""), 0) << ReadFileOrEmpty(dir + "/log.txt");
+    ASSERT_EQ(run(dir + "/remote.vtu", " --server " + server.address()), 0) << ReadFileOrEmpty(dir + "/log.txt");
+    const std::string local = ReadFileOrEmpty(dir + "/local.vtu");
+    EXPECT_GT(local.size(), 1000u);
+    EXPECT_TRUE(local == ReadFileOrEmpty(dir + "/remote.vtu"));
+  }
+}
+
 }  // namespace
 }  // namespace meshadapt::testing
