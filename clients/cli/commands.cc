@@ -26,6 +26,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
 #include "clients/cli/render/histogram_plot.h"
+#include "clients/cli/refine_remote.h"
 #include "clients/cli/render/surface.h"
 #include "clients/coarsen_client.h"
 #include "clients/health_client.h"
@@ -518,13 +519,7 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
                                                     const core::CoarsenOptions& coarsen, std::ostream& err,
                                                     std::vector<core::Field>* fields,
                                                     std::vector<core::FieldTransferReport>* field_reports) {
-  client::ClientOptions client_options;
-  client_options.target = options.server;
-  client_options.tls_ca_file = options.tls_ca;
-  client_options.tls_cert_file = options.tls_cert;
-  client_options.tls_key_file = options.tls_key;
-  client_options.timeout_s = options.timeout_s;
-  absl::StatusOr<std::unique_ptr<client::CoarsenClient>> client = client::CoarsenClient::Create(client_options);
+  absl::StatusOr<std::unique_ptr<client::CoarsenClient>> client = ConnectToServer(options);
   if (!client.ok()) return client.status();
   absl::StatusOr<client::CoarsenReply> reply;
   {
@@ -537,11 +532,7 @@ absl::StatusOr<core::CoarsenResult> CoarsenOnServer(const CoarsenCommandOptions&
     }
     reply = (*client)->Coarsen(mesh, coarsen, call);
   }
-  if (!reply.ok()) {
-    // Errors of the job itself read as they do in-process; transport errors name the server.
-    if (!absl::IsUnavailable(reply.status()) && !absl::IsDeadlineExceeded(reply.status())) return reply.status();
-    return absl::Status(reply.status().code(), absl::StrCat("server ", options.server, ": ", reply.status().message()));
-  }
+  if (!reply.ok()) return ServerCallStatus(options, reply.status());
   core::CoarsenResult result;
   result.mesh = std::move(reply->mesh);
   result.diagnostics = std::move(reply->diagnostics);

@@ -5,12 +5,10 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "clients/coarsen_client.h"
 
 namespace meshadapt::cli {
-namespace {
 
-absl::StatusOr<std::unique_ptr<client::CoarsenClient>> Connect(const CoarsenCommandOptions& options) {
+absl::StatusOr<std::unique_ptr<client::CoarsenClient>> ConnectToServer(const CoarsenCommandOptions& options) {
   client::ClientOptions client_options;
   client_options.target = options.server;
   client_options.tls_ca_file = options.tls_ca;
@@ -20,20 +18,17 @@ absl::StatusOr<std::unique_ptr<client::CoarsenClient>> Connect(const CoarsenComm
   return client::CoarsenClient::Create(client_options);
 }
 
-// As CoarsenOnServer: errors of the job itself read as in-process, transport errors name the server.
-absl::Status NameServer(const CoarsenCommandOptions& options, const absl::Status& status) {
+absl::Status ServerCallStatus(const CoarsenCommandOptions& options, const absl::Status& status) {
   if (!absl::IsUnavailable(status) && !absl::IsDeadlineExceeded(status)) return status;
   return absl::Status(status.code(), absl::StrCat("server ", options.server, ": ", status.message()));
 }
 
-}  // namespace
-
 absl::StatusOr<core::RefineResult> RefineOnServer(const CoarsenCommandOptions& options, const core::Mesh& mesh,
                                                   const core::RefineOptions& refine) {
-  absl::StatusOr<std::unique_ptr<client::CoarsenClient>> client = Connect(options);
+  absl::StatusOr<std::unique_ptr<client::CoarsenClient>> client = ConnectToServer(options);
   if (!client.ok()) return client.status();
   absl::StatusOr<client::CoarsenReply> reply = (*client)->Refine(mesh, refine);
-  if (!reply.ok()) return NameServer(options, reply.status());
+  if (!reply.ok()) return ServerCallStatus(options, reply.status());
   if (!reply->refine.has_value()) return absl::DataLossError("the server's reply lacks the refine diagnostics");
   core::RefineResult result;
   result.mesh = std::move(reply->mesh);
@@ -54,10 +49,10 @@ absl::StatusOr<core::RefineResult> RefineOnServer(const CoarsenCommandOptions& o
 
 absl::StatusOr<core::AdaptResult> AdaptOnServer(const CoarsenCommandOptions& options, const core::Mesh& mesh,
                                                 const core::AdaptOptions& adapt) {
-  absl::StatusOr<std::unique_ptr<client::CoarsenClient>> client = Connect(options);
+  absl::StatusOr<std::unique_ptr<client::CoarsenClient>> client = ConnectToServer(options);
   if (!client.ok()) return client.status();
   absl::StatusOr<client::CoarsenReply> reply = (*client)->Adapt(mesh, adapt);
-  if (!reply.ok()) return NameServer(options, reply.status());
+  if (!reply.ok()) return ServerCallStatus(options, reply.status());
   if (!reply->adapt.has_value()) return absl::DataLossError("the server's reply lacks the adapt diagnostics");
   core::AdaptResult result;
   result.mesh = std::move(reply->mesh);

@@ -5,13 +5,23 @@
 #ifndef MESHADAPT_CLIENTS_CLI_REFINE_REMOTE_H_
 #define MESHADAPT_CLIENTS_CLI_REFINE_REMOTE_H_
 
+#include <memory>
+
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "clients/cli/commands.h"
+#include "clients/coarsen_client.h"
 #include "core/adapt.h"
 #include "core/mesh.h"
 #include "core/refine.h"
 
 namespace meshadapt::cli {
+
+// A client for options.server with its TLS files and --timeout (`coarsen --server` uses it too).
+absl::StatusOr<std::unique_ptr<client::CoarsenClient>> ConnectToServer(const CoarsenCommandOptions& options);
+// A failed call's status: the job's own errors as in-process, transport errors (UNAVAILABLE,
+// DEADLINE_EXCEEDED) prefixed with the server's address.
+absl::Status ServerCallStatus(const CoarsenCommandOptions& options, const absl::Status& status);
 
 // core::Refine(mesh, refine) on options.server (TLS and --timeout as for coarsen): the mesh, provenance, sets,
 // fields and diagnostics the server sends. Transport errors name the server; the job's read as in-process.
