@@ -270,6 +270,13 @@ absl::StatusOr<CoarsenReply> CoarsenClient::Call(const core::Mesh& mesh, const c
   if (!have_header || !have_summary || !have_diagnostics) {
     return absl::DataLossError("the server's reply lacks the output mesh, the diagnostics or the summary");
   }
+  // A server older than the operation field ignores it and coarsens: its reply lacks the operation's
+  // diagnostics.
+  const bool refine = op.operation == v1::OPERATION_REFINE, adapt = op.operation == v1::OPERATION_ADAPT;
+  if ((refine && !reply.refine) || (adapt && !reply.adapt)) {
+    return absl::UnimplementedError(absl::StrCat("the server does not know operation ",
+                                                 v1::Operation_Name(op.operation), " (a meshadapt-server older than it)"));
+  }
   wire::Provenance provenance;
   absl::StatusOr<core::Mesh> out = assembler.Take(&provenance);
   if (!out.ok()) return absl::DataLossError(absl::StrCat("bad reply from the server: ", out.status().message()));

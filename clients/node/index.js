@@ -596,6 +596,12 @@ class Client {
           return reject(
             new MeshAdaptError('DATA_LOSS', "the server's reply lacks the output mesh, the diagnostics or the summary"));
         }
+        // A server older than the operation field ignores it and coarsens: no refine / adapt diagnostics.
+        const opKey = op && (op.operation === 'OPERATION_REFINE' ? 'refine' : 'adapt');
+        if (opKey && !diagnostics.coarsen[opKey]) {
+          return reject(new MeshAdaptError('UNIMPLEMENTED',
+            `the server does not know operation ${opKey} (a meshadapt-server older than it)`));
+        }
         let out;
         try {
           out = assembler.take();

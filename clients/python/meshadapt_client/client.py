@@ -679,6 +679,12 @@ class Client:
             raise MeshAdaptError(
                 grpc.StatusCode.DATA_LOSS, "the server's reply lacks the output mesh, the diagnostics or the summary"
             )
+        if _operation is not None:
+            # A server older than the operation field ignores it and coarsens: no refine / adapt diagnostics.
+            name = "refine" if _operation[0] == pb2.OPERATION_REFINE else "adapt"
+            if not diagnostics.coarsen.HasField(name):
+                raise MeshAdaptError(grpc.StatusCode.UNIMPLEMENTED,
+                                     f"the server does not know operation {name} (a meshadapt-server older than it)")
         try:
             out_cells, out_coords, out_blocks, old2new, new2old = assembler.take()
             out_point_data, out_cell_data = assembler.take_fields()
