@@ -24,11 +24,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string Sha(const core::Mesh& mesh) {
-  const std::array<uint8_t, 32> sha = wire::MeshSha256(mesh);
-  return std::string(sha.begin(), sha.end());
-}
-
 // A raw REFINE stream: Header() without options.levels, with header.operation and header.refine.
 std::vector<v1::CoarsenRequest> RefineStream(const core::Mesh& mesh, const core::Region& region, int levels) {
   std::vector<v1::CoarsenRequest> requests = RequestStream(mesh, &region, 0, false, 8192);
@@ -79,7 +74,8 @@ TEST(RefineServiceTest, QuadBoxEqualsInProcessByteForByte) {
     const CallResult result = RunCall(stub.get(), RefineStream(mesh, region, levels));
     ASSERT_TRUE(result.status.ok()) << result.status.error_message();
     EXPECT_EQ(result.mesh, expected.mesh);  // coordinates compared bit for bit
-    EXPECT_EQ(result.summary()->output_sha256(), Sha(expected.mesh));
+    const std::array<uint8_t, 32> sha = wire::MeshSha256(expected.mesh);
+    EXPECT_EQ(result.summary()->output_sha256(), std::string(sha.begin(), sha.end()));
     EXPECT_EQ(result.new2old, expected.new_cells2old_cells);
     EXPECT_EQ(result.old2new, expected.old_verts2new_verts);
     EXPECT_FALSE(result.summary()->unchanged());
