@@ -7,15 +7,18 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/adapt.h"
 #include "core/coarsen.h"
 #include "core/field_transfer.h"
 #include "core/mesh.h"
 #include "core/region_piece.h"
+#include "core/refine.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/support/channel_arguments.h"
 #include "grpcpp/support/status.h"
@@ -58,6 +61,10 @@ struct CoarsenReply {
   // CoarsenRegionOnly: only the piece travelled (its cells), and the client's cut and stitch times.
   core::Id piece_cells = 0;
   double cut_ms = 0, stitch_ms = 0;
+  // Refine / Adapt calls: the core's own diagnostics, as core::Refine / core::Adapt return them in-process
+  // (`diagnostics` above then holds their common counts, quality, sets and notes).
+  std::optional<core::RefineDiagnostics> refine;
+  std::optional<core::AdaptDiagnostics> adapt;
 };
 
 struct CallOptions {
@@ -108,9 +115,21 @@ class CoarsenClient {
   // it pays (core::RegionPiecePays).
   absl::StatusOr<CoarsenReply> CoarsenPiece(const core::Mesh& mesh, const core::CoarsenOptions& options,
                                             const core::RegionPiece& piece, const CallOptions& call = {});
+  // The same call with header.operation REFINE: core::Refine on the server (region or size field, levels,
+  // size_ratio, smooth_templates, boundary model, sets; options.fields, when not empty, take the place of
+  // call.fields). UNIMPLEMENTED passes through for what the core cannot refine yet (HEX8 templates).
+  absl::StatusOr<CoarsenReply> Refine(const core::Mesh& mesh, const core::RefineOptions& options,
+                                      const CallOptions& call = {});
+  // header.operation ADAPT: core::Adapt on the server (size field required; rounds, coarsen_levels and
+  // refine_levels per round, boundary model, sets); call.fields are transferred as coarsening does.
+  absl::StatusOr<CoarsenReply> Adapt(const core::Mesh& mesh, const core::AdaptOptions& options,
+                                     const CallOptions& call = {});
   absl::StatusOr<ServerInfo> GetServerInfo();
 
  private:
+  struct Operation;
+  absl::StatusOr<CoarsenReply> Call(const core::Mesh& mesh, const core::CoarsenOptions& options, const Operation& op,
+                                    const CallOptions& call);
   struct Impl;
   explicit CoarsenClient(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;

@@ -880,40 +880,76 @@ void DiagnosticsToProto(const core::CoarsenDiagnostics& d, v1::CoarsenDiagnostic
     p->set_smooth_parts(b.smooth_parts);
     p->set_feature_curves(b.feature_curves);
   }
-  if (d.size_fit) {
-    const core::SizeFit& f = *d.size_fit;
-    v1::SizeFit* p = out->mutable_size_fit();
-    p->mutable_histogram()->Add(f.histogram.begin(), f.histogram.end());
-    p->set_cells(f.cells);
-    p->set_within_factor_2(f.within_factor_2);
-    p->mutable_coarsened_histogram()->Add(f.coarsened_histogram.begin(), f.coarsened_histogram.end());
-    p->set_coarsened_cells(f.coarsened_cells);
-    p->set_coarsened_within_factor_2(f.coarsened_within_factor_2);
-    p->mutable_level_region_cells()->Add(f.level_region_cells.begin(), f.level_region_cells.end());
-    SizeFitCountsToProto(f.cell_fit, p->mutable_cell_fit());
-    SizeFitCountsToProto(f.edge_fit, p->mutable_edge_fit());
-    SizeFitCountsToProto(f.asked_cell_fit, p->mutable_asked_cell_fit());
-    SizeFitCountsToProto(f.asked_edge_fit, p->mutable_asked_edge_fit());
-    p->set_asked_input_cells(f.asked_input_cells);
-    v1::SizeGradation* g = p->mutable_gradation();
-    g->set_hgrad(f.gradation.hgrad);
-    g->set_cells_lowered(f.gradation.cells_lowered);
-    g->set_max_ratio(f.gradation.max_ratio);
-    g->set_max_ratio_small_cell(f.gradation.max_ratio_cells[0]);
-    g->set_max_ratio_large_cell(f.gradation.max_ratio_cells[1]);
-    for (const core::SizeLevelGain& l : f.levels) {
-      v1::SizeFitLevel* q = p->add_levels();
-      q->set_level(l.level);
-      q->set_region_cells(l.region_cells);
-      q->set_cells_before(l.cells_before);
-      q->set_cells_after(l.cells_after);
-      q->set_within_factor_2_before(l.before.within_2x);
-      q->set_within_factor_2_after(l.after.within_2x);
-      q->set_within_07_14_before(l.before.within_band);
-      q->set_within_07_14_after(l.after.within_band);
-      q->set_kept(l.kept);
-    }
+  if (d.size_fit) SizeFitToProto(*d.size_fit, out->mutable_size_fit());
+}
+
+void SizeFitToProto(const core::SizeFit& f, v1::SizeFit* p) {
+  p->Clear();
+  p->mutable_histogram()->Add(f.histogram.begin(), f.histogram.end());
+  p->set_cells(f.cells);
+  p->set_within_factor_2(f.within_factor_2);
+  p->mutable_coarsened_histogram()->Add(f.coarsened_histogram.begin(), f.coarsened_histogram.end());
+  p->set_coarsened_cells(f.coarsened_cells);
+  p->set_coarsened_within_factor_2(f.coarsened_within_factor_2);
+  p->mutable_level_region_cells()->Add(f.level_region_cells.begin(), f.level_region_cells.end());
+  SizeFitCountsToProto(f.cell_fit, p->mutable_cell_fit());
+  SizeFitCountsToProto(f.edge_fit, p->mutable_edge_fit());
+  SizeFitCountsToProto(f.asked_cell_fit, p->mutable_asked_cell_fit());
+  SizeFitCountsToProto(f.asked_edge_fit, p->mutable_asked_edge_fit());
+  p->set_asked_input_cells(f.asked_input_cells);
+  v1::SizeGradation* g = p->mutable_gradation();
+  g->set_hgrad(f.gradation.hgrad);
+  g->set_cells_lowered(f.gradation.cells_lowered);
+  g->set_max_ratio(f.gradation.max_ratio);
+  g->set_max_ratio_small_cell(f.gradation.max_ratio_cells[0]);
+  g->set_max_ratio_large_cell(f.gradation.max_ratio_cells[1]);
+  for (const core::SizeLevelGain& l : f.levels) {
+    v1::SizeFitLevel* q = p->add_levels();
+    q->set_level(l.level);
+    q->set_region_cells(l.region_cells);
+    q->set_cells_before(l.cells_before);
+    q->set_cells_after(l.cells_after);
+    q->set_within_factor_2_before(l.before.within_2x);
+    q->set_within_factor_2_after(l.after.within_2x);
+    q->set_within_07_14_before(l.before.within_band);
+    q->set_within_07_14_after(l.after.within_band);
+    q->set_kept(l.kept);
   }
+}
+
+core::SizeFit SizeFitFromProto(const v1::SizeFit& q) {
+  core::SizeFit f;
+  for (int b = 0; b < core::SizeFit::kBins && b < q.histogram_size(); ++b) f.histogram[b] = q.histogram(b);
+  f.cells = q.cells();
+  f.within_factor_2 = q.within_factor_2();
+  for (int b = 0; b < core::SizeFit::kBins && b < q.coarsened_histogram_size(); ++b) {
+    f.coarsened_histogram[b] = q.coarsened_histogram(b);
+  }
+  f.coarsened_cells = q.coarsened_cells();
+  f.coarsened_within_factor_2 = q.coarsened_within_factor_2();
+  f.level_region_cells.assign(q.level_region_cells().begin(), q.level_region_cells().end());
+  f.cell_fit = SizeFitCountsFromProto(q.cell_fit());
+  f.edge_fit = SizeFitCountsFromProto(q.edge_fit());
+  f.asked_cell_fit = SizeFitCountsFromProto(q.asked_cell_fit());
+  f.asked_edge_fit = SizeFitCountsFromProto(q.asked_edge_fit());
+  f.asked_input_cells = q.asked_input_cells();
+  const v1::SizeGradation& g = q.gradation();
+  f.gradation.hgrad = g.hgrad();
+  f.gradation.cells_lowered = g.cells_lowered();
+  f.gradation.max_ratio = q.has_gradation() ? g.max_ratio() : 1;
+  f.gradation.max_ratio_cells = {q.has_gradation() ? static_cast<core::Id>(g.max_ratio_small_cell()) : core::kNone,
+                                 q.has_gradation() ? static_cast<core::Id>(g.max_ratio_large_cell()) : core::kNone};
+  for (const v1::SizeFitLevel& l : q.levels()) {
+    core::SizeLevelGain& gain = f.levels.emplace_back();
+    gain.level = l.level();
+    gain.region_cells = l.region_cells();
+    gain.cells_before = l.cells_before();
+    gain.cells_after = l.cells_after();
+    gain.before = {l.within_factor_2_before(), l.within_07_14_before()};
+    gain.after = {l.within_factor_2_after(), l.within_07_14_after()};
+    gain.kept = l.kept();
+  }
+  return f;
 }
 
 void SetsToProto(const core::MeshSets& sets, v1::MeshSets* out) {
@@ -1013,40 +1049,7 @@ core::CoarsenDiagnostics DiagnosticsFromProto(const v1::CoarsenDiagnostics& p) {
                   q.corners(),       q.corners_kept(),        q.feature_nodes(),  q.feature_nodes_kept(),
                   q.smooth_parts(),  q.feature_curves()};
   }
-  if (p.has_size_fit()) {
-    const v1::SizeFit& q = p.size_fit();
-    core::SizeFit& f = d.size_fit.emplace();
-    for (int b = 0; b < core::SizeFit::kBins && b < q.histogram_size(); ++b) f.histogram[b] = q.histogram(b);
-    f.cells = q.cells();
-    f.within_factor_2 = q.within_factor_2();
-    for (int b = 0; b < core::SizeFit::kBins && b < q.coarsened_histogram_size(); ++b) {
-      f.coarsened_histogram[b] = q.coarsened_histogram(b);
-    }
-    f.coarsened_cells = q.coarsened_cells();
-    f.coarsened_within_factor_2 = q.coarsened_within_factor_2();
-    f.level_region_cells.assign(q.level_region_cells().begin(), q.level_region_cells().end());
-    f.cell_fit = SizeFitCountsFromProto(q.cell_fit());
-    f.edge_fit = SizeFitCountsFromProto(q.edge_fit());
-    f.asked_cell_fit = SizeFitCountsFromProto(q.asked_cell_fit());
-    f.asked_edge_fit = SizeFitCountsFromProto(q.asked_edge_fit());
-    f.asked_input_cells = q.asked_input_cells();
-    const v1::SizeGradation& g = q.gradation();
-    f.gradation.hgrad = g.hgrad();
-    f.gradation.cells_lowered = g.cells_lowered();
-    f.gradation.max_ratio = q.has_gradation() ? g.max_ratio() : 1;
-    f.gradation.max_ratio_cells = {q.has_gradation() ? static_cast<core::Id>(g.max_ratio_small_cell()) : core::kNone,
-                                   q.has_gradation() ? static_cast<core::Id>(g.max_ratio_large_cell()) : core::kNone};
-    for (const v1::SizeFitLevel& l : q.levels()) {
-      core::SizeLevelGain& gain = f.levels.emplace_back();
-      gain.level = l.level();
-      gain.region_cells = l.region_cells();
-      gain.cells_before = l.cells_before();
-      gain.cells_after = l.cells_after();
-      gain.before = {l.within_factor_2_before(), l.within_07_14_before()};
-      gain.after = {l.within_factor_2_after(), l.within_07_14_after()};
-      gain.kept = l.kept();
-    }
-  }
+  if (p.has_size_fit()) d.size_fit = SizeFitFromProto(p.size_fit());
   return d;
 }
 

@@ -33,6 +33,7 @@ add_executable(server_tests
   metrics_test.cc
   process_test.cc
   region_only_test.cc
+  refine_service_test.cc
   service_test.cc
   size_field_service_test.cc
   status_convert_test.cc
