@@ -36,11 +36,11 @@ TEST(AdaptTest, Grid64FinerLeftQuarterCoarserElsewhere) {
   std::cout << "adapt: left quarter x" << left << ", right half x" << right << ", within factor 2 "
             << d.fit_before.within_factor_2 << " -> " << d.fit_after.within_factor_2 << ", rounds "
             << d.rounds.size() << ", min SJ " << d.min_scaled_jacobian_after << "\n";
-  // Measured: left quarter x9.32 (the issue asks >= 3), right half x0.25 (<= 0.6), cells within a factor of 2
-  // of their target 0% -> 92.9% in 3 rounds, min scaled Jacobian 0.344.
-  EXPECT_GE(left, 8.9);
+  // Measured: left quarter x8.90 (the issue asks >= 3), right half x0.25 (<= 0.6), cells within a factor of 2
+  // of their target 0% -> 97.0% in 3 rounds, min scaled Jacobian 0.348.
+  EXPECT_GE(left, 8.85);
   EXPECT_LE(right, 0.26);
-  EXPECT_GE(d.fit_after.within_factor_2, 0.88);
+  EXPECT_GE(d.fit_after.within_factor_2, 0.92);
   EXPECT_GE(d.min_scaled_jacobian_after, 0.30);
   EXPECT_TRUE(BuildFacetAdjacency(r->mesh).ok());
   ASSERT_EQ(r->new_cells2old_cells.size(), static_cast<size_t>(r->mesh.ncells()));

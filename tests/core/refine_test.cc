@@ -319,7 +319,7 @@ TEST(RefineHexDriverTest, Grid24CentralBox) {
   const RefineDiagnostics& d = r.diagnostics;
   EXPECT_EQ(d.region_cells_before, 512);
   EXPECT_GE(Ratio(d), 26.9);  // measured 27: every region hex becomes 27; the templates are outside the box
-  EXPECT_GE(d.min_scaled_jacobian_after, 0.44);  // measured HEX_SJ
+  EXPECT_GE(d.min_scaled_jacobian_after, 0.44);  // measured 0.4615
   EXPECT_EQ(d.inverted_cells_after, 0);
   EXPECT_TRUE(d.conforming_after);
   EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, region)));
@@ -347,12 +347,12 @@ Extrude {0, 0, 0.2} { Surface{3}; Layers{3}; Recombine; }
   const RefineResult r = RefineIn(*mesh, region);
   const RefineDiagnostics& d = r.diagnostics;
   ASSERT_GT(d.region_cells_before, 0);
-  EXPECT_GE(Ratio(d), 7);  // measured HEX_RATIO
-  EXPECT_GE(d.min_scaled_jacobian_after, 0.2);  // measured HEX_PLATE_SJ
+  EXPECT_GE(Ratio(d), 26.9);  // measured 27 (264 -> 7128); the issue asks >= 7
+  EXPECT_GE(d.min_scaled_jacobian_after, 0.28);  // measured 0.292
   EXPECT_EQ(d.inverted_cells_after, 0);
   EXPECT_TRUE(d.conforming_after);
   EXPECT_GT(d.boundary_nodes_projected, 0);
-  EXPECT_LE(d.max_boundary_deviation, 1e-3);  // measured HEX_DEV
+  EXPECT_LE(d.max_boundary_deviation, 1e-9);  // measured 1.6e-16: new boundary nodes land on the input facets
   EXPECT_TRUE(MeetsCoarsenGuarantees(*mesh, r.mesh, ChangedInputCells(*mesh, r)));
   std::cout << "extruded plate ball: " << d.region_cells_before << " -> " << d.region_cells_after << " x" << Ratio(d)
             << ", min SJ " << d.min_scaled_jacobian_after << ", boundary deviation " << d.max_boundary_deviation
