@@ -61,6 +61,7 @@ absl::StatusOr<AdaptResult> Adapt(const Mesh& mesh, const AdaptOptions& options)
     coarsen.hausd = options.hausd;
     coarsen.sets = best.sets;
     coarsen.threads = options.threads;
+    coarsen.should_stop = options.should_stop;
     absl::StatusOr<CoarsenResult> c = Coarsen(best.mesh, coarsen);
     if (!c.ok()) return c.status();
     std::vector<Id> cell2in(c->mesh.ncells()), old2new(mesh.nverts());
@@ -79,6 +80,7 @@ absl::StatusOr<AdaptResult> Adapt(const Mesh& mesh, const AdaptOptions& options)
     refine.sets = c->sets;
     refine.input_validated = true;  // Coarsen's output is valid
     refine.threads = options.threads;
+    refine.should_stop = options.should_stop;
     absl::StatusOr<RefineResult> f = Refine(c->mesh, refine);
     if (!f.ok()) return f.status();
     for (Id& p : f->new_cells2old_cells) p = cell2in[p];

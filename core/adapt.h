@@ -5,6 +5,7 @@
 #ifndef MESHADAPT_CORE_ADAPT_H_
 #define MESHADAPT_CORE_ADAPT_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,8 @@ struct AdaptOptions {
   double hausd = 0;
   MeshSets sets;  // carried to the result through every step
   int threads = 1;
+  // Polled by every coarsening and refinement step; returning true stops the run with CANCELLED.
+  std::function<bool()> should_stop;
 };
 
 struct AdaptRound {

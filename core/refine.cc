@@ -174,6 +174,7 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
   std::vector<SideSet> side_sets = options.sets.side_sets;
   std::vector<uint8_t> last_free;  // the last level's template inner nodes
   for (int level = 0; level < options.levels; ++level) {
+    if (options.should_stop && options.should_stop()) return absl::CancelledError("refinement cancelled");
     const Mesh& src = level == 0 ? mesh : cur;
     std::vector<Id> cells;
     for (Id c = 0; c < src.ncells(); ++c)
@@ -235,6 +236,7 @@ absl::StatusOr<RefineResult> Refine(const Mesh& mesh, const RefineOptions& optio
   // min scaled Jacobian, two levels on the gmsh plates), as the next level's templates land on the smoothed
   // cells. The optimiser alone: the Laplacian sweeps gave the same minimum, slower.
   if (!last_free.empty()) {
+    if (options.should_stop && options.should_stop()) return absl::CancelledError("refinement cancelled");
     t0 = Clock::now();
     SmoothOptions smooth;
     smooth.threads = options.threads;

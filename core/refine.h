@@ -7,6 +7,7 @@
 #define MESHADAPT_CORE_REFINE_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,6 +38,8 @@ struct RefineOptions {
   MeshSets sets;              // carried to the result (ValidateSets must pass)
   std::vector<Field> fields;  // transferred to the result (core/field_transfer.h) when not empty
   bool input_validated = false;  // the caller ran core::Validate on this mesh
+  // Polled before each level and before the smoothing; returning true stops the run with CANCELLED.
+  std::function<bool()> should_stop;
   int threads = 1;               // for the selection and the quality sweeps; the output never depends on it
 };
 

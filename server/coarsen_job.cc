@@ -62,13 +62,16 @@ absl::Status TransferFields(const CoarsenSpec& spec, const core::Mesh& input, co
   return absl::OkStatus();
 }
 
-// OPERATION_REFINE / OPERATION_ADAPT on the validated mesh. Neither core entry point polls a stop callback:
-// the job checks the control before and after. A refinement whose least output (every region cell split
+// OPERATION_REFINE / OPERATION_ADAPT on the validated mesh; both poll the call's control between levels (and
+// Adapt inside its coarsening steps), so a cancel or deadline stops them. A refinement whose least output (every region cell split
 // into 3^dim per level) exceeds max_output_cells is refused before it runs, any output over it after.
 void RunRefineOrAdapt(const CoarsenSpec& spec, const core::Mesh& mesh,
                       const std::shared_ptr<const core::SizeField>& size_field, const std::vector<uint8_t>& selected,
                       const core::ValidationReport& report, int threads, int64_t max_output_cells,
-                      JobOutcome* out) {
+                      CallControl* control, JobOutcome* out) {
+  const auto stopped = [control](const absl::Status& s) {
+    return absl::IsCancelled(s) && control->reason() != CallControl::Reason::kNone ? control->StopStatus() : s;
+  };
   const char* what = spec.operation == v1::OPERATION_REFINE ? "refined" : "adapted";
   std::vector<core::Id> old2new, new2old;
   if (spec.operation == v1::OPERATION_REFINE) {
@@ -95,9 +98,10 @@ void RunRefineOrAdapt(const CoarsenSpec& spec, const core::Mesh& mesh,
     options.fields = spec.fields;
     options.input_validated = true;
     options.threads = threads;
+    options.should_stop = [control] { return control->ShouldStop(); };
     absl::StatusOr<core::RefineResult> result = core::Refine(mesh, options);
     if (!result.ok()) {
-      out->status = result.status();
+      out->status = stopped(result.status());
       return;
     }
     out->output = std::move(result->mesh);
@@ -121,9 +125,10 @@ void RunRefineOrAdapt(const CoarsenSpec& spec, const core::Mesh& mesh,
     options.hausd = spec.hausd;
     options.sets = spec.sets;
     options.threads = threads;
+    options.should_stop = [control] { return control->ShouldStop(); };
     absl::StatusOr<core::AdaptResult> result = core::Adapt(mesh, options);
     if (!result.ok()) {
-      out->status = result.status();
+      out->status = stopped(result.status());
       return;
     }
     out->output = std::move(result->mesh);
@@ -230,7 +235,7 @@ void Run(const CoarsenSpec& spec, core::Mesh mesh, CallControl* control, const P
   start = Clock::now();
   if (!spec.dry_run && spec.operation != v1::OPERATION_COARSEN) {
     progress(v1::STAGE_COARSENING, 0);
-    RunRefineOrAdapt(spec, mesh, size_field, selected, *report_ptr, threads, max_output_cells, out);
+    RunRefineOrAdapt(spec, mesh, size_field, selected, *report_ptr, threads, max_output_cells, control, out);
     if (!out->status.ok()) return;
     progress(v1::STAGE_COARSENING, 1);
   } else if (spec.dry_run) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "core/adapt.h"
 #include "core/adjacency.h"
 #include "core/boundary_model.h"
 #include "core/coarsen.h"
@@ -357,6 +358,31 @@ Extrude {0, 0, 0.2} { Surface{3}; Layers{3}; Recombine; }
   std::cout << "extruded plate ball: " << d.region_cells_before << " -> " << d.region_cells_after << " x" << Ratio(d)
             << ", min SJ " << d.min_scaled_jacobian_after << ", boundary deviation " << d.max_boundary_deviation
             << " (" << d.boundary_nodes_projected << " nodes)\n";
+}
+
+// A stop request (the server's cancel or deadline) ends Refine and Adapt with CANCELLED: before the first
+// level, or at the second after one ran.
+TEST(RefineTest, ShouldStopCancels) {
+  const Mesh mesh = testing::QuadGrid(16, 16);
+  RefineOptions options;
+  options.region = Box(4, 4, 12, 12);
+  options.levels = 2;
+  options.should_stop = [] { return true; };
+  EXPECT_THAT(Refine(mesh, options), StatusIs(absl::StatusCode::kCancelled, "cancelled"));
+  int polls = 0;
+  options.should_stop = [&polls] { return ++polls > 1; };
+  EXPECT_THAT(Refine(mesh, options), StatusIs(absl::StatusCode::kCancelled, "cancelled"));
+  EXPECT_EQ(polls, 2);
+  AdaptOptions adapt;
+  auto field = std::make_shared<SizeField>();
+  field->kind = SizeField::Kind::kBox;
+  field->lo = {0, 0, 0};
+  field->hi = {4, 16, 0};
+  field->v_in = 0.4;
+  field->v_out = 2.5;
+  adapt.size_field = field;
+  adapt.should_stop = [] { return true; };
+  EXPECT_THAT(Adapt(mesh, adapt), StatusIs(absl::StatusCode::kCancelled));
 }
 
 }  // namespace
