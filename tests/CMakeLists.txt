@@ -26,6 +26,7 @@ if(MESHADAPT_BUILD_TESTS)
     core/hex_doublet_test.cc
     core/hex_dual_test.cc
     core/hex_region_test.cc
+    core/region_property_test.cc
     core/mesh_sets_test.cc
     core/pillow_test.cc
     core/property_test.cc

@@ -39,8 +39,9 @@ Mesh HexGrid(int nx, int ny, int nz, double h) {
   return m;
 }
 
-Mesh ExtrudedQuadtreeHex(int periods, int coarse_rows, int fine_rows, int layers) {
-  // The x-y quads first, nodes keyed by twice their coordinates (every node sits on a half-integer grid).
+Mesh QuadtreeQuad(int periods, int coarse_rows, int fine_rows) {
+  // Nodes keyed by twice their coordinates, nodes keyed by twice their coordinates (every node sits on a half-integer
+  // grid).
   std::map<std::pair<int, int>, Id> key2node;
   std::vector<std::array<double, 2>> xy;
   auto node = [&](double x, double y) {
@@ -64,12 +65,12 @@ Mesh ExtrudedQuadtreeHex(int periods, int coarse_rows, int fine_rows, int layers
   for (int p = 0; p < periods; ++p) {
     const double x = 4.0 * p;
     // Bottom nodes x, x + 2, x + 4; inner nodes P, M, Q at mid height; top nodes x .. x + 4.
-    quad({x, y0, x + 2, y0, x + 2, y1, x + 1, y1});          // bottom left
-    quad({x + 2, y0, x + 4, y0, x + 3, y1, x + 2, y1});      // bottom right
-    quad({x, y0, x + 1, y1, x + 1, y2, x, y2});              // left
-    quad({x + 1, y1, x + 2, y1, x + 2, y2, x + 1, y2});      // top, second column
-    quad({x + 2, y1, x + 3, y1, x + 3, y2, x + 2, y2});      // top, third column
-    quad({x + 3, y1, x + 4, y0, x + 4, y2, x + 3, y2});      // right
+    quad({x, y0, x + 2, y0, x + 2, y1, x + 1, y1});      // bottom left
+    quad({x + 2, y0, x + 4, y0, x + 3, y1, x + 2, y1});  // bottom right
+    quad({x, y0, x + 1, y1, x + 1, y2, x, y2});          // left
+    quad({x + 1, y1, x + 2, y1, x + 2, y2, x + 1, y2});  // top, second column
+    quad({x + 2, y1, x + 3, y1, x + 3, y2, x + 2, y2});  // top, third column
+    quad({x + 3, y1, x + 4, y0, x + 4, y2, x + 3, y2});  // right
   }
   for (int j = 0; j < fine_rows; ++j) {
     for (int i = 0; i < width; ++i) {
@@ -78,15 +79,27 @@ Mesh ExtrudedQuadtreeHex(int periods, int coarse_rows, int fine_rows, int layers
     }
   }
   Mesh m;
+  m.cell_type = core::CellType::kQuad4;
+  for (const auto& p : xy) m.coords.insert(m.coords.end(), {p[0], p[1], 0.0});
+  for (const auto& q : quads) m.cell2verts.insert(m.cell2verts.end(), q.begin(), q.end());
+  m.cell_blocks.assign(quads.size(), 1);
+  return m;
+}
+
+Mesh ExtrudedQuadtreeHex(int periods, int coarse_rows, int fine_rows, int layers) {
+  const Mesh base = QuadtreeQuad(periods, coarse_rows, fine_rows);
+  Mesh m;
   m.cell_type = core::CellType::kHex8;
-  const Id n2 = static_cast<Id>(xy.size());
+  const Id n2 = base.nverts();
   for (int k = 0; k <= layers; ++k) {
-    for (const auto& p : xy) m.coords.insert(m.coords.end(), {p[0], p[1], static_cast<double>(k)});
+    for (Id v = 0; v < n2; ++v) {
+      m.coords.insert(m.coords.end(), {base.coords[3 * v], base.coords[3 * v + 1], static_cast<double>(k)});
+    }
   }
   for (int k = 0; k < layers; ++k) {
-    for (const auto& q : quads) {
+    for (Id c = 0; c < base.ncells(); ++c) {
       for (int top = 0; top < 2; ++top) {
-        for (Id v : q) m.cell2verts.push_back(v + (k + top) * n2);
+        for (int i = 0; i < 4; ++i) m.cell2verts.push_back(base.cell(c)[i] + (k + top) * n2);
       }
     }
   }
@@ -113,16 +126,22 @@ Mesh OctreeTransitionHex(int px, int py, int coarse_layers, int fine_layers) {
       b[k] = p[3][k] - p[0][k];
       c[k] = p[4][k] - p[0][k];
     }
-    const double vol = (a[1] * b[2] - a[2] * b[1]) * c[0] + (a[2] * b[0] - a[0] * b[2]) * c[1] +
-                       (a[0] * b[1] - a[1] * b[0]) * c[2];
+    const double vol =
+        (a[1] * b[2] - a[2] * b[1]) * c[0] + (a[2] * b[0] - a[0] * b[2]) * c[1] + (a[0] * b[1] - a[1] * b[0]) * c[2];
     if (vol < 0) {
       for (int i = 0; i < 4; ++i) std::swap(p[i], p[i + 4]);
     }
     for (const auto& x : p) m.cell2verts.push_back(node(x));
   };
   auto box = [&](double x0, double y0, double z0, double dx, double dy, double dz) {
-    hex({{{x0, y0, z0}, {x0 + dx, y0, z0}, {x0 + dx, y0 + dy, z0}, {x0, y0 + dy, z0}, {x0, y0, z0 + dz},
-          {x0 + dx, y0, z0 + dz}, {x0 + dx, y0 + dy, z0 + dz}, {x0, y0 + dy, z0 + dz}}});
+    hex({{{x0, y0, z0},
+          {x0 + dx, y0, z0},
+          {x0 + dx, y0 + dy, z0},
+          {x0, y0 + dy, z0},
+          {x0, y0, z0 + dz},
+          {x0 + dx, y0, z0 + dz},
+          {x0 + dx, y0 + dy, z0 + dz},
+          {x0, y0 + dy, z0 + dz}}});
   };
   // The 2D template on [0, 4] x [0, 2] (u along the refined axis, w up): two edges below, four above.
   static constexpr double kTemplate[6][8] = {{0, 0, 2, 0, 2, 1, 1, 1}, {2, 0, 4, 0, 3, 1, 2, 1},

@@ -19,7 +19,12 @@ core::Mesh QuadGrid(int nx, int ny, double h = 1.0);
 // Vertex (i, j, k) is i + (nx + 1) * (j + (ny + 1) * k); cell (i, j, k) is i + nx * (j + ny * k).
 core::Mesh HexGrid(int nx, int ny, int nz, double h = 1.0);
 
-// A quadtree-like hex mesh with a conforming 2:1 transition template, extruded: on [0, 4 * periods] in x,
+// A quadtree-like quad mesh with a conforming 2:1 transition template: on [0, 4 * periods] in x,
+// `coarse_rows` rows of 2 x 2 quads (y from 0), one transition row of height 2 (per 4 fine columns, six
+// quads around three inner nodes at mid height), then `fine_rows` rows of unit quads. All block 1.
+core::Mesh QuadtreeQuad(int periods, int coarse_rows, int fine_rows);
+
+// QuadtreeQuad extruded: on [0, 4 * periods] in x,
 // `coarse_rows` rows of 2 x 2 quads (y from 0), one transition row of height 2 (per 4 fine columns, six
 // quads around three inner nodes at mid height: the two coarse edges below become four fine edges above),
 // then `fine_rows` rows of unit quads; extruded into `layers` unit layers in z. All block 1. The transition
