@@ -551,13 +551,16 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
 
 // HEX8 region trimming: a thin layer of region cells along one side of the region (a layer of another cell
 // size, transition templates cut by the region's edge) adds pillow faces its sheets do not pay back, and
-// can keep every family of the region from paying. When a level removed less than kTrimBelow of its region
-// cells and a skipped family came within kTrimMiss of paying, the level is run again with one or two layers
-// of region cells peeled off each of the six sides (two even where one did not help: on the octree box of
-// HexRegionTest.OctreeTransitionMesh the first coarse layer alone gains little, both together most); the
-// run removing the most cells is kept. Peeled cells stay as they are (outside for the later levels too), so
-// locality holds for the region coarsened. Only regions up to kTrimMaxRegion cells are tried (the trials
-// cost up to twelve more levels, and the level keeps a copy of the work state to restart from).
+// can keep every family of the region from paying; on a round region the gate backs out the pairs that
+// meet its outermost cells (a sphere through an extruded plate, where the layers' cross-sections differ).
+// When a level removed less than kTrimBelow of its region cells and a skipped family came within kTrimMiss
+// of paying or the gate backed out pairs (a sphere r = 0.7 through the 8-layer plate_hole_hex.msh: 0% ->
+// -18.2%), the level is run again with one or two layers of region cells peeled off each of the six sides
+// (two even where one did not help: on the octree box of HexRegionTest.OctreeTransitionMesh the first
+// coarse layer alone gains little, both together most); the run removing the most cells is kept. Peeled
+// cells stay as they are (outside for the later levels too), so locality holds for the region coarsened.
+// Only regions up to kTrimMaxRegion cells are tried (the trials cost up to twelve more levels, and the level
+// keeps a copy of the work state to restart from).
 constexpr double kTrimBelow = 0.3, kTrimMiss = 0.75;
 constexpr int64_t kTrimMaxRegion = 20000;
 
@@ -600,7 +603,12 @@ absl::StatusOr<bool> TryTrimmedLevels(const RunContext& ctx, int level, const Wo
                                       CoarsenDiagnostics* diag) {
   const int64_t region = std::count(start.roles.begin(), start.roles.end(), CellRole::kRegion);
   const Id removed = start.work().ncells() - s->work().ncells();
-  if (region == 0 || s->closest_miss < kTrimMiss || removed >= kTrimBelow * static_cast<double>(region)) return any;
+  // Pairs the gate backed out at a round region's edge (staircase or doublet cells) count as a near miss.
+  const bool backed_out = diag->operations_backed_out > start_diag.operations_backed_out;
+  if (region == 0 || (s->closest_miss < kTrimMiss && !backed_out) ||
+      removed >= kTrimBelow * static_cast<double>(region)) {
+    return any;
+  }
   static constexpr const char* kSides[3][2] = {{"low x", "high x"}, {"low y", "high y"}, {"low z", "high z"}};
   std::optional<WorkState> best;
   std::optional<CoarsenDiagnostics> best_diag;

@@ -130,5 +130,25 @@ TEST(RegionPropertyTest, OctreeTemplate) {
   CheckFamily({"octree", [] { return testing::OctreeTransitionHex(3, 3, 2, 6); }, 33, {0.000, 0.481, 0.020, 0.194}});
 }
 
+// A sphere through a 4-layer extruded gmsh part (the region meets both faces; 292 cells): the gate backs out
+// the pairs at its outermost cells, and the level is rerun with a layer peeled off one side. Measured -17.8%
+// (-7.5% before the backouts counted as a near miss), min scaled Jacobian 0.50. CLI: the part's .geo text
+// (GmshPart(4)) meshed with `gmsh -3 part.geo -format msh41 -o part.msh`, then
+// `meshadapt coarsen part.msh out.msh --sphere 1.35,0.6,0.2,0.45`.
+TEST(RegionShapeTest, SphereThroughExtrudedPart) {
+  const Mesh mesh = GmshPart(4);
+  Region sphere;
+  sphere.kind = Region::Kind::kSphere;
+  sphere.centre = {1.35, 0.6, 0.2};
+  sphere.radius = 0.45;
+  const CoarsenResult r = CoarsenIn(mesh, sphere);
+  EXPECT_EQ(r.diagnostics.region_cells_before, 292);
+  EXPECT_GE(Drop(r.diagnostics), 0.13) << r.diagnostics.region_cells_after;
+  EXPECT_GE(r.diagnostics.min_scaled_jacobian_after, 0.45);
+  EXPECT_TRUE(MeetsCoarsenGuarantees(mesh, r.mesh, Selected(mesh, sphere)));
+  ASSERT_FALSE(r.diagnostics.notes.empty());
+  EXPECT_NE(r.diagnostics.notes.back().find("region trimmed by"), std::string::npos) << r.diagnostics.notes.back();
+}
+
 }  // namespace
 }  // namespace meshadapt::core
