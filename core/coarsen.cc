@@ -554,14 +554,14 @@ absl::StatusOr<bool> RunDualLevel(const RunContext& ctx, int level, WorkState* s
 // can keep every family of the region from paying; on a round region the gate backs out the pairs that
 // meet its outermost cells (a sphere through an extruded plate, where the layers' cross-sections differ).
 // When a level removed less than kTrimBelow of its region cells and a skipped family came within kTrimMiss
-// of paying or the gate backed out pairs (a sphere r = 0.7 through the 8-layer plate_hole_hex.msh: 0% ->
-// -18.2%), the level is run again with one or two layers of region cells peeled off each of the six sides
-// (two even where one did not help: on the octree box of HexRegionTest.OctreeTransitionMesh the first
-// coarse layer alone gains little, both together most); the run removing the most cells is kept. Peeled
-// cells stay as they are (outside for the later levels too), so locality holds for the region coarsened.
-// Only regions up to kTrimMaxRegion cells are tried (the trials cost up to twelve more levels, and the level
-// keeps a copy of the work state to restart from).
-constexpr double kTrimBelow = 0.3, kTrimMiss = 0.75;
+// of paying, or it removed less than kTrimBackedOutBelow and the gate backed out pairs (a sphere r = 0.7
+// through the 8-layer plate_hole_hex.msh: 0% -> -18.2%), the level is run again with one or two layers of
+// region cells peeled off each of the six sides (two even where one did not help: on the octree box of
+// HexRegionTest.OctreeTransitionMesh the first coarse layer alone gains little, both together most); the
+// run removing the most cells is kept. Peeled cells stay as they are (outside for the later levels too), so
+// locality holds for the region coarsened. Only regions up to kTrimMaxRegion cells are tried (the trials
+// cost up to twelve more levels, and the level keeps a copy of the work state to restart from).
+constexpr double kTrimBelow = 0.3, kTrimMiss = 0.75, kTrimBackedOutBelow = 0.1;
 constexpr int64_t kTrimMaxRegion = 20000;
 
 // The region cells of `s` in the first `layers` layers on one side (axis 0-2, side 0: low, 1: high): cells
@@ -603,8 +603,11 @@ absl::StatusOr<bool> TryTrimmedLevels(const RunContext& ctx, int level, const Wo
                                       CoarsenDiagnostics* diag) {
   const int64_t region = std::count(start.roles.begin(), start.roles.end(), CellRole::kRegion);
   const Id removed = start.work().ncells() - s->work().ncells();
-  // Pairs the gate backed out at a round region's edge (staircase or doublet cells) count as a near miss.
-  const bool backed_out = diag->operations_backed_out > start_diag.operations_backed_out;
+  // Pairs the gate backed out at a round region's edge (staircase or doublet cells) count as a near miss
+  // when the level removed almost nothing (a sphere r = 0.5 in plate_hole_hex.msh, -21% untrimmed: no trim
+  // removed more, and the trials took 27.6 s CPU instead of 2.4 s).
+  const bool backed_out = diag->operations_backed_out > start_diag.operations_backed_out &&
+                          removed < kTrimBackedOutBelow * static_cast<double>(region);
   if (region == 0 || (s->closest_miss < kTrimMiss && !backed_out) ||
       removed >= kTrimBelow * static_cast<double>(region)) {
     return any;
