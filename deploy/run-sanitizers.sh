@@ -18,7 +18,7 @@ export LSAN_OPTIONS="suppressions=$PWD/deploy/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # Tests over ~3 s in Release (5-10x that under ASan) whose code the faster tests cover: left out here.
 declare -A skip=(
-  [core_tests]="SizeFitTest.RawPlateWithHoleThreshold:SizeFitTest.ExtrudedHexLBracketThreshold"
+  [core_tests]="SizeFitTest.RawPlateWithHoleThreshold:SizeFitTest.ExtrudedHexLBracketThreshold:RegionPropertyTest.Hex*:RegionPropertyTest.OctreeTemplate"
   [server_tests]=""
 )
 status=0
