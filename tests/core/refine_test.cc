@@ -382,7 +382,7 @@ TEST(RefineTest, ShouldStopCancels) {
   field->v_out = 2.5;
   adapt.size_field = field;
   adapt.should_stop = [] { return true; };
-  EXPECT_THAT(Adapt(mesh, adapt), StatusIs(absl::StatusCode::kCancelled));
+  EXPECT_THAT(Adapt(mesh, adapt), StatusIs(absl::StatusCode::kCancelled, "cancelled"));
 }
 
 }  // namespace
