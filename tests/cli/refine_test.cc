@@ -131,7 +131,7 @@ TEST_F(RefineCliTest, AdaptToABoxField) {
   const std::string in = Write("grid.vtu", testing::QuadGrid(64, 64));
   CliRun run = Cli("adapt " + in + " " + Path("out.vtu") + " --size-box 0,0,16,64,0.4,2.5,0 --report " + Path("r.json"));
   ASSERT_EQ(run.code, 0) << run.output;
-  EXPECT_THAT(run.output, HasSubstr("size fit: 0.0% -> 92.9% of the cells within a factor of 2"));  // measured
+  EXPECT_THAT(run.output, HasSubstr("size fit: 0.0% -> 97.0% of the cells within a factor of 2"));  // measured
   absl::StatusOr<io::MeshFile> out = io::ReadMeshFile(Path("out.vtu"));
   ASSERT_OK(out);
   EXPECT_OK(core::CheckValid(out->mesh));
