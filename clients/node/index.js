@@ -497,8 +497,7 @@ class Client {
   // sizeField / nodeSizes / cellSizes. levels: 1 to 8 (0 or unset: 1 for a region, 3 with a size field);
   // smoothing: of the template nodes (default true). Other options as coarsen (blockIds, sets, pointData /
   // cellData, featureAngleDeg, hausd, dryRun, onProgress, requestId). result.diagnostics.refine holds
-  // cells_refined, cells_templated and level_region_cells. HEX8 rejects with UNIMPLEMENTED until the core has
-  // hex templates.
+  // cells_refined, cells_templated and level_region_cells.
   async refine(cells, coords, options = {}) {
     const refine = { levels: options.levels || 0 };
     if (options.sizeRatio !== undefined) refine.size_ratio = options.sizeRatio;

@@ -297,7 +297,7 @@ TEST(RefineTest, Errors) {
   EXPECT_FALSE(r->diagnostics.notes.empty());
 }
 
-// HEX8 goes to RefineHexCells; until its templates land, UNIMPLEMENTED saying so.
+// HEX8 goes to RefineHexCells through the driver: the box's 8 cells become 27 each, the rest as guaranteed.
 TEST(RefineTest, HexGoesToTheHexTemplates) {
   const Mesh mesh = StructuredHexGrid(6, 6, 6).value();
   RefineOptions options;

@@ -136,8 +136,7 @@ TEST(RefineServiceTest, ClientRefineWithSetsFieldsAndSizeFieldEqualsInProcess) {
   EXPECT_THAT(stages, ::testing::Contains("coarsening"));
 }
 
-// HEX8: whatever core::Refine returns; while the hex templates are a placeholder, its UNIMPLEMENTED arrives
-// as gRPC UNIMPLEMENTED with the core's message.
+// HEX8 through the server: core::Refine's mesh, cell map and diagnostics bit for bit.
 TEST(RefineServiceTest, HexRefineEqualsTheCore) {
   TestServer server;
   auto stub = server.Stub();
@@ -146,18 +145,14 @@ TEST(RefineServiceTest, HexRefineEqualsTheCore) {
   core::RefineOptions options;
   options.region = region;
   const absl::StatusOr<core::RefineResult> expected = core::Refine(mesh, options);
+  ASSERT_TRUE(expected.ok()) << expected.status();
+  ASSERT_GT(expected->mesh.ncells(), mesh.ncells());
   const CallResult result = RunCall(stub.get(), RefineStream(mesh, region, 1));
-  if (expected.ok()) {
-    ASSERT_TRUE(result.status.ok()) << result.status.error_message();
-    EXPECT_EQ(result.mesh, expected->mesh);
-    EXPECT_EQ(result.new2old, expected->new_cells2old_cells);
-    ExpectSameRefineDiagnostics(wire::RefineDiagnosticsFromProto(result.diagnostics()->coarsen()),
-                                expected->diagnostics);
-  } else {
-    EXPECT_EQ(expected.status().code(), absl::StatusCode::kUnimplemented) << expected.status();
-    EXPECT_EQ(result.status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-    EXPECT_EQ(result.status.error_message(), expected.status().message());
-  }
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  EXPECT_EQ(result.mesh, expected->mesh);
+  EXPECT_EQ(result.new2old, expected->new_cells2old_cells);
+  ExpectSameRefineDiagnostics(wire::RefineDiagnosticsFromProto(result.diagnostics()->coarsen()),
+                              expected->diagnostics);
 }
 
 // ADAPT through the C++ client: core::Adapt's mesh, maps, sets and fit, and fields transferred through its

@@ -788,7 +788,7 @@ class Client:
         field); smoothing: of the template nodes (default True). Every other keyword as coarsen() (block_ids,
         sets, point_data / cell_data, feature_angle_deg, hausd, dry_run, on_progress, request_id). Input
         nodes keep their ids; result.diagnostics["refine"] holds cells_refined, cells_templated and
-        level_region_cells. HEX8 raises MeshAdaptError(UNIMPLEMENTED) until the core has hex templates."""
+        level_region_cells."""
         settings = {"levels": int(levels)}
         if size_ratio is not None:
             settings["size_ratio"] = float(size_ratio)
